@@ -1,0 +1,70 @@
+cmake_minimum_required(VERSION 3.18)
+project(retex VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(RETEX_WERROR "Treat warnings as errors (CI)" OFF)
+option(RETEX_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(RETEX_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(RETEX_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+# POSIX for mkdtemp, clock_gettime, realpath.
+add_compile_definitions(_POSIX_C_SOURCE=200809L _DEFAULT_SOURCE)
+
+find_package(PkgConfig REQUIRED)
+find_package(OpenCL REQUIRED)
+find_package(Vulkan REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
+find_library(LAPACKE_LIB lapacke REQUIRED)
+find_library(LBFGS_LIB lbfgs REQUIRED)
+find_library(MATH_LIB m REQUIRED)
+find_program(GLSLANG glslangValidator REQUIRED)
+
+include(cmake/embed.cmake)
+
+# Kernels and shaders are embedded at build time; the generated tables list
+# every file so tests can build each one on each device.
+file(GLOB RX_KERNELS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/kernels/*.cl)
+file(GLOB RX_SHADERS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/shaders/*.comp
+     ${CMAKE_SOURCE_DIR}/shaders/*.vert ${CMAKE_SOURCE_DIR}/shaders/*.frag)
+rx_embed_kernels(RX_KERNEL_C "${RX_KERNELS}")
+rx_embed_shaders(RX_SHADER_C "${RX_SHADERS}")
+
+# One folder per stage; each stage's sources are picked up by glob so a new
+# file needs no edit here.
+file(GLOB RX_HOST_C CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/*/*.c)
+list(FILTER RX_HOST_C EXCLUDE REGEX "/host/cli/")
+file(GLOB RX_HOST_CXX CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/core/*.cpp)
+file(GLOB RX_BENCH_C CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.c)
+
+add_library(retexlib STATIC ${RX_HOST_C} ${RX_HOST_CXX} ${RX_BENCH_C}
+            ${RX_KERNEL_C} ${RX_SHADER_C})
+set_target_properties(retexlib PROPERTIES OUTPUT_NAME retex)
+target_include_directories(retexlib PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR}
+                           ${CMAKE_BINARY_DIR}/generated ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(retexlib PUBLIC CL_TARGET_OPENCL_VERSION=120
+                           RETEX_VERSION="${PROJECT_VERSION}")
+target_link_libraries(retexlib PUBLIC OpenCL::OpenCL Vulkan::Vulkan ${OpenCV_LIBS}
+                      PkgConfig::CJSON ${LAPACKE_LIB} ${LBFGS_LIB} ${MATH_LIB})
+
+file(GLOB RX_CLI_C CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/cli/*.c)
+add_executable(retex ${RX_CLI_C})
+target_link_libraries(retex PRIVATE retexlib)
+set_target_properties(retex PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+enable_testing()
+add_subdirectory(tests)

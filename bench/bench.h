@@ -1,0 +1,58 @@
+/*
+ * Benchmarks: `retex bench STAGE [--json]`. Each benchmark runs every
+ * implementation of its cases several times after a warm-up and reports the
+ * median; with --json one object goes to stdout:
+ *   {"bench": STAGE, "device": {"opencl": name, "vulkan": name, "cpus": n},
+ *    "results": [{"case": str, "impl": str, "median_ms": f, "runs": n, ...}]}
+ * A benchmark measures and never asserts a speed.
+ */
+#ifndef RX_BENCH_BENCH_H
+#define RX_BENCH_BENCH_H
+
+#include "core/rx.h"
+
+#define RX_BENCH_MAX_METRICS 16
+
+struct rx_bench_result {
+	char case_name[64];
+	char impl[32];
+	double median_ms;
+	double min_ms;
+	int runs;
+	int n_metrics;
+	char metric_name[RX_BENCH_MAX_METRICS][48];
+	double metric[RX_BENCH_MAX_METRICS];
+};
+
+struct rx_bench; /* opaque: collects results of one `retex bench` call */
+
+struct rx_bench_opts {
+	int runs;   /* timed runs per case (default 5) */
+	int warmup; /* untimed runs first (default 1) */
+	int json;   /* print JSON instead of a table */
+};
+
+/* Times fn(arg) opts->warmup + opts->runs times; fills r's timing fields.
+ * Stops at the first failing call and returns its status. */
+enum rx_status rx_bench_time(struct rx_bench *b, enum rx_status (*fn)(void *arg), void *arg,
+			     struct rx_bench_result *r);
+/* Adds a named metric to a result (ignored past RX_BENCH_MAX_METRICS). */
+void rx_bench_metric(struct rx_bench_result *r, const char *name, double value);
+/* Appends a finished result to the report. */
+enum rx_status rx_bench_add(struct rx_bench *b, const struct rx_bench_result *r);
+struct rx_ctx *rx_bench_ctx(struct rx_bench *b);
+const struct rx_bench_opts *rx_bench_options(struct rx_bench *b);
+
+/* One benchmark per stage. */
+struct rx_bench_def {
+	const char *stage;
+	const char *summary;
+	enum rx_status (*run)(struct rx_bench *b);
+};
+/* NULL-terminated, defined in bench/registry.c. */
+extern const struct rx_bench_def rx_bench_defs[];
+
+/* Runs the named stage's benchmark and prints its report to stdout. */
+enum rx_status rx_bench_main(struct rx_ctx *ctx, const char *stage, const struct rx_bench_opts *o);
+
+#endif

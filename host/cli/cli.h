@@ -1,0 +1,34 @@
+/* The retex command: one function per subcommand, all listed in main.c. */
+#ifndef RX_CLI_CLI_H
+#define RX_CLI_CLI_H
+
+#include "core/rx.h"
+
+struct rx_cli_cmd {
+	const char *name;
+	const char *summary;
+	/* argv[0] is the subcommand name; returns the process exit code. */
+	int (*run)(struct rx_ctx *ctx, int argc, char **argv);
+	void (*usage)(void);
+};
+
+int rx_cmd_synth(struct rx_ctx *ctx, int argc, char **argv);
+void rx_usage_synth(void);
+int rx_cmd_bench(struct rx_ctx *ctx, int argc, char **argv);
+void rx_usage_bench(void);
+int rx_cmd_demo(struct rx_ctx *ctx, int argc, char **argv);
+void rx_usage_demo(void);
+int rx_cmd_devices(struct rx_ctx *ctx, int argc, char **argv);
+void rx_usage_devices(void);
+
+/* Prints "retex: error: <message>" for the context's error and returns the exit
+ * code for st: 2 for bad usage or input, 3 for devices, 1 otherwise. */
+int rx_cli_fail(struct rx_ctx *ctx, enum rx_status st);
+/* "retex CMD: usage error: ..." then returns 2. */
+int rx_cli_usage_error(const char *cmd, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+
+/* Option parsing helpers: parse a whole string as a number or fail. */
+int rx_cli_parse_long(const char *s, long lo, long hi, long *out);
+int rx_cli_parse_double(const char *s, double *out);
+
+#endif

@@ -1,0 +1,136 @@
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <errno.h>
+
+#include "cli/cli.h"
+
+static const struct rx_cli_cmd commands[] = {
+	{"demo", "generate scenes, retexture them, write a picture sheet", rx_cmd_demo,
+	 rx_usage_demo},
+	{"synth", "write a synthetic scene, garment and ground truth", rx_cmd_synth,
+	 rx_usage_synth},
+	{"bench", "benchmark a stage, print numbers (JSON with --json)", rx_cmd_bench,
+	 rx_usage_bench},
+	{"devices", "list the OpenCL and Vulkan devices and check each one", rx_cmd_devices,
+	 rx_usage_devices},
+};
+#define N_COMMANDS (sizeof(commands) / sizeof(commands[0]))
+
+static void usage(FILE *f)
+{
+	fprintf(f, "usage: retex COMMAND [options]   (retex COMMAND --help for its options)\n\n"
+		   "commands:\n");
+	for (size_t i = 0; i < N_COMMANDS; i++)
+		fprintf(f, "  %-9s %s\n", commands[i].name, commands[i].summary);
+	fprintf(f, "\nenvironment:\n"
+		   "  RETEX_CL_DEVICE  OpenCL device: index (as 'retex devices' lists) or name substring\n"
+		   "  RETEX_VK_DEVICE  Vulkan device: index or name substring\n"
+		   "\nexit codes: 0 success, 1 failure, 2 bad usage or bad input, 3 no usable device\n");
+}
+
+int rx_cli_usage_error(const char *cmd, const char *fmt, ...)
+{
+	va_list ap;
+
+	fprintf(stderr, "retex %s: usage error: ", cmd);
+	va_start(ap, fmt);
+	vfprintf(stderr, fmt, ap);
+	va_end(ap);
+	fprintf(stderr, " (see 'retex %s --help')\n", cmd);
+	return 2;
+}
+
+int rx_cli_fail(struct rx_ctx *ctx, enum rx_status st)
+{
+	const char *msg = rx_ctx_errmsg(ctx);
+
+	if (!msg[0])
+		msg = rx_status_str(st);
+	fprintf(stderr, "retex: error: %s\n", msg);
+	if (getenv("RETEX_DEBUG"))
+		fprintf(stderr, "retex: (%s at %s)\n", rx_status_str(st), rx_ctx_errplace(ctx));
+	switch (st) {
+	case RX_ERR_INVALID_ARG:
+	case RX_ERR_IO:
+	case RX_ERR_FORMAT:
+	case RX_ERR_LIMIT:
+	case RX_ERR_UNSUPPORTED:
+		return 2;
+	case RX_ERR_NO_DEVICE:
+	case RX_ERR_OPENCL:
+	case RX_ERR_VULKAN:
+		return 3;
+	default:
+		return 1;
+	}
+}
+
+int rx_cli_parse_long(const char *s, long lo, long hi, long *out)
+{
+	char *end;
+	long v;
+
+	if (!s || !*s)
+		return -1;
+	errno = 0;
+	v = strtol(s, &end, 10);
+	if (errno || *end || v < lo || v > hi)
+		return -1;
+	*out = v;
+	return 0;
+}
+
+int rx_cli_parse_double(const char *s, double *out)
+{
+	char *end;
+	double v;
+
+	if (!s || !*s)
+		return -1;
+	errno = 0;
+	v = strtod(s, &end);
+	if (errno || *end || v != v || v - v != 0)
+		return -1;
+	*out = v;
+	return 0;
+}
+
+int main(int argc, char **argv)
+{
+	struct rx_ctx *ctx = NULL;
+	int rc;
+
+	if (argc < 2) {
+		usage(stderr);
+		return 2;
+	}
+	if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
+		usage(stdout);
+		return 0;
+	}
+	if (!strcmp(argv[1], "--version")) {
+		printf("retex %s\n", RETEX_VERSION);
+		return 0;
+	}
+	for (size_t i = 0; i < N_COMMANDS; i++) {
+		if (strcmp(argv[1], commands[i].name))
+			continue;
+		for (int a = 2; a < argc; a++) {
+			if (!strcmp(argv[a], "--help") || !strcmp(argv[a], "-h")) {
+				commands[i].usage();
+				return 0;
+			}
+		}
+		if (rx_ctx_create(&ctx) != RX_OK) {
+			fprintf(stderr, "retex: error: out of memory\n");
+			return 1;
+		}
+		rc = commands[i].run(ctx, argc - 1, argv + 1);
+		rx_ctx_destroy(ctx);
+		return rc;
+	}
+	fprintf(stderr, "retex: error: unknown command '%s' (see 'retex --help')\n", argv[1]);
+	return 2;
+}

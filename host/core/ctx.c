@@ -1,0 +1,120 @@
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "core/ctx_impl.h"
+#include "core/embed.h"
+
+enum rx_status rx_ctx_create(struct rx_ctx **out)
+{
+	struct rx_ctx *ctx;
+
+	if (!out)
+		return RX_ERR_INVALID_ARG;
+	*out = NULL;
+	ctx = calloc(1, sizeof(*ctx));
+	if (!ctx)
+		return RX_ERR_NOMEM;
+	*out = ctx;
+	return RX_OK;
+}
+
+void rx_ctx_destroy(struct rx_ctx *ctx)
+{
+	if (!ctx)
+		return;
+	if (ctx->cl_release)
+		ctx->cl_release(ctx);
+	if (ctx->vk_release)
+		ctx->vk_release(ctx);
+	free(ctx);
+}
+
+const char *rx_ctx_errmsg(const struct rx_ctx *ctx)
+{
+	return ctx ? ctx->msg : "no context";
+}
+
+const char *rx_ctx_errplace(const struct rx_ctx *ctx)
+{
+	return ctx ? ctx->place : "";
+}
+
+enum rx_status rx_ctx_errstatus(const struct rx_ctx *ctx)
+{
+	return ctx ? ctx->status : RX_ERR_INVALID_ARG;
+}
+
+void rx_ctx_clear_error(struct rx_ctx *ctx)
+{
+	if (!ctx)
+		return;
+	ctx->status = RX_OK;
+	ctx->msg[0] = '\0';
+	ctx->place[0] = '\0';
+}
+
+enum rx_status rx_ctx_set_error(struct rx_ctx *ctx, enum rx_status st, const char *file, int line,
+				const char *fmt, ...)
+{
+	va_list ap;
+	const char *base;
+
+	if (!ctx)
+		return st;
+	va_start(ap, fmt);
+	vsnprintf(ctx->msg, sizeof(ctx->msg), fmt, ap);
+	va_end(ap);
+	/* Keep only "host/x/y.c" of the path the compiler gave. */
+	base = strstr(file, "host/");
+	if (!base)
+		base = file;
+	snprintf(ctx->place, sizeof(ctx->place), "%s:%d", base, line);
+	ctx->status = st;
+	return st;
+}
+
+void rx_ctx_prefix_error(struct rx_ctx *ctx, const char *fmt, ...)
+{
+	char prefix[512];
+	char old[RX_MSG_MAX];
+	va_list ap;
+
+	if (!ctx)
+		return;
+	va_start(ap, fmt);
+	vsnprintf(prefix, sizeof(prefix), fmt, ap);
+	va_end(ap);
+	memcpy(old, ctx->msg, sizeof(old));
+	/* A message cut at RX_MSG_MAX is still useful; the check only quiets gcc. */
+	if (snprintf(ctx->msg, sizeof(ctx->msg), "%s%s", prefix, old) < 0)
+		ctx->msg[0] = '\0';
+}
+
+void *rx_alloc_array(size_t n, size_t size)
+{
+	size_t bytes;
+
+	if (rx_mul_size(n, size, &bytes))
+		return NULL;
+	return calloc(bytes ? bytes : 1, 1);
+}
+
+double rx_now_ms(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
+}
+
+const struct rx_embedded *rx_embedded_find(const struct rx_embedded *const *table,
+					   const char *name)
+{
+	for (; *table; table++)
+		if (strcmp((*table)->name, name) == 0)
+			return *table;
+	return NULL;
+}

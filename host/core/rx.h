@@ -1,0 +1,84 @@
+/*
+ * retex core: the status codes shared by every stage and backend, the library
+ * context that keeps the last error message, and the small helpers every stage
+ * uses (checked sizes, timing).
+ *
+ * Conventions for the whole library:
+ *  - every fallible call returns enum rx_status; RX_OK is 0, errors negative;
+ *  - on error the context holds a one-line message (rx_ctx_errmsg) naming what
+ *    failed, and the library never exits or aborts;
+ *  - each header states who owns every buffer it hands out.
+ */
+#ifndef RX_CORE_RX_H
+#define RX_CORE_RX_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+enum rx_status {
+	RX_OK = 0,
+	RX_ERR_INVALID_ARG = -1,   /* caller passed something meaningless */
+	RX_ERR_NOMEM = -2,         /* allocation failed */
+	RX_ERR_IO = -3,            /* a file could not be read or written */
+	RX_ERR_FORMAT = -4,        /* an input file is malformed or inconsistent */
+	RX_ERR_LIMIT = -5,         /* an input is beyond a documented limit */
+	RX_ERR_UNSUPPORTED = -6,   /* valid, but not something retex handles */
+	RX_ERR_NO_DEVICE = -7,     /* no OpenCL / Vulkan device matches */
+	RX_ERR_OPENCL = -8,        /* an OpenCL call failed */
+	RX_ERR_VULKAN = -9,        /* a Vulkan call failed */
+	RX_ERR_NOT_CONVERGED = -10, /* an iterative solver hit its cap */
+	RX_ERR_SINGULAR = -11,     /* a linear system has no unique solution */
+	RX_ERR_NOT_IMPLEMENTED = -12, /* a stage that is not there yet */
+	RX_ERR_INTERNAL = -13,     /* a bug in retex */
+};
+
+/* Static string for a status ("RX_ERR_IO: input/output error"). */
+const char *rx_status_str(enum rx_status st);
+
+/* Which implementation of a device stage to use. */
+enum rx_impl {
+	RX_IMPL_CPU = 0, /* the C reference */
+	RX_IMPL_OPENCL,
+	RX_IMPL_VULKAN,
+};
+const char *rx_impl_name(enum rx_impl impl);
+
+struct rx_ctx; /* opaque: last error, lazily opened devices */
+
+enum rx_status rx_ctx_create(struct rx_ctx **out);
+void rx_ctx_destroy(struct rx_ctx *ctx); /* NULL is fine */
+
+/* Last error message; "" when none. Owned by ctx, valid until the next call. */
+const char *rx_ctx_errmsg(const struct rx_ctx *ctx);
+/* Source place (file:line) of the last error; "" when none. */
+const char *rx_ctx_errplace(const struct rx_ctx *ctx);
+/* Status of the last error (RX_OK when none). */
+enum rx_status rx_ctx_errstatus(const struct rx_ctx *ctx);
+void rx_ctx_clear_error(struct rx_ctx *ctx);
+
+/* Records an error and returns st, so call sites read
+ *	return rx_error(ctx, RX_ERR_FORMAT, "%s: width: must be > 0", path); */
+enum rx_status rx_ctx_set_error(struct rx_ctx *ctx, enum rx_status st, const char *file, int line,
+				const char *fmt, ...) __attribute__((format(printf, 5, 6)));
+#define rx_error(ctx, st, ...) rx_ctx_set_error((ctx), (st), __FILE__, __LINE__, __VA_ARGS__)
+/* Prefixes the current message with more context ("scene.json: " + msg). */
+void rx_ctx_prefix_error(struct rx_ctx *ctx, const char *fmt, ...)
+	__attribute__((format(printf, 2, 3)));
+
+/* Checked size arithmetic: return 0 and store the result, or 1 on overflow. */
+static inline int rx_mul_size(size_t a, size_t b, size_t *out)
+{
+	return __builtin_mul_overflow(a, b, out);
+}
+static inline int rx_add_size(size_t a, size_t b, size_t *out)
+{
+	return __builtin_add_overflow(a, b, out);
+}
+/* calloc-like allocation of n*size bytes with the overflow check; NULL on
+ * overflow or failure. Free with free(). */
+void *rx_alloc_array(size_t n, size_t size);
+
+/* Monotonic clock in milliseconds. */
+double rx_now_ms(void);
+
+#endif

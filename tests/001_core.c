@@ -1,0 +1,77 @@
+/* Core: status strings, context error messages, checked sizes, fs writes. */
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "core/fs.h"
+#include "core/image.h"
+#include "rxtest.h"
+
+int main(void)
+{
+	struct rx_ctx *ctx = NULL;
+	struct rx_image img;
+	size_t s;
+	char dir[] = "/tmp/rx001.XXXXXX";
+	char path[4096];
+	void *buf;
+	size_t len;
+
+	RXT_REQUIRE(rx_ctx_create(&ctx) == RX_OK, "context");
+	RXT_CHECK(strcmp(rx_ctx_errmsg(ctx), "") == 0, "fresh context has no message");
+	for (int st = RX_OK; st >= RX_ERR_INTERNAL; st--)
+		RXT_CHECK(strncmp(rx_status_str((enum rx_status)st), "RX_", 3) == 0,
+			  "status %d has a name", st);
+	RXT_CHECK(rx_error(ctx, RX_ERR_FORMAT, "x.json: width: %d", -1) == RX_ERR_FORMAT, "ret");
+	RXT_CHECK(strcmp(rx_ctx_errmsg(ctx), "x.json: width: -1") == 0, "msg %s",
+		  rx_ctx_errmsg(ctx));
+	RXT_CHECK(strstr(rx_ctx_errplace(ctx), "001_core.c") != NULL, "place %s",
+		  rx_ctx_errplace(ctx));
+	rx_ctx_prefix_error(ctx, "scene: ");
+	RXT_CHECK(strcmp(rx_ctx_errmsg(ctx), "scene: x.json: width: -1") == 0, "prefix");
+
+	RXT_CHECK(rx_mul_size(SIZE_MAX / 2, 3, &s) != 0, "overflow detected");
+	RXT_CHECK(rx_mul_size(1000, 1000, &s) == 0 && s == 1000000, "product");
+	RXT_CHECK(rx_alloc_array(SIZE_MAX / 4, 8) == NULL, "overflowing alloc refused");
+	RXT_CHECK(rx_image_alloc(ctx, &img, RX_IMAGE_MAX_SIDE + 1, 4, 1, RX_PIX_U8) == RX_ERR_LIMIT,
+		  "oversized image refused");
+	RXT_OK(ctx, rx_image_alloc(ctx, &img, 7, 5, 3, RX_PIX_U16));
+	RXT_CHECK(rx_image_bytes(&img) == 7 * 5 * 3 * 2, "bytes");
+	rx_image_free(&img);
+
+	RXT_REQUIRE(mkdtemp(dir) != NULL, "tmpdir");
+	RXT_OK(ctx, rx_fs_join(ctx, path, sizeof(path), dir, "a/b/c"));
+	RXT_OK(ctx, rx_fs_mkdir_p(ctx, path));
+	RXT_OK(ctx, rx_fs_join(ctx, path, sizeof(path), dir, "a/b/c/f.txt"));
+	RXT_OK(ctx, rx_fs_write(ctx, path, "hello", 5));
+	RXT_OK(ctx, rx_fs_read(ctx, path, 100, &buf, &len));
+	RXT_CHECK(len == 5 && memcmp(buf, "hello", 5) == 0, "roundtrip");
+	free(buf);
+	RXT_CHECK(rx_fs_read(ctx, path, 4, &buf, &len) == RX_ERR_LIMIT, "size limit");
+	{
+		/* A staged folder appears whole and replaces the old one. */
+		struct rx_fs_stage stg;
+		char final[4096], f2[4096];
+		struct stat sb;
+		RXT_OK(ctx, rx_fs_join(ctx, final, sizeof(final), dir, "bundle"));
+		RXT_OK(ctx, rx_fs_stage_begin(ctx, final, &stg));
+		RXT_CHECK(stat(final, &sb) != 0, "final absent while staging");
+		RXT_OK(ctx, rx_fs_join(ctx, f2, sizeof(f2), stg.tmp, "x"));
+		RXT_OK(ctx, rx_fs_write(ctx, f2, "1", 1));
+		RXT_OK(ctx, rx_fs_stage_commit(ctx, &stg));
+		RXT_OK(ctx, rx_fs_stage_begin(ctx, final, &stg));
+		RXT_OK(ctx, rx_fs_join(ctx, f2, sizeof(f2), stg.tmp, "y"));
+		RXT_OK(ctx, rx_fs_write(ctx, f2, "2", 1));
+		RXT_OK(ctx, rx_fs_stage_commit(ctx, &stg));
+		RXT_OK(ctx, rx_fs_join(ctx, f2, sizeof(f2), final, "x"));
+		RXT_CHECK(stat(f2, &sb) != 0, "old content replaced");
+		RXT_OK(ctx, rx_fs_join(ctx, f2, sizeof(f2), final, "y"));
+		RXT_CHECK(stat(f2, &sb) == 0, "new content there");
+		RXT_OK(ctx, rx_fs_stage_begin(ctx, final, &stg));
+		rx_fs_stage_abort(&stg);
+		RXT_CHECK(stat(stg.tmp, &sb) != 0 || stg.tmp[0] == 0, "abort removes staging");
+	}
+	RXT_OK(ctx, rx_fs_remove_tree(ctx, dir));
+	rx_ctx_destroy(ctx);
+	return rxt_done();
+}

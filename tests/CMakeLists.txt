@@ -1,0 +1,19 @@
+# Every tests/NNN_name.c is one test program and one ctest test (numbered as
+# in VkFFT's suite). A program exits 0 on pass, 77 to skip (with a message on
+# why), anything else on failure.
+file(GLOB RX_TEST_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/[0-9][0-9][0-9]_*.c)
+set(RX_TEST_ENV
+  "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl-cache"
+  "RETEX_BIN=$<TARGET_FILE:retex>"
+  "RETEX_SOURCE_DIR=${CMAKE_SOURCE_DIR}"
+  "RETEX_PHOTOS=${CMAKE_SOURCE_DIR}/../shared/photos"
+  "RETEX_TEST_VALIDATION=1")
+foreach(src ${RX_TEST_SRC})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(test_${name} ${src})
+  target_link_libraries(test_${name} PRIVATE retexlib)
+  add_test(NAME ${name} COMMAND test_${name})
+  set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600
+                       ENVIRONMENT "${RX_TEST_ENV}"
+                       WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endforeach()
