@@ -1,15 +1,52 @@
+/* retex bench STAGE: run a benchmark, print numbers. */
 #include <stdio.h>
+#include <string.h>
 
+#include "bench/bench.h"
 #include "cli/cli.h"
 
 void rx_usage_bench(void)
 {
-	printf("usage: retex bench\n");
+	printf("usage: retex bench STAGE [--json] [--runs N] [--warmup N]\n"
+	       "\n"
+	       "Runs each implementation of the stage's cases --warmup times untimed, then --runs\n"
+	       "times, and prints the median. With --json: one JSON object on stdout,\n"
+	       "{\"bench\", \"device\": {\"opencl\", \"vulkan\", \"cpus\"}, \"results\": [{\"case\",\n"
+	       "\"impl\", \"median_ms\", \"runs\", ...}]}. Benchmarks measure; they never judge.\n"
+	       "\n"
+	       "stages:\n");
+	for (const struct rx_bench_def *d = rx_bench_defs; d->stage; d++)
+		printf("  %-10s %s\n", d->stage, d->summary);
 }
 
 int rx_cmd_bench(struct rx_ctx *ctx, int argc, char **argv)
 {
-	(void)argc;
-	(void)argv;
-	return rx_cli_fail(ctx, rx_error(ctx, RX_ERR_NOT_IMPLEMENTED, "bench: not built yet"));
+	struct rx_bench_opts o = {5, 1, 0};
+	const char *stage = NULL;
+	long n;
+	enum rx_status st;
+
+	for (int i = 1; i < argc; i++) {
+		if (!strcmp(argv[i], "--json")) {
+			o.json = 1;
+		} else if (!strcmp(argv[i], "--runs")) {
+			if (rx_cli_parse_long(i + 1 < argc ? argv[i + 1] : NULL, 1, 1000, &n))
+				return rx_cli_usage_error("bench", "--runs takes 1..1000");
+			o.runs = (int)n;
+			i++;
+		} else if (!strcmp(argv[i], "--warmup")) {
+			if (rx_cli_parse_long(i + 1 < argc ? argv[i + 1] : NULL, 0, 100, &n))
+				return rx_cli_usage_error("bench", "--warmup takes 0..100");
+			o.warmup = (int)n;
+			i++;
+		} else if (argv[i][0] == '-' || stage) {
+			return rx_cli_usage_error("bench", "unexpected '%s'", argv[i]);
+		} else {
+			stage = argv[i];
+		}
+	}
+	if (!stage)
+		return rx_cli_usage_error("bench", "name a stage");
+	st = rx_bench_main(ctx, stage, &o);
+	return st == RX_OK ? 0 : rx_cli_fail(ctx, st);
 }

@@ -1,6 +1,6 @@
 /*
  * OpenCL plumbing: device choice, one context and queue per rx_ctx, programs
- * built from the embedded kernels (kernels/*.cl) once per context, and error
+ * built from the embedded kernels (kernels/NAME.cl) once per context, and error
  * reporting that names the call, the error and the place.
  *
  * Device choice: RETEX_CL_DEVICE (an index into rx_cl_list's order, or a

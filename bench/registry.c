@@ -1,0 +1,9 @@
+/* Every `retex bench STAGE`; one line per benchmark file. */
+#include "bench/bench.h"
+
+enum rx_status rx_bench_synth(struct rx_bench *b);
+
+const struct rx_bench_def rx_bench_defs[] = {
+	{"synth", "generate one scene (cases tshirt, longsleeve, pants)", rx_bench_synth},
+	{0, 0, 0},
+};
