@@ -1,0 +1,27 @@
+/* Internal to host/io: what the scene, garment and truth readers and
+ * writers share. */
+#ifndef RX_IO_BUNDLE_IMPL_H
+#define RX_IO_BUNDLE_IMPL_H
+
+#include "io/bundle.h"
+
+#define RX_PATH_MAX 4096
+
+/* "8-bit 3-channel" for messages; buf of at least 32 bytes. */
+const char *rx_bundle_pixdesc(char *buf, size_t n, enum rx_pixtype type, int channels);
+
+/* Reads the PNG/JPEG at path into out and checks its sample type and
+ * channels (channels 0: any) and, when w > 0, its size against w × h, which
+ * size_from names ("scene.json says"). A file that cannot be read or decoded is
+ * reported as "json_file: field: <why>". */
+enum rx_status rx_bundle_read_image(struct rx_ctx *ctx, const char *json_file, const char *field,
+                                    const char *path, enum rx_pixtype type, int channels, int w,
+                                    int h, const char *size_from, struct rx_image *out);
+
+/* Writer-side check that img is type × channels and, when w > 0, w × h;
+ * RX_ERR_INVALID_ARG naming what ("scene depth") otherwise. */
+enum rx_status rx_bundle_check_image(struct rx_ctx *ctx, const char *what,
+                                     const struct rx_image *img, enum rx_pixtype type, int channels,
+                                     int w, int h);
+
+#endif
