@@ -8,6 +8,11 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+// The core headers have no extern "C" guards of their own (they are C
+// headers); without this their functions would be looked up as C++ names.
+extern "C" {
+#include "core/image.h"
+}
 #include "core/cvwrap.h"
 
 namespace {
