@@ -8,6 +8,12 @@
  * caller frees them with the matching rx_*_free. Writers never leave a
  * half-written bundle: they write into a staging folder and rename it into
  * place only when every file is complete.
+ *
+ * Readers ignore JSON keys they do not know (forward compatibility), except
+ * in scene.json "joints", where an unknown joint name is an error. Errors are
+ * RX_ERR_FORMAT (malformed), RX_ERR_LIMIT (beyond a limit below),
+ * RX_ERR_UNSUPPORTED (another version), RX_ERR_IO (a file cannot be read),
+ * with a one-line message naming the file and the field.
  */
 #ifndef RX_IO_BUNDLE_H
 #define RX_IO_BUNDLE_H
@@ -39,7 +45,8 @@ enum rx_garment_type {
 	RX_GARMENT_PANTS,
 };
 const char *rx_garment_type_name(enum rx_garment_type t); /* "tshirt", ...; "" for NONE */
-/* Parses a type name; RX_ERR_INVALID_ARG (with message) for an unknown one. */
+/* Parses a type name; RX_ERR_INVALID_ARG (with message) for an unknown one
+ * (the bundle readers report unknown types as RX_ERR_FORMAT). */
 enum rx_status rx_garment_type_parse(struct rx_ctx *ctx, const char *s, enum rx_garment_type *out);
 
 struct rx_intrinsics {
@@ -86,7 +93,9 @@ struct rx_truth {
 #define RX_IMAGE_FILE_MAX_BYTES (256u << 20) /* one image file */
 #define RX_LANDMARKS_MAX 1024
 
-/* Readers: dir is the bundle folder. On error *out is left empty (freed). */
+/* Readers: dir is the bundle folder. On error *out is left empty (freed).
+ * rx_garment_read accepts an 8-bit gray, RGB or RGBA photo and converts it
+ * to RGB (gray replicated, alpha dropped). */
 enum rx_status rx_scene_read(struct rx_ctx *ctx, const char *dir, struct rx_scene *out);
 enum rx_status rx_garment_read(struct rx_ctx *ctx, const char *dir, struct rx_garment *out);
 /* The truth's uv must be the scene's size: pass the scene's width and height. */
@@ -95,7 +104,8 @@ enum rx_status rx_truth_read(struct rx_ctx *ctx, const char *dir, int width, int
 
 /* Writers: create dir (replacing an existing bundle folder of that name) with
  * the JSON and image files, atomically. Optional parts with data NULL are
- * omitted. */
+ * omitted. Input the reader would refuse is refused (RX_ERR_INVALID_ARG)
+ * and nothing is written; the garment image must already be RGB. */
 enum rx_status rx_scene_write(struct rx_ctx *ctx, const char *dir, const struct rx_scene *s);
 enum rx_status rx_garment_write(struct rx_ctx *ctx, const char *dir, const struct rx_garment *g);
 enum rx_status rx_truth_write(struct rx_ctx *ctx, const char *dir, const struct rx_truth *t);
