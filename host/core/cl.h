@@ -1,11 +1,13 @@
 /*
  * OpenCL plumbing: device choice, one context and queue per rx_ctx, programs
- * built from the embedded kernels (kernels/*.cl) once per context, and error
+ * built from the embedded kernels (kernels/NAME.cl) once per context, and error
  * reporting that names the call, the error and the place.
  *
  * Device choice: RETEX_CL_DEVICE (an index into rx_cl_list's order, or a
  * case-insensitive substring of "platform: device name"); else the first GPU;
- * else the first CPU device. CPU devices are never filtered out.
+ * else the first CPU device; else the first device. CPU devices are never
+ * filtered out. A selection that matches nothing is RX_ERR_NO_DEVICE, and the
+ * message lists the devices there are.
  */
 #ifndef RX_CORE_CL_H
 #define RX_CORE_CL_H
@@ -48,6 +50,11 @@ const struct rx_cl_device_info *rx_cl_info(const struct rx_cl *cl);
  * error message and prints them to stderr. */
 enum rx_status rx_cl_program(struct rx_ctx *ctx, const char *name, const char *options,
 			     cl_program *out);
+/* Builds src (NUL-terminated OpenCL C) with options, uncached: for sources
+ * that are not embedded files and for checking the build-failure path. label
+ * names the source in messages. The caller owns *out (clReleaseProgram). */
+enum rx_status rx_cl_program_source(struct rx_ctx *ctx, const char *label, const char *src,
+				    const char *options, cl_program *out);
 /* A kernel of a built program; caller releases it with clReleaseKernel. */
 enum rx_status rx_cl_kernel(struct rx_ctx *ctx, cl_program prog, const char *kernel_name,
 			    cl_kernel *out);
