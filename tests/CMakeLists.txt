@@ -7,7 +7,7 @@ set(RX_TEST_ENV
   "RETEX_BIN=$<TARGET_FILE:retex>"
   "RETEX_SOURCE_DIR=${CMAKE_SOURCE_DIR}"
   "RETEX_PHOTOS=${CMAKE_SOURCE_DIR}/../shared/photos"
-  "RETEX_TEST_VALIDATION=1")
+  "RETEX_VK_VALIDATION=1")
 foreach(src ${RX_TEST_SRC})
   get_filename_component(name ${src} NAME_WE)
   add_executable(test_${name} ${src})

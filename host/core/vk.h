@@ -1,7 +1,7 @@
 /*
  * Vulkan plumbing: a headless instance and device (no surface), one per
  * rx_ctx, a compute-capable queue, shader modules from the embedded SPIR-V
- * (shaders/*), and small helpers for buffers and one-shot submissions.
+ * (shaders/NAME), and small helpers for buffers and one-shot submissions.
  *
  * Device choice: RETEX_VK_DEVICE (an index into rx_vk_list's order, or a
  * case-insensitive substring of the device name); else the first discrete or
