@@ -1,0 +1,287 @@
+/* Masked smoothing: the CPU reference against analytic cases, every device
+ * implementation against the reference, and argument checks. */
+#include <math.h>
+#include <string.h>
+
+#include "core/vk.h"
+#include "mesh/smooth.h"
+#include "rxtest.h"
+
+#define W 512
+#define H 424
+
+static uint32_t rng_state = 12345u;
+static uint32_t rng(void)
+{
+	rng_state = rng_state * 1664525u + 1013904223u;
+	return rng_state >> 8;
+}
+
+/* Depth-like: a smooth surface in mm with scattered and blocky holes (0). */
+static void make_depth(struct rx_image *d)
+{
+	for (int y = 0; y < d->height; y++)
+		for (int x = 0; x < d->width; x++) {
+			double v = 1500 + 400 * sin(x / 40.0) * cos(y / 30.0) + (rng() % 21) - 10;
+			int hole = rng() % 20 == 0 || (x > 200 && x < 230 && y > 100 && y < 140);
+			*rx_image_u16(d, x, y) = hole ? 0 : (uint16_t)v;
+		}
+}
+
+/* An ellipse with a wavy border and a round hole inside. */
+static void make_mask(struct rx_image *m)
+{
+	for (int y = 0; y < m->height; y++)
+		for (int x = 0; x < m->width; x++) {
+			double dx = (x - m->width * 0.5) / (m->width * 0.4);
+			double dy = (y - m->height * 0.5) / (m->height * 0.42);
+			double a = atan2(dy, dx), r = sqrt(dx * dx + dy * dy);
+			double hx = x - m->width * 0.6, hy = y - m->height * 0.45;
+			int in = r < 1.0 + 0.08 * sin(7 * a) + 0.03 * cos(23 * a);
+			in = in && hx * hx + hy * hy > 25.0 * 25.0;
+			*rx_image_u8(m, x, y) = in ? (uint8_t)(1 + rng() % 255) : 0;
+		}
+}
+
+/* IR-like: positive intensities. */
+static void make_ir(struct rx_image *f)
+{
+	for (int y = 0; y < f->height; y++)
+		for (int x = 0; x < f->width; x++)
+			*rx_image_f32(f, x, y) =
+			        (float)(0.2 + 0.3 * (1 + sin(x / 17.0 + y / 23.0)) +
+			                0.05 * (rng() % 1000) / 1000.0);
+}
+
+static int valid_px(const struct rx_image *src, const struct rx_image *mask, int x, int y)
+{
+	if (mask && !*rx_image_u8(mask, x, y))
+		return 0;
+	return src->type != RX_PIX_U16 || *rx_image_u16(src, x, y) != 0;
+}
+
+/* Compares a device result with the reference: relative error over valid
+ * pixels, exact zeros elsewhere. */
+static void compare(const char *what, const struct rx_image *src, const struct rx_image *mask,
+                    const struct rx_image *got, const struct rx_image *ref)
+{
+	double worst = 0;
+	long nonzero = 0, n_valid = 0;
+
+	for (int y = 0; y < src->height; y++)
+		for (int x = 0; x < src->width; x++) {
+			float g = *rx_image_f32(got, x, y), r = *rx_image_f32(ref, x, y);
+			if (!valid_px(src, mask, x, y)) {
+				nonzero += g != 0.0f || r != 0.0f;
+				continue;
+			}
+			n_valid++;
+			double e = fabs((double)g - r) / fmax(fabs((double)r), 1e-30);
+			if (!(e <= worst)) /* NaN counts as worst */
+				worst = isnan(e) ? INFINITY : e;
+		}
+	RXT_CHECK(worst <= 1e-4, "%s: max relative error %.3g over %ld valid pixels", what, worst,
+	          n_valid);
+	RXT_CHECK(nonzero == 0, "%s: %ld invalid pixels are not 0", what, nonzero);
+	fprintf(stderr, "%s: max rel err %.3g over %ld valid pixels\n", what, worst, n_valid);
+}
+
+/* The reference on analytic inputs: constants stay constant up to mask
+ * edges (the point of normalising), linear ramps stay linear where the whole
+ * window is valid. */
+static void check_reference(struct rx_ctx *ctx, struct rx_smooth *cpu, const struct rx_image *mask)
+{
+	struct rx_image c, ramp, out;
+	const int r = 8; /* ceil(3 * 2.5) */
+	double worst = 0;
+	long checked = 0;
+
+	RXT_OK(ctx, rx_image_alloc(ctx, &c, W, H, 1, RX_PIX_U16));
+	make_depth(&c);
+	for (size_t i = 0; i < (size_t)W * H; i++)
+		if (((uint16_t *)c.data)[i])
+			((uint16_t *)c.data)[i] = 1000;
+	RXT_OK(ctx, rx_smooth_masked(cpu, &c, mask, 2.5f, &out));
+	for (int y = 0; out.data && y < H; y++)
+		for (int x = 0; x < W; x++)
+			if (valid_px(&c, mask, x, y))
+				worst = fmax(worst, fabs(*rx_image_f32(&out, x, y) - 1000.0));
+	RXT_CHECK(worst < 1e-3, "constant 1000 stays constant inside the mask: off by %g", worst);
+	rx_image_free(&out);
+	rx_image_free(&c);
+
+	worst = 0;
+	RXT_OK(ctx, rx_image_alloc(ctx, &ramp, W, H, 1, RX_PIX_F32));
+	for (int y = 0; y < H; y++)
+		for (int x = 0; x < W; x++)
+			*rx_image_f32(&ramp, x, y) = 3.0f + 0.01f * x + 0.02f * y;
+	RXT_OK(ctx, rx_smooth_masked(cpu, &ramp, mask, 2.5f, &out));
+	for (int y = r; out.data && y < H - r; y += 3)
+		for (int x = r; x < W - r; x += 3) {
+			int whole = 1;
+			for (int dy = -r; dy <= r && whole; dy++)
+				for (int dx = -r; dx <= r && whole; dx++)
+					whole = *rx_image_u8(mask, x + dx, y + dy) != 0;
+			if (!whole)
+				continue;
+			checked++;
+			double v = *rx_image_f32(&ramp, x, y);
+			worst = fmax(worst, fabs(*rx_image_f32(&out, x, y) - v) / v);
+		}
+	RXT_CHECK(checked > 1000 && worst < 1e-6, "ramp stays linear: %ld px, rel err %g", checked,
+	          worst);
+	rx_image_free(&out);
+	rx_image_free(&ramp);
+}
+
+static void check_args(struct rx_ctx *ctx, struct rx_smooth *s, const struct rx_image *depth,
+                       const struct rx_image *mask)
+{
+	struct rx_image out = {0}, u8, rgb, small;
+	enum rx_status st;
+
+	RXT_CHECK(rx_smooth_masked(s, depth, mask, 0.0f, &out) == RX_ERR_INVALID_ARG, "sigma 0");
+	RXT_CHECK(out.data == NULL, "no output on error");
+	RXT_CHECK(rx_smooth_masked(s, depth, mask, NAN, &out) == RX_ERR_INVALID_ARG, "sigma NaN");
+	RXT_CHECK(rx_smooth_masked(s, depth, mask, -1.0f, &out) == RX_ERR_INVALID_ARG, "sigma -1");
+	st = rx_smooth_masked(s, depth, mask, 64.5f, &out);
+	RXT_CHECK(st == RX_ERR_LIMIT && strstr(rx_ctx_errmsg(ctx), "sigma"), "sigma 64.5: %s",
+	          rx_ctx_errmsg(ctx));
+	RXT_CHECK(rx_smooth_masked(s, NULL, mask, 2.0f, &out) == RX_ERR_INVALID_ARG, "NULL src");
+	RXT_CHECK(rx_smooth_masked(s, depth, mask, 2.0f, NULL) == RX_ERR_INVALID_ARG, "NULL out");
+	RXT_CHECK(rx_smooth_masked(NULL, depth, mask, 2.0f, &out) == RX_ERR_INVALID_ARG, "NULL s");
+	RXT_CHECK(rx_smooth_masked(s, depth, depth, 2.0f, &out) == RX_ERR_UNSUPPORTED,
+	          "U16 mask: %s", rx_ctx_errmsg(ctx));
+	RXT_OK(ctx, rx_image_alloc(ctx, &small, W / 2, H, 1, RX_PIX_U8));
+	st = rx_smooth_masked(s, depth, &small, 2.0f, &out);
+	RXT_CHECK(st == RX_ERR_INVALID_ARG && strstr(rx_ctx_errmsg(ctx), "sizes must match"),
+	          "mask size: %s", rx_ctx_errmsg(ctx));
+	rx_image_free(&small);
+	RXT_OK(ctx, rx_image_alloc(ctx, &u8, W, H, 1, RX_PIX_U8));
+	RXT_CHECK(rx_smooth_masked(s, &u8, mask, 2.0f, &out) == RX_ERR_UNSUPPORTED, "U8 src");
+	rx_image_free(&u8);
+	RXT_OK(ctx, rx_image_alloc(ctx, &rgb, W, H, 3, RX_PIX_F32));
+	st = rx_smooth_masked(s, &rgb, mask, 2.0f, &out);
+	RXT_CHECK(st == RX_ERR_UNSUPPORTED && strstr(rx_ctx_errmsg(ctx), "channels"),
+	          "3 channels: %s", rx_ctx_errmsg(ctx));
+	rx_image_free(&rgb);
+	RXT_CHECK(out.data == NULL, "still no output");
+}
+
+struct inputs {
+	struct rx_image depth, mask, ir, small_depth, small_mask;
+	struct rx_image ref_depth, ref_ir, ref_nomask, ref_small, ref_wide;
+};
+
+/* Runs impl on every case and compares with the references; 0 when the
+ * implementation is not available here. */
+static int run_impl(struct rx_ctx *ctx, enum rx_impl impl, struct inputs *in)
+{
+	const char *name = rx_impl_name(impl);
+	struct rx_smooth *s = NULL;
+	struct rx_image out = {0};
+	char what[96];
+	enum rx_status st;
+	double t0, best = 1e30;
+
+	st = rx_smooth_create(ctx, impl, &s);
+	if (st == RX_ERR_NO_DEVICE) {
+		fprintf(stderr, "SKIP %s: %s\n", name, rx_ctx_errmsg(ctx));
+		return 0;
+	}
+	RXT_CHECK(st == RX_OK, "%s: create: %s", name, rx_ctx_errmsg(ctx));
+	if (st != RX_OK)
+		return 1; /* counted as run: the failure above fails the test */
+	RXT_CHECK(!strcmp(rx_smooth_name(s), name), "name %s", rx_smooth_name(s));
+	const struct {
+		const char *label;
+		struct rx_image *src, *mask, *ref;
+		float sigma;
+	} cases[] = {
+	        {"depth+mask s2.5", &in->depth, &in->mask, &in->ref_depth, 2.5f},
+	        {"ir+mask s6", &in->ir, &in->mask, &in->ref_ir, 6.0f},
+	        {"depth nomask s2.5", &in->depth, NULL, &in->ref_nomask, 2.5f},
+	        {"small depth+mask s1", &in->small_depth, &in->small_mask, &in->ref_small, 1.0f},
+	        {"small depth+mask s64", &in->small_depth, &in->small_mask, &in->ref_wide, 64.0f},
+	        {"depth+mask s2.5 again", &in->depth, &in->mask, &in->ref_depth, 2.5f},
+	};
+	for (size_t c = 0; c < sizeof(cases) / sizeof(cases[0]); c++) {
+		snprintf(what, sizeof(what), "%s %s", name, cases[c].label);
+		st = rx_smooth_masked(s, cases[c].src, cases[c].mask, cases[c].sigma, &out);
+		RXT_CHECK(st == RX_OK, "%s: %s", what, rx_ctx_errmsg(ctx));
+		if (st == RX_OK)
+			compare(what, cases[c].src, cases[c].mask, &out, cases[c].ref);
+		rx_image_free(&out);
+	}
+	check_args(ctx, s, &in->depth, &in->mask);
+	for (int rep = 0; rep < 5; rep++) {
+		t0 = rx_now_ms();
+		st = rx_smooth_masked(s, &in->depth, &in->mask, 2.5f, &out);
+		best = fmin(best, rx_now_ms() - t0);
+		rx_image_free(&out);
+	}
+	fprintf(stderr, "time %s: depth 512x424 U16, sigma 2.5: best of 5 %.2f ms\n", name, best);
+	if (impl == RX_IMPL_VULKAN) {
+		struct rx_vk *vk;
+		if (rx_vk_get(ctx, &vk) == RX_OK)
+			RXT_CHECK(rx_vk_validation_count(vk) == 0,
+			          "vulkan validation messages: %lu", rx_vk_validation_count(vk));
+	}
+	rx_smooth_destroy(s);
+	return 1;
+}
+
+int main(void)
+{
+	struct rx_ctx *ctx = NULL;
+	struct rx_smooth *cpu = NULL, *bad = NULL;
+	struct inputs in;
+	int devices = 0;
+
+	memset(&in, 0, sizeof(in));
+	RXT_REQUIRE(rx_ctx_create(&ctx) == RX_OK, "context");
+	RXT_OK(ctx, rx_image_alloc(ctx, &in.depth, W, H, 1, RX_PIX_U16));
+	RXT_OK(ctx, rx_image_alloc(ctx, &in.mask, W, H, 1, RX_PIX_U8));
+	RXT_OK(ctx, rx_image_alloc(ctx, &in.ir, W, H, 1, RX_PIX_F32));
+	RXT_OK(ctx, rx_image_alloc(ctx, &in.small_depth, 100, 77, 1, RX_PIX_U16));
+	RXT_OK(ctx, rx_image_alloc(ctx, &in.small_mask, 100, 77, 1, RX_PIX_U8));
+	RXT_REQUIRE(in.depth.data && in.mask.data && in.ir.data && in.small_depth.data &&
+	                    in.small_mask.data,
+	            "inputs");
+	make_depth(&in.depth);
+	make_mask(&in.mask);
+	make_ir(&in.ir);
+	make_depth(&in.small_depth);
+	make_mask(&in.small_mask);
+
+	RXT_CHECK(rx_smooth_create(ctx, (enum rx_impl)42, &bad) == RX_ERR_INVALID_ARG,
+	          "unknown impl");
+	RXT_OK(ctx, rx_smooth_create(ctx, RX_IMPL_CPU, &cpu));
+	RXT_REQUIRE(cpu != NULL, "cpu");
+	check_reference(ctx, cpu, &in.mask);
+	check_args(ctx, cpu, &in.depth, &in.mask);
+	RXT_OK(ctx, rx_smooth_masked(cpu, &in.depth, &in.mask, 2.5f, &in.ref_depth));
+	RXT_OK(ctx, rx_smooth_masked(cpu, &in.ir, &in.mask, 6.0f, &in.ref_ir));
+	RXT_OK(ctx, rx_smooth_masked(cpu, &in.depth, NULL, 2.5f, &in.ref_nomask));
+	RXT_OK(ctx, rx_smooth_masked(cpu, &in.small_depth, &in.small_mask, 1.0f, &in.ref_small));
+	RXT_OK(ctx, rx_smooth_masked(cpu, &in.small_depth, &in.small_mask, 64.0f, &in.ref_wide));
+	RXT_REQUIRE(in.ref_depth.data && in.ref_ir.data && in.ref_nomask.data &&
+	                    in.ref_small.data && in.ref_wide.data,
+	            "references");
+	run_impl(ctx, RX_IMPL_CPU, &in); /* the reference agrees with itself, and timing */
+	devices += run_impl(ctx, RX_IMPL_OPENCL, &in);
+	devices += run_impl(ctx, RX_IMPL_VULKAN, &in);
+
+	rx_smooth_destroy(cpu);
+	{
+		struct rx_image *all[] = {
+		        &in.depth,     &in.mask,   &in.ir,         &in.small_depth, &in.small_mask,
+		        &in.ref_depth, &in.ref_ir, &in.ref_nomask, &in.ref_small,   &in.ref_wide};
+		for (size_t i = 0; i < sizeof(all) / sizeof(all[0]); i++)
+			rx_image_free(all[i]);
+	}
+	rx_ctx_destroy(ctx);
+	if (!rxt_failures && devices == 0)
+		RXT_SKIP("no device implementation ran (see SKIP lines above)");
+	return rxt_done();
+}
