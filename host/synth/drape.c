@@ -36,8 +36,10 @@ void sx_drape_init(struct sx_drape *d, const struct sx_body *b, const struct sx_
 		d->ag = fmax(b->a_chest, b->a_hip) + 0.012 * k;
 		d->bg = fmax(b->b_chest, b->b_hip) + 0.012 * k;
 		d->h_top = b->h_shoulder + 0.045 * k;
-		d->limb_off = 0.02 * k;
+		/* The tube proper (past the blend band) starts at the shoulder joint,
+		 * so the sleeve cap covers the top of the arm. */
 		d->blend = 0.05 * k;
+		d->limb_off = -d->blend;
 	}
 	d->dome_rv = 0.10 * k;
 	/* Arc length of the dome's profile: a quarter ellipse from the top of the
@@ -52,11 +54,16 @@ void sx_drape_init(struct sx_drape *d, const struct sx_body *b, const struct sx_
 	d->dome_len = d->pants ? 0 : d->dome_s[64];
 }
 
-/* Fold offset at cross-section angle theta of a level. */
+/* Fold offset at cross-section angle theta of a level: two waves of
+ * different length under a slowly varying envelope, so folds are irregular
+ * and drift a little with height, as hanging cloth does. */
 static double fold(const struct sx_drape *d, double amp, double y, double theta)
 {
-	double phase = d->fold_phase + 0.5 * sin(y / (0.3 * d->b->k) + d->fold_phase);
-	return amp * sin(d->fold_k * theta + phase);
+	double yk = y / (0.3 * d->b->k);
+	double phase = d->fold_phase + 0.5 * sin(yk + d->fold_phase);
+	double env = 0.65 + 0.35 * sin(1.7 * theta + 0.8 * yk + 2 * d->fold_phase);
+	return amp * env *
+	       (0.65 * sin(d->fold_k * theta + phase) + 0.35 * sin(1.9 * d->fold_k * theta - 1.3 * phase));
 }
 
 static sx_v3 section_point(const struct sx_drape *d, const struct sx_row *r, double theta)

@@ -177,7 +177,7 @@ enum rx_status sx_render_body(struct rx_ctx *ctx, struct sx_frame *fr, const str
 		shin = v3_len(v3_sub(b->ankle[s], b->knee[s]));
 		leg = (struct limb){b, &b->leg[s], sg, thigh, shin + 0.06 * k, b->thigh_r0,
 				    b->thigh_r1, b->shin_r1, 0, 0.05 * k};
-		st = draw(ctx, fr, limb_fn, &arm, -0.02 * k, upper + fore, steps(upper + fore, step),
+		st = draw(ctx, fr, limb_fn, &arm, 0.03 * k, upper + fore, steps(upper + fore, step),
 			  -SX_PI, SX_PI, 40, SX_MAT_SKIN);
 		if (st == RX_OK)
 			st = draw(ctx, fr, limb_fn, &hand, upper + fore - 0.01 * k,
