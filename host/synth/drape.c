@@ -63,7 +63,7 @@ static double fold(const struct sx_drape *d, double amp, double y, double theta)
 	double phase = d->fold_phase + 0.5 * sin(yk + d->fold_phase);
 	double env = 0.65 + 0.35 * sin(1.7 * theta + 0.8 * yk + 2 * d->fold_phase);
 	return amp * env *
-	       (0.65 * sin(d->fold_k * theta + phase) + 0.35 * sin(1.9 * d->fold_k * theta - 1.3 * phase));
+	       (0.7 * sin(d->fold_k * theta + phase) + 0.3 * sin(1.6 * d->fold_k * theta - 1.3 * phase));
 }
 
 static sx_v3 section_point(const struct sx_drape *d, const struct sx_row *r, double theta)
@@ -130,7 +130,8 @@ static const struct sx_row *row_get(struct sx_drape *d, double y)
 	/* Solve the fold amplitude so the quarter section is as long as the flat
 	 * half-width (bisection; length grows with amplitude). */
 	half = panel_half_width(d, y);
-	hi = d->fold_max;
+	/* Cloth lies taut over the shoulders; folds grow below them. */
+	hi = d->fold_max * (d->pants ? 1 : sx_smoothstep((y - 0.04 * d->b->k) / (0.16 * d->b->k)));
 	r->amp = 0;
 	row_table(d, r);
 	if (r->s[0][(SX_ROW_N - 1) / 2] < half && hi > 0) {
@@ -196,9 +197,12 @@ static sx_v3 top_point(struct sx_drape *d, double x, double y)
 	double a = (q[0] - s->ps[0]) * s->u[0] + (q[1] - s->ps[1]) * s->u[1];
 	double c = (q[0] - s->ps[0]) * s->n[0] + (q[1] - s->ps[1]) * s->n[1] - s->w0 / 2;
 	double w = s->w0 + (s->w1 - s->w0) * sx_clamp(a / s->len, 0, 1);
-	/* Beyond the armhole and not below the sleeve's underside: sleeve. */
-	double wt = sx_smoothstep(a / d->blend) *
-		    (1 - sx_smoothstep((c - w / 2) / (0.03 * d->b->k)));
+	/* The band straddles the armhole, so the panel's edge is drawn forward
+	 * onto the front of the sleeve instead of running round to the side of
+	 * the body first; only within the sleeve's width (c). */
+	double edge = 0.03 * d->b->k;
+	double wt = sx_smoothstep((a + d->blend) / (2 * d->blend)) *
+		    (1 - sx_smoothstep((c - w / 2) / edge)) * (1 - sx_smoothstep((-c - w / 2) / edge));
 	sx_v3 panel = panel_point(d, x, y);
 
 	if (wt <= 0)

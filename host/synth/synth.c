@@ -215,8 +215,14 @@ static enum rx_status set_landmarks(struct rx_ctx *ctx, struct sx_drape *d, cons
 		sj = (int)floor(v * fr->ss + fr->ss / 2 + 0.5);
 		if (si >= 0 && sj >= 0 && si < fr->w && sj < fr->h) {
 			size_t k = (size_t)sj * fr->w + si;
+			/* The garment there must be this landmark's own cloth, not a
+			 * sleeve or fold in front of it: its garment coordinate must
+			 * be within one scene pixel's worth of the landmark's. */
+			double tol = f->px_per_m * p.z / sc->intrinsics.fx;
 			vis = fr->mat[k] == SX_MAT_GARMENT && fabs(fr->z[k] - p.z) < 0.01 &&
-			      g->landmarks[i][1] <= fr->uv_cut_y;
+			      g->landmarks[i][1] <= fr->uv_cut_y &&
+			      hypot(fr->uv[2 * k] - g->landmarks[i][0],
+				    fr->uv[2 * k + 1] - g->landmarks[i][1]) <= tol;
 		}
 		t->landmarks[i][0] = u;
 		t->landmarks[i][1] = v;
@@ -314,6 +320,7 @@ enum rx_status rx_synth_generate(struct rx_ctx *ctx, const struct rx_synth_param
 	out->grid_w = gw;
 	out->grid_h = gh;
 	out->grid_step_px = step * f->px_per_m;
+	out->garment_px_per_m = f->px_per_m;
 	out->grid_origin_px[0] = (org[0] - f->origin[0]) * f->px_per_m;
 	out->grid_origin_px[1] = (org[1] - f->origin[1]) * f->px_per_m;
 	out->grid_xyz = rx_alloc_array((size_t)gw * gh * 3, sizeof(float));

@@ -40,6 +40,7 @@ struct rx_synth_out {
 	 * that point is on the garment. Owned; for tests of the drape. */
 	int grid_w, grid_h;
 	double grid_step_px, grid_origin_px[2];
+	double garment_px_per_m; /* scale of the garment photo */
 	float *grid_xyz;       /* grid_w * grid_h * 3 */
 	unsigned char *grid_inside;
 };
