@@ -62,8 +62,9 @@ static double fold(const struct sx_drape *d, double amp, double y, double theta)
 	double yk = y / (0.3 * d->b->k);
 	double phase = d->fold_phase + 0.5 * sin(yk + d->fold_phase);
 	double env = 0.65 + 0.35 * sin(1.7 * theta + 0.8 * yk + 2 * d->fold_phase);
+	/* Outward only: cloth does not sink into the body under it. */
 	return amp * env *
-	       (0.7 * sin(d->fold_k * theta + phase) + 0.3 * sin(1.6 * d->fold_k * theta - 1.3 * phase));
+	       (1 + 0.7 * sin(d->fold_k * theta + phase) + 0.3 * sin(1.6 * d->fold_k * theta - 1.3 * phase)) / 2;
 }
 
 static sx_v3 section_point(const struct sx_drape *d, const struct sx_row *r, double theta)

@@ -126,7 +126,8 @@ static int steps(double len, double step)
 	return n < 4 ? 4 : n;
 }
 
-enum rx_status sx_render_body(struct rx_ctx *ctx, struct sx_frame *fr, const struct sx_body *b)
+enum rx_status sx_render_body(struct rx_ctx *ctx, struct sx_frame *fr, const struct sx_body *b,
+			      int pants)
 {
 	enum rx_status st;
 	double k = b->k, step = 0.006 * k;
@@ -186,8 +187,9 @@ enum rx_status sx_render_body(struct rx_ctx *ctx, struct sx_frame *fr, const str
 			st = draw(ctx, fr, limb_fn, &leg, -0.05 * k, thigh + shin + 0.06 * k,
 				  steps(thigh + shin, step), -SX_PI, SX_PI, 48, SX_MAT_TROUSERS);
 	}
-	if (st == RX_OK) {
-		/* Pelvis in trousers, from the crotch to above the hip joints. */
+	if (st == RX_OK && !pants) {
+		/* Pelvis in trousers, from the crotch to above the hip joints (under
+		 * a trousers garment the legs alone stay, thinner than its legs). */
 		struct torso pel = {b, b->h_hip - 0.14 * k, b->h_hip + 0.12 * k, 0.004 * k};
 		st = draw(ctx, fr, torso_fn, &pel, -1.2 * SX_PI / 2, 1.2 * SX_PI / 2, 96,
 			  pel.h0, pel.h1, steps(pel.h1 - pel.h0, step), SX_MAT_TROUSERS);

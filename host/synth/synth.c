@@ -287,7 +287,7 @@ enum rx_status rx_synth_generate(struct rx_ctx *ctx, const struct rx_synth_param
 	if (tuck > 0)
 		fr.uv_cut_y = (f->L - 0.01 * b->k - tuck - f->origin[1]) * f->px_per_m;
 	sx_frame_background(&fr, wall, b->cam_h);
-	st = sx_render_body(ctx, &fr, b);
+	st = sx_render_body(ctx, &fr, b, p->type == RX_GARMENT_PANTS);
 	if (st == RX_OK && p->type == RX_GARMENT_PANTS)
 		st = render_shirt(ctx, &fr, b, p, d->h_top - 0.02 * b->k);
 	if (st != RX_OK)

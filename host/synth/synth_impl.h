@@ -247,8 +247,10 @@ typedef sx_v3 (*sx_surface_fn)(const void *arg, double s, double t);
 enum rx_status sx_surface_mesh(struct rx_ctx *ctx, sx_surface_fn fn, const void *arg, double s0,
 			       double s1, int ns, double t0, double t1, int nt,
 			       struct sx_vertex **v);
-/* Renders the body (skin, hair, trousers). */
-enum rx_status sx_render_body(struct rx_ctx *ctx, struct sx_frame *fr, const struct sx_body *b);
+/* Renders the body (skin, hair, trousers; pants = 1 leaves the pelvis to the
+ * trousers garment). */
+enum rx_status sx_render_body(struct rx_ctx *ctx, struct sx_frame *fr, const struct sx_body *b,
+			      int pants);
 
 /* ---- sensor (sensor.c): what the Kinect records of a rendered frame ---- */
 

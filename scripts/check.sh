@@ -1,0 +1,24 @@
+#!/bin/sh
+# The whole test suite, as CI runs it: dependencies, a warnings-as-errors
+# build with ctest, then the same suite in an AddressSanitizer +
+# UndefinedBehaviorSanitizer build. Run from anywhere; builds go to build/
+# and build-asan/ in the repository.
+set -eu
+cd "$(dirname "$0")/.."
+jobs=$(nproc 2>/dev/null || echo 2)
+
+sh scripts/deps.sh
+
+cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRETEX_WERROR=ON
+cmake --build build -j "$jobs"
+ctest --test-dir build --output-on-failure -j "$jobs"
+
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DRETEX_WERROR=ON -DRETEX_SANITIZE=ON
+cmake --build build-asan -j "$jobs"
+# Leaks inside the OpenCL and Vulkan drivers (not ours) are suppressed by
+# tests/lsan.supp, each entry justified there.
+LSAN_OPTIONS="suppressions=$(pwd)/tests/lsan.supp:print_suppressions=0" \
+ASAN_OPTIONS="detect_leaks=1:abort_on_error=0" \
+UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
+	ctest --test-dir build-asan --output-on-failure -j "$jobs"
+echo "check: all passed (build and build-asan)"

@@ -1,0 +1,167 @@
+/* The retex command as a user meets it: help, usage errors with exit code
+ * 2 and one line, byte-identical synth output for a seed, nothing left
+ * behind by a failed write, bench JSON of the documented shape, the demo. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+
+#include <cjson/cJSON.h>
+
+#include "core/fs.h"
+#include "rxtest.h"
+
+static char tmp[] = "/tmp/rx040.XXXXXX";
+static const char *bin;
+
+/* Runs "retex ARGS" with stdout and stderr to files; returns the exit code. */
+static int run(const char *args)
+{
+	char cmd[8192];
+	int rc;
+
+	snprintf(cmd, sizeof(cmd), "'%s' %s >'%s/out' 2>'%s/err'", bin, args, tmp, tmp);
+	rc = system(cmd);
+	return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+static char *slurp(const char *name, size_t *len)
+{
+	char path[4096];
+	void *buf = NULL;
+	size_t n = 0;
+
+	snprintf(path, sizeof(path), "%s/%s", tmp, name);
+	if (rx_fs_read(NULL, path, 64u << 20, &buf, &n) != RX_OK)
+		return NULL;
+	if (len)
+		*len = n;
+	return buf;
+}
+
+static int lines(const char *s)
+{
+	int n = 0;
+	for (; s && *s; s++)
+		n += *s == '\n';
+	return n;
+}
+
+static void same_file(const char *a, const char *b)
+{
+	size_t na, nb;
+	char *x = slurp(a, &na), *y = slurp(b, &nb);
+	RXT_CHECK(x && y && na == nb && memcmp(x, y, na) == 0, "%s and %s identical", a, b);
+	free(x);
+	free(y);
+}
+
+int main(void)
+{
+	char *out, *err;
+	char args[4096];
+	struct stat sb;
+
+	bin = getenv("RETEX_BIN");
+	if (!bin)
+		RXT_SKIP("RETEX_BIN not set (run through ctest)");
+	RXT_REQUIRE(mkdtemp(tmp) != NULL, "tmpdir");
+
+	RXT_CHECK(run("--help") == 0, "help");
+	out = slurp("out", NULL);
+	RXT_CHECK(out && strstr(out, "synth") && strstr(out, "bench") && strstr(out, "RETEX_CL_DEVICE"),
+		  "help lists commands and environment");
+	free(out);
+	RXT_CHECK(run("synth --help") == 0, "synth help");
+	RXT_CHECK(run("nosuch") == 2, "unknown command");
+
+	/* Usage errors: exit 2 and one line naming the problem. */
+	RXT_CHECK(run("synth") == 2, "synth without options");
+	err = slurp("err", NULL);
+	RXT_CHECK(err && lines(err) == 1 && strstr(err, "--garment"), "one line: %s", err);
+	free(err);
+	snprintf(args, sizeof(args), "synth --garment dress --seed 1 -o '%s/x'", tmp);
+	RXT_CHECK(run(args) == 2, "bad garment type");
+	snprintf(args, sizeof(args), "synth --garment tshirt --seed -4 -o '%s/x'", tmp);
+	RXT_CHECK(run(args) == 2, "negative seed");
+	snprintf(args, sizeof(args), "synth --garment tshirt --seed 1 --distance 12 -o '%s/x'", tmp);
+	RXT_CHECK(run(args) == 2, "distance out of range");
+	err = slurp("err", NULL);
+	RXT_CHECK(err && lines(err) == 1 && strstr(err, "distance"), "one line: %s", err);
+	free(err);
+	snprintf(args, sizeof(args), "%s/x", tmp);
+	RXT_CHECK(stat(args, &sb) != 0, "nothing written");
+
+	/* A write that cannot succeed leaves nothing behind. */
+	{
+		char file[4096];
+		snprintf(file, sizeof(file), "%s/plain", tmp);
+		RXT_OK(NULL, rx_fs_write(NULL, file, "x", 1));
+		snprintf(args, sizeof(args), "synth --garment tshirt --seed 1 -o '%s/plain/out'", tmp);
+		RXT_CHECK(run(args) != 0, "output under a regular file fails");
+		err = slurp("err", NULL);
+		RXT_CHECK(err && lines(err) == 1, "one line: %s", err);
+		free(err);
+	}
+
+	/* Same seed, same bytes, through the files. */
+	for (int i = 0; i < 2; i++) {
+		snprintf(args, sizeof(args), "synth --garment longsleeve --seed 5 -o '%s/s%d'", tmp, i);
+		RXT_CHECK(run(args) == 0, "synth %d", i);
+	}
+	{
+		static const char *files[] = {"scene/scene.json", "scene/color.png", "scene/depth.png",
+					      "scene/ir.png", "scene/mask.png", "garment/garment.json",
+					      "garment/image.png", "garment/mask.png", "truth/truth.json",
+					      "truth/uv.pfm"};
+		for (size_t i = 0; i < sizeof(files) / sizeof(files[0]); i++) {
+			char a[256], b[256];
+			snprintf(a, sizeof(a), "s0/%s", files[i]);
+			snprintf(b, sizeof(b), "s1/%s", files[i]);
+			same_file(a, b);
+		}
+	}
+
+	/* Bench JSON has the documented shape. */
+	RXT_CHECK(run("bench synth --json --runs 1 --warmup 0") == 0, "bench synth");
+	out = slurp("out", NULL);
+	{
+		cJSON *j = out ? cJSON_Parse(out) : NULL, *res, *dev;
+		RXT_CHECK(j != NULL, "bench output is JSON: %s", out ? out : "(none)");
+		dev = cJSON_GetObjectItemCaseSensitive(j, "device");
+		res = cJSON_GetObjectItemCaseSensitive(j, "results");
+		RXT_CHECK(cJSON_IsString(cJSON_GetObjectItemCaseSensitive(j, "bench")), "bench");
+		RXT_CHECK(cJSON_IsString(cJSON_GetObjectItemCaseSensitive(dev, "opencl")) &&
+				  cJSON_IsString(cJSON_GetObjectItemCaseSensitive(dev, "vulkan")) &&
+				  cJSON_IsNumber(cJSON_GetObjectItemCaseSensitive(dev, "cpus")),
+			  "device");
+		RXT_CHECK(cJSON_GetArraySize(res) == 6, "6 results");
+		for (int i = 0; i < cJSON_GetArraySize(res); i++) {
+			cJSON *r = cJSON_GetArrayItem(res, i);
+			cJSON *ms = cJSON_GetObjectItemCaseSensitive(r, "median_ms");
+			RXT_CHECK(cJSON_IsString(cJSON_GetObjectItemCaseSensitive(r, "case")) &&
+					  cJSON_IsString(cJSON_GetObjectItemCaseSensitive(r, "impl")) &&
+					  cJSON_IsNumber(ms) && ms->valuedouble > 0 &&
+					  cJSON_IsNumber(cJSON_GetObjectItemCaseSensitive(r, "runs")),
+				  "result %d", i);
+		}
+		cJSON_Delete(j);
+	}
+	free(out);
+	RXT_CHECK(run("bench nosuch") == 2, "unknown bench");
+
+	snprintf(args, sizeof(args), "demo -o '%s/demo'", tmp);
+	RXT_CHECK(run(args) == 0, "demo");
+	out = slurp("out", NULL);
+	RXT_CHECK(out && strstr(out, "sheet.png") && strstr(out, "not built yet"), "demo says: %s",
+		  out ? out : "");
+	free(out);
+	{
+		char p[4096];
+		snprintf(p, sizeof(p), "%s/demo/sheet.png", tmp);
+		RXT_CHECK(stat(p, &sb) == 0 && sb.st_size > 10000, "sheet written");
+	}
+	rx_fs_remove_tree(NULL, tmp);
+	return rxt_done();
+}
