@@ -31,11 +31,19 @@ static int rxt_checks;
 			  rx_ctx_errmsg(ctx));                                                    \
 	} while (0)
 
+/* cond is evaluated once: it is often a call (rx_ctx_create) whose second
+ * evaluation would leak the first result. */
 #define RXT_REQUIRE(cond, ...)                                                                    \
 	do {                                                                                      \
-		RXT_CHECK(cond, __VA_ARGS__);                                                     \
-		if (!(cond))                                                                      \
+		int rxt_ok_ = !!(cond);                                                           \
+		rxt_checks++;                                                                     \
+		if (!rxt_ok_) {                                                                   \
+			rxt_failures++;                                                           \
+			fprintf(stderr, "%s:%d: FAIL: %s: ", __FILE__, __LINE__, #cond);          \
+			fprintf(stderr, __VA_ARGS__);                                             \
+			fputc('\n', stderr);                                                      \
 			return rxt_done();                                                        \
+		}                                                                                 \
 	} while (0)
 
 #define RXT_SKIP(...)                                                                             \
