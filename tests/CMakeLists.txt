@@ -7,7 +7,9 @@ set(RX_TEST_ENV
   "RETEX_BIN=$<TARGET_FILE:retex>"
   "RETEX_SOURCE_DIR=${CMAKE_SOURCE_DIR}"
   "RETEX_PHOTOS=${CMAKE_SOURCE_DIR}/../shared/photos"
-  "RETEX_VK_VALIDATION=1")
+  "RETEX_VK_VALIDATION=1"
+  # Only read by sanitizer builds: third-party driver leaks, see lsan.supp.
+  "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 foreach(src ${RX_TEST_SRC})
   get_filename_component(name ${src} NAME_WE)
   add_executable(test_${name} ${src})
