@@ -32,7 +32,7 @@ static int rxt_checks;
 	} while (0)
 
 /* cond is evaluated once: it may have effects (mkdtemp fills its template,
- * so a second call fails). */
+ * rx_ctx_create allocates), so a second evaluation would fail or leak. */
 #define RXT_REQUIRE(cond, ...)                                                                    \
 	do {                                                                                      \
 		int rxt_ok_ = !!(cond);                                                           \
