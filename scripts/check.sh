@@ -15,9 +15,6 @@ ctest --test-dir build --output-on-failure -j "$jobs"
 
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DRETEX_WERROR=ON -DRETEX_SANITIZE=ON
 cmake --build build-asan -j "$jobs"
-# Leaks inside the OpenCL and Vulkan drivers (not ours) are suppressed by
-# tests/lsan.supp, each entry justified there.
-LSAN_OPTIONS="suppressions=$(pwd)/tests/lsan.supp:print_suppressions=0" \
 ASAN_OPTIONS="detect_leaks=1:abort_on_error=0" \
 UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
 	ctest --test-dir build-asan --output-on-failure -j "$jobs"
