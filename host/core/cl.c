@@ -192,31 +192,6 @@ static const char *type_name(const struct rx_cl_device_info *i)
 	return i->is_gpu ? "GPU" : i->is_cpu ? "CPU" : "other";
 }
 
-/* Case-insensitive strstr (strcasestr is a GNU extension). */
-static int contains_ci(const char *hay, const char *needle)
-{
-	size_t n = strlen(needle);
-
-	for (; *hay; hay++) {
-		size_t i = 0;
-		while (i < n && hay[i] &&
-		       tolower((unsigned char)hay[i]) == tolower((unsigned char)needle[i]))
-			i++;
-		if (i == n)
-			return 1;
-	}
-	return n == 0;
-}
-
-static int all_digits(const char *s)
-{
-	if (!*s)
-		return 0;
-	for (; *s; s++)
-		if (!isdigit((unsigned char)*s))
-			return 0;
-	return 1;
-}
 
 /* Picks a device by RETEX_CL_DEVICE or by type preference. */
 static enum rx_status choose(struct rx_ctx *ctx, const struct cl_dev *d, size_t n, size_t *pick)
@@ -229,8 +204,8 @@ static enum rx_status choose(struct rx_ctx *ctx, const struct cl_dev *d, size_t 
 	if (env && *env) {
 		for (size_t i = 0; i < n; i++) {
 			snprintf(full, sizeof(full), "%s: %s", d[i].info.platform, d[i].info.name);
-			if (all_digits(env) ? strtoul(env, NULL, 10) == i
-			                    : contains_ci(full, env)) {
+			if (rx_str_is_index(env) ? strtoul(env, NULL, 10) == i
+			                    : rx_str_contains_ci(full, env)) {
 				*pick = i;
 				return RX_OK;
 			}

@@ -78,6 +78,12 @@ static inline int rx_add_size(size_t a, size_t b, size_t *out)
  * overflow or failure. Free with free(). */
 void *rx_alloc_array(size_t n, size_t size);
 
+/* Device choice by environment variable: 1 when s is a non-empty run of
+ * digits (an index), and case-insensitive substring search (strcasestr is a
+ * GNU extension). */
+int rx_str_is_index(const char *s);
+int rx_str_contains_ci(const char *hay, const char *needle);
+
 /* Monotonic clock in milliseconds. */
 double rx_now_ms(void);
 

@@ -179,30 +179,6 @@ static const char *type_name(VkPhysicalDeviceType t)
 	}
 }
 
-static int contains_ci(const char *hay, const char *needle)
-{
-	size_t n = strlen(needle);
-
-	for (; *hay; hay++) {
-		size_t i = 0;
-		while (i < n && hay[i] &&
-		       tolower((unsigned char)hay[i]) == tolower((unsigned char)needle[i]))
-			i++;
-		if (i == n)
-			return 1;
-	}
-	return n == 0;
-}
-
-static int all_digits(const char *s)
-{
-	if (!*s)
-		return 0;
-	for (; *s; s++)
-		if (!isdigit((unsigned char)*s))
-			return 0;
-	return 1;
-}
 
 /* RETEX_VK_DEVICE, else the first GPU, else the first device. */
 static enum rx_status choose(struct rx_ctx *ctx, const struct rx_vk_device_info *d, uint32_t n,
@@ -215,8 +191,8 @@ static enum rx_status choose(struct rx_ctx *ctx, const struct rx_vk_device_info 
 		return rx_error(ctx, RX_ERR_NO_DEVICE, "no Vulkan device (the driver lists none)");
 	if (env && *env) {
 		for (uint32_t i = 0; i < n; i++)
-			if (all_digits(env) ? strtoul(env, NULL, 10) == i
-			                    : contains_ci(d[i].name, env)) {
+			if (rx_str_is_index(env) ? strtoul(env, NULL, 10) == i
+			                    : rx_str_contains_ci(d[i].name, env)) {
 				*pick = i;
 				return RX_OK;
 			}
