@@ -35,7 +35,7 @@ static int cmp_double(const void *a, const void *b)
 }
 
 enum rx_status rx_bench_time(struct rx_bench *b, enum rx_status (*fn)(void *arg), void *arg,
-			     struct rx_bench_result *r)
+                             struct rx_bench_result *r)
 {
 	int runs = b->opts.runs > 0 ? b->opts.runs : 5;
 	double *t = calloc((size_t)runs, sizeof(double));
@@ -80,8 +80,8 @@ enum rx_status rx_bench_add(struct rx_bench *b, const struct rx_bench_result *r)
 	}
 	b->results[b->n++] = *r;
 	if (!b->opts.json) {
-		printf("  %-16s %-10s median %10.3f ms  min %10.3f ms  (%d runs)", r->case_name, r->impl,
-		       r->median_ms, r->min_ms, r->runs);
+		printf("  %-16s %-10s median %10.3f ms  min %10.3f ms  (%d runs)", r->case_name,
+		       r->impl, r->median_ms, r->min_ms, r->runs);
 		for (int i = 0; i < r->n_metrics; i++)
 			printf("  %s=%g", r->metric_name[i], r->metric[i]);
 		printf("\n");
@@ -109,7 +109,7 @@ static void device_names(struct rx_ctx *ctx, char *cl, size_t ncl, char *vk, siz
 }
 
 static enum rx_status print_json(struct rx_bench *b, const char *stage, const char *cl,
-				 const char *vk)
+                                 const char *vk)
 {
 	cJSON *root = cJSON_CreateObject(), *dev, *res;
 	char *text;
@@ -154,8 +154,8 @@ enum rx_status rx_bench_main(struct rx_ctx *ctx, const char *stage, const struct
 		if (!strcmp(d->stage, stage))
 			def = d;
 	if (!def)
-		return rx_error(ctx, RX_ERR_INVALID_ARG, "bench: no benchmark '%s' (see 'retex bench --help')",
-				stage);
+		return rx_error(ctx, RX_ERR_INVALID_ARG,
+		                "bench: no benchmark '%s' (see 'retex bench --help')", stage);
 	device_names(ctx, cl, sizeof(cl), vk, sizeof(vk));
 	if (!b.opts.json)
 		printf("bench %s (OpenCL: %s; Vulkan: %s; %ld CPUs)\n", stage, cl, vk,

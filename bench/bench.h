@@ -35,7 +35,7 @@ struct rx_bench_opts {
 /* Times fn(arg) opts->warmup + opts->runs times; fills r's timing fields.
  * Stops at the first failing call and returns its status. */
 enum rx_status rx_bench_time(struct rx_bench *b, enum rx_status (*fn)(void *arg), void *arg,
-			     struct rx_bench_result *r);
+                             struct rx_bench_result *r);
 /* Adds a named metric to a result (ignored past RX_BENCH_MAX_METRICS). */
 void rx_bench_metric(struct rx_bench_result *r, const char *name, double value);
 /* Appends a finished result to the report. */

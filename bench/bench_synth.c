@@ -31,7 +31,7 @@ static enum rx_status run_synth(void *arg)
 enum rx_status rx_bench_synth(struct rx_bench *b)
 {
 	static const enum rx_garment_type types[] = {RX_GARMENT_TSHIRT, RX_GARMENT_LONGSLEEVE,
-						     RX_GARMENT_PANTS};
+	                                             RX_GARMENT_PANTS};
 	struct rx_ctx *ctx = rx_bench_ctx(b);
 	char tmp[] = "/tmp/retex-bench-synth.XXXXXX";
 	enum rx_status st = RX_OK;
@@ -48,7 +48,8 @@ enum rx_status rx_bench_synth(struct rx_bench *b)
 			c.ctx = ctx;
 			rx_synth_defaults(&c.p, types[t], 1);
 			c.dir = write ? tmp : NULL;
-			snprintf(r.case_name, sizeof(r.case_name), "%s", rx_garment_type_name(types[t]));
+			snprintf(r.case_name, sizeof(r.case_name), "%s",
+			         rx_garment_type_name(types[t]));
 			snprintf(r.impl, sizeof(r.impl), "%s", write ? "cpu+write" : "cpu");
 			st = rx_bench_time(b, run_synth, &c, &r);
 			if (st == RX_OK) {

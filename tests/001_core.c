@@ -21,12 +21,12 @@ int main(void)
 	RXT_CHECK(strcmp(rx_ctx_errmsg(ctx), "") == 0, "fresh context has no message");
 	for (int st = RX_OK; st >= RX_ERR_INTERNAL; st--)
 		RXT_CHECK(strncmp(rx_status_str((enum rx_status)st), "RX_", 3) == 0,
-			  "status %d has a name", st);
+		          "status %d has a name", st);
 	RXT_CHECK(rx_error(ctx, RX_ERR_FORMAT, "x.json: width: %d", -1) == RX_ERR_FORMAT, "ret");
 	RXT_CHECK(strcmp(rx_ctx_errmsg(ctx), "x.json: width: -1") == 0, "msg %s",
-		  rx_ctx_errmsg(ctx));
+	          rx_ctx_errmsg(ctx));
 	RXT_CHECK(strstr(rx_ctx_errplace(ctx), "001_core.c") != NULL, "place %s",
-		  rx_ctx_errplace(ctx));
+	          rx_ctx_errplace(ctx));
 	rx_ctx_prefix_error(ctx, "scene: ");
 	RXT_CHECK(strcmp(rx_ctx_errmsg(ctx), "scene: x.json: width: -1") == 0, "prefix");
 
@@ -34,7 +34,7 @@ int main(void)
 	RXT_CHECK(rx_mul_size(1000, 1000, &s) == 0 && s == 1000000, "product");
 	RXT_CHECK(rx_alloc_array(SIZE_MAX / 4, 8) == NULL, "overflowing alloc refused");
 	RXT_CHECK(rx_image_alloc(ctx, &img, RX_IMAGE_MAX_SIDE + 1, 4, 1, RX_PIX_U8) == RX_ERR_LIMIT,
-		  "oversized image refused");
+	          "oversized image refused");
 	RXT_OK(ctx, rx_image_alloc(ctx, &img, 7, 5, 3, RX_PIX_U16));
 	RXT_CHECK(rx_image_bytes(&img) == 7 * 5 * 3 * 2, "bytes");
 	rx_image_free(&img);

@@ -27,11 +27,11 @@ static void check_same(const struct rx_synth_out *a, const struct rx_synth_out *
 	RXT_CHECK(images_equal(&a->garment.mask, &b->garment.mask), "%s: garment mask", what);
 	RXT_CHECK(images_equal(&a->truth.uv, &b->truth.uv), "%s: uv", what);
 	RXT_CHECK(a->truth.n_landmarks == b->truth.n_landmarks &&
-			  memcmp(a->truth.landmarks, b->truth.landmarks,
-				 a->truth.n_landmarks * sizeof(*a->truth.landmarks)) == 0,
-		  "%s: truth landmarks", what);
+	                  memcmp(a->truth.landmarks, b->truth.landmarks,
+	                         a->truth.n_landmarks * sizeof(*a->truth.landmarks)) == 0,
+	          "%s: truth landmarks", what);
 	RXT_CHECK(memcmp(a->scene.joints, b->scene.joints, sizeof(a->scene.joints)) == 0,
-		  "%s: joints", what);
+	          "%s: joints", what);
 }
 
 /* Bilinear uv at scene point (x, y); 0 where it is not defined: one of the 4
@@ -46,7 +46,8 @@ static int uv_at(const struct rx_image *uv, double x, double y, double max_sprea
 		return 0;
 	for (int j = 0; j < 2; j++)
 		for (int i = 0; i < 2; i++) {
-			const float *p = rx_image_f32(uv, x0 + i, y0 + j), *q = rx_image_f32(uv, x0, y0);
+			const float *p = rx_image_f32(uv, x0 + i, y0 + j),
+			            *q = rx_image_f32(uv, x0, y0);
 			if (p[2] != 1.0f || hypot(p[0] - q[0], p[1] - q[1]) > max_spread)
 				return 0;
 		}
@@ -66,14 +67,15 @@ static int uv_at(const struct rx_image *uv, double x, double y, double max_sprea
 			const float *a = rx_image_f32(uv, x0, y0);
 			const float *b = rx_image_f32(uv, x0 + (k == 0), y0 + (k == 1));
 			const float *e = rx_image_f32(uv, x0 + 2 * (k == 0), y0 + 2 * (k == 1));
-			if (fabs(m[c] + b[c] - 2 * a[c]) > 5.0 || fabs(a[c] + e[c] - 2 * b[c]) > 5.0)
+			if (fabs(m[c] + b[c] - 2 * a[c]) > 5.0 ||
+			    fabs(a[c] + e[c] - 2 * b[c]) > 5.0)
 				return 0;
 		}
 	for (int c = 0; c < 2; c++)
 		out[c] = (1 - fx) * (1 - fy) * rx_image_f32(uv, x0, y0)[c] +
-			 fx * (1 - fy) * rx_image_f32(uv, x0 + 1, y0)[c] +
-			 (1 - fx) * fy * rx_image_f32(uv, x0, y0 + 1)[c] +
-			 fx * fy * rx_image_f32(uv, x0 + 1, y0 + 1)[c];
+		         fx * (1 - fy) * rx_image_f32(uv, x0 + 1, y0)[c] +
+		         (1 - fx) * fy * rx_image_f32(uv, x0, y0 + 1)[c] +
+		         fx * fy * rx_image_f32(uv, x0 + 1, y0 + 1)[c];
 	return 1;
 }
 
@@ -136,7 +138,7 @@ static int gcd(int a, int b)
 
 /* Distances from src to every grid node; worn = 1 uses 3D chords. */
 static void grid_dijkstra(const struct rx_synth_out *o, int src, int worn, double step_m,
-			  double *dist)
+                          double *dist)
 {
 	int w = o->grid_w, h = o->grid_h, n = w * h, nd = 0, off[64][2];
 	struct heap hp;
@@ -170,7 +172,8 @@ static void grid_dijkstra(const struct rx_synth_out *o, int src, int worn, doubl
 				double ex = a[0] - b[0], ey = a[1] - b[1], ez = a[2] - b[2];
 				len = sqrt(ex * ex + ey * ey + ez * ez);
 			} else {
-				len = step_m * sqrt((double)(off[k][0] * off[k][0] + off[k][1] * off[k][1]));
+				len = step_m *
+				      sqrt((double)(off[k][0] * off[k][0] + off[k][1] * off[k][1]));
 			}
 			if (d + len < dist[v]) {
 				dist[v] = d + len;
@@ -186,7 +189,8 @@ static int grid_node(const struct rx_synth_out *o, double px, double py)
 {
 	int i = (int)lround((px - o->grid_origin_px[0]) / o->grid_step_px);
 	int j = (int)lround((py - o->grid_origin_px[1]) / o->grid_step_px);
-	if (i < 0 || j < 0 || i >= o->grid_w || j >= o->grid_h || !o->grid_inside[j * o->grid_w + i])
+	if (i < 0 || j < 0 || i >= o->grid_w || j >= o->grid_h ||
+	    !o->grid_inside[j * o->grid_w + i])
 		return -1;
 	return j * o->grid_w + i;
 }
@@ -206,20 +210,24 @@ static void check_isometry(const struct rx_synth_out *o, const char *what)
 		grid_dijkstra(o, na, 1, step_m, d3);
 		grid_dijkstra(o, na, 0, step_m, d2);
 		for (size_t b = a + 1; b < nl; b++) {
-			int nb = grid_node(o, o->garment.landmarks[b][0], o->garment.landmarks[b][1]);
+			int nb = grid_node(o, o->garment.landmarks[b][0],
+			                   o->garment.landmarks[b][1]);
 			double r;
 			if (nb < 0 || !(d2[nb] > 0.05) || !isfinite(d3[nb]))
 				continue;
 			r = fabs(d3[nb] / d2[nb] - 1);
 			if (getenv("RX_SHOW_PAIRS") && r > 0.05)
-				fprintf(stderr, "  pair %zu-%zu: worn %.3f flat %.3f\n", a, b, d3[nb], d2[nb]);
+				fprintf(stderr, "  pair %zu-%zu: worn %.3f flat %.3f\n", a, b,
+				        d3[nb], d2[nb]);
 			sum += r;
 			worst = fmax(worst, r);
 			pairs++;
 		}
 	}
-	fprintf(stderr, "%s: worn/flat geodesic over %d landmark pairs: mean |ratio-1| %.2f%%, worst %.2f%%\n",
-		what, pairs, 100 * sum / pairs, 100 * worst);
+	fprintf(stderr,
+	        "%s: worn/flat geodesic over %d landmark pairs: mean |ratio-1| %.2f%%, worst "
+	        "%.2f%%\n",
+	        what, pairs, 100 * sum / pairs, 100 * worst);
 	RXT_CHECK(pairs >= 100, "%s: %d pairs", what, pairs);
 	RXT_CHECK(sum / pairs <= 0.05, "%s: mean stretch %.3f", what, sum / pairs);
 	free(d3);
@@ -239,22 +247,22 @@ static void check_truth(const struct rx_synth_out *o, const char *what)
 		/* A scene pixel spans about px_per_m * z / fx garment pixels (5 at
 		 * 1.8 m); more than 4 times that between neighbours is an edge. */
 		if (!uv_at(&o->truth.uv, o->truth.landmarks[i][0], o->truth.landmarks[i][1],
-			   4 * o->garment_px_per_m * 2.2 / o->scene.intrinsics.fx, uv))
+		           4 * o->garment_px_per_m * 2.2 / o->scene.intrinsics.fx, uv))
 			continue;
 		tested++;
 		e = hypot(uv[0] - o->garment.landmarks[i][0], uv[1] - o->garment.landmarks[i][1]);
 		worst = fmax(worst, e);
 		RXT_CHECK(e <= 1.5, "%s: landmark %zu: uv %.2f,%.2f vs garment %.2f,%.2f (%.2f px)",
-			  what, i, uv[0], uv[1], o->garment.landmarks[i][0], o->garment.landmarks[i][1],
-			  e);
+		          what, i, uv[0], uv[1], o->garment.landmarks[i][0],
+		          o->garment.landmarks[i][1], e);
 	}
 	fprintf(stderr, "%s: %d landmarks visible, %d checked against uv, worst %.3f px\n", what,
-		visible, tested, worst);
+	        visible, tested, worst);
 	RXT_CHECK(visible >= 12, "%s: only %d landmarks visible", what, visible);
 	/* Landmarks on fold flanks or tube sides seen obliquely are skipped above;
 	 * most must remain. */
 	RXT_CHECK(2 * tested >= visible, "%s: %d of %d visible landmarks checked", what, tested,
-		  visible);
+	          visible);
 }
 
 /* The frame looks like a Kinect v2 recording of a person at 1.4-2.2 m. */
@@ -278,9 +286,9 @@ static void check_physics(const struct rx_synth_out *o, const char *what)
 		}
 	RXT_CHECK(garment > 3000, "%s: garment covers %zu pixels", what, garment);
 	RXT_CHECK(invalid < garment / 10, "%s: %zu of %zu garment depths missing", what, invalid,
-		  garment);
+	          garment);
 	RXT_CHECK(zsum / (garment - invalid) > 1.35 && zsum / (garment - invalid) < 2.4,
-		  "%s: garment at %.2f m", what, zsum / (garment - invalid));
+	          "%s: garment at %.2f m", what, zsum / (garment - invalid));
 	RXT_CHECK(ir > garment * 9 / 10, "%s: IR lit on %zu of %zu", what, ir, garment);
 	RXT_CHECK(s->joints_present == (1u << RX_JOINT_COUNT) - 1, "%s: all joints", what);
 }
@@ -288,7 +296,7 @@ static void check_physics(const struct rx_synth_out *o, const char *what)
 int main(void)
 {
 	static const enum rx_garment_type types[] = {RX_GARMENT_TSHIRT, RX_GARMENT_LONGSLEEVE,
-						     RX_GARMENT_PANTS};
+	                                             RX_GARMENT_PANTS};
 	struct rx_ctx *ctx = NULL;
 	char dir[] = "/tmp/rx030.XXXXXX";
 	/* RX030_SEED runs the same checks on other seeds (a sweep outside CI). */
@@ -330,13 +338,15 @@ int main(void)
 		RXT_OK(ctx, rx_garment_read(ctx, path, &rg));
 		snprintf(path, sizeof(path), "%s/truth", sub);
 		RXT_OK(ctx, rx_truth_read(ctx, path, rs.width, rs.height, &rt));
-		RXT_CHECK(images_equal(&rs.color, &a.scene.color) && images_equal(&rs.depth, &a.scene.depth) &&
-				  images_equal(&rs.ir, &a.scene.ir) && images_equal(&rs.mask, &a.scene.mask),
-			  "%s: scene read back", what);
+		RXT_CHECK(images_equal(&rs.color, &a.scene.color) &&
+		                  images_equal(&rs.depth, &a.scene.depth) &&
+		                  images_equal(&rs.ir, &a.scene.ir) &&
+		                  images_equal(&rs.mask, &a.scene.mask),
+		          "%s: scene read back", what);
 		RXT_CHECK(images_equal(&rg.image, &a.garment.image) && rg.n_landmarks == 16,
-			  "%s: garment read back", what);
+		          "%s: garment read back", what);
 		RXT_CHECK(images_equal(&rt.uv, &a.truth.uv) && rt.n_landmarks == 16,
-			  "%s: truth read back", what);
+		          "%s: truth read back", what);
 		RXT_CHECK(rs.garment_type == types[t] && rg.type == types[t], "%s: types", what);
 		rx_scene_free(&rs);
 		rx_garment_free(&rg);

@@ -70,8 +70,9 @@ int main(void)
 
 	RXT_CHECK(run("--help") == 0, "help");
 	out = slurp("out", NULL);
-	RXT_CHECK(out && strstr(out, "synth") && strstr(out, "bench") && strstr(out, "RETEX_CL_DEVICE"),
-		  "help lists commands and environment");
+	RXT_CHECK(out && strstr(out, "synth") && strstr(out, "bench") &&
+	                  strstr(out, "RETEX_CL_DEVICE"),
+	          "help lists commands and environment");
 	free(out);
 	RXT_CHECK(run("synth --help") == 0, "synth help");
 	RXT_CHECK(run("nosuch") == 2, "unknown command");
@@ -85,7 +86,8 @@ int main(void)
 	RXT_CHECK(run(args) == 2, "bad garment type");
 	snprintf(args, sizeof(args), "synth --garment tshirt --seed -4 -o '%s/x'", tmp);
 	RXT_CHECK(run(args) == 2, "negative seed");
-	snprintf(args, sizeof(args), "synth --garment tshirt --seed 1 --distance 12 -o '%s/x'", tmp);
+	snprintf(args, sizeof(args), "synth --garment tshirt --seed 1 --distance 12 -o '%s/x'",
+	         tmp);
 	RXT_CHECK(run(args) == 2, "distance out of range");
 	err = slurp("err", NULL);
 	RXT_CHECK(err && lines(err) == 1 && strstr(err, "distance"), "one line: %s", err);
@@ -98,7 +100,8 @@ int main(void)
 		char file[4096];
 		snprintf(file, sizeof(file), "%s/plain", tmp);
 		RXT_OK(NULL, rx_fs_write(NULL, file, "x", 1));
-		snprintf(args, sizeof(args), "synth --garment tshirt --seed 1 -o '%s/plain/out'", tmp);
+		snprintf(args, sizeof(args), "synth --garment tshirt --seed 1 -o '%s/plain/out'",
+		         tmp);
 		RXT_CHECK(run(args) != 0, "output under a regular file fails");
 		err = slurp("err", NULL);
 		RXT_CHECK(err && lines(err) == 1, "one line: %s", err);
@@ -107,14 +110,16 @@ int main(void)
 
 	/* Same seed, same bytes, through the files. */
 	for (int i = 0; i < 2; i++) {
-		snprintf(args, sizeof(args), "synth --garment longsleeve --seed 5 -o '%s/s%d'", tmp, i);
+		snprintf(args, sizeof(args), "synth --garment longsleeve --seed 5 -o '%s/s%d'", tmp,
+		         i);
 		RXT_CHECK(run(args) == 0, "synth %d", i);
 	}
 	{
-		static const char *files[] = {"scene/scene.json", "scene/color.png", "scene/depth.png",
-					      "scene/ir.png", "scene/mask.png", "garment/garment.json",
-					      "garment/image.png", "garment/mask.png", "truth/truth.json",
-					      "truth/uv.pfm"};
+		static const char *files[] = {"scene/scene.json",  "scene/color.png",
+		                              "scene/depth.png",   "scene/ir.png",
+		                              "scene/mask.png",    "garment/garment.json",
+		                              "garment/image.png", "garment/mask.png",
+		                              "truth/truth.json",  "truth/uv.pfm"};
 		for (size_t i = 0; i < sizeof(files) / sizeof(files[0]); i++) {
 			char a[256], b[256];
 			snprintf(a, sizeof(a), "s0/%s", files[i]);
@@ -133,18 +138,20 @@ int main(void)
 		res = cJSON_GetObjectItemCaseSensitive(j, "results");
 		RXT_CHECK(cJSON_IsString(cJSON_GetObjectItemCaseSensitive(j, "bench")), "bench");
 		RXT_CHECK(cJSON_IsString(cJSON_GetObjectItemCaseSensitive(dev, "opencl")) &&
-				  cJSON_IsString(cJSON_GetObjectItemCaseSensitive(dev, "vulkan")) &&
-				  cJSON_IsNumber(cJSON_GetObjectItemCaseSensitive(dev, "cpus")),
-			  "device");
+		                  cJSON_IsString(cJSON_GetObjectItemCaseSensitive(dev, "vulkan")) &&
+		                  cJSON_IsNumber(cJSON_GetObjectItemCaseSensitive(dev, "cpus")),
+		          "device");
 		RXT_CHECK(cJSON_GetArraySize(res) == 6, "6 results");
 		for (int i = 0; i < cJSON_GetArraySize(res); i++) {
 			cJSON *r = cJSON_GetArrayItem(res, i);
 			cJSON *ms = cJSON_GetObjectItemCaseSensitive(r, "median_ms");
-			RXT_CHECK(cJSON_IsString(cJSON_GetObjectItemCaseSensitive(r, "case")) &&
-					  cJSON_IsString(cJSON_GetObjectItemCaseSensitive(r, "impl")) &&
-					  cJSON_IsNumber(ms) && ms->valuedouble > 0 &&
-					  cJSON_IsNumber(cJSON_GetObjectItemCaseSensitive(r, "runs")),
-				  "result %d", i);
+			RXT_CHECK(
+			        cJSON_IsString(cJSON_GetObjectItemCaseSensitive(r, "case")) &&
+			                cJSON_IsString(
+			                        cJSON_GetObjectItemCaseSensitive(r, "impl")) &&
+			                cJSON_IsNumber(ms) && ms->valuedouble > 0 &&
+			                cJSON_IsNumber(cJSON_GetObjectItemCaseSensitive(r, "runs")),
+			        "result %d", i);
 		}
 		cJSON_Delete(j);
 	}
@@ -155,7 +162,7 @@ int main(void)
 	RXT_CHECK(run(args) == 0, "demo");
 	out = slurp("out", NULL);
 	RXT_CHECK(out && strstr(out, "sheet.png") && strstr(out, "not built yet"), "demo says: %s",
-		  out ? out : "");
+	          out ? out : "");
 	free(out);
 	{
 		char p[4096];

@@ -11,7 +11,8 @@ void rx_usage_bench(void)
 	       "\n"
 	       "Runs each implementation of the stage's cases --warmup times untimed, then --runs\n"
 	       "times, and prints the median. With --json: one JSON object on stdout,\n"
-	       "{\"bench\", \"device\": {\"opencl\", \"vulkan\", \"cpus\"}, \"results\": [{\"case\",\n"
+	       "{\"bench\", \"device\": {\"opencl\", \"vulkan\", \"cpus\"}, \"results\": "
+	       "[{\"case\",\n"
 	       "\"impl\", \"median_ms\", \"runs\", ...}]}. Benchmarks measure; they never judge.\n"
 	       "\n"
 	       "stages:\n");

@@ -24,11 +24,11 @@ void rx_usage_demo(void)
 
 /* Stages of the pipeline not built yet, with the issue that builds them. */
 static const char *const missing[][2] = {
-	{"segment", "GrabCut garment masks and contours (issue 3)"},
-	{"register", "GMM contour registration (issue 4)"},
-	{"mesh+geodesic", "depth mesh and geodesic fields (issue 5)"},
-	{"tps", "geodesic thin-plate spline mapping (issue 6)"},
-	{"render", "IR shading and compositing on Vulkan (issue 7)"},
+        {"segment", "GrabCut garment masks and contours (issue 3)"},
+        {"register", "GMM contour registration (issue 4)"},
+        {"mesh+geodesic", "depth mesh and geodesic fields (issue 5)"},
+        {"tps", "geodesic thin-plate spline mapping (issue 6)"},
+        {"render", "IR shading and compositing on Vulkan (issue 7)"},
 };
 
 static void report_devices(struct rx_ctx *ctx)
@@ -79,7 +79,7 @@ int rx_cmd_demo(struct rx_ctx *ctx, int argc, char **argv)
 			st = rx_synth_write(ctx, sub, &out[t]);
 		if (st == RX_OK)
 			st = rx_sheet_uv(ctx, &out[t].truth.uv, out[t].garment.image.width,
-					 out[t].garment.image.height, &pics[t][0]);
+			                 out[t].garment.image.height, &pics[t][0]);
 		if (st == RX_OK)
 			st = rx_sheet_depth(ctx, &out[t].scene.depth, 1000, 4000, &pics[t][1]);
 		if (st == RX_OK)
@@ -100,7 +100,8 @@ int rx_cmd_demo(struct rx_ctx *ctx, int argc, char **argv)
 		printf("  not built yet, so not run:\n");
 		for (size_t i = 0; i < sizeof(missing) / sizeof(missing[0]); i++)
 			printf("    %-14s %s\n", missing[i][0], missing[i][1]);
-		printf("  sheet (colour | flat garment | ground-truth mapping | depth): %s\n", path);
+		printf("  sheet (colour | flat garment | ground-truth mapping | depth): %s\n",
+		       path);
 	}
 	for (int t = 0; t < 2; t++) {
 		rx_synth_free(&out[t]);

@@ -9,9 +9,11 @@ void rx_usage_synth(void)
 {
 	printf("usage: retex synth --garment tshirt|longsleeve|pants --seed N -o DIR [options]\n"
 	       "\n"
-	       "Writes DIR/scene (scene.json, color.png, depth.png, ir.png, mask.png), DIR/garment\n"
+	       "Writes DIR/scene (scene.json, color.png, depth.png, ir.png, mask.png), "
+	       "DIR/garment\n"
 	       "(garment.json, image.png, mask.png) and DIR/truth (truth.json, uv.pfm): a person\n"
-	       "facing a Kinect v2 wearing the garment, and where every garment pixel and landmark\n"
+	       "facing a Kinect v2 wearing the garment, and where every garment pixel and "
+	       "landmark\n"
 	       "lands. The same seed and options give the same bytes.\n"
 	       "\n"
 	       "options (default: drawn from the seed in the range shown):\n"
@@ -23,7 +25,8 @@ void rx_usage_synth(void)
 	       "  --size WxH           depth frame size; intrinsics scale with it (512x424)\n"
 	       "  --garment-size PX    long side of the garment photo (800)\n"
 	       "  --supersample N      colour samples per pixel side (3)\n"
-	       "  --other-texture      the worn garment wears a different texture than the photo\n");
+	       "  --other-texture      the worn garment wears a different texture than the "
+	       "photo\n");
 }
 
 static int parse_size(const char *s, int *w, int *h)
@@ -62,10 +65,12 @@ int rx_cmd_synth(struct rx_ctx *ctx, int argc, char **argv)
 		int used = 1;
 		if (!strcmp(a, "--garment")) {
 			if (!v || rx_garment_type_parse(ctx, v, &type) != RX_OK)
-				return rx_cli_usage_error("synth", "--garment takes tshirt, longsleeve or pants");
+				return rx_cli_usage_error(
+				        "synth", "--garment takes tshirt, longsleeve or pants");
 		} else if (!strcmp(a, "--seed")) {
 			if (rx_cli_parse_long(v, 0, 2147483647L, &seed))
-				return rx_cli_usage_error("synth", "--seed takes a whole number 0..2147483647");
+				return rx_cli_usage_error(
+				        "synth", "--seed takes a whole number 0..2147483647");
 		} else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
 			if (!v || !*v)
 				return rx_cli_usage_error("synth", "-o takes an output folder");
@@ -88,7 +93,8 @@ int rx_cmd_synth(struct rx_ctx *ctx, int argc, char **argv)
 		} else if (!strcmp(a, "--size")) {
 			int w, h;
 			if (parse_size(v, &w, &h))
-				return rx_cli_usage_error("synth", "--size takes WxH, each 64..4096");
+				return rx_cli_usage_error("synth",
+				                          "--size takes WxH, each 64..4096");
 			p.intrinsics.fx *= (double)w / p.width;
 			p.intrinsics.cx = (p.intrinsics.cx + 0.5) * w / p.width - 0.5;
 			p.intrinsics.fy *= (double)h / p.height;
@@ -97,7 +103,8 @@ int rx_cmd_synth(struct rx_ctx *ctx, int argc, char **argv)
 			p.height = h;
 		} else if (!strcmp(a, "--garment-size")) {
 			if (rx_cli_parse_long(v, 128, 8192, &n))
-				return rx_cli_usage_error("synth", "--garment-size takes pixels, 128..8192");
+				return rx_cli_usage_error("synth",
+				                          "--garment-size takes pixels, 128..8192");
 			p.garment_long_side = (int)n;
 		} else if (!strcmp(a, "--supersample")) {
 			if (rx_cli_parse_long(v, 1, 5, &n))

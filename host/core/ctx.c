@@ -58,7 +58,7 @@ void rx_ctx_clear_error(struct rx_ctx *ctx)
 }
 
 enum rx_status rx_ctx_set_error(struct rx_ctx *ctx, enum rx_status st, const char *file, int line,
-				const char *fmt, ...)
+                                const char *fmt, ...)
 {
 	va_list ap;
 	const char *base;
@@ -111,8 +111,7 @@ double rx_now_ms(void)
 	return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
 }
 
-const struct rx_embedded *rx_embedded_find(const struct rx_embedded *const *table,
-					   const char *name)
+const struct rx_embedded *rx_embedded_find(const struct rx_embedded *const *table, const char *name)
 {
 	for (; *table; table++)
 		if (strcmp((*table)->name, name) == 0)

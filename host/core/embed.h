@@ -14,6 +14,6 @@ extern const struct rx_embedded *const rx_shaders[];
 
 /* Looks a file up by name; NULL when there is none. */
 const struct rx_embedded *rx_embedded_find(const struct rx_embedded *const *table,
-					   const char *name);
+                                           const char *name);
 
 #endif

@@ -10,7 +10,7 @@
 #include "core/fs.h"
 
 enum rx_status rx_fs_join(struct rx_ctx *ctx, char *out, size_t outsz, const char *dir,
-			  const char *name)
+                          const char *name)
 {
 	int n = snprintf(out, outsz, "%s/%s", dir, name);
 
@@ -20,7 +20,7 @@ enum rx_status rx_fs_join(struct rx_ctx *ctx, char *out, size_t outsz, const cha
 }
 
 enum rx_status rx_fs_read(struct rx_ctx *ctx, const char *path, size_t max_bytes, void **buf,
-			  size_t *len)
+                          size_t *len)
 {
 	enum rx_status st = RX_OK;
 	FILE *f = NULL;
@@ -39,7 +39,7 @@ enum rx_status rx_fs_read(struct rx_ctx *ctx, const char *path, size_t max_bytes
 	}
 	if ((unsigned long long)sb.st_size > (unsigned long long)max_bytes) {
 		st = rx_error(ctx, RX_ERR_LIMIT, "%s: %lld bytes, over the limit of %zu", path,
-			      (long long)sb.st_size, max_bytes);
+		              (long long)sb.st_size, max_bytes);
 		goto out;
 	}
 	n = (size_t)sb.st_size;
@@ -81,7 +81,8 @@ enum rx_status rx_fs_write(struct rx_ctx *ctx, const char *path, const void *buf
 		if (w < 0) {
 			if (errno == EINTR)
 				continue;
-			st = rx_error(ctx, RX_ERR_IO, "%s: write failed: %s", path, strerror(errno));
+			st = rx_error(ctx, RX_ERR_IO, "%s: write failed: %s", path,
+			              strerror(errno));
 			goto fail;
 		}
 		done += (size_t)w;
@@ -124,11 +125,12 @@ enum rx_status rx_fs_mkdir_p(struct rx_ctx *ctx, const char *path)
 		*p = '\0';
 		if (mkdir(buf, 0777) != 0 && errno != EEXIST)
 			return rx_error(ctx, RX_ERR_IO, "%s: cannot create folder: %s", buf,
-					strerror(errno));
+			                strerror(errno));
 		*p = '/';
 	}
 	if (mkdir(buf, 0777) != 0 && errno != EEXIST)
-		return rx_error(ctx, RX_ERR_IO, "%s: cannot create folder: %s", buf, strerror(errno));
+		return rx_error(ctx, RX_ERR_IO, "%s: cannot create folder: %s", buf,
+		                strerror(errno));
 	return RX_OK;
 }
 
@@ -141,16 +143,17 @@ enum rx_status rx_fs_remove_tree(struct rx_ctx *ctx, const char *path)
 
 	if (lstat(path, &sb) != 0)
 		return errno == ENOENT ? RX_OK
-				       : rx_error(ctx, RX_ERR_IO, "%s: %s", path, strerror(errno));
+		                       : rx_error(ctx, RX_ERR_IO, "%s: %s", path, strerror(errno));
 	if (!S_ISDIR(sb.st_mode)) {
 		if (unlink(path) != 0)
 			return rx_error(ctx, RX_ERR_IO, "%s: cannot remove: %s", path,
-					strerror(errno));
+			                strerror(errno));
 		return RX_OK;
 	}
 	d = opendir(path);
 	if (!d)
-		return rx_error(ctx, RX_ERR_IO, "%s: cannot open folder: %s", path, strerror(errno));
+		return rx_error(ctx, RX_ERR_IO, "%s: cannot open folder: %s", path,
+		                strerror(errno));
 	while (st == RX_OK && (e = readdir(d)) != NULL) {
 		char child[4096];
 		if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
@@ -161,7 +164,8 @@ enum rx_status rx_fs_remove_tree(struct rx_ctx *ctx, const char *path)
 	}
 	closedir(d);
 	if (st == RX_OK && rmdir(path) != 0)
-		st = rx_error(ctx, RX_ERR_IO, "%s: cannot remove folder: %s", path, strerror(errno));
+		st = rx_error(ctx, RX_ERR_IO, "%s: cannot remove folder: %s", path,
+		              strerror(errno));
 	return st;
 }
 
@@ -191,7 +195,7 @@ enum rx_status rx_fs_stage_begin(struct rx_ctx *ctx, const char *final_dir, stru
 		return rx_error(ctx, RX_ERR_LIMIT, "output folder path too long: %s", st->final);
 	if (!mkdtemp(st->tmp)) {
 		s = rx_error(ctx, RX_ERR_IO, "%s: cannot create a staging folder: %s", st->final,
-			     strerror(errno));
+		             strerror(errno));
 		st->tmp[0] = '\0';
 		return s;
 	}
@@ -215,13 +219,13 @@ enum rx_status rx_fs_stage_commit(struct rx_ctx *ctx, struct rx_fs_stage *st)
 		if (snprintf(old, sizeof(old), "%s.old.XXXXXX", st->final) >= (int)sizeof(old) ||
 		    !mkdtemp(old) || rmdir(old) != 0 || rename(st->final, old) != 0) {
 			s = rx_error(ctx, RX_ERR_IO, "%s: cannot replace: %s", st->final,
-				     strerror(errno));
+			             strerror(errno));
 			goto fail;
 		}
 	}
 	if (rename(st->tmp, st->final) != 0) {
 		s = rx_error(ctx, RX_ERR_IO, "%s: cannot rename staging folder: %s", st->final,
-			     strerror(errno));
+		             strerror(errno));
 		if (old[0])
 			rename(old, st->final);
 		goto fail;

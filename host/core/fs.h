@@ -11,7 +11,7 @@
 /* Reads all of path into a malloc'ed buffer (*buf, caller frees) with a NUL
  * after the last byte; refuses files over max_bytes with RX_ERR_LIMIT. */
 enum rx_status rx_fs_read(struct rx_ctx *ctx, const char *path, size_t max_bytes, void **buf,
-			  size_t *len);
+                          size_t *len);
 
 /* Writes len bytes to path atomically: to "path.tmp.XXXXXX" in the same
  * folder, flushed, then renamed over path. On error nothing is left behind. */
@@ -36,6 +36,6 @@ void rx_fs_stage_abort(struct rx_fs_stage *st);
 
 /* Joins dir and name into out (size outsz); RX_ERR_LIMIT if it does not fit. */
 enum rx_status rx_fs_join(struct rx_ctx *ctx, char *out, size_t outsz, const char *dir,
-			  const char *name);
+                          const char *name);
 
 #endif

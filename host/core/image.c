@@ -4,23 +4,24 @@
 #include "core/image.h"
 
 enum rx_status rx_image_alloc(struct rx_ctx *ctx, struct rx_image *img, int width, int height,
-			      int channels, enum rx_pixtype type)
+                              int channels, enum rx_pixtype type)
 {
 	size_t n;
 
 	memset(img, 0, sizeof(*img));
 	if (width <= 0 || height <= 0 || width > RX_IMAGE_MAX_SIDE || height > RX_IMAGE_MAX_SIDE)
-		return rx_error(ctx, RX_ERR_LIMIT, "image size %dx%d: each side must be 1..%d", width,
-				height, RX_IMAGE_MAX_SIDE);
+		return rx_error(ctx, RX_ERR_LIMIT, "image size %dx%d: each side must be 1..%d",
+		                width, height, RX_IMAGE_MAX_SIDE);
 	if (channels < 1 || channels > 4)
-		return rx_error(ctx, RX_ERR_INVALID_ARG, "image channels %d: must be 1..4", channels);
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "image channels %d: must be 1..4",
+		                channels);
 	if (type != RX_PIX_U8 && type != RX_PIX_U16 && type != RX_PIX_F32)
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "image sample type %d unknown", (int)type);
 	n = (size_t)width * (size_t)height * (size_t)channels;
 	img->data = rx_alloc_array(n, (size_t)type);
 	if (!img->data)
 		return rx_error(ctx, RX_ERR_NOMEM, "image %dx%dx%d: out of memory", width, height,
-				channels);
+		                channels);
 	img->width = width;
 	img->height = height;
 	img->channels = channels;

@@ -25,22 +25,25 @@ struct rx_image {
 
 /* Allocates zeroed pixels; img->data is owned and freed by rx_image_free. */
 enum rx_status rx_image_alloc(struct rx_ctx *ctx, struct rx_image *img, int width, int height,
-			      int channels, enum rx_pixtype type);
+                              int channels, enum rx_pixtype type);
 void rx_image_free(struct rx_image *img); /* frees data and zeroes the struct */
 /* Total bytes of pixel data. */
 size_t rx_image_bytes(const struct rx_image *img);
 
 static inline uint8_t *rx_image_u8(const struct rx_image *img, int x, int y)
 {
-	return (uint8_t *)img->data + ((size_t)y * (size_t)img->width + (size_t)x) * (size_t)img->channels;
+	return (uint8_t *)img->data +
+	       ((size_t)y * (size_t)img->width + (size_t)x) * (size_t)img->channels;
 }
 static inline uint16_t *rx_image_u16(const struct rx_image *img, int x, int y)
 {
-	return (uint16_t *)img->data + ((size_t)y * (size_t)img->width + (size_t)x) * (size_t)img->channels;
+	return (uint16_t *)img->data +
+	       ((size_t)y * (size_t)img->width + (size_t)x) * (size_t)img->channels;
 }
 static inline float *rx_image_f32(const struct rx_image *img, int x, int y)
 {
-	return (float *)img->data + ((size_t)y * (size_t)img->width + (size_t)x) * (size_t)img->channels;
+	return (float *)img->data +
+	       ((size_t)y * (size_t)img->width + (size_t)x) * (size_t)img->channels;
 }
 
 #endif

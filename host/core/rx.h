@@ -17,19 +17,19 @@
 
 enum rx_status {
 	RX_OK = 0,
-	RX_ERR_INVALID_ARG = -1,   /* caller passed something meaningless */
-	RX_ERR_NOMEM = -2,         /* allocation failed */
-	RX_ERR_IO = -3,            /* a file could not be read or written */
-	RX_ERR_FORMAT = -4,        /* an input file is malformed or inconsistent */
-	RX_ERR_LIMIT = -5,         /* an input is beyond a documented limit */
-	RX_ERR_UNSUPPORTED = -6,   /* valid, but not something retex handles */
-	RX_ERR_NO_DEVICE = -7,     /* no OpenCL / Vulkan device matches */
-	RX_ERR_OPENCL = -8,        /* an OpenCL call failed */
-	RX_ERR_VULKAN = -9,        /* a Vulkan call failed */
-	RX_ERR_NOT_CONVERGED = -10, /* an iterative solver hit its cap */
-	RX_ERR_SINGULAR = -11,     /* a linear system has no unique solution */
+	RX_ERR_INVALID_ARG = -1,      /* caller passed something meaningless */
+	RX_ERR_NOMEM = -2,            /* allocation failed */
+	RX_ERR_IO = -3,               /* a file could not be read or written */
+	RX_ERR_FORMAT = -4,           /* an input file is malformed or inconsistent */
+	RX_ERR_LIMIT = -5,            /* an input is beyond a documented limit */
+	RX_ERR_UNSUPPORTED = -6,      /* valid, but not something retex handles */
+	RX_ERR_NO_DEVICE = -7,        /* no OpenCL / Vulkan device matches */
+	RX_ERR_OPENCL = -8,           /* an OpenCL call failed */
+	RX_ERR_VULKAN = -9,           /* a Vulkan call failed */
+	RX_ERR_NOT_CONVERGED = -10,   /* an iterative solver hit its cap */
+	RX_ERR_SINGULAR = -11,        /* a linear system has no unique solution */
 	RX_ERR_NOT_IMPLEMENTED = -12, /* a stage that is not there yet */
-	RX_ERR_INTERNAL = -13,     /* a bug in retex */
+	RX_ERR_INTERNAL = -13,        /* a bug in retex */
 };
 
 /* Static string for a status ("RX_ERR_IO: input/output error"). */
@@ -59,11 +59,11 @@ void rx_ctx_clear_error(struct rx_ctx *ctx);
 /* Records an error and returns st, so call sites read
  *	return rx_error(ctx, RX_ERR_FORMAT, "%s: width: must be > 0", path); */
 enum rx_status rx_ctx_set_error(struct rx_ctx *ctx, enum rx_status st, const char *file, int line,
-				const char *fmt, ...) __attribute__((format(printf, 5, 6)));
+                                const char *fmt, ...) __attribute__((format(printf, 5, 6)));
 #define rx_error(ctx, st, ...) rx_ctx_set_error((ctx), (st), __FILE__, __LINE__, __VA_ARGS__)
 /* Prefixes the current message with more context ("scene.json: " + msg). */
 void rx_ctx_prefix_error(struct rx_ctx *ctx, const char *fmt, ...)
-	__attribute__((format(printf, 2, 3)));
+        __attribute__((format(printf, 2, 3)));
 
 /* Checked size arithmetic: return 0 and store the result, or 1 on overflow. */
 static inline int rx_mul_size(size_t a, size_t b, size_t *out)

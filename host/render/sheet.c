@@ -24,15 +24,15 @@ static double sample(const struct rx_image *im, double x, double y, int c)
 }
 
 enum rx_status rx_sheet_compose(struct rx_ctx *ctx, const struct rx_image *const *imgs, int rows,
-				int cols, int cell_h, struct rx_image *out)
+                                int cols, int cell_h, struct rx_image *out)
 {
 	int colw[64], W = GAP, H = GAP + rows * (cell_h + GAP), x0 = GAP;
 	enum rx_status st;
 
 	memset(out, 0, sizeof(*out));
 	if (rows < 1 || cols < 1 || cols > 64 || cell_h < 8)
-		return rx_error(ctx, RX_ERR_INVALID_ARG, "sheet: bad layout %dx%d, cell %d", rows, cols,
-				cell_h);
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "sheet: bad layout %dx%d, cell %d", rows,
+		                cols, cell_h);
 	for (int c = 0; c < cols; c++) {
 		colw[c] = 0;
 		for (int r = 0; r < rows; r++) {
@@ -41,7 +41,7 @@ enum rx_status rx_sheet_compose(struct rx_ctx *ctx, const struct rx_image *const
 				continue;
 			if (im->type != RX_PIX_U8 || (im->channels != 1 && im->channels != 3))
 				return rx_error(ctx, RX_ERR_INVALID_ARG,
-						"sheet: cell %d,%d is not 8-bit gray or RGB", r, c);
+				                "sheet: cell %d,%d is not 8-bit gray or RGB", r, c);
 			int w = (int)lround((double)im->width * cell_h / im->height);
 			colw[c] = w > colw[c] ? w : colw[c];
 		}
@@ -64,8 +64,9 @@ enum rx_status rx_sheet_compose(struct rx_ctx *ctx, const struct rx_image *const
 				for (int x = 0; x < w && x < colw[c]; x++) {
 					uint8_t *o = rx_image_u8(out, x0 + x, y0 + y);
 					for (int k = 0; k < 3; k++)
-						o[k] = (uint8_t)lround(sample(im, (x + 0.5) * s - 0.5,
-									      (y + 0.5) * s - 0.5, k));
+						o[k] = (uint8_t)lround(
+						        sample(im, (x + 0.5) * s - 0.5,
+						               (y + 0.5) * s - 0.5, k));
 				}
 		}
 		x0 += colw[c] + GAP;
@@ -83,7 +84,7 @@ static void ramp(double t, uint8_t *o)
 }
 
 enum rx_status rx_sheet_depth(struct rx_ctx *ctx, const struct rx_image *depth, double near_mm,
-			      double far_mm, struct rx_image *out)
+                              double far_mm, struct rx_image *out)
 {
 	enum rx_status st;
 
@@ -105,7 +106,7 @@ enum rx_status rx_sheet_depth(struct rx_ctx *ctx, const struct rx_image *depth, 
 }
 
 enum rx_status rx_sheet_uv(struct rx_ctx *ctx, const struct rx_image *uv, int gw, int gh,
-			   struct rx_image *out)
+                           struct rx_image *out)
 {
 	enum rx_status st;
 

@@ -10,14 +10,14 @@
  * keeping its aspect; each column is as wide as its widest cell. *out is
  * allocated RGB U8 (caller frees with rx_image_free). */
 enum rx_status rx_sheet_compose(struct rx_ctx *ctx, const struct rx_image *const *imgs, int rows,
-				int cols, int cell_h, struct rx_image *out);
+                                int cols, int cell_h, struct rx_image *out);
 
 /* False-colour pictures of data images, RGB U8 allocated into *out:
  * a depth image (U16, 0 = no reading shown black) between near and far mm;
  * a uv mapping (F32 x 3: garment x, y, valid) over a garment of gw x gh px. */
 enum rx_status rx_sheet_depth(struct rx_ctx *ctx, const struct rx_image *depth, double near_mm,
-			      double far_mm, struct rx_image *out);
+                              double far_mm, struct rx_image *out);
 enum rx_status rx_sheet_uv(struct rx_ctx *ctx, const struct rx_image *uv, int gw, int gh,
-			   struct rx_image *out);
+                           struct rx_image *out);
 
 #endif

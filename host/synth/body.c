@@ -5,8 +5,7 @@
 
 #include "synth/synth_impl.h"
 
-static void axis_build(struct sx_axis *a, sx_v3 start, sx_v3 d1, double len1, sx_v3 d2,
-		       double len2)
+static void axis_build(struct sx_axis *a, sx_v3 start, sx_v3 d1, double len1, sx_v3 d2, double len2)
 {
 	/* The bend between the two segments is spread over 6 cm so the limb (and
 	 * the sleeve around it) has no crease. */
@@ -21,7 +20,8 @@ static void axis_build(struct sx_axis *a, sx_v3 start, sx_v3 d1, double len1, sx
 		double t = sx_smoothstep((s - (len1 - bend / 2)) / bend);
 		a->d[i] = v3_norm(v3_lerp(d1, d2, t));
 		if (i > 0)
-			a->p[i] = v3_add(a->p[i - 1], v3_scale(v3_lerp(a->d[i - 1], a->d[i], 0.5), a->ds));
+			a->p[i] = v3_add(a->p[i - 1],
+			                 v3_scale(v3_lerp(a->d[i - 1], a->d[i], 0.5), a->ds));
 	}
 }
 
@@ -84,7 +84,7 @@ void sx_body_make(struct sx_body *b, const struct rx_synth_params *p)
 	b->x0 = rx_rng_range(&r, -0.08, 0.08);
 	b->front = isnan(p->distance_m) ? rx_rng_range(&r, 1.4, 2.2) : p->distance_m;
 	b->arm_angle = (isnan(p->arm_angle_deg) ? rx_rng_range(&r, 12, 40) : p->arm_angle_deg) *
-		       SX_PI / 180;
+	               SX_PI / 180;
 	b->forearm_angle = b->arm_angle + rx_rng_range(&r, -0.05, 0.30);
 	b->leg_angle = rx_rng_range(&r, 0.02, 0.08);
 

@@ -14,7 +14,7 @@
 #include "synth/synth_impl.h"
 
 void sx_drape_init(struct sx_drape *d, const struct sx_body *b, const struct sx_flat *f,
-		   double fold_scale, struct rx_rng *rng)
+                   double fold_scale, struct rx_rng *rng)
 {
 	double k = b->k;
 
@@ -64,7 +64,9 @@ static double fold(const struct sx_drape *d, double amp, double y, double theta)
 	double env = 0.65 + 0.35 * sin(1.7 * theta + 0.8 * yk + 2 * d->fold_phase);
 	/* Outward only: cloth does not sink into the body under it. */
 	return amp * env *
-	       (1 + 0.7 * sin(d->fold_k * theta + phase) + 0.3 * sin(1.6 * d->fold_k * theta - 1.3 * phase)) / 2;
+	       (1 + 0.7 * sin(d->fold_k * theta + phase) +
+	        0.3 * sin(1.6 * d->fold_k * theta - 1.3 * phase)) /
+	       2;
 }
 
 static sx_v3 section_point(const struct sx_drape *d, const struct sx_row *r, double theta)
@@ -179,7 +181,7 @@ static sx_v3 panel_point(struct sx_drape *d, double x, double y)
  * a = arc length along the axis from limb_off, c = arc length round the
  * tube from its front line, positive towards the body. */
 static sx_v3 tube_point(const struct sx_drape *d, const struct sx_axis *ax, double sg, double a,
-			double c, double w)
+                        double c, double w)
 {
 	sx_v3 pos, dir, perp;
 	double r = w / SX_PI, th = SX_PI * c / w;
@@ -203,7 +205,8 @@ static sx_v3 top_point(struct sx_drape *d, double x, double y)
 	 * the body first; only within the sleeve's width (c). */
 	double edge = 0.03 * d->b->k;
 	double wt = sx_smoothstep((a + d->blend) / (2 * d->blend)) *
-		    (1 - sx_smoothstep((c - w / 2) / edge)) * (1 - sx_smoothstep((-c - w / 2) / edge));
+	            (1 - sx_smoothstep((c - w / 2) / edge)) *
+	            (1 - sx_smoothstep((-c - w / 2) / edge));
 	sx_v3 panel = panel_point(d, x, y);
 
 	if (wt <= 0)
@@ -226,7 +229,7 @@ static sx_v3 pants_point(struct sx_drape *d, double x, double y)
 	if (wt >= 1)
 		return tube_point(d, &d->b->leg[side], sg, a, c, w);
 	return v3_lerp(panel_point(d, x, fmin(y, f->crotch_y)),
-		       tube_point(d, &d->b->leg[side], sg, a, c, w), wt);
+	               tube_point(d, &d->b->leg[side], sg, a, c, w), wt);
 }
 
 sx_v3 sx_drape_point(struct sx_drape *d, double x, double y)

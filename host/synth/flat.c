@@ -57,12 +57,12 @@ static void make_top(struct sx_flat *f, const struct sx_body *b, double ease)
 	for (int side = 0; side < 2; side++) {
 		double sg = side == 0 ? 1 : -1;
 		double pts[7][2] = {
-			{f->neck_w, 0},
-			{s->ps[0], s->ps[1]},
-			{cuff[0] - s->n[0] * s->w1 / 2, cuff[1] - s->n[1] * s->w1 / 2},
-			{cuff[0] + s->n[0] * s->w1 / 2, cuff[1] + s->n[1] * s->w1 / 2},
-			{s->pu[0], s->pu[1]},
-			{f->W / 2, f->L},
+		        {f->neck_w, 0},
+		        {s->ps[0], s->ps[1]},
+		        {cuff[0] - s->n[0] * s->w1 / 2, cuff[1] - s->n[1] * s->w1 / 2},
+		        {cuff[0] + s->n[0] * s->w1 / 2, cuff[1] + s->n[1] * s->w1 / 2},
+		        {s->pu[0], s->pu[1]},
+		        {f->W / 2, f->L},
 		};
 		if (side == 0) {
 			for (int i = 0; i < 6; i++)
@@ -85,23 +85,24 @@ static void make_top(struct sx_flat *f, const struct sx_body *b, double ease)
 
 	{
 		double lm[SX_LANDMARKS][2] = {
-			{0, f->neck_d + 0.04 * k},
-			{0.25 * f->W, 0.20 * k},
-			{-0.25 * f->W, 0.20 * k},
-			{0, 0.33 * k},
-			{0.30 * f->W, 0.45 * k},
-			{-0.30 * f->W, 0.45 * k},
-			{0, f->L - 0.05 * k},
-			{mid[0] + s->u[0] * 0.55 * s->len, mid[1] + s->u[1] * 0.55 * s->len},
-			{mid[0] + s->u[0] * (s->len - 0.035 * k), mid[1] + s->u[1] * (s->len - 0.035 * k)},
-			{0.38 * f->W, f->L - 0.05 * k},
-			{-0.38 * f->W, f->L - 0.05 * k},
-			{0.30 * f->W, 0.075 * k},
-			{-0.30 * f->W, 0.075 * k},
-			{0.44 * f->W, 0.30 * k},
-			{-(mid[0] + s->u[0] * 0.55 * s->len), mid[1] + s->u[1] * 0.55 * s->len},
-			{-(mid[0] + s->u[0] * (s->len - 0.035 * k)),
-			 mid[1] + s->u[1] * (s->len - 0.035 * k)},
+		        {0, f->neck_d + 0.04 * k},
+		        {0.25 * f->W, 0.20 * k},
+		        {-0.25 * f->W, 0.20 * k},
+		        {0, 0.33 * k},
+		        {0.30 * f->W, 0.45 * k},
+		        {-0.30 * f->W, 0.45 * k},
+		        {0, f->L - 0.05 * k},
+		        {mid[0] + s->u[0] * 0.55 * s->len, mid[1] + s->u[1] * 0.55 * s->len},
+		        {mid[0] + s->u[0] * (s->len - 0.035 * k),
+		         mid[1] + s->u[1] * (s->len - 0.035 * k)},
+		        {0.38 * f->W, f->L - 0.05 * k},
+		        {-0.38 * f->W, f->L - 0.05 * k},
+		        {0.30 * f->W, 0.075 * k},
+		        {-0.30 * f->W, 0.075 * k},
+		        {0.44 * f->W, 0.30 * k},
+		        {-(mid[0] + s->u[0] * 0.55 * s->len), mid[1] + s->u[1] * 0.55 * s->len},
+		        {-(mid[0] + s->u[0] * (s->len - 0.035 * k)),
+		         mid[1] + s->u[1] * (s->len - 0.035 * k)},
 		};
 		memcpy(f->lm, lm, sizeof(lm));
 	}
@@ -164,7 +165,7 @@ static void make_pants(struct sx_flat *f, const struct sx_body *b, double ease)
 }
 
 void sx_flat_make(struct sx_flat *f, const struct sx_body *b, enum rx_garment_type type,
-		  double ease, int long_side)
+                  double ease, int long_side)
 {
 	double lo[2] = {1e9, 1e9}, hi[2] = {-1e9, -1e9}, margin, ext;
 
@@ -200,8 +201,8 @@ struct texture {
 static void texture_make(struct texture *t, const struct sx_flat *f, uint64_t seed)
 {
 	static const double palette[6][3] = {
-		{0.85, 0.20, 0.18}, {0.15, 0.35, 0.75}, {0.95, 0.85, 0.30},
-		{0.20, 0.60, 0.35}, {0.92, 0.92, 0.90}, {0.55, 0.25, 0.60},
+	        {0.85, 0.20, 0.18}, {0.15, 0.35, 0.75}, {0.95, 0.85, 0.30},
+	        {0.20, 0.60, 0.35}, {0.92, 0.92, 0.90}, {0.55, 0.25, 0.60},
 	};
 	struct rx_rng r = rx_rng_stream(seed, 7);
 	int ia = (int)(rx_rng_unit(&r) * 6), ib = (ia + 1 + (int)(rx_rng_unit(&r) * 5)) % 6;
@@ -250,7 +251,7 @@ static int print_hit(const struct texture *t, double x, double y)
 }
 
 static void texture_at(const struct texture *t, const struct sx_flat *f, double x, double y,
-		       double *rgb)
+                       double *rgb)
 {
 	double s = (x * t->stripe_dir[0] + y * t->stripe_dir[1]) / t->stripe_period;
 	const double *c = ((long)floor(s) & 1) ? t->b : t->a;
@@ -280,7 +281,7 @@ static int cmp_double(const void *a, const void *b)
 }
 
 enum rx_status sx_flat_render(struct rx_ctx *ctx, const struct sx_flat *f, uint64_t texture_seed,
-			      double noise, struct rx_image *img, struct rx_image *coverage)
+                              double noise, struct rx_image *img, struct rx_image *coverage)
 {
 	enum rx_status st;
 	struct texture tex;
@@ -323,7 +324,8 @@ enum rx_status sx_flat_render(struct rx_ctx *ctx, const struct sx_flat *f, uint6
 				const double *p0 = f->outline[e];
 				const double *p1 = f->outline[(e + 1) % f->n_outline];
 				if ((p0[1] <= y) != (p1[1] <= y))
-					cross[nc++] = p0[0] + (y - p0[1]) / (p1[1] - p0[1]) * (p1[0] - p0[0]);
+					cross[nc++] = p0[0] + (y - p0[1]) / (p1[1] - p0[1]) *
+					                              (p1[0] - p0[0]);
 			}
 			qsort(cross, (size_t)nc, sizeof(double), cmp_double);
 			for (int i = 0; i < w; i++)
@@ -347,7 +349,7 @@ enum rx_status sx_flat_render(struct rx_ctx *ctx, const struct sx_flat *f, uint6
 			uint8_t *o = rx_image_u8(img, i, j);
 			for (int c = 0; c < 3; c++) {
 				double v = acc[i * 3 + c] / (ss * ss) * 255 +
-					   noise * 2.0 * rx_rng_normal(&r);
+				           noise * 2.0 * rx_rng_normal(&r);
 				o[c] = (uint8_t)sx_clamp(floor(v + 0.5), 0, 255);
 			}
 			*rx_image_u8(coverage, i, j) = (uint8_t)((cnt[i] * 255 + 2) / (ss * ss));

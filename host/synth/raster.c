@@ -9,8 +9,8 @@
 
 #include "synth/synth_impl.h"
 
-enum rx_status sx_frame_init(struct rx_ctx *ctx, struct sx_frame *fr, int width, int height,
-			     int ss, const struct rx_intrinsics *K)
+enum rx_status sx_frame_init(struct rx_ctx *ctx, struct sx_frame *fr, int width, int height, int ss,
+                             const struct rx_intrinsics *K)
 {
 	size_t n;
 
@@ -30,8 +30,8 @@ enum rx_status sx_frame_init(struct rx_ctx *ctx, struct sx_frame *fr, int width,
 	fr->mat = rx_alloc_array(n, 1);
 	if (!fr->z || !fr->n || !fr->uv || !fr->mat) {
 		sx_frame_free(fr);
-		return rx_error(ctx, RX_ERR_NOMEM, "synth: out of memory for %dx%d samples", width * ss,
-				height * ss);
+		return rx_error(ctx, RX_ERR_NOMEM, "synth: out of memory for %dx%d samples",
+		                width * ss, height * ss);
 	}
 	return RX_OK;
 }
@@ -82,7 +82,7 @@ static double coverage_at(const struct rx_image *c, double x, double y)
 }
 
 static void raster_tri(struct sx_frame *fr, const struct sx_vertex *a, const struct sx_vertex *b,
-		       const struct sx_vertex *c, enum sx_material mat)
+                       const struct sx_vertex *c, enum sx_material mat)
 {
 	const struct sx_vertex *v[3] = {a, b, c};
 	double sx[3], sy[3], iz[3], area;
@@ -135,16 +135,18 @@ static void raster_tri(struct sx_frame *fr, const struct sx_vertex *a, const str
 			fr->z[k] = (float)z;
 			fr->mat[k] = (unsigned char)mat;
 			for (int i = 0; i < 3; i++)
-				fr->n[3 * k + i] = (float)(q0 * a->n[i] + q1 * b->n[i] + q2 * c->n[i]);
+				fr->n[3 * k + i] =
+				        (float)(q0 * a->n[i] + q1 * b->n[i] + q2 * c->n[i]);
 		}
 }
 
 void sx_raster_grid(struct sx_frame *fr, const struct sx_vertex *v, int gw, int gh,
-		    const unsigned char *skip, enum sx_material mat)
+                    const unsigned char *skip, enum sx_material mat)
 {
 	for (int j = 0; j + 1 < gh; j++)
 		for (int i = 0; i + 1 < gw; i++) {
-			size_t k00 = (size_t)j * gw + i, k10 = k00 + 1, k01 = k00 + gw, k11 = k01 + 1;
+			size_t k00 = (size_t)j * gw + i, k10 = k00 + 1, k01 = k00 + gw,
+			       k11 = k01 + 1;
 			if (skip && (skip[k00] || skip[k10] || skip[k01] || skip[k11]))
 				continue;
 			raster_tri(fr, &v[k00], &v[k10], &v[k11], mat);

@@ -21,32 +21,54 @@ static void albedo(const struct sx_look *lk, int mat, const float *uv, double *r
 		double fx = x - x0, fy = y - y0;
 		for (int c = 0; c < 3; c++)
 			rgb[c] = ((1 - fx) * (1 - fy) * rx_image_u8(im, x0, y0)[c] +
-				  fx * (1 - fy) * rx_image_u8(im, x0 + 1, y0)[c] +
-				  (1 - fx) * fy * rx_image_u8(im, x0, y0 + 1)[c] +
-				  fx * fy * rx_image_u8(im, x0 + 1, y0 + 1)[c]) /
-				 255.0;
+			          fx * (1 - fy) * rx_image_u8(im, x0 + 1, y0)[c] +
+			          (1 - fx) * fy * rx_image_u8(im, x0, y0 + 1)[c] +
+			          fx * fy * rx_image_u8(im, x0 + 1, y0 + 1)[c]) /
+			         255.0;
 		/* Fabric reflects near-IR fairly evenly whatever its dye. */
 		*ir = 0.55 + 0.15 * (rgb[0] + rgb[1] + rgb[2]) / 3;
 		return;
 	}
-	case SX_MAT_SKIN: memcpy(rgb, b->skin, 3 * sizeof(double)); *ir = 0.50; return;
-	case SX_MAT_HAIR: memcpy(rgb, b->hair, 3 * sizeof(double)); *ir = 0.15; return;
-	case SX_MAT_TROUSERS: memcpy(rgb, b->trousers, 3 * sizeof(double)); *ir = 0.35; return;
-	case SX_MAT_SHIRT: memcpy(rgb, b->shirt, 3 * sizeof(double)); *ir = 0.60; return;
-	case SX_MAT_FLOOR: rgb[0] = 0.45; rgb[1] = 0.40; rgb[2] = 0.34; *ir = 0.40; return;
-	default: rgb[0] = 0.82; rgb[1] = 0.80; rgb[2] = 0.76; *ir = 0.70; return;
+	case SX_MAT_SKIN:
+		memcpy(rgb, b->skin, 3 * sizeof(double));
+		*ir = 0.50;
+		return;
+	case SX_MAT_HAIR:
+		memcpy(rgb, b->hair, 3 * sizeof(double));
+		*ir = 0.15;
+		return;
+	case SX_MAT_TROUSERS:
+		memcpy(rgb, b->trousers, 3 * sizeof(double));
+		*ir = 0.35;
+		return;
+	case SX_MAT_SHIRT:
+		memcpy(rgb, b->shirt, 3 * sizeof(double));
+		*ir = 0.60;
+		return;
+	case SX_MAT_FLOOR:
+		rgb[0] = 0.45;
+		rgb[1] = 0.40;
+		rgb[2] = 0.34;
+		*ir = 0.40;
+		return;
+	default:
+		rgb[0] = 0.82;
+		rgb[1] = 0.80;
+		rgb[2] = 0.76;
+		*ir = 0.70;
+		return;
 	}
 }
 
 /* Camera-space point of sample (i, j) at depth z. */
 static sx_v3 sample_point(const struct sx_frame *fr, int i, int j, double z)
 {
-	return v3((sx_sample_x(fr, i) - fr->cx) / fr->fx * z, (sx_sample_x(fr, j) - fr->cy) / fr->fy * z,
-		  z);
+	return v3((sx_sample_x(fr, i) - fr->cx) / fr->fx * z,
+	          (sx_sample_x(fr, j) - fr->cy) / fr->fy * z, z);
 }
 
 enum rx_status sx_sensor(struct rx_ctx *ctx, const struct sx_frame *fr, const struct sx_look *lk,
-			 struct rx_scene *sc, struct rx_truth *tr)
+                         struct rx_scene *sc, struct rx_truth *tr)
 {
 	struct rx_rng rn = rx_rng_stream(lk->seed, 11);
 	int W = fr->w / fr->ss, H = fr->h / fr->ss, ss = fr->ss;
@@ -77,7 +99,8 @@ enum rx_status sx_sensor(struct rx_ctx *ctx, const struct sx_frame *fr, const st
 					size_t k = (size_t)y * fr->w + x;
 					double rgb[3], air, z = fr->z[k];
 					sx_v3 p = sample_point(fr, x, y, z);
-					sx_v3 n = v3(fr->n[3 * k], fr->n[3 * k + 1], fr->n[3 * k + 2]);
+					sx_v3 n = v3(fr->n[3 * k], fr->n[3 * k + 1],
+					             fr->n[3 * k + 2]);
 					sx_v3 l = v3_norm(v3_sub(lamp, p));
 					double lit = fabs(v3_dot(v3_norm(n), l));
 					albedo(lk, fr->mat[k], &fr->uv[2 * k], rgb, &air);
@@ -93,7 +116,8 @@ enum rx_status sx_sensor(struct rx_ctx *ctx, const struct sx_frame *fr, const st
 			{
 				uint8_t *o = rx_image_u8(&sc->color, i, j);
 				for (int c = 0; c < 3; c++) {
-					double v = 255 * acc[c] / (ss * ss) + 1.5 * noise * rx_rng_normal(&rn);
+					double v = 255 * acc[c] / (ss * ss) +
+					           1.5 * noise * rx_rng_normal(&rn);
 					o[c] = (uint8_t)sx_clamp(floor(v + 0.5), 0, 255);
 				}
 			}
@@ -108,9 +132,11 @@ enum rx_status sx_sensor(struct rx_ctx *ctx, const struct sx_frame *fr, const st
 					valid = 0;
 				d = z + noise * sigma * rx_rng_normal(&rn);
 				*rx_image_u16(&sc->depth, i, j) =
-					valid ? (uint16_t)sx_clamp(floor(d / 0.001 + 0.5), 1, 65535) : 0;
+				        valid ? (uint16_t)sx_clamp(floor(d / 0.001 + 0.5), 1, 65535)
+				              : 0;
 				ir += noise * (15 + 0.02 * ir) * rx_rng_normal(&rn);
-				*rx_image_u16(&sc->ir, i, j) = (uint16_t)sx_clamp(floor(ir + 0.5), 0, 65535);
+				*rx_image_u16(&sc->ir, i, j) =
+				        (uint16_t)sx_clamp(floor(ir + 0.5), 0, 65535);
 			}
 			if (fr->mat[kc] == SX_MAT_GARMENT) {
 				float *u = rx_image_f32(&tr->uv, i, j);
@@ -124,12 +150,14 @@ enum rx_status sx_sensor(struct rx_ctx *ctx, const struct sx_frame *fr, const st
 	{
 		int holes = (int)floor(noise * rx_rng_range(&rn, 4, 9));
 		for (int h = 0; h < holes; h++) {
-			double cx = rx_rng_range(&rn, 0.3, 0.7) * W, cy = rx_rng_range(&rn, 0.2, 0.8) * H;
+			double cx = rx_rng_range(&rn, 0.3, 0.7) * W,
+			       cy = rx_rng_range(&rn, 0.2, 0.8) * H;
 			double rx = rx_rng_range(&rn, 1.2, 4), ry = rx_rng_range(&rn, 1.2, 4);
 			for (int j = (int)(cy - ry); j <= (int)(cy + ry) + 1; j++)
 				for (int i = (int)(cx - rx); i <= (int)(cx + rx) + 1; i++) {
 					double dx = (i - cx) / rx, dy = (j - cy) / ry;
-					if (i >= 0 && j >= 0 && i < W && j < H && dx * dx + dy * dy <= 1)
+					if (i >= 0 && j >= 0 && i < W && j < H &&
+					    dx * dx + dy * dy <= 1)
 						*rx_image_u16(&sc->depth, i, j) = 0;
 				}
 		}

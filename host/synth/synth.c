@@ -33,36 +33,46 @@ static enum rx_status check_params(struct rx_ctx *ctx, const struct rx_synth_par
 
 	if (p->type != RX_GARMENT_TSHIRT && p->type != RX_GARMENT_LONGSLEEVE &&
 	    p->type != RX_GARMENT_PANTS)
-		return rx_error(ctx, RX_ERR_INVALID_ARG, "synth: garment type must be tshirt, longsleeve or pants");
+		return rx_error(ctx, RX_ERR_INVALID_ARG,
+		                "synth: garment type must be tshirt, longsleeve or pants");
 	if (!isnan(p->distance_m) && !(p->distance_m >= 0.8 && p->distance_m <= 4.0))
-		return rx_error(ctx, RX_ERR_INVALID_ARG, "synth: distance %g m: must be 0.8..4.0", p->distance_m);
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "synth: distance %g m: must be 0.8..4.0",
+		                p->distance_m);
 	if (!isnan(p->arm_angle_deg) && !(p->arm_angle_deg >= 0 && p->arm_angle_deg <= 80))
-		return rx_error(ctx, RX_ERR_INVALID_ARG, "synth: arm angle %g deg: must be 0..80", p->arm_angle_deg);
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "synth: arm angle %g deg: must be 0..80",
+		                p->arm_angle_deg);
 	if (!isnan(p->height_m) && !(p->height_m >= 1.3 && p->height_m <= 2.1))
-		return rx_error(ctx, RX_ERR_INVALID_ARG, "synth: person height %g m: must be 1.3..2.1", p->height_m);
+		return rx_error(ctx, RX_ERR_INVALID_ARG,
+		                "synth: person height %g m: must be 1.3..2.1", p->height_m);
 	if (!(p->fold_scale >= 0 && p->fold_scale <= 3))
-		return rx_error(ctx, RX_ERR_INVALID_ARG, "synth: fold scale %g: must be 0..3", p->fold_scale);
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "synth: fold scale %g: must be 0..3",
+		                p->fold_scale);
 	if (!(p->noise_scale >= 0 && p->noise_scale <= 5))
-		return rx_error(ctx, RX_ERR_INVALID_ARG, "synth: noise scale %g: must be 0..5", p->noise_scale);
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "synth: noise scale %g: must be 0..5",
+		                p->noise_scale);
 	if (p->width < 64 || p->height < 64 || p->width > 4096 || p->height > 4096)
-		return rx_error(ctx, RX_ERR_INVALID_ARG, "synth: frame %dx%d: each side must be 64..4096",
-				p->width, p->height);
+		return rx_error(ctx, RX_ERR_INVALID_ARG,
+		                "synth: frame %dx%d: each side must be 64..4096", p->width,
+		                p->height);
 	if (p->garment_long_side < 128 || p->garment_long_side > 8192)
-		return rx_error(ctx, RX_ERR_INVALID_ARG, "synth: garment image side %d: must be 128..8192",
-				p->garment_long_side);
+		return rx_error(ctx, RX_ERR_INVALID_ARG,
+		                "synth: garment image side %d: must be 128..8192",
+		                p->garment_long_side);
 	if (p->supersample < 1 || p->supersample > 5)
-		return rx_error(ctx, RX_ERR_INVALID_ARG, "synth: supersample %d: must be 1..5", p->supersample);
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "synth: supersample %d: must be 1..5",
+		                p->supersample);
 	if (!(K->fx > 0 && K->fy > 0 && isfinite(K->fx) && isfinite(K->fy) && isfinite(K->cx) &&
 	      isfinite(K->cy)))
-		return rx_error(ctx, RX_ERR_INVALID_ARG, "synth: intrinsics must be finite with fx, fy > 0");
+		return rx_error(ctx, RX_ERR_INVALID_ARG,
+		                "synth: intrinsics must be finite with fx, fy > 0");
 	return RX_OK;
 }
 
 /* The worn garment as a grid mesh over the flat garment's bounding box,
  * vertices on the drape, uv in garment-image pixels. */
 static enum rx_status garment_grid(struct rx_ctx *ctx, struct sx_drape *d, const struct sx_flat *f,
-				   double step, struct sx_vertex **out, int *gw, int *gh,
-				   double org[2])
+                                   double step, struct sx_vertex **out, int *gw, int *gh,
+                                   double org[2])
 {
 	double lo[2] = {DBL_MAX, DBL_MAX}, hi[2] = {-DBL_MAX, -DBL_MAX};
 	struct sx_vertex *v;
@@ -100,7 +110,7 @@ static enum rx_status garment_grid(struct rx_ctx *ctx, struct sx_drape *d, const
 			const float *c = v[(size_t)(j > 0 ? j - 1 : j) * w + i].p;
 			const float *e = v[(size_t)(j + 1 < h ? j + 1 : j) * w + i].p;
 			sx_v3 n = v3_norm(v3_cross(v3(b[0] - a[0], b[1] - a[1], b[2] - a[2]),
-						   v3(e[0] - c[0], e[1] - c[1], e[2] - c[2])));
+			                           v3(e[0] - c[0], e[1] - c[1], e[2] - c[2])));
 			float *o = v[(size_t)j * w + i].n;
 			o[0] = (float)n.x;
 			o[1] = (float)n.y;
@@ -118,7 +128,8 @@ static int flat_inside(const struct sx_flat *f, double x, double y)
 	int in = 0;
 	for (int e = 0, p = f->n_outline - 1; e < f->n_outline; p = e++) {
 		const double *a = f->outline[e], *b = f->outline[p];
-		if ((a[1] > y) != (b[1] > y) && x < (b[0] - a[0]) * (y - a[1]) / (b[1] - a[1]) + a[0])
+		if ((a[1] > y) != (b[1] > y) &&
+		    x < (b[0] - a[0]) * (y - a[1]) / (b[1] - a[1]) + a[0])
 			in ^= 1;
 	}
 	return in;
@@ -126,7 +137,7 @@ static int flat_inside(const struct sx_flat *f, double x, double y)
 
 /* For a trousers scene: a plain shirt, tucked in at the waistband. */
 static enum rx_status render_shirt(struct rx_ctx *ctx, struct sx_frame *fr, const struct sx_body *b,
-				   const struct rx_synth_params *p, double cut_h)
+                                   const struct rx_synth_params *p, double cut_h)
 {
 	struct sx_flat *f = malloc(sizeof(*f));
 	struct sx_drape *d = malloc(sizeof(*d));
@@ -155,7 +166,7 @@ static enum rx_status render_shirt(struct rx_ctx *ctx, struct sx_frame *fr, cons
 		for (int i = 0; i < gw; i++) {
 			size_t k = (size_t)j * gw + i;
 			skip[k] = !flat_inside(f, org[0] + i * step, org[1] + j * step) ||
-				  b->cam_h - v[k].p[1] < cut_h;
+			          b->cam_h - v[k].p[1] < cut_h;
 		}
 	sx_raster_grid(fr, v, gw, gh, skip, SX_MAT_SHIRT);
 out:
@@ -176,18 +187,18 @@ static void set_joints(struct rx_scene *sc, const struct sx_body *b)
 {
 	/* Kinect names are the wearer's sides: the wearer's left is image right. */
 	const sx_v3 *pts[RX_JOINT_COUNT] = {
-		[RX_JOINT_SPINE_SHOULDER] = &b->spine_shoulder,
-		[RX_JOINT_SHOULDER_LEFT] = &b->shoulder[SX_RIGHT],
-		[RX_JOINT_ELBOW_LEFT] = &b->elbow[SX_RIGHT],
-		[RX_JOINT_WRIST_LEFT] = &b->wrist[SX_RIGHT],
-		[RX_JOINT_SHOULDER_RIGHT] = &b->shoulder[SX_LEFT],
-		[RX_JOINT_ELBOW_RIGHT] = &b->elbow[SX_LEFT],
-		[RX_JOINT_WRIST_RIGHT] = &b->wrist[SX_LEFT],
-		[RX_JOINT_SPINE_BASE] = &b->spine_base,
-		[RX_JOINT_HIP_LEFT] = &b->hip[SX_RIGHT],
-		[RX_JOINT_HIP_RIGHT] = &b->hip[SX_LEFT],
-		[RX_JOINT_KNEE_LEFT] = &b->knee[SX_RIGHT],
-		[RX_JOINT_KNEE_RIGHT] = &b->knee[SX_LEFT],
+	        [RX_JOINT_SPINE_SHOULDER] = &b->spine_shoulder,
+	        [RX_JOINT_SHOULDER_LEFT] = &b->shoulder[SX_RIGHT],
+	        [RX_JOINT_ELBOW_LEFT] = &b->elbow[SX_RIGHT],
+	        [RX_JOINT_WRIST_LEFT] = &b->wrist[SX_RIGHT],
+	        [RX_JOINT_SHOULDER_RIGHT] = &b->shoulder[SX_LEFT],
+	        [RX_JOINT_ELBOW_RIGHT] = &b->elbow[SX_LEFT],
+	        [RX_JOINT_WRIST_RIGHT] = &b->wrist[SX_LEFT],
+	        [RX_JOINT_SPINE_BASE] = &b->spine_base,
+	        [RX_JOINT_HIP_LEFT] = &b->hip[SX_RIGHT],
+	        [RX_JOINT_HIP_RIGHT] = &b->hip[SX_LEFT],
+	        [RX_JOINT_KNEE_LEFT] = &b->knee[SX_RIGHT],
+	        [RX_JOINT_KNEE_RIGHT] = &b->knee[SX_LEFT],
 	};
 	for (int j = 0; j < RX_JOINT_COUNT; j++)
 		project(&sc->intrinsics, *pts[j], &sc->joints[j][0], &sc->joints[j][1]);
@@ -197,8 +208,8 @@ static void set_joints(struct rx_scene *sc, const struct sx_body *b)
 /* Truth landmarks: where each garment landmark lands and whether the camera
  * sees it (the garment is the nearest surface there). */
 static enum rx_status set_landmarks(struct rx_ctx *ctx, struct sx_drape *d, const struct sx_flat *f,
-				    const struct sx_frame *fr, const struct rx_scene *sc,
-				    struct rx_garment *g, struct rx_truth *t)
+                                    const struct sx_frame *fr, const struct rx_scene *sc,
+                                    struct rx_garment *g, struct rx_truth *t)
 {
 	g->landmarks = rx_alloc_array(SX_LANDMARKS, sizeof(*g->landmarks));
 	t->landmarks = rx_alloc_array(SX_LANDMARKS, sizeof(*t->landmarks));
@@ -209,7 +220,8 @@ static enum rx_status set_landmarks(struct rx_ctx *ctx, struct sx_drape *d, cons
 		sx_v3 p = sx_drape_point(d, f->lm[i][0], f->lm[i][1]);
 		double u, v;
 		int vis = 0, si, sj;
-		sx_flat_to_px(f, f->lm[i][0], f->lm[i][1], &g->landmarks[i][0], &g->landmarks[i][1]);
+		sx_flat_to_px(f, f->lm[i][0], f->lm[i][1], &g->landmarks[i][0],
+		              &g->landmarks[i][1]);
 		project(&sc->intrinsics, p, &u, &v);
 		si = (int)floor(u * fr->ss + fr->ss / 2 + 0.5);
 		sj = (int)floor(v * fr->ss + fr->ss / 2 + 0.5);
@@ -222,7 +234,7 @@ static enum rx_status set_landmarks(struct rx_ctx *ctx, struct sx_drape *d, cons
 			vis = fr->mat[k] == SX_MAT_GARMENT && fabs(fr->z[k] - p.z) < 0.01 &&
 			      g->landmarks[i][1] <= fr->uv_cut_y &&
 			      hypot(fr->uv[2 * k] - g->landmarks[i][0],
-				    fr->uv[2 * k + 1] - g->landmarks[i][1]) <= tol;
+			            fr->uv[2 * k + 1] - g->landmarks[i][1]) <= tol;
 		}
 		t->landmarks[i][0] = u;
 		t->landmarks[i][1] = v;
@@ -232,7 +244,7 @@ static enum rx_status set_landmarks(struct rx_ctx *ctx, struct sx_drape *d, cons
 }
 
 enum rx_status rx_synth_generate(struct rx_ctx *ctx, const struct rx_synth_params *p,
-				 struct rx_synth_out *out)
+                                 struct rx_synth_out *out)
 {
 	struct sx_body *b = NULL;
 	struct sx_flat *f = NULL;
@@ -276,7 +288,8 @@ enum rx_status rx_synth_generate(struct rx_ctx *ctx, const struct rx_synth_param
 	if (st != RX_OK)
 		goto fail;
 	for (size_t i = 0; i < (size_t)coverage.width * coverage.height; i++)
-		((uint8_t *)out->garment.mask.data)[i] = ((uint8_t *)coverage.data)[i] >= 128 ? 255 : 0;
+		((uint8_t *)out->garment.mask.data)[i] =
+		        ((uint8_t *)coverage.data)[i] >= 128 ? 255 : 0;
 	out->garment.type = p->type;
 
 	sx_drape_init(d, b, f, p->fold_scale, &r);
@@ -301,7 +314,7 @@ enum rx_status rx_synth_generate(struct rx_ctx *ctx, const struct rx_synth_param
 	{
 		struct rx_scene *sc = &out->scene;
 		struct sx_look lk = {b, p->other_texture ? &worn : &out->garment.image,
-				     p->noise_scale, p->seed};
+		                     p->noise_scale, p->seed};
 		sc->width = p->width;
 		sc->height = p->height;
 		sc->intrinsics = p->intrinsics;
@@ -332,7 +345,7 @@ enum rx_status rx_synth_generate(struct rx_ctx *ctx, const struct rx_synth_param
 	for (size_t k = 0; k < (size_t)gw * gh; k++) {
 		memcpy(&out->grid_xyz[3 * k], v[k].p, 3 * sizeof(float));
 		out->grid_inside[k] = flat_inside(f, org[0] + (double)(k % gw) * step,
-						  org[1] + (double)(k / gw) * step);
+		                                  org[1] + (double)(k / gw) * step);
 	}
 	goto out;
 fail:

@@ -15,16 +15,16 @@ struct rx_synth_params {
 	enum rx_garment_type type; /* tshirt, longsleeve or pants */
 	uint64_t seed;
 	/* Knobs; NaN (or 0 where said) picks a seeded value in the stated range. */
-	double distance_m;     /* camera to body front, 1.4–2.2 (NaN: seeded) */
-	double arm_angle_deg;  /* arm from straight down, 10–45 (NaN: seeded) */
-	double height_m;       /* person height, 1.60–1.90 (NaN: seeded) */
-	double fold_scale;     /* multiplies the fold amplitude (1; 0 = no folds) */
-	double noise_scale;    /* multiplies depth/IR/colour noise and holes (1; 0 = none) */
-	int width, height;     /* depth frame size (512 × 424) */
+	double distance_m;    /* camera to body front, 1.4–2.2 (NaN: seeded) */
+	double arm_angle_deg; /* arm from straight down, 10–45 (NaN: seeded) */
+	double height_m;      /* person height, 1.60–1.90 (NaN: seeded) */
+	double fold_scale;    /* multiplies the fold amplitude (1; 0 = no folds) */
+	double noise_scale;   /* multiplies depth/IR/colour noise and holes (1; 0 = none) */
+	int width, height;    /* depth frame size (512 × 424) */
 	struct rx_intrinsics intrinsics; /* default: nominal Kinect v2, scaled to the size */
-	int garment_long_side; /* garment photo long side in pixels (800) */
-	int other_texture;     /* 1: the worn garment wears another texture */
-	int supersample;       /* colour samples per pixel side (3) */
+	int garment_long_side;           /* garment photo long side in pixels (800) */
+	int other_texture;               /* 1: the worn garment wears another texture */
+	int supersample;                 /* colour samples per pixel side (3) */
 };
 
 /* Defaults above for type and seed. */
@@ -41,13 +41,13 @@ struct rx_synth_out {
 	int grid_w, grid_h;
 	double grid_step_px, grid_origin_px[2];
 	double garment_px_per_m; /* scale of the garment photo */
-	float *grid_xyz;       /* grid_w * grid_h * 3 */
+	float *grid_xyz;         /* grid_w * grid_h * 3 */
 	unsigned char *grid_inside;
 };
 
 /* Generates everything in memory. On error out is empty. */
 enum rx_status rx_synth_generate(struct rx_ctx *ctx, const struct rx_synth_params *p,
-				 struct rx_synth_out *out);
+                                 struct rx_synth_out *out);
 /* Writes dir/scene, dir/garment, dir/truth (each replaced whole). */
 enum rx_status rx_synth_write(struct rx_ctx *ctx, const char *dir, const struct rx_synth_out *out);
 void rx_synth_free(struct rx_synth_out *out);

@@ -80,11 +80,11 @@ struct sx_axis {
 };
 
 struct sx_body {
-	double H, k;          /* height; k = H / 1.75 scales every length */
-	double cam_h;         /* camera height above the floor */
-	double x0;            /* lateral offset of the body centre */
-	double zc;            /* depth of the torso's central vertical axis */
-	double front;         /* depth of the garment front at the chest */
+	double H, k;                     /* height; k = H / 1.75 scales every length */
+	double cam_h;                    /* camera height above the floor */
+	double x0;                       /* lateral offset of the body centre */
+	double zc;                       /* depth of the torso's central vertical axis */
+	double front;                    /* depth of the garment front at the chest */
 	double arm_angle, forearm_angle; /* radians from straight down */
 	double leg_angle;
 	/* Heights above the floor. */
@@ -115,7 +115,7 @@ void sx_torso_size(const struct sx_body *b, double h, double *a, double *bb);
 /* ---- flat garment (flat.c) ---- */
 
 #define SX_MAX_OUTLINE 512
-#define SX_LANDMARKS 16
+#define SX_LANDMARKS   16
 
 struct sx_sleeve {
 	double ps[2], pu[2]; /* armhole: shoulder point, underarm point (right side) */
@@ -128,8 +128,8 @@ struct sx_flat {
 	double k;
 	int n_outline;
 	double outline[SX_MAX_OUTLINE][2];
-	double W;           /* tshirt/longsleeve: body panel width; pants: width at the crotch */
-	double L;           /* length from the seam line to the hem */
+	double W; /* tshirt/longsleeve: body panel width; pants: width at the crotch */
+	double L; /* length from the seam line to the hem */
 	double neck_w, neck_d;
 	struct sx_sleeve sleeve;
 	/* pants */
@@ -141,9 +141,9 @@ struct sx_flat {
 };
 
 void sx_flat_make(struct sx_flat *f, const struct sx_body *b, enum rx_garment_type type,
-		  double ease, int long_side);
+                  double ease, int long_side);
 static inline void sx_flat_to_px(const struct sx_flat *f, double x, double y, double *px,
-				 double *py)
+                                 double *py)
 {
 	*px = (x - f->origin[0]) * f->px_per_m;
 	*py = (y - f->origin[1]) * f->px_per_m;
@@ -151,7 +151,7 @@ static inline void sx_flat_to_px(const struct sx_flat *f, double x, double y, do
 /* Renders the garment photo (texture, landmark dots, plain background) and the
  * coverage map (0..255, antialiased). texture_seed picks the print. */
 enum rx_status sx_flat_render(struct rx_ctx *ctx, const struct sx_flat *f, uint64_t texture_seed,
-			      double noise, struct rx_image *img, struct rx_image *coverage);
+                              double noise, struct rx_image *img, struct rx_image *coverage);
 
 /* ---- drape (drape.c): flat garment point -> worn 3D point ---- */
 
@@ -162,8 +162,8 @@ enum rx_status sx_flat_render(struct rx_ctx *ctx, const struct sx_flat *f, uint6
 struct sx_row {
 	double y;
 	int valid;
-	double h, front; /* height; 0..1 how far the level reaches round the front */
-	double amp;      /* fold amplitude solved for this level */
+	double h, front;       /* height; 0..1 how far the level reaches round the front */
+	double amp;            /* fold amplitude solved for this level */
 	double s[2][SX_ROW_N]; /* arc length at theta = i * pi / (N - 1), per side */
 };
 
@@ -171,22 +171,22 @@ struct sx_drape {
 	const struct sx_body *b;
 	const struct sx_flat *f;
 	int pants;
-	double fold_max;    /* largest fold amplitude, metres */
-	double fold_k;      /* folds per radian of cross-section */
+	double fold_max; /* largest fold amplitude, metres */
+	double fold_k;   /* folds per radian of cross-section */
 	double fold_phase;
-	double ag, bg;      /* garment cross-section half-width/half-depth */
-	double h_top;       /* seam line (tops) or waistband (pants) height */
-	double dome_rv;     /* vertical radius of the shoulder dome */
-	double dome_len;    /* arc length of the dome profile */
-	double dome_s[65];  /* dome arc length at t = i * (pi/2) / 64 */
-	double limb_off;    /* axis arc length where the sleeve/leg starts */
-	double blend;       /* width of the band where panel and tube blend */
+	double ag, bg;     /* garment cross-section half-width/half-depth */
+	double h_top;      /* seam line (tops) or waistband (pants) height */
+	double dome_rv;    /* vertical radius of the shoulder dome */
+	double dome_len;   /* arc length of the dome profile */
+	double dome_s[65]; /* dome arc length at t = i * (pi/2) / 64 */
+	double limb_off;   /* axis arc length where the sleeve/leg starts */
+	double blend;      /* width of the band where panel and tube blend */
 	struct sx_row cache[2];
 	int cache_next;
 };
 
 void sx_drape_init(struct sx_drape *d, const struct sx_body *b, const struct sx_flat *f,
-		   double fold_scale, struct rx_rng *rng);
+                   double fold_scale, struct rx_rng *rng);
 /* Worn position of flat point (x, y); d caches levels, so it is not const. */
 sx_v3 sx_drape_point(struct sx_drape *d, double x, double y);
 
@@ -210,12 +210,12 @@ struct sx_vertex {
 
 /* The sample buffers of one render at supersampled resolution. */
 struct sx_frame {
-	int w, h;     /* samples */
-	int ss;       /* samples per native pixel side */
+	int w, h;              /* samples */
+	int ss;                /* samples per native pixel side */
 	double fx, fy, cx, cy; /* native intrinsics */
 	float *z;
-	float *n;     /* 3 per sample */
-	float *uv;    /* 2 per sample */
+	float *n;  /* 3 per sample */
+	float *uv; /* 2 per sample */
 	unsigned char *mat;
 	/* Alpha test for garment samples: coverage (0..255) of the flat garment,
 	 * and a hem line (garment-image y) below which the garment is tucked in. */
@@ -223,8 +223,8 @@ struct sx_frame {
 	double uv_cut_y;
 };
 
-enum rx_status sx_frame_init(struct rx_ctx *ctx, struct sx_frame *fr, int width, int height,
-			     int ss, const struct rx_intrinsics *K);
+enum rx_status sx_frame_init(struct rx_ctx *ctx, struct sx_frame *fr, int width, int height, int ss,
+                             const struct rx_intrinsics *K);
 void sx_frame_free(struct sx_frame *fr);
 /* Fills the background: a wall at depth wall_z and the floor plane at camera
  * height cam_h below the optical centre. */
@@ -232,7 +232,7 @@ void sx_frame_background(struct sx_frame *fr, double wall_z, double cam_h);
 /* Rasterises a grid mesh of gw × gh vertices (row-major), two triangles per
  * cell, skipping cells where skip[] (if given) is set for any corner. */
 void sx_raster_grid(struct sx_frame *fr, const struct sx_vertex *v, int gw, int gh,
-		    const unsigned char *skip, enum sx_material mat);
+                    const unsigned char *skip, enum sx_material mat);
 /* Native pixel coordinate of sample index i (same rule for x and y). */
 static inline double sx_sample_x(const struct sx_frame *fr, int i)
 {
@@ -245,12 +245,12 @@ typedef sx_v3 (*sx_surface_fn)(const void *arg, double s, double t);
 /* Samples fn on an ns × nt grid over [s0,s1] × [t0,t1] into v (allocated,
  * caller frees), normals by central differences. */
 enum rx_status sx_surface_mesh(struct rx_ctx *ctx, sx_surface_fn fn, const void *arg, double s0,
-			       double s1, int ns, double t0, double t1, int nt,
-			       struct sx_vertex **v);
+                               double s1, int ns, double t0, double t1, int nt,
+                               struct sx_vertex **v);
 /* Renders the body (skin, hair, trousers; pants = 1 leaves the pelvis to the
  * trousers garment). */
 enum rx_status sx_render_body(struct rx_ctx *ctx, struct sx_frame *fr, const struct sx_body *b,
-			      int pants);
+                              int pants);
 
 /* ---- sensor (sensor.c): what the Kinect records of a rendered frame ---- */
 
@@ -262,6 +262,6 @@ struct sx_look {
 };
 /* Fills the scene's colour, depth, IR and mask and the truth's uv. */
 enum rx_status sx_sensor(struct rx_ctx *ctx, const struct sx_frame *fr, const struct sx_look *look,
-			 struct rx_scene *scene, struct rx_truth *truth);
+                         struct rx_scene *scene, struct rx_truth *truth);
 
 #endif
