@@ -1,0 +1,71 @@
+/* What an implementation of the registration's Gaussian sums provides, and
+ * the state they share (host/register only). */
+#ifndef RX_REGISTER_REGISTER_IMPL_H
+#define RX_REGISTER_REGISTER_IMPL_H
+
+#include "register/register.h"
+
+/* Per moving point i, the sums an implementation writes (RX_GSUM_N doubles):
+ *	self  = Σ_k G(t_i, t_k),  self_g  = Σ_k (t_i − t_k) G(t_i, t_k)
+ *	cross = Σ_j G(t_i, y_j),  cross_g = Σ_j (t_i − y_j) G(t_i, y_j)
+ * each summed in double over k (j) in index order, so that any two
+ * implementations differ only by the rounding of exp. */
+enum {
+	RX_GSUM_SELF,
+	RX_GSUM_SELF_X,
+	RX_GSUM_SELF_Y,
+	RX_GSUM_CROSS,
+	RX_GSUM_CROSS_X,
+	RX_GSUM_CROSS_Y,
+	RX_GSUM_N
+};
+
+struct rx_register_ops {
+	const char *name;
+	enum rx_status (*init)(struct rx_register *r);
+	/* The target set (n × 2, normalised) for the following sums; called once
+	 * per prepare, so a device keeps it resident across levels. */
+	enum rx_status (*set_target)(struct rx_register *r, const double *y, size_t n);
+	/* The sums for m moving points t (m × 2) at scale sigma into out
+	 * (m × RX_GSUM_N). */
+	enum rx_status (*sums)(struct rx_register *r, const double *t, size_t m, double sigma,
+	                       double *out);
+	void (*fini)(struct rx_register *r); /* also after a failed init */
+};
+
+struct rx_register {
+	struct rx_ctx *ctx; /* borrowed */
+	const struct rx_register_ops *ops;
+	void *priv; /* the implementation's state, owned by it */
+
+	size_t m, n;         /* model (= control) and target point counts; 0: none */
+	double mo[2], ms[2]; /* model normalisation: x̂ = (x − mo) / ms */
+	double to[2], ts[2]; /* target: x = x̂ · ts + to */
+	double *ctrl;        /* m × 2 normalised model points (the control points) */
+	double *target;      /* n × 2 normalised target points */
+	double *basis;       /* m × m row-major: [1, x̂, ŷ, K Q2] */
+	double *kernel;      /* (m−3) × (m−3) row-major: Q2ᵀ K Q2 */
+	double *qr;          /* m × 3 column-major: the Householder vectors of [1 c] */
+	double tau[3];
+	double *tpts, *gsum, *gpts, *kt; /* scratch: m×2, m×RX_GSUM_N, m×2, m×2 */
+	double self_sigma, self_target;  /* the cached constant term for self_sigma */
+
+	double *param; /* m × 2: the last run's parameters */
+	double *w;     /* m × 2: Q2 t of the last run; NULL: no warp yet */
+};
+
+extern const struct rx_register_ops rx_register_cpu_ops;
+extern const struct rx_register_ops rx_register_cl_ops;
+
+/* The CPU reference sums, also used for the constant target term. */
+void rx_register_cpu_sums(const double *t, size_t m, const double *y, size_t n, double sigma,
+                          double *out);
+
+/* Builds the basis, kernel and QR of r->ctrl (r->m points; tps.c). */
+enum rx_status rx_register_build_basis(struct rx_register *r);
+/* w = Q2 t for param (m × 2) into r->w (tps.c). */
+enum rx_status rx_register_make_w(struct rx_register *r, const double *param);
+/* U(r) = r² log r from a squared distance, U(0) = 0. */
+double rx_register_tps_u(double r2);
+
+#endif
