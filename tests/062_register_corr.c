@@ -1,0 +1,130 @@
+/* Correspondences: closest points on a polyline, the cyclic monotone fit,
+ * and partners after a registration against the known warp's truth. */
+#include <string.h>
+
+#include "reg_shapes.h"
+#include "register/register.h"
+#include "rxtest.h"
+
+#define NM 400
+#define NT 397
+#define K  120
+
+static const double square[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+
+static void check_closest(void)
+{
+	const struct {
+		double q[2], s, p[2];
+	} c[] = {
+	        {{0.5, -1.0}, 0.5, {0.5, 0.0}}, {{2.0, 0.5}, 1.5, {1.0, 0.5}},
+	        {{0.3, 0.9}, 2.7, {0.3, 1.0}},  {{-0.5, 0.25}, 3.75, {0.0, 0.25}},
+	        {{1.5, 1.5}, 2.0, {1.0, 1.0}},  {{0.1, 0.2}, 3.8, {0.0, 0.2}},
+	};
+	for (size_t i = 0; i < sizeof(c) / sizeof(c[0]); i++) {
+		double p[2], s = rx_register_closest_on_polyline(square, 4, c[i].q, p);
+		RXT_CHECK(fabs(s - c[i].s) < 1e-12 &&
+		                  hypot(p[0] - c[i].p[0], p[1] - c[i].p[1]) < 1e-12,
+		          "closest to (%g, %g): s %g at (%g, %g), want %g", c[i].q[0], c[i].q[1], s,
+		          p[0], p[1], c[i].s);
+	}
+}
+
+/* Every cyclic step goes the same way and the steps add up to one lap. */
+static int is_cyclic_monotone(const double *pos, size_t k, double len, int dir)
+{
+	double lap = 0;
+
+	for (size_t j = 0; j < k; j++) {
+		double d = dir * (pos[(j + 1) % k] - pos[j]);
+		if (d < 0)
+			d += len;
+		if (d < 0 || d > len)
+			return 0;
+		lap += d;
+	}
+	return fabs(lap - len) < 1e-9 * len;
+}
+
+static void check_monotone(void)
+{
+	const double len = 10.0;
+	double pos[40], keep[40];
+	size_t changed = 0;
+
+	/* Already in order, wrapping past 0: unchanged. */
+	for (int j = 0; j < 40; j++)
+		pos[j] = fmod(7.0 + 0.25 * j, len);
+	memcpy(keep, pos, sizeof(pos));
+	rx_register_monotone(pos, 40, len);
+	for (int j = 0; j < 40; j++)
+		RXT_CHECK(fabs(pos[j] - keep[j]) < 1e-12, "ordered input moved at %d: %g -> %g", j,
+		          keep[j], pos[j]);
+	/* Two crossings and an outlier: fixed with few points moved. */
+	pos[5] = keep[7];
+	pos[7] = keep[5];
+	pos[20] = keep[20] + 0.6;
+	pos[0] = keep[30]; /* far off, at the start of the array */
+	rx_register_monotone(pos, 40, len);
+	RXT_CHECK(is_cyclic_monotone(pos, 40, len, 1), "crossings removed");
+	for (int j = 0; j < 40; j++)
+		changed += fabs(pos[j] - keep[j]) > 1e-9;
+	RXT_CHECK(changed <= 12, "%zu of 40 positions changed", changed);
+	/* Running the other way round the curve stays that way. */
+	for (int j = 0; j < 40; j++)
+		pos[j] = fmod(len + 3.0 - 0.2 * j, len);
+	pos[10] = pos[12];
+	rx_register_monotone(pos, 40, len);
+	RXT_CHECK(is_cyclic_monotone(pos, 40, len, -1), "reverse direction kept");
+}
+
+static void check_partners(struct rx_ctx *ctx)
+{
+	static double model[NM][2], target[NT][2], pts[K][2], partners[K][2], pos[K];
+	struct rx_register *r = NULL;
+	double mean = 0, worst = 0, len = 0;
+
+	shirt_sample(NM, 0.0, model);
+	shirt_sample(NT, 0.37, target);
+	for (size_t j = 0; j < NT; j++)
+		known_warp(target[j], target[j]);
+	for (size_t j = 0; j < NT; j++)
+		len += hypot(target[(j + 1) % NT][0] - target[j][0],
+		             target[(j + 1) % NT][1] - target[j][1]);
+	shirt_sample(K, 0.5, pts); /* the 120 points: not model points */
+	RXT_OK(ctx, rx_register_create(ctx, RX_IMPL_CPU, &r));
+	if (!r)
+		return;
+	RXT_CHECK(rx_register_correspond(r, (const double(*)[2])pts, K, (const double(*)[2])target,
+	                                 NT, partners, pos) == RX_ERR_INVALID_ARG,
+	          "correspond before a run: %s", rx_ctx_errmsg(ctx));
+	RXT_OK(ctx, rx_register_run(r, (const double(*)[2])model, NM, (const double(*)[2])target,
+	                            NT, NULL, NULL));
+	RXT_OK(ctx, rx_register_correspond(r, (const double(*)[2])pts, K,
+	                                   (const double(*)[2])target, NT, partners, pos));
+	for (size_t j = 0; j < K; j++) {
+		double want[2];
+		known_warp(pts[j], want);
+		double e = hypot(partners[j][0] - want[0], partners[j][1] - want[1]);
+		mean += e / K;
+		worst = fmax(worst, e);
+	}
+	fprintf(stderr, "partners: mean err %.5f, max %.5f (contour length %.3f)\n", mean, worst,
+	        len);
+	RXT_CHECK(mean <= 0.002 && worst <= 0.01, "partners vs truth: mean %g, max %g", mean,
+	          worst);
+	RXT_CHECK(is_cyclic_monotone(pos, K, len, 1), "partners in contour order");
+	rx_register_destroy(r);
+}
+
+int main(void)
+{
+	struct rx_ctx *ctx = NULL;
+
+	RXT_REQUIRE(rx_ctx_create(&ctx) == RX_OK, "context");
+	check_closest();
+	check_monotone();
+	check_partners(ctx);
+	rx_ctx_destroy(ctx);
+	return rxt_done();
+}
