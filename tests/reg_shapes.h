@@ -14,7 +14,7 @@ static const double shirt_poly[][2] = {
 };
 #define SHIRT_NV (sizeof(shirt_poly) / sizeof(shirt_poly[0]))
 
-static double shirt_length(void)
+static inline double shirt_length(void)
 {
 	double len = 0;
 
@@ -26,7 +26,7 @@ static double shirt_length(void)
 }
 
 /* The outline's point at arc length s (taken modulo the length). */
-static void shirt_at(double s, double out[2])
+static inline void shirt_at(double s, double out[2])
 {
 	double len = shirt_length();
 
@@ -47,7 +47,7 @@ static void shirt_at(double s, double out[2])
 }
 
 /* n points, uniform in arc length, starting at fraction phase of a step. */
-static void shirt_sample(size_t n, double phase, double (*out)[2])
+static inline void shirt_sample(size_t n, double phase, double (*out)[2])
 {
 	double len = shirt_length();
 
@@ -56,8 +56,9 @@ static void shirt_sample(size_t n, double phase, double (*out)[2])
 }
 
 /* The known warp: an affine part (rotation, anisotropic scale, shear) plus a
- * thin-plate spline on five centres; displacements up to ~0.1. */
-static void known_warp(const double p[2], double out[2])
+ * thin-plate spline on five centres; displacements up to ~0.1. Inline so
+ * that a user of only some of these draws no unused-function warning. */
+static inline void known_warp(const double p[2], double out[2])
 {
 	static const double c[5][2] = {{0.3, 0.3}, {0.7, 0.3}, {0.5, 0.8}, {0.2, 0.9}, {0.8, 0.9}};
 	static const double v[5][2] = {

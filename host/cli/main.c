@@ -13,6 +13,8 @@ static const struct rx_cli_cmd commands[] = {
 	 rx_usage_synth},
 	{"bench", "benchmark a stage, print numbers (JSON with --json)", rx_cmd_bench,
 	 rx_usage_bench},
+	{"register", "match two contours, write the correspondences", rx_cmd_register,
+	 rx_usage_register},
 	{"devices", "list the OpenCL and Vulkan devices and check each one", rx_cmd_devices,
 	 rx_usage_devices},
 };

@@ -146,4 +146,24 @@ double rx_register_closest_on_polyline(const double (*poly)[2], size_t n, const 
  * (least-squares isotonic fit along the majority direction). */
 void rx_register_monotone(double *pos, size_t k, double len);
 
+/*
+ * Files (host/register/register_io.c). A contour file is the segmentation
+ * stage's contour.json: {"points": [[x, y], ...]} in pixel coordinates, a
+ * closed polygon in order, at most RX_REGISTER_MAX_CONTOUR points.
+ * rx_register_load_contour gives *pts (caller-owned, free()) and *n; a
+ * malformed file is RX_ERR_FORMAT naming the field.
+ */
+#define RX_REGISTER_MAX_CONTOUR 100000
+enum rx_status rx_register_load_contour(struct rx_ctx *ctx, const char *path, double (**pts)[2],
+                                        size_t *n);
+/* Writes {"scene": [[x, y], ...], "garment": [[x, y], ...]} (k pairs)
+ * atomically to path. */
+enum rx_status rx_register_save_correspondences(struct rx_ctx *ctx, const char *path,
+                                                const double (*scene)[2],
+                                                const double (*garment)[2], size_t k);
+/* k points uniformly by arc length along the closed polygon poly (n >= 2
+ * vertices), the first at vertex 0, into out (caller-owned, k entries). */
+enum rx_status rx_register_resample(struct rx_ctx *ctx, const double (*poly)[2], size_t n, size_t k,
+                                    double (*out)[2]);
+
 #endif

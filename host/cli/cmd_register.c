@@ -1,0 +1,209 @@
+/* retex register: match two contours (GMM L2 registration with a TPS warp)
+ * and write the partners of the resampled scene contour on the garment's. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli/cli.h"
+#include "core/fs.h"
+#include "io/imageio.h"
+#include "register/register.h"
+
+#define PIC    640 /* the picture's side */
+#define MARGIN 40
+
+void rx_usage_register(void)
+{
+	printf("usage: retex register --scene-contour FILE --garment-contour FILE -o DIR "
+	       "[options]\n"
+	       "\n"
+	       "Registers the worn garment's outer contour (C_R) onto the flat garment's (C_F)\n"
+	       "and writes DIR/correspondences.json ({\"scene\": [[x, y], ...], \"garment\": "
+	       "[...]},\n"
+	       "pixel coordinates: the resampled scene contour and each point's partner) and\n"
+	       "DIR/correspondences.png (both contours normalised to one frame, red C_R, blue "
+	       "C_F,\n"
+	       "a line per pair). Contour files are contour.json as `retex segment` writes them:\n"
+	       "{\"points\": [[x, y], ...]}, a closed polygon in order.\n"
+	       "\n"
+	       "options:\n"
+	       "  --points K           scene contour points to match (120)\n"
+	       "  --reg-points N       points of each contour in the registration (400)\n"
+	       "  --impl cpu|opencl    where the Gaussian sums run (cpu)\n"
+	       "  --isotropic          normalise with one scale per contour, not x and y apart\n");
+}
+
+static void put(struct rx_image *img, int x, int y, const uint8_t rgb[3])
+{
+	if (x < 0 || y < 0 || x >= img->width || y >= img->height)
+		return;
+	memcpy(rx_image_u8(img, x, y), rgb, 3);
+}
+
+static void line(struct rx_image *img, const double a[2], const double b[2], const uint8_t rgb[3])
+{
+	int steps = (int)ceil(fmax(fabs(b[0] - a[0]), fabs(b[1] - a[1]))) + 1;
+
+	for (int i = 0; i <= steps; i++) {
+		double u = (double)i / steps;
+		put(img, (int)lround(a[0] + u * (b[0] - a[0])),
+		    (int)lround(a[1] + u * (b[1] - a[1])), rgb);
+	}
+}
+
+/* Points of a contour in picture pixels: its own bounding box to the frame. */
+static void to_pic(const double (*p)[2], size_t n, const double (*box)[2], size_t nbox,
+                   double (*out)[2])
+{
+	double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+
+	for (size_t i = 0; i < nbox; i++)
+		for (int a = 0; a < 2; a++) {
+			lo[a] = fmin(lo[a], box[i][a]);
+			hi[a] = fmax(hi[a], box[i][a]);
+		}
+	for (size_t i = 0; i < n; i++)
+		for (int a = 0; a < 2; a++)
+			out[i][a] = MARGIN + (p[i][a] - lo[a]) / fmax(hi[a] - lo[a], 1e-12) *
+			                             (PIC - 2 * MARGIN);
+}
+
+static enum rx_status picture(struct rx_ctx *ctx, const char *path, const double (*scene)[2],
+                              size_t ns, const double (*garment)[2], size_t ng,
+                              const double (*sp)[2], const double (*gp)[2], size_t k)
+{
+	static const uint8_t red[3] = {220, 30, 30}, blue[3] = {30, 60, 220},
+	                     grey[3] = {90, 160, 90};
+	double(*a)[2] = rx_alloc_array(ns + ng + 2 * k, sizeof(*a)), (*b)[2], (*c)[2], (*d)[2];
+	struct rx_image img = {0};
+	enum rx_status st;
+
+	if (!a)
+		return rx_error(ctx, RX_ERR_NOMEM, "register: out of memory");
+	b = a + ns;
+	c = b + ng;
+	d = c + k;
+	if ((st = rx_image_alloc(ctx, &img, PIC, PIC, 3, RX_PIX_U8)) != RX_OK)
+		goto done;
+	memset(img.data, 255, rx_image_bytes(&img));
+	to_pic(scene, ns, scene, ns, a);
+	to_pic(garment, ng, garment, ng, b);
+	to_pic(sp, k, scene, ns, c);
+	to_pic(gp, k, garment, ng, d);
+	for (size_t j = 0; j < k; j++)
+		line(&img, c[j], d[j], grey);
+	for (size_t i = 0; i < ns; i++)
+		line(&img, a[i], a[(i + 1) % ns], red);
+	for (size_t i = 0; i < ng; i++)
+		line(&img, b[i], b[(i + 1) % ng], blue);
+	st = rx_png_write(ctx, path, &img);
+done:
+	rx_image_free(&img);
+	free(a);
+	return st;
+}
+
+int rx_cmd_register(struct rx_ctx *ctx, int argc, char **argv)
+{
+	const char *scene_path = NULL, *garment_path = NULL, *dir = NULL;
+	double(*scene)[2] = NULL, (*garment)[2] = NULL, (*sr)[2] = NULL, (*gr)[2] = NULL;
+	double(*pts)[2] = NULL, (*partners)[2] = NULL;
+	size_t ns = 0, ng = 0;
+	long k = 120, nreg = 400;
+	struct rx_register_opts o;
+	struct rx_register *r = NULL;
+	struct rx_register_stats stats;
+	enum rx_impl impl = RX_IMPL_CPU;
+	char path[4096];
+	enum rx_status st;
+	int rc = 0, evals = 0;
+
+	rx_register_defaults(&o);
+	for (int i = 1; i < argc; i++) {
+		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+		int used = 1;
+		if (!strcmp(a, "--scene-contour") && v) {
+			scene_path = v;
+		} else if (!strcmp(a, "--garment-contour") && v) {
+			garment_path = v;
+		} else if ((!strcmp(a, "-o") || !strcmp(a, "--output")) && v && *v) {
+			dir = v;
+		} else if (!strcmp(a, "--points")) {
+			if (rx_cli_parse_long(v, 2, 10000, &k))
+				return rx_cli_usage_error("register", "--points takes 2..10000");
+		} else if (!strcmp(a, "--reg-points")) {
+			if (rx_cli_parse_long(v, RX_REGISTER_MIN_POINTS, 2000, &nreg))
+				return rx_cli_usage_error("register", "--reg-points takes %d..2000",
+				                          RX_REGISTER_MIN_POINTS);
+		} else if (!strcmp(a, "--impl")) {
+			if (v && !strcmp(v, "cpu"))
+				impl = RX_IMPL_CPU;
+			else if (v && !strcmp(v, "opencl"))
+				impl = RX_IMPL_OPENCL;
+			else
+				return rx_cli_usage_error("register", "--impl takes cpu or opencl");
+		} else if (!strcmp(a, "--isotropic")) {
+			o.norm = RX_REGISTER_NORM_ISOTROPIC;
+			used = 0;
+		} else {
+			return rx_cli_usage_error("register", "unknown or incomplete option '%s'",
+			                          a);
+		}
+		i += used;
+	}
+	if (!scene_path || !garment_path || !dir)
+		return rx_cli_usage_error("register",
+		                          "--scene-contour, --garment-contour and -o are required");
+	sr = rx_alloc_array((size_t)nreg, sizeof(*sr));
+	gr = rx_alloc_array((size_t)nreg, sizeof(*gr));
+	pts = rx_alloc_array((size_t)k, sizeof(*pts));
+	partners = rx_alloc_array((size_t)k, sizeof(*partners));
+	if (!sr || !gr || !pts || !partners) {
+		st = rx_error(ctx, RX_ERR_NOMEM, "register: out of memory");
+		goto fail;
+	}
+	if ((st = rx_register_load_contour(ctx, scene_path, &scene, &ns)) != RX_OK ||
+	    (st = rx_register_load_contour(ctx, garment_path, &garment, &ng)) != RX_OK)
+		goto fail;
+	/* The paper registers 400-point contours and matches 120 scene points. */
+	if ((st = rx_register_resample(ctx, (const double(*)[2])scene, ns, (size_t)nreg, sr)) ||
+	    (st = rx_register_resample(ctx, (const double(*)[2])scene, ns, (size_t)k, pts))) {
+		rx_ctx_prefix_error(ctx, "%s: ", scene_path);
+		goto fail;
+	}
+	if ((st = rx_register_resample(ctx, (const double(*)[2])garment, ng, (size_t)nreg, gr))) {
+		rx_ctx_prefix_error(ctx, "%s: ", garment_path);
+		goto fail;
+	}
+	if ((st = rx_register_create(ctx, impl, &r)) != RX_OK ||
+	    (st = rx_register_run(r, (const double(*)[2])sr, (size_t)nreg, (const double(*)[2])gr,
+	                          (size_t)nreg, &o, &stats)) != RX_OK ||
+	    (st = rx_register_correspond(r, (const double(*)[2])pts, (size_t)k,
+	                                 (const double(*)[2])garment, ng, partners, NULL)) != RX_OK)
+		goto fail;
+	if ((st = rx_fs_mkdir_p(ctx, dir)) != RX_OK ||
+	    (st = rx_fs_join(ctx, path, sizeof(path), dir, "correspondences.json")) != RX_OK ||
+	    (st = rx_register_save_correspondences(ctx, path, (const double(*)[2])pts,
+	                                           (const double(*)[2])partners, (size_t)k)) ||
+	    (st = rx_fs_join(ctx, path, sizeof(path), dir, "correspondences.png")) != RX_OK ||
+	    (st = picture(ctx, path, (const double(*)[2])scene, ns, (const double(*)[2])garment, ng,
+	                  (const double(*)[2])pts, (const double(*)[2])partners, (size_t)k)))
+		goto fail;
+	for (int l = 0; l < stats.n_levels; l++)
+		evals += stats.evals[l];
+	fprintf(stderr, "register (%s): %d levels, %d evaluations, cost %.6g; %ld pairs in %s\n",
+	        rx_register_name(r), stats.n_levels, evals, stats.final_cost, k, dir);
+	goto done;
+fail:
+	rc = rx_cli_fail(ctx, st);
+done:
+	rx_register_destroy(r);
+	free(scene);
+	free(garment);
+	free(sr);
+	free(gr);
+	free(pts);
+	free(partners);
+	return rc;
+}
