@@ -47,8 +47,8 @@ enum rx_status rx_register_create(struct rx_ctx *ctx, enum rx_impl impl, struct 
 
 static void free_sets(struct rx_register *r)
 {
-	double **all[] = {&r->ctrl, &r->target, &r->basis, &r->kernel, &r->qr, &r->tpts,
-	                  &r->gsum, &r->gpts,   &r->kt,    &r->param,  &r->w};
+	double **all[] = {&r->ctrl, &r->target, &r->kmat, &r->qr,   &r->tpts,  &r->gpts,
+	                  &r->wq,   &r->kw,     &r->kv,   &r->gsum, &r->param, &r->w};
 
 	for (size_t i = 0; i < sizeof(all) / sizeof(all[0]); i++) {
 		free(*all[i]);
@@ -151,16 +151,17 @@ enum rx_status rx_register_prepare(struct rx_register *r, const double (*model)[
 		return st;
 	r->ctrl = rx_alloc_array(2 * m, sizeof(double));
 	r->target = rx_alloc_array(2 * n, sizeof(double));
-	r->basis = rx_alloc_array(m * m, sizeof(double));
-	r->kernel = rx_alloc_array((m - 3) * (m - 3), sizeof(double));
+	r->kmat = rx_alloc_array(m * m, sizeof(double));
 	r->qr = rx_alloc_array(3 * m, sizeof(double));
 	r->tpts = rx_alloc_array(2 * m, sizeof(double));
-	r->gsum = rx_alloc_array(RX_GSUM_N * m, sizeof(double));
 	r->gpts = rx_alloc_array(2 * m, sizeof(double));
-	r->kt = rx_alloc_array(2 * m, sizeof(double));
+	r->wq = rx_alloc_array(2 * m, sizeof(double));
+	r->kw = rx_alloc_array(2 * m, sizeof(double));
+	r->kv = rx_alloc_array(2 * m, sizeof(double));
+	r->gsum = rx_alloc_array(RX_GSUM_N * m, sizeof(double));
 	r->param = rx_alloc_array(2 * m, sizeof(double));
-	if (!r->ctrl || !r->target || !r->basis || !r->kernel || !r->qr || !r->tpts || !r->gsum ||
-	    !r->gpts || !r->kt || !r->param) {
+	if (!r->ctrl || !r->target || !r->kmat || !r->qr || !r->tpts || !r->gpts || !r->wq ||
+	    !r->kw || !r->kv || !r->gsum || !r->param) {
 		st = rx_error(r->ctx, RX_ERR_NOMEM, "register: %zu + %zu points: out of memory", m,
 		              n);
 		goto fail;
@@ -199,7 +200,7 @@ static enum rx_status check_level(struct rx_ctx *ctx, const struct rx_register_l
 enum rx_status rx_register_cost(struct rx_register *r, const double *param,
                                 const struct rx_register_level *level, double *cost, double *grad)
 {
-	const size_t m = r ? r->m : 0, n = r ? r->n : 0, nt = m - 3;
+	const size_t m = r ? r->m : 0, n = r ? r->n : 0;
 	double self = 0, cross = 0, bend = 0, c_self, c_cross, s2;
 	enum rx_status st;
 
@@ -222,16 +223,20 @@ enum rx_status rx_register_cost(struct rx_register *r, const double *param,
 		r->self_target = sum / ((double)n * (double)n);
 		r->self_sigma = level->sigma;
 	}
-	/* T = basis · param: the warped control points. */
+	/* w = Q2 t, then T = [1 c] A + K w: the warped control points. */
+	for (int a = 0; a < 2; a++) {
+		double *col = r->wq + (size_t)a * m;
+		col[0] = col[1] = col[2] = 0;
+		for (size_t i = 3; i < m; i++)
+			col[i] = param[2 * i + (size_t)a];
+		rx_register_apply_q(r, 0, col);
+	}
+	rx_register_kmul(r, r->wq, r->wq + m, r->kw, r->kw + m);
 	for (size_t i = 0; i < m; i++) {
-		const double *row = r->basis + i * m;
-		double x = 0, y = 0;
-		for (size_t c = 0; c < m; c++) {
-			x += row[c] * param[2 * c];
-			y += row[c] * param[2 * c + 1];
-		}
-		r->tpts[2 * i] = x;
-		r->tpts[2 * i + 1] = y;
+		const double x = r->ctrl[2 * i], y = r->ctrl[2 * i + 1];
+		r->tpts[2 * i] = param[0] + x * param[2] + y * param[4] + r->kw[i];
+		r->tpts[2 * i + 1] = param[1] + x * param[3] + y * param[5] + r->kw[m + i];
+		bend += r->wq[i] * r->kw[i] + r->wq[m + i] * r->kw[m + i]; /* wᵀ K w */
 	}
 	if ((st = r->ops->sums(r, r->tpts, m, level->sigma, r->gsum)) != RX_OK)
 		return st;
@@ -247,34 +252,30 @@ enum rx_status rx_register_cost(struct rx_register *r, const double *param,
 		r->gpts[2 * i + 1] =
 		        -4.0 / s2 * (c_self * g[RX_GSUM_SELF_Y] - c_cross * g[RX_GSUM_CROSS_Y]);
 	}
-	/* Bending: tᵀ kernel t, per coordinate. */
-	for (size_t i = 0; i < nt; i++) {
-		const double *row = r->kernel + i * nt;
-		double x = 0, y = 0;
-		for (size_t c = 0; c < nt; c++) {
-			x += row[c] * param[2 * (c + 3)];
-			y += row[c] * param[2 * (c + 3) + 1];
-		}
-		r->kt[2 * i] = x;
-		r->kt[2 * i + 1] = y;
-		bend += x * param[2 * (i + 3)] + y * param[2 * (i + 3) + 1];
-	}
 	*cost = c_self * self - 2.0 * c_cross * cross + r->self_target + level->lambda * bend;
 	if (!grad)
 		return RX_OK;
-	/* grad = basisᵀ · dT, plus 2λ kernel t on the non-affine rows. */
-	memset(grad, 0, 2 * m * sizeof(*grad));
+	/* Over A: [1 c]ᵀ dT. Over t: Q2ᵀ K (dT + 2λ w), the bending term folded in. */
+	memset(grad, 0, 6 * sizeof(*grad));
 	for (size_t i = 0; i < m; i++) {
-		const double *row = r->basis + i * m;
-		const double gx = r->gpts[2 * i], gy = r->gpts[2 * i + 1];
-		for (size_t c = 0; c < m; c++) {
-			grad[2 * c] += row[c] * gx;
-			grad[2 * c + 1] += row[c] * gy;
+		const double x = r->ctrl[2 * i], y = r->ctrl[2 * i + 1];
+		for (int a = 0; a < 2; a++) {
+			const double g = r->gpts[2 * i + (size_t)a];
+			grad[a] += g;
+			grad[2 + a] += x * g;
+			grad[4 + a] += y * g;
+			r->kv[(size_t)a * m + i] =
+			        g + 2.0 * level->lambda * r->wq[(size_t)a * m + i];
 		}
 	}
-	for (size_t i = 0; i < nt; i++) {
-		grad[2 * (i + 3)] += 2.0 * level->lambda * r->kt[2 * i];
-		grad[2 * (i + 3) + 1] += 2.0 * level->lambda * r->kt[2 * i + 1];
+	/* kv is both input and output column pair: K needs a copy of its input. */
+	memcpy(r->tpts, r->kv, 2 * m * sizeof(double));
+	rx_register_kmul(r, r->tpts, r->tpts + m, r->kv, r->kv + m);
+	for (int a = 0; a < 2; a++) {
+		double *col = r->kv + (size_t)a * m;
+		rx_register_apply_q(r, 1, col);
+		for (size_t i = 3; i < m; i++)
+			grad[2 * i + (size_t)a] = col[i];
 	}
 	return RX_OK;
 }

@@ -43,7 +43,7 @@
 #include "core/rx.h"
 
 #define RX_REGISTER_MIN_POINTS 8    /* fewer points cannot pin a TPS down */
-#define RX_REGISTER_MAX_POINTS 4096 /* the basis is dense: n² doubles */
+#define RX_REGISTER_MAX_POINTS 4096 /* K is dense: m² doubles (128 MiB at most) */
 #define RX_REGISTER_MAX_LEVELS 8
 
 enum rx_register_norm {
@@ -78,7 +78,7 @@ struct rx_register_stats {
 };
 
 struct rx_register; /* opaque: the implementation's device buffers and kernels,
-                     * the current warp and its basis */
+                     * the current warp, K and the QR of the model */
 
 /* Creates a registration on impl, opening the context's device if needed (a
  * missing device is RX_ERR_NO_DEVICE; an OpenCL device without fp64 is
@@ -105,7 +105,7 @@ enum rx_status rx_register_warp(struct rx_register *r, const double (*pts)[2], s
                                 double (*out)[2]);
 
 /* The pieces of a run, for tests and tools. rx_register_prepare normalises
- * both sets and builds the basis (checks as rx_register_run; no warp is kept
+ * both sets and builds K and the QR (checks as rx_register_run; no warp is kept
  * until a run). rx_register_cost evaluates f and, if grad is not NULL, its
  * gradient for param (2·n_model numbers: rows of (A; t) as in the header
  * comment, x then y), with level (sigma, lambda); max_evals is ignored. */

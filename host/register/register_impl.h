@@ -43,12 +43,13 @@ struct rx_register {
 	double to[2], ts[2]; /* target: x = x̂ · ts + to */
 	double *ctrl;        /* m × 2 normalised model points (the control points) */
 	double *target;      /* n × 2 normalised target points */
-	double *basis;       /* m × m row-major: [1, x̂, ŷ, K Q2] */
-	double *kernel;      /* (m−3) × (m−3) row-major: Q2ᵀ K Q2 */
+	double *kmat;        /* m × m row-major: K_ik = U(|c_i − c_k|) */
 	double *qr;          /* m × 3 column-major: the Householder vectors of [1 c] */
 	double tau[3];
-	double *tpts, *gsum, *gpts, *kt; /* scratch: m×2, m×RX_GSUM_N, m×2, m×2 */
-	double self_sigma, self_target;  /* the cached constant term for self_sigma */
+	/* Scratch, per evaluation: tpts, gpts m × 2 interleaved (x, y);
+	 * wq, kw, kv m × 2 as an x column then a y column; gsum m × RX_GSUM_N. */
+	double *tpts, *gpts, *wq, *kw, *kv, *gsum;
+	double self_sigma, self_target; /* the cached constant term for self_sigma */
 
 	double *param; /* m × 2: the last run's parameters */
 	double *w;     /* m × 2: Q2 t of the last run; NULL: no warp yet */
@@ -61,9 +62,14 @@ extern const struct rx_register_ops rx_register_cl_ops;
 void rx_register_cpu_sums(const double *t, size_t m, const double *y, size_t n, double sigma,
                           double *out);
 
-/* Builds the basis, kernel and QR of r->ctrl (r->m points; tps.c). */
+/* register_tps.c: builds K and the QR of [1 c] from r->ctrl (r->m points). */
 enum rx_status rx_register_build_basis(struct rx_register *r);
-/* w = Q2 t for param (m × 2) into r->w (tps.c). */
+/* x (m values) ← Q x, or Qᵀ x with transpose. */
+void rx_register_apply_q(const struct rx_register *r, int transpose, double *x);
+/* (ox, oy) = K (vx, vy), each m values. */
+void rx_register_kmul(const struct rx_register *r, const double *vx, const double *vy, double *ox,
+                      double *oy);
+/* w = Q2 t for param (m × 2 interleaved) into r->w (uses r->wq). */
 enum rx_status rx_register_make_w(struct rx_register *r, const double *param);
 /* U(r) = r² log r from a squared distance, U(0) = 0. */
 double rx_register_tps_u(double r2);
