@@ -26,7 +26,10 @@ void gmm_one(double ax, double ay, __global const double *b, int n, double inv_s
 
 	for (int j = 0; j < n; j++) {
 		double dx = ax - b[2 * j], dy = ay - b[2 * j + 1];
-		double g = exp(-(dx * dx + dy * dy) * inv_s2);
+		double e = (dx * dx + dy * dy) * inv_s2, g;
+		if (e > 40.0) /* exp(-40) ~ 4e-18: skipped as the C reference does */
+			continue;
+		g = exp(-e);
 		sum += g;
 		sx += dx * g;
 		sy += dy * g;

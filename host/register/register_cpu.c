@@ -1,10 +1,17 @@
 /* The CPU reference of the registration's Gaussian sums
- * (register_impl.h): plain double loops in index order, which the OpenCL
- * kernel (kernels/gmm.cl) mirrors term for term. */
+ * (register_impl.h): double loops in index order, which the OpenCL kernel
+ * (kernels/gmm.cl) mirrors term for term, split over the CPUs by point. */
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
+#include <unistd.h>
 
 #include "register/register_impl.h"
+
+/* Pairs with |a − b|²/σ² beyond this contribute exp(−40) ≈ 4e-18 of a
+ * self term (≥ 1): skipped, which changes no sum by more than its last bits
+ * but saves half the exps at small sigma. kernels/gmm.cl skips the same. */
+#define RX_GMM_CUTOFF 40.0
 
 /* Σ_j G(a, b_j) and Σ_j (a − b_j) G(a, b_j) for one point a. */
 static void one_point(double ax, double ay, const double *b, size_t n, double inv_s2, double *s,
@@ -14,7 +21,10 @@ static void one_point(double ax, double ay, const double *b, size_t n, double in
 
 	for (size_t j = 0; j < n; j++) {
 		double dx = ax - b[2 * j], dy = ay - b[2 * j + 1];
-		double g = exp(-(dx * dx + dy * dy) * inv_s2);
+		double e = (dx * dx + dy * dy) * inv_s2, g;
+		if (e > RX_GMM_CUTOFF)
+			continue;
+		g = exp(-e);
 		sum += g;
 		sx += dx * g;
 		sy += dy * g;
@@ -24,17 +34,56 @@ static void one_point(double ax, double ay, const double *b, size_t n, double in
 	*gy = sy;
 }
 
+struct sums_job {
+	const double *t, *y;
+	size_t m, n, lo, hi; /* moving points lo..hi-1 */
+	double inv_s2;
+	double *out;
+};
+
+static void *sums_range(void *arg)
+{
+	const struct sums_job *j = arg;
+
+	for (size_t i = j->lo; i < j->hi; i++) {
+		double *o = j->out + i * RX_GSUM_N;
+		one_point(j->t[2 * i], j->t[2 * i + 1], j->t, j->m, j->inv_s2, &o[RX_GSUM_SELF],
+		          &o[RX_GSUM_SELF_X], &o[RX_GSUM_SELF_Y]);
+		one_point(j->t[2 * i], j->t[2 * i + 1], j->y, j->n, j->inv_s2, &o[RX_GSUM_CROSS],
+		          &o[RX_GSUM_CROSS_X], &o[RX_GSUM_CROSS_Y]);
+	}
+	return NULL;
+}
+
+/* Each point's sums are one thread's, in index order: the result does not
+ * depend on the thread count. Threads are started per call (tens of µs
+ * against milliseconds of exps) and only for enough work. */
 void rx_register_cpu_sums(const double *t, size_t m, const double *y, size_t n, double sigma,
                           double *out)
 {
-	const double inv_s2 = 1.0 / (sigma * sigma);
+	struct sums_job jobs[RX_REGISTER_MAX_THREADS];
+	pthread_t tid[RX_REGISTER_MAX_THREADS];
+	int started[RX_REGISTER_MAX_THREADS] = {0};
+	long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+	size_t nt = cpus > 1 ? (size_t)cpus : 1;
 
-	for (size_t i = 0; i < m; i++) {
-		double *o = out + i * RX_GSUM_N;
-		one_point(t[2 * i], t[2 * i + 1], t, m, inv_s2, &o[RX_GSUM_SELF],
-		          &o[RX_GSUM_SELF_X], &o[RX_GSUM_SELF_Y]);
-		one_point(t[2 * i], t[2 * i + 1], y, n, inv_s2, &o[RX_GSUM_CROSS],
-		          &o[RX_GSUM_CROSS_X], &o[RX_GSUM_CROSS_Y]);
+	if (nt > RX_REGISTER_MAX_THREADS)
+		nt = RX_REGISTER_MAX_THREADS;
+	if (m * (m + n) < 20000 || nt > m)
+		nt = 1;
+	for (size_t k = 0; k < nt; k++) {
+		jobs[k] = (struct sums_job){
+		        t, y, m, n, m * k / nt, m * (k + 1) / nt, 1.0 / (sigma * sigma), out};
+		/* A thread that cannot start leaves its share to this one. */
+		if (k > 0)
+			started[k] = pthread_create(&tid[k], NULL, sums_range, &jobs[k]) == 0;
+	}
+	sums_range(&jobs[0]);
+	for (size_t k = 1; k < nt; k++) {
+		if (started[k])
+			pthread_join(tid[k], NULL);
+		else
+			sums_range(&jobs[k]);
 	}
 }
 

@@ -58,7 +58,10 @@ struct rx_register {
 extern const struct rx_register_ops rx_register_cpu_ops;
 extern const struct rx_register_ops rx_register_cl_ops;
 
-/* The CPU reference sums, also used for the constant target term. */
+#define RX_REGISTER_MAX_THREADS 16
+
+/* The CPU reference sums, also used for the constant target term; on up to
+ * RX_REGISTER_MAX_THREADS threads (the online CPUs). */
 void rx_register_cpu_sums(const double *t, size_t m, const double *y, size_t n, double sigma,
                           double *out);
 
