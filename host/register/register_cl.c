@@ -87,7 +87,7 @@ static enum rx_status cl_sums(struct rx_register *r, const double *t, size_t m, 
 	cl_command_queue q = rx_cl_queue(p->cl);
 	const double inv_s2 = 1.0 / (sigma * sigma); /* as the C reference rounds it */
 	const int mi = (int)m;
-	const size_t local = 64, global = (m + local - 1) / local * local;
+	const size_t global = m; /* the runtime picks the work-group size */
 	enum rx_status st;
 	cl_int err;
 
@@ -119,7 +119,7 @@ static enum rx_status cl_sums(struct rx_register *r, const double *t, size_t m, 
 				return rx_cl_error(r->ctx, call, err);
 			}
 	}
-	err = clEnqueueNDRangeKernel(q, p->k, 1, NULL, &global, &local, 0, NULL, NULL);
+	err = clEnqueueNDRangeKernel(q, p->k, 1, NULL, &global, NULL, 0, NULL, NULL);
 	if (err != CL_SUCCESS)
 		return rx_cl_error(r->ctx, "clEnqueueNDRangeKernel(gmm_sums)", err);
 	err = clEnqueueReadBuffer(q, p->out, CL_TRUE, 0, RX_GSUM_N * m * sizeof(double), out, 0,
