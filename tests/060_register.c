@@ -57,14 +57,17 @@ static void check_gradient(struct rx_ctx *ctx, struct rx_register *r, double sig
 	free(g);
 }
 
-static void check_recovery(struct rx_ctx *ctx, struct rx_register *r)
+static void check_recovery(struct rx_ctx *ctx, struct rx_register *r, enum rx_register_norm norm)
 {
+	struct rx_register_opts o;
 	struct rx_register_stats s;
 	static double got[NM][2];
 	double mean = 0, worst = 0, t0 = rx_now_ms(), t1;
 
+	rx_register_defaults(&o);
+	o.norm = norm;
 	RXT_OK(ctx, rx_register_run(r, (const double(*)[2])model, NM, (const double(*)[2])target,
-	                            NT, NULL, &s));
+	                            NT, &o, &s));
 	t1 = rx_now_ms();
 	RXT_OK(ctx, rx_register_warp(r, (const double(*)[2])model, NM, got));
 	for (size_t i = 0; i < NM; i++) {
@@ -77,7 +80,8 @@ static void check_recovery(struct rx_ctx *ctx, struct rx_register *r)
 	for (int l = 0; l < s.n_levels; l++)
 		fprintf(stderr, "level %d: %d evals, lbfgs %d, cost %.6g\n", l, s.evals[l],
 		        s.lbfgs_code[l], s.cost[l]);
-	fprintf(stderr, "known warp: mean err %.5f, max err %.5f, %.0f ms\n", mean, worst, t1 - t0);
+	fprintf(stderr, "known warp (%s): mean err %.5f, max err %.5f, %.0f ms\n",
+	        norm == RX_REGISTER_NORM_PER_AXIS ? "per-axis" : "isotropic", mean, worst, t1 - t0);
 	RXT_CHECK(s.n_levels == 2 && s.evals[1] > 0, "both levels ran");
 	RXT_CHECK(mean <= 0.001, "mean error %.5f (<= 0.001)", mean);
 	RXT_CHECK(worst <= 0.005, "max error %.5f (<= 0.005)", worst);
@@ -204,7 +208,8 @@ int main(void)
 	check_gradient(ctx, r, 0.05);
 	check_bad(ctx, r);
 	check_translation(ctx, r);
-	check_recovery(ctx, r);
+	check_recovery(ctx, r, RX_REGISTER_NORM_PER_AXIS);
+	check_recovery(ctx, r, RX_REGISTER_NORM_ISOTROPIC);
 	rx_register_destroy(r);
 	rx_ctx_destroy(ctx);
 	return rxt_done();

@@ -117,6 +117,22 @@ static void check_partners(struct rx_ctx *ctx)
 	rx_register_destroy(r);
 }
 
+static void check_resample(struct rx_ctx *ctx)
+{
+	static const double want[8][2] = {{0, 0}, {0.5, 0}, {1, 0}, {1, 0.5},
+	                                  {1, 1}, {0.5, 1}, {0, 1}, {0, 0.5}};
+	static const double dot[3][2] = {{2, 3}, {2, 3}, {2, 3}};
+	double out[8][2], worst = 0;
+
+	RXT_OK(ctx, rx_register_resample(ctx, square, 4, 8, out));
+	for (int j = 0; j < 8; j++)
+		worst = fmax(worst, hypot(out[j][0] - want[j][0], out[j][1] - want[j][1]));
+	RXT_CHECK(worst < 1e-12, "square resampled to 8: off by %g", worst);
+	RXT_CHECK(rx_register_resample(ctx, dot, 3, 8, out) == RX_ERR_INVALID_ARG &&
+	                  strstr(rx_ctx_errmsg(ctx), "length 0"),
+	          "zero length: %s", rx_ctx_errmsg(ctx));
+}
+
 int main(void)
 {
 	struct rx_ctx *ctx = NULL;
@@ -124,6 +140,7 @@ int main(void)
 	RXT_REQUIRE(rx_ctx_create(&ctx) == RX_OK, "context");
 	check_closest();
 	check_monotone();
+	check_resample(ctx);
 	check_partners(ctx);
 	rx_ctx_destroy(ctx);
 	return rxt_done();
