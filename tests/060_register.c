@@ -178,6 +178,12 @@ static void check_bad(struct rx_ctx *ctx, struct rx_register *r)
 	                          &o, NULL) == RX_ERR_INVALID_ARG,
 	          "0 levels");
 	rx_register_defaults(&o);
+	o.stop_delta = -1;
+	st = rx_register_run(r, (const double(*)[2])model, NM, (const double(*)[2])target, NT, &o,
+	                     NULL);
+	RXT_CHECK(st == RX_ERR_INVALID_ARG && strstr(rx_ctx_errmsg(ctx), "stop_delta"),
+	          "stop_delta -1: %s", rx_ctx_errmsg(ctx));
+	rx_register_defaults(&o);
 	o.level[0].max_evals = 0;
 	RXT_CHECK(rx_register_run(r, (const double(*)[2])model, NM, (const double(*)[2])target, NT,
 	                          &o, NULL) == RX_ERR_INVALID_ARG,

@@ -342,6 +342,9 @@ enum rx_status rx_register_run(struct rx_register *r, const double (*model)[2], 
 	for (int l = 0; l < opts->n_levels; l++)
 		if ((st = check_level(r->ctx, &opts->level[l], l)) != RX_OK)
 			return st;
+	if (!(opts->stop_delta >= 0 && opts->stop_delta < 1))
+		return rx_error(r->ctx, RX_ERR_INVALID_ARG,
+		                "register: stop_delta must be in [0, 1)");
 	if ((st = rx_register_prepare(r, model, n_model, target, n_target, opts->norm)) != RX_OK)
 		return st;
 	x = lbfgs_malloc((int)(2 * r->m));
@@ -356,8 +359,8 @@ enum rx_status rx_register_run(struct rx_register *r, const double (*model)[2], 
 	/* Stop on the evaluation budget or on a flat cost, not on the gradient
 	 * norm: the cost's scale changes with sigma. */
 	lp.epsilon = 1e-12;
-	lp.past = 5;
-	lp.delta = 1e-12;
+	lp.past = opts->stop_delta > 0 ? 5 : 0;
+	lp.delta = opts->stop_delta;
 	lp.max_linesearch = 40;
 	for (int l = 0; l < opts->n_levels; l++) {
 		struct level_run lr = {r, &opts->level[l], 0, RX_OK};

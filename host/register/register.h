@@ -61,6 +61,9 @@ struct rx_register_opts {
 	int n_levels; /* 1..RX_REGISTER_MAX_LEVELS */
 	struct rx_register_level level[RX_REGISTER_MAX_LEVELS];
 	enum rx_register_norm norm;
+	/* A level also ends when its cost fell by less than this fraction over
+	 * the last 5 iterations (liblbfgs's delta test); 0 = only max_evals. */
+	double stop_delta;
 };
 
 /* The default schedule: the paper's sigma 0.2 then 0.1 with 50 and 500
