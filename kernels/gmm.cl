@@ -20,7 +20,7 @@
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
 
 void gmm_one(double ax, double ay, __global const double *b, int n, double inv_s2,
-	     __global double *o)
+             __global double *o)
 {
 	double sum = 0.0, sx = 0.0, sy = 0.0;
 
@@ -40,7 +40,7 @@ void gmm_one(double ax, double ay, __global const double *b, int n, double inv_s
 }
 
 __kernel void gmm_sums(__global const double *t, __global const double *y, int m, int n,
-		       double inv_s2, __global double *out)
+                       double inv_s2, __global double *out)
 {
 	int i = get_global_id(0);
 
