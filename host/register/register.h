@@ -10,16 +10,18 @@
  * larger side, centred (RX_REGISTER_NORM_ISOTROPIC: keeps aspect ratios, for
  * contours whose shapes differ in proportion). All sigmas are in these units.
  *
- * The warp, in normalised model coordinates x̂, with the model points as the
- * n control points c_k:
+ * The warp, in normalised model coordinates x̂, with the m model points as
+ * the control points c_k:
  *	T(x̂) = [1 x̂] A + Σ_k U(|x̂ − c_k|) w_k,   U(r) = r² log r,
- * with A 3×2 (translation + linear part) and w = Q2 t (n×2), where Q2 spans
+ * with A 3×2 (translation + linear part) and w = Q2 t (m×2), where Q2 spans
  * the null space of [1 c]ᵀ (QR of [1 c]); so the TPS side conditions
- * Σ w_k = 0, Σ w_k c_kᵀ = 0 hold for any t ((n−3)×2). The parameters are
- * (A, t): 2n numbers, starting at A = identity, t = 0.
+ * Σ w_k = 0, Σ w_k c_kᵀ = 0 hold for any t ((m−3)×2). The parameters are
+ * (A, t): 2m numbers, starting at A = identity, t = 0. T maps into the
+ * normalised target frame; rx_register_warp undoes that normalisation.
  *
  * Cost of one level (sigma σ, lambda λ), with G_σ(a, b) = exp(−|a − b|²/σ²)
- * (the Gauss transform of the reference code), T_i = T(c_i), target y_j:
+ * (the Gauss transform of the reference code), T_i = T(c_i), the n
+ * normalised target points y_j:
  *	f = 1/m² ΣΣ G(T_i, T_k) − 2/(mn) ΣΣ G(T_i, y_j) + 1/n² ΣΣ G(y_j, y_l)
  *	    + λ tr(tᵀ Q2ᵀ K Q2 t)
  * The last Gaussian term is constant; it makes the L2 part the squared
@@ -31,9 +33,11 @@
  * first iteration end with at least max evaluations used, or when L-BFGS
  * converges or can make no more progress.
  *
- * Implementations of the O(m·n) Gaussian sums: "cpu" (the reference) and
- * "opencl" (double precision; the device needs cl_khr_fp64). Both sum in
- * double in the same order per point, so costs agree to ~1e-12 relative.
+ * Implementations of the O(m·n) Gaussian sums: "cpu" (the reference, on all
+ * online CPUs) and "opencl" (double precision; the device needs
+ * cl_khr_fp64). Both sum in double in the same order per point and skip the
+ * same pairs (|a − b|²/σ² > 40, terms below 4e-18), so costs and gradients
+ * agree to ~1e-14 relative.
  */
 #ifndef RX_REGISTER_REGISTER_H
 #define RX_REGISTER_REGISTER_H
