@@ -253,6 +253,9 @@ enum rx_status rx_register_cost(struct rx_register *r, const double *param,
 		        -4.0 / s2 * (c_self * g[RX_GSUM_SELF_Y] - c_cross * g[RX_GSUM_CROSS_Y]);
 	}
 	*cost = c_self * self - 2.0 * c_cross * cross + r->self_target + level->lambda * bend;
+	if (!isfinite(*cost))
+		return rx_error(r->ctx, RX_ERR_NOT_CONVERGED,
+		                "register: the cost is not finite (parameters diverged)");
 	if (!grad)
 		return RX_OK;
 	/* Over A: [1 c]ᵀ dT. Over t: Q2ᵀ K (dT + 2λ w), the bending term folded in. */
@@ -268,7 +271,8 @@ enum rx_status rx_register_cost(struct rx_register *r, const double *param,
 			        g + 2.0 * level->lambda * r->wq[(size_t)a * m + i];
 		}
 	}
-	/* kv is both input and output column pair: K needs a copy of its input. */
+	/* K needs its input apart from its output: tpts (T, no longer needed)
+	 * holds the copy. */
 	memcpy(r->tpts, r->kv, 2 * m * sizeof(double));
 	rx_register_kmul(r, r->tpts, r->tpts + m, r->kv, r->kv + m);
 	for (int a = 0; a < 2; a++) {
