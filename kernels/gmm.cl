@@ -1,8 +1,10 @@
 /*
- * Gaussian sums of the GMM L2 registration (host/register/register_impl.h),
- * in double: the device must support cl_khr_fp64 (the host checks first).
+ * Gaussian sums and bending-kernel products of the GMM L2 registration
+ * (host/register/register_impl.h), in double: the device must support
+ * cl_khr_fp64 (the host checks first). No contraction into fma, so that each
+ * product and sum rounds as in the C reference.
  *
- * Arguments:
+ * gmm_sums arguments:
  *	t       m × 2 doubles: the warped model points (x, y), rewritten by the
  *	        host before each evaluation
  *	y       n × 2 doubles: the target points, written once per prepare and
@@ -16,8 +18,18 @@
  *
  * Each work-item sums over k and j in index order, exactly as the C reference
  * (host/register/register_cpu.c), so the two differ only by exp's rounding.
+ *
+ * gmm_kmul arguments (out = K v, two columns):
+ *	kmat    m × m doubles, row-major: K_ik = U(|c_i − c_k|), written once per
+ *	        prepare and kept on the device
+ *	v       2m doubles: the x column, then the y column
+ *	m       int
+ *	out     2m doubles, the same layout
+ * NDRange: global ≥ m, any local size; sums over k in index order as
+ * rx_register_kmul (host/register/register_tps.c).
  */
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
+#pragma OPENCL FP_CONTRACT OFF
 
 void gmm_one(double ax, double ay, __global const double *b, int n, double inv_s2,
              __global double *o)
@@ -48,4 +60,22 @@ __kernel void gmm_sums(__global const double *t, __global const double *y, int m
 		return;
 	gmm_one(t[2 * i], t[2 * i + 1], t, m, inv_s2, out + 6 * i);
 	gmm_one(t[2 * i], t[2 * i + 1], y, n, inv_s2, out + 6 * i + 3);
+}
+
+__kernel void gmm_kmul(__global const double *kmat, __global const double *v, int m,
+                       __global double *out)
+{
+	int i = get_global_id(0);
+	__global const double *row;
+	double x = 0.0, y = 0.0;
+
+	if (i >= m)
+		return;
+	row = kmat + (size_t)i * (size_t)m;
+	for (int k = 0; k < m; k++) {
+		x += row[k] * v[k];
+		y += row[k] * v[m + k];
+	}
+	out[i] = x;
+	out[m + i] = y;
 }

@@ -175,7 +175,8 @@ enum rx_status rx_register_prepare(struct rx_register *r, const double (*model)[
 		for (int a = 0; a < 2; a++)
 			r->target[2 * j + a] = (target[j][a] - r->to[a]) / r->ts[a];
 	if ((st = rx_register_build_basis(r)) != RX_OK ||
-	    (st = r->ops->set_target(r, r->target, n)) != RX_OK)
+	    (st = r->ops->set_target(r, r->target, n)) != RX_OK ||
+	    (st = r->ops->set_kernel(r, r->kmat, m)) != RX_OK)
 		goto fail;
 	return RX_OK;
 fail:
@@ -231,7 +232,8 @@ enum rx_status rx_register_cost(struct rx_register *r, const double *param,
 			col[i] = param[2 * i + (size_t)a];
 		rx_register_apply_q(r, 0, col);
 	}
-	rx_register_kmul(r, r->wq, r->wq + m, r->kw, r->kw + m);
+	if ((st = r->ops->kmul(r, r->wq, r->wq + m, r->kw, r->kw + m)) != RX_OK)
+		return st;
 	for (size_t i = 0; i < m; i++) {
 		const double x = r->ctrl[2 * i], y = r->ctrl[2 * i + 1];
 		r->tpts[2 * i] = param[0] + x * param[2] + y * param[4] + r->kw[i];
@@ -274,7 +276,8 @@ enum rx_status rx_register_cost(struct rx_register *r, const double *param,
 	/* K needs its input apart from its output: tpts (T, no longer needed)
 	 * holds the copy. */
 	memcpy(r->tpts, r->kv, 2 * m * sizeof(double));
-	rx_register_kmul(r, r->tpts, r->tpts + m, r->kv, r->kv + m);
+	if ((st = r->ops->kmul(r, r->tpts, r->tpts + m, r->kv, r->kv + m)) != RX_OK)
+		return st;
 	for (int a = 0; a < 2; a++) {
 		double *col = r->kv + (size_t)a * m;
 		rx_register_apply_q(r, 1, col);

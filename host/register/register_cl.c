@@ -1,8 +1,9 @@
-/* The registration's Gaussian sums on OpenCL (kernels/gmm.cl), in double.
- * The target set is uploaded once per prepare and stays on the device across
- * evaluations and levels; per evaluation only the warped model points go up
- * and the per-point sums come back. Buffers are kept for the next prepare of
- * the same or smaller size. */
+/* The registration's Gaussian sums and K products on OpenCL
+ * (kernels/gmm.cl), in double. The target set and the m × m bending kernel K
+ * are uploaded once per prepare and stay on the device across evaluations
+ * and levels; per evaluation only m-sized vectors travel (w and the gradient
+ * up for the two K products, the warped points up for the sums, results
+ * back). Buffers are kept for the next prepare of the same or smaller size. */
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -11,10 +12,12 @@
 
 struct reg_cl {
 	struct rx_cl *cl; /* the context's; borrowed */
-	cl_kernel k;
-	cl_mem t, y, out;
-	size_t cap_m, cap_n; /* buffer capacities in points; 0: none */
-	int n;               /* target points resident in y */
+	cl_kernel k, kmul;
+	cl_mem t, y, out;    /* sums: model points, target points, per-point sums */
+	cl_mem kmat, v, kv;  /* products: K, input columns, output columns */
+	size_t cap_m, cap_n; /* sums buffer capacities in points; 0: none */
+	size_t cap_k;        /* K buffers' capacity in points */
+	int n, m;            /* target points resident in y; K's order */
 };
 
 static void release(cl_mem *b)
@@ -53,9 +56,10 @@ static enum rx_status cl_init(struct rx_register *r)
 		return rx_error(r->ctx, RX_ERR_UNSUPPORTED,
 		                "register opencl: %s has no double precision (cl_khr_fp64)",
 		                rx_cl_info(p->cl)->name);
-	if ((st = rx_cl_program(r->ctx, "gmm", "", &prog)) != RX_OK)
+	if ((st = rx_cl_program(r->ctx, "gmm", "", &prog)) != RX_OK ||
+	    (st = rx_cl_kernel(r->ctx, prog, "gmm_sums", &p->k)) != RX_OK)
 		return st;
-	return rx_cl_kernel(r->ctx, prog, "gmm_sums", &p->k);
+	return rx_cl_kernel(r->ctx, prog, "gmm_kmul", &p->kmul);
 }
 
 static enum rx_status cl_set_target(struct rx_register *r, const double *y, size_t n)
@@ -77,6 +81,76 @@ static enum rx_status cl_set_target(struct rx_register *r, const double *y, size
 	if (err != CL_SUCCESS)
 		return rx_cl_error(r->ctx, "clEnqueueWriteBuffer(target)", err);
 	p->n = (int)n;
+	return RX_OK;
+}
+
+static enum rx_status cl_set_kernel(struct rx_register *r, const double *k, size_t m)
+{
+	struct reg_cl *p = r->priv;
+	enum rx_status st;
+	cl_int err;
+
+	if (m > p->cap_k) {
+		release(&p->kmat);
+		release(&p->v);
+		release(&p->kv);
+		p->cap_k = 0;
+		if ((st = make_buffer(r, p, m * m * sizeof(double), CL_MEM_READ_ONLY, &p->kmat)) ||
+		    (st = make_buffer(r, p, 2 * m * sizeof(double), CL_MEM_READ_ONLY, &p->v)) ||
+		    (st = make_buffer(r, p, 2 * m * sizeof(double), CL_MEM_WRITE_ONLY, &p->kv)))
+			return st;
+		p->cap_k = m;
+	}
+	err = clEnqueueWriteBuffer(rx_cl_queue(p->cl), p->kmat, CL_TRUE, 0, m * m * sizeof(double),
+	                           k, 0, NULL, NULL);
+	if (err != CL_SUCCESS)
+		return rx_cl_error(r->ctx, "clEnqueueWriteBuffer(kernel)", err);
+	p->m = (int)m;
+	return RX_OK;
+}
+
+static enum rx_status set_args(struct rx_register *r, cl_kernel k, const char *kname,
+                               const size_t *size, const void *const *value, cl_uint n)
+{
+	cl_int err;
+
+	for (cl_uint i = 0; i < n; i++)
+		if ((err = clSetKernelArg(k, i, size[i], value[i])) != CL_SUCCESS) {
+			char call[48];
+			snprintf(call, sizeof(call), "clSetKernelArg(%s, %u)", kname, i);
+			return rx_cl_error(r->ctx, call, err);
+		}
+	return RX_OK;
+}
+
+static enum rx_status cl_kmul(struct rx_register *r, const double *vx, const double *vy, double *ox,
+                              double *oy)
+{
+	struct reg_cl *p = r->priv;
+	cl_command_queue q = rx_cl_queue(p->cl);
+	const size_t m = (size_t)p->m, bytes = m * sizeof(double), global = m;
+	const size_t size[] = {sizeof(cl_mem), sizeof(cl_mem), sizeof(int), sizeof(cl_mem)};
+	const void *const value[] = {&p->kmat, &p->v, &p->m, &p->kv};
+	enum rx_status st;
+	cl_int err;
+
+	/* The host vectors live through this call, and the in-order queue has
+	 * the writes done before the blocking reads return. */
+	err = clEnqueueWriteBuffer(q, p->v, CL_FALSE, 0, bytes, vx, 0, NULL, NULL);
+	if (err == CL_SUCCESS)
+		err = clEnqueueWriteBuffer(q, p->v, CL_FALSE, bytes, bytes, vy, 0, NULL, NULL);
+	if (err != CL_SUCCESS)
+		return rx_cl_error(r->ctx, "clEnqueueWriteBuffer(kmul)", err);
+	if ((st = set_args(r, p->kmul, "gmm_kmul", size, value, 4)) != RX_OK)
+		return st;
+	err = clEnqueueNDRangeKernel(q, p->kmul, 1, NULL, &global, NULL, 0, NULL, NULL);
+	if (err != CL_SUCCESS)
+		return rx_cl_error(r->ctx, "clEnqueueNDRangeKernel(gmm_kmul)", err);
+	err = clEnqueueReadBuffer(q, p->kv, CL_FALSE, 0, bytes, ox, 0, NULL, NULL);
+	if (err == CL_SUCCESS)
+		err = clEnqueueReadBuffer(q, p->kv, CL_TRUE, bytes, bytes, oy, 0, NULL, NULL);
+	if (err != CL_SUCCESS)
+		return rx_cl_error(r->ctx, "clEnqueueReadBuffer(kmul)", err);
 	return RX_OK;
 }
 
@@ -106,18 +180,11 @@ static enum rx_status cl_sums(struct rx_register *r, const double *t, size_t m, 
 	if (err != CL_SUCCESS)
 		return rx_cl_error(r->ctx, "clEnqueueWriteBuffer(model)", err);
 	{
-		const struct {
-			size_t size;
-			const void *value;
-		} a[] = {{sizeof(cl_mem), &p->t},   {sizeof(cl_mem), &p->y},
-		         {sizeof(int), &mi},        {sizeof(int), &p->n},
-		         {sizeof(double), &inv_s2}, {sizeof(cl_mem), &p->out}};
-		for (cl_uint i = 0; i < sizeof(a) / sizeof(a[0]); i++)
-			if ((err = clSetKernelArg(p->k, i, a[i].size, a[i].value)) != CL_SUCCESS) {
-				char call[48];
-				snprintf(call, sizeof(call), "clSetKernelArg(gmm_sums, %u)", i);
-				return rx_cl_error(r->ctx, call, err);
-			}
+		const size_t size[] = {sizeof(cl_mem), sizeof(cl_mem), sizeof(int),
+		                       sizeof(int),    sizeof(double), sizeof(cl_mem)};
+		const void *const value[] = {&p->t, &p->y, &mi, &p->n, &inv_s2, &p->out};
+		if ((st = set_args(r, p->k, "gmm_sums", size, value, 6)) != RX_OK)
+			return st;
 	}
 	err = clEnqueueNDRangeKernel(q, p->k, 1, NULL, &global, NULL, 0, NULL, NULL);
 	if (err != CL_SUCCESS)
@@ -137,6 +204,11 @@ static void cl_fini(struct rx_register *r)
 		return;
 	if (p->k)
 		clReleaseKernel(p->k);
+	if (p->kmul)
+		clReleaseKernel(p->kmul);
+	release(&p->kmat);
+	release(&p->v);
+	release(&p->kv);
 	release(&p->t);
 	release(&p->y);
 	release(&p->out);
@@ -144,5 +216,5 @@ static void cl_fini(struct rx_register *r)
 	r->priv = NULL;
 }
 
-const struct rx_register_ops rx_register_cl_ops = {"opencl", cl_init, cl_set_target, cl_sums,
-                                                   cl_fini};
+const struct rx_register_ops rx_register_cl_ops = {"opencl", cl_init, cl_set_target, cl_set_kernel,
+                                                   cl_kmul,  cl_sums, cl_fini};

@@ -109,6 +109,19 @@ static enum rx_status cpu_set_target(struct rx_register *r, const double *y, siz
 	return RX_OK;
 }
 
+static enum rx_status cpu_set_kernel(struct rx_register *r, const double *k, size_t m)
+{
+	(void)r, (void)k, (void)m; /* rx_register_kmul reads r->kmat */
+	return RX_OK;
+}
+
+static enum rx_status cpu_kmul(struct rx_register *r, const double *vx, const double *vy,
+                               double *ox, double *oy)
+{
+	rx_register_kmul(r, vx, vy, ox, oy);
+	return RX_OK;
+}
+
 static enum rx_status cpu_sums(struct rx_register *r, const double *t, size_t m, double sigma,
                                double *out)
 {
@@ -124,5 +137,5 @@ static void cpu_fini(struct rx_register *r)
 	r->priv = NULL;
 }
 
-const struct rx_register_ops rx_register_cpu_ops = {"cpu", cpu_init, cpu_set_target, cpu_sums,
-                                                    cpu_fini};
+const struct rx_register_ops rx_register_cpu_ops = {
+        "cpu", cpu_init, cpu_set_target, cpu_set_kernel, cpu_kmul, cpu_sums, cpu_fini};

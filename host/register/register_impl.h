@@ -26,6 +26,13 @@ struct rx_register_ops {
 	/* The target set (n × 2, normalised) for the following sums; called once
 	 * per prepare, so a device keeps it resident across levels. */
 	enum rx_status (*set_target)(struct rx_register *r, const double *y, size_t n);
+	/* The bending kernel K (m × m row-major, r->kmat) for the following
+	 * products; called once per prepare, so a device keeps it resident. */
+	enum rx_status (*set_kernel)(struct rx_register *r, const double *k, size_t m);
+	/* (ox, oy) = K (vx, vy), m values each, summed over k in index order;
+	 * two products per evaluation. */
+	enum rx_status (*kmul)(struct rx_register *r, const double *vx, const double *vy,
+	                       double *ox, double *oy);
 	/* The sums for m moving points t (m × 2) at scale sigma into out
 	 * (m × RX_GSUM_N). */
 	enum rx_status (*sums)(struct rx_register *r, const double *t, size_t m, double sigma,
