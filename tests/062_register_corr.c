@@ -114,6 +114,22 @@ static void check_partners(struct rx_ctx *ctx)
 	RXT_CHECK(mean <= 0.002 && worst <= 0.01, "partners vs truth: mean %g, max %g", mean,
 	          worst);
 	RXT_CHECK(is_cyclic_monotone(pos, K, len, 1), "partners in contour order");
+	/* The target polyline given clockwise: the same partners, positions
+	 * now running backwards (the warp is unchanged: a mixture has no order). */
+	{
+		static double rev[NT][2], back[K][2];
+		double moved = 0;
+		for (size_t j = 0; j < NT; j++)
+			memcpy(rev[j], target[NT - 1 - j], sizeof(rev[j]));
+		RXT_OK(ctx, rx_register_correspond(r, (const double(*)[2])pts, K,
+		                                   (const double(*)[2])rev, NT, back, pos));
+		for (size_t j = 0; j < K; j++)
+			moved = fmax(moved, hypot(back[j][0] - partners[j][0],
+			                          back[j][1] - partners[j][1]));
+		RXT_CHECK(moved < 1e-9, "reversed target: partners moved by %g", moved);
+		RXT_CHECK(is_cyclic_monotone(pos, K, len, -1),
+		          "reversed target: positions run back");
+	}
 	rx_register_destroy(r);
 }
 
