@@ -157,6 +157,21 @@ int main(void)
 		free(err);
 	}
 	check_output();
+	/* The same through OpenCL, where there is a device: the same pairs (the
+	 * checks above apply to its output too). */
+	snprintf(args, sizeof(args),
+	         "--scene-contour '%s/scene.json' --garment-contour '%s/garment.json' -o '%s/res' "
+	         "--impl opencl",
+	         tmp, tmp, tmp);
+	{
+		int rc = run(args);
+		if (rc == 3)
+			fprintf(stderr, "SKIP --impl opencl: no usable OpenCL device\n");
+		else {
+			RXT_CHECK(rc == 0, "register --impl opencl: exit %d", rc);
+			check_output();
+		}
+	}
 
 	write_text("few.json", "{\"points\": [[0, 0], [1, 0], [1, 1], [0, 1], [0.5, 2]]}\n");
 	write_text("bad.json", "{\"points\": [[0, 0], [1, \"x\"]]}\n");
