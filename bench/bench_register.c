@@ -8,7 +8,7 @@
 
 #include "bench/bench.h"
 #include "register/register.h"
-#include "tests/reg_shapes.h" /* the same contours as tests/060_register.c */
+#include "bench/reg_shapes.h" /* the same contours as tests/200_register.c */
 
 #define NM 400
 #define NT 397

@@ -8,7 +8,7 @@
 #include <cjson/cJSON.h>
 
 #include "core/fs.h"
-#include "reg_shapes.h"
+#include "bench/reg_shapes.h"
 #include "rxtest.h"
 
 static char tmp[] = "/tmp/rx063.XXXXXX";

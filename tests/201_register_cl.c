@@ -3,7 +3,7 @@
  * double), then a whole default run (the same warp within rounding drift). */
 #include <string.h>
 
-#include "reg_shapes.h"
+#include "bench/reg_shapes.h"
 #include "register/register.h"
 #include "rxtest.h"
 

@@ -1,7 +1,7 @@
-/* Synthetic contours for the registration tests: a T-shirt-shaped closed
+/* Synthetic contours for the registration tests and benchmark: a T-shirt-shaped closed
  * polygon in [0,1]², sampled by arc length, and a known smooth TPS warp. */
-#ifndef RX_TESTS_REG_SHAPES_H
-#define RX_TESTS_REG_SHAPES_H
+#ifndef RX_BENCH_REG_SHAPES_H
+#define RX_BENCH_REG_SHAPES_H
 
 #include <math.h>
 #include <stddef.h>

@@ -2,7 +2,7 @@
  * and partners after a registration against the known warp's truth. */
 #include <string.h>
 
-#include "reg_shapes.h"
+#include "bench/reg_shapes.h"
 #include "register/register.h"
 #include "rxtest.h"
 

@@ -3,7 +3,7 @@
  * smooth warp, and degenerate inputs. */
 #include <string.h>
 
-#include "reg_shapes.h"
+#include "bench/reg_shapes.h"
 #include "register/register.h"
 #include "rxtest.h"
 
