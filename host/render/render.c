@@ -1,0 +1,364 @@
+/* The renderer's interface (render/render.h): argument checks, the mip
+ * pyramid, the shading input (smoothing, median), and the composite, which
+ * every implementation shares so "outside the mask is untouched" holds by
+ * construction. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "render/render_impl.h"
+
+void rx_render_defaults(struct rx_render_params *p)
+{
+	p->ir_sigma_px = 2.0f;
+	p->depth_sigma_px = 2.5f;
+	p->gain = 0.9f;
+	p->gamma = 0.5f;
+	p->shade_min = 0.2f;
+	p->shade_max = 2.0f;
+	p->ambient = 0.3f;
+}
+
+enum rx_status rx_render_create(struct rx_ctx *ctx, enum rx_impl impl, struct rx_render **out)
+{
+	struct rx_render *r;
+	enum rx_status st;
+
+	if (!ctx || !out)
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "rx_render_create: NULL argument");
+	*out = NULL;
+	if (impl != RX_IMPL_CPU && impl != RX_IMPL_VULKAN)
+		return rx_error(ctx, RX_ERR_INVALID_ARG,
+		                "render: no %s implementation (cpu, vulkan)",
+		                impl == RX_IMPL_OPENCL ? "opencl" : "such");
+	r = calloc(1, sizeof(*r));
+	if (!r)
+		return rx_error(ctx, RX_ERR_NOMEM, "render: out of memory");
+	r->ctx = ctx;
+	r->impl = impl;
+	r->ops = impl == RX_IMPL_CPU ? &rx_render_cpu_ops : &rx_render_vk_ops;
+	if ((st = rx_smooth_create(ctx, impl, &r->smooth)) != RX_OK)
+		goto fail;
+	if ((st = r->ops->init(r)) != RX_OK)
+		goto fail;
+	*out = r;
+	return RX_OK;
+fail:
+	rx_render_destroy(r);
+	return st;
+}
+
+static uint32_t rgba(unsigned r, unsigned g, unsigned b)
+{
+	return r | g << 8 | b << 16 | 0xffu << 24;
+}
+
+/* The pyramid of render_impl.h; level 0 from the RGB photo. */
+static enum rx_status build_pyramid(struct rx_ctx *ctx, const struct rx_image *photo,
+                                    struct rx_render_tex *t)
+{
+	uint32_t w = (uint32_t)photo->width, h = (uint32_t)photo->height;
+	size_t n = 0;
+
+	memset(t, 0, sizeof(*t));
+	for (int l = 0; l < RX_RENDER_MAX_LEVELS; l++) {
+		t->off[l] = (uint32_t)n;
+		t->w[l] = w;
+		t->h[l] = h;
+		n += (size_t)w * h;
+		t->n_levels = l + 1;
+		if (w == 1 && h == 1)
+			break;
+		w = w > 1 ? w / 2 : 1;
+		h = h > 1 ? h / 2 : 1;
+	}
+	t->texels = rx_alloc_array(n, sizeof(uint32_t));
+	if (!t->texels)
+		return rx_error(ctx, RX_ERR_NOMEM, "render: texture pyramid: out of memory");
+	t->n_texels = n;
+	for (uint32_t y = 0; y < t->h[0]; y++)
+		for (uint32_t x = 0; x < t->w[0]; x++) {
+			const uint8_t *p = rx_image_u8(photo, (int)x, (int)y);
+			t->texels[(size_t)y * t->w[0] + x] = rgba(p[0], p[1], p[2]);
+		}
+	for (int l = 1; l < t->n_levels; l++) {
+		const uint32_t *src = t->texels + t->off[l - 1];
+		uint32_t *dst = t->texels + t->off[l], sw = t->w[l - 1], sh = t->h[l - 1];
+		for (uint32_t y = 0; y < t->h[l]; y++)
+			for (uint32_t x = 0; x < t->w[l]; x++) {
+				uint32_t x0 = 2 * x, y0 = 2 * y;
+				uint32_t x1 = x0 + 1 < sw ? x0 + 1 : x0,
+				         y1 = y0 + 1 < sh ? y0 + 1 : y0;
+				uint32_t q[4] = {src[y0 * sw + x0], src[y0 * sw + x1],
+				                 src[y1 * sw + x0], src[y1 * sw + x1]};
+				unsigned c[3];
+				for (int k = 0; k < 3; k++)
+					c[k] = ((q[0] >> 8 * k & 255) + (q[1] >> 8 * k & 255) +
+					        (q[2] >> 8 * k & 255) + (q[3] >> 8 * k & 255) + 2) /
+					       4;
+				dst[y * t->w[l] + x] = rgba(c[0], c[1], c[2]);
+			}
+	}
+	return RX_OK;
+}
+
+enum rx_status rx_render_set_garment(struct rx_render *r, const struct rx_image *photo)
+{
+	struct rx_render_tex t;
+	enum rx_status st;
+
+	if (!r)
+		return RX_ERR_INVALID_ARG;
+	if (!photo || !photo->data || photo->type != RX_PIX_U8 || photo->channels != 3 ||
+	    photo->width < 1 || photo->height < 1)
+		return rx_error(r->ctx, RX_ERR_INVALID_ARG, "render: garment photo must be RGB U8");
+	if ((st = build_pyramid(r->ctx, photo, &t)) != RX_OK)
+		return st;
+	if ((st = r->ops->set_texture(r, &t)) != RX_OK) {
+		free(t.texels);
+		return st;
+	}
+	free(r->tex.texels);
+	r->tex = t;
+	return RX_OK;
+}
+
+static int cmp_float(const void *a, const void *b)
+{
+	float x = *(const float *)a, y = *(const float *)b;
+	return (x > y) - (x < y);
+}
+
+/* Median of the positive values of q at mask pixels; 0 when fewer than
+ * min_count. Sorting a copy: a garment is ~20K pixels, well under a ms. */
+static enum rx_status median_of(struct rx_ctx *ctx, const float *q, const uint8_t *mask, size_t n,
+                                size_t min_count, float *out)
+{
+	float *v = rx_alloc_array(n ? n : 1, sizeof(float));
+	size_t k = 0;
+
+	*out = 0.0f;
+	if (!v)
+		return rx_error(ctx, RX_ERR_NOMEM, "render: out of memory");
+	for (size_t i = 0; i < n; i++)
+		if (mask[i] && q[i] > 0.0f && isfinite(q[i]))
+			v[k++] = q[i];
+	if (k >= min_count && k > 0) {
+		qsort(v, k, sizeof(float), cmp_float);
+		*out = k % 2 ? v[k / 2] : 0.5f * (v[k / 2 - 1] + v[k / 2]);
+	}
+	free(v);
+	return RX_OK;
+}
+
+static enum rx_status check_frame(struct rx_ctx *ctx, const struct rx_scene *s,
+                                  const struct rx_render_mesh *m, const struct rx_render_params *p)
+{
+	const int w = s->width, h = s->height;
+
+	if (s->width < 1 || s->height < 1 || s->width > RX_IMAGE_MAX_SIDE ||
+	    s->height > RX_IMAGE_MAX_SIDE)
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "render: scene size %dx%d", w, h);
+	if (!s->color.data || s->color.width != w || s->color.height != h ||
+	    s->color.channels != 3 || s->color.type != RX_PIX_U8)
+		return rx_error(ctx, RX_ERR_INVALID_ARG,
+		                "render: scene colour must be RGB U8 %dx%d", w, h);
+	if (!s->mask.data || s->mask.width != w || s->mask.height != h || s->mask.channels != 1 ||
+	    s->mask.type != RX_PIX_U8)
+		return rx_error(ctx, RX_ERR_INVALID_ARG,
+		                "render: the scene needs a garment mask (U8 %dx%d)", w, h);
+	if (!s->depth.data || s->depth.width != w || s->depth.height != h ||
+	    s->depth.channels != 1 || s->depth.type != RX_PIX_U16)
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "render: scene depth must be U16 %dx%d", w,
+		                h);
+	if (s->ir.data && (s->ir.width != w || s->ir.height != h || s->ir.channels != 1 ||
+	                   s->ir.type != RX_PIX_U16))
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "render: scene IR must be U16 %dx%d", w,
+		                h);
+	if (!(s->intrinsics.fx > 0) || !(s->intrinsics.fy > 0) || !isfinite(s->intrinsics.cx) ||
+	    !isfinite(s->intrinsics.cy) || !(s->depth_unit_m > 0))
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "render: bad intrinsics or depth unit");
+	if (!m || (m->n_triangles && (!m->tri || !m->xyz || !m->uv)))
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "render: NULL mesh arrays");
+	if (m->n_triangles > RX_RENDER_MAX_TRIANGLES)
+		return rx_error(ctx, RX_ERR_LIMIT, "render: %zu triangles: at most %u",
+		                m->n_triangles, RX_RENDER_MAX_TRIANGLES);
+	if (m->n_vertices > UINT32_MAX)
+		return rx_error(ctx, RX_ERR_LIMIT, "render: %zu vertices", m->n_vertices);
+	if (!(p->gain > 0) || !isfinite(p->gain) || !(p->gamma > 0) || !isfinite(p->gamma) ||
+	    !(p->shade_min >= 0) || !(p->shade_max >= p->shade_min) || !isfinite(p->shade_max) ||
+	    !(p->ambient >= 0 && p->ambient <= 1))
+		return rx_error(
+		        ctx, RX_ERR_INVALID_ARG,
+		        "render: shading parameters out of range (gain, gamma > 0, 0 <= min "
+		        "<= max, ambient in [0, 1])");
+	return RX_OK;
+}
+
+/* Step 1's input: smoothed IR and its median, or smoothed depth in metres. */
+static enum rx_status shading_input(struct rx_render *r, const struct rx_scene *s,
+                                    const struct rx_render_params *p, struct rx_image *q,
+                                    struct rx_render_job *j)
+{
+	const size_t n = (size_t)s->width * (size_t)s->height;
+	const uint8_t *mask = s->mask.data;
+	size_t in_mask = 0;
+	enum rx_status st;
+
+	for (size_t i = 0; i < n; i++)
+		in_mask += mask[i] != 0;
+	j->mode = RX_RENDER_SHADE_LAMBERT;
+	j->median = 0.0f;
+	if (s->ir.data) {
+		size_t need = (size_t)ceil(RX_RENDER_MIN_IR_FRAC * (double)in_mask);
+		if ((st = rx_smooth_masked(r->smooth, &s->ir, &s->mask, p->ir_sigma_px, q)) !=
+		    RX_OK)
+			return st;
+		if ((st = median_of(r->ctx, q->data, mask, n, need ? need : 1, &j->median)) !=
+		    RX_OK)
+			return st;
+		if (j->median > 0.0f) {
+			j->mode = RX_RENDER_SHADE_IR;
+			j->q = q->data;
+			return RX_OK;
+		}
+		rx_image_free(q);
+	}
+	if ((st = rx_smooth_masked(r->smooth, &s->depth, &s->mask, p->depth_sigma_px, q)) != RX_OK)
+		return st;
+	for (size_t i = 0; i < n; i++)
+		((float *)q->data)[i] *= (float)s->depth_unit_m;
+	j->q = q->data;
+	return RX_OK;
+}
+
+/* Step 4 of render.h into out (a copy of the colour frame). */
+static void composite(const struct rx_scene *s, const uint32_t *px, struct rx_image *out,
+                      struct rx_render_info *info)
+{
+	const int w = s->width, h = s->height;
+	const uint8_t *m = s->mask.data;
+
+	for (int y = 0; y < h; y++)
+		for (int x = 0; x < w; x++) {
+			size_t i = (size_t)y * w + x;
+			unsigned sum[3] = {0, 0, 0}, cnt = 0, c[3];
+			int edge = 0;
+			if (!m[i])
+				continue;
+			if (px[i] >> 24) {
+				cnt = 1;
+				for (int k = 0; k < 3; k++)
+					sum[k] = px[i] >> 8 * k & 255;
+				info->pixels_drawn++;
+			} else {
+				for (int dy = -1; dy <= 1; dy++)
+					for (int dx = -1; dx <= 1; dx++) {
+						int xx = x + dx, yy = y + dy;
+						size_t k = (size_t)yy * w + xx;
+						if (xx < 0 || yy < 0 || xx >= w || yy >= h ||
+						    !m[k] || !(px[k] >> 24))
+							continue;
+						for (int ch = 0; ch < 3; ch++)
+							sum[ch] += px[k] >> 8 * ch & 255;
+						cnt++;
+					}
+				if (!cnt)
+					continue; /* nothing rendered near: keep the frame */
+				info->pixels_filled++;
+			}
+			edge = (x > 0 && !m[i - 1]) || (x < w - 1 && !m[i + 1]) ||
+			       (y > 0 && !m[i - (size_t)w]) || (y < h - 1 && !m[i + (size_t)w]);
+			uint8_t *o = rx_image_u8(out, x, y);
+			for (int k = 0; k < 3; k++) {
+				c[k] = (sum[k] + cnt / 2) / cnt;
+				o[k] = (uint8_t)(edge ? (c[k] + o[k] + 1) / 2 : c[k]);
+			}
+		}
+}
+
+enum rx_status rx_render_frame(struct rx_render *r, const struct rx_scene *scene,
+                               const struct rx_render_mesh *mesh,
+                               const struct rx_render_params *params, struct rx_image *out,
+                               struct rx_image *shade, struct rx_render_info *info)
+{
+	struct rx_render_params defaults;
+	struct rx_render_info inf;
+	struct rx_render_job j;
+	struct rx_image q = {0}, sh = {0};
+	uint32_t *px = NULL;
+	enum rx_status st;
+	size_t n;
+
+	if (!r)
+		return RX_ERR_INVALID_ARG;
+	if (out)
+		memset(out, 0, sizeof(*out));
+	if (shade)
+		memset(shade, 0, sizeof(*shade));
+	if (!scene || !out || out == shade)
+		return rx_error(r->ctx, RX_ERR_INVALID_ARG, "render: NULL scene or output");
+	if (!r->tex.texels)
+		return rx_error(r->ctx, RX_ERR_INVALID_ARG, "render: no garment photo set");
+	rx_render_defaults(&defaults);
+	if (!params)
+		params = &defaults;
+	if ((st = check_frame(r->ctx, scene, mesh, params)) != RX_OK)
+		return st;
+	n = (size_t)scene->width * (size_t)scene->height;
+	memset(&j, 0, sizeof(j));
+	memset(&inf, 0, sizeof(inf));
+	j.width = scene->width;
+	j.height = scene->height;
+	j.fx = (float)scene->intrinsics.fx;
+	j.fy = (float)scene->intrinsics.fy;
+	j.cx = (float)scene->intrinsics.cx;
+	j.cy = (float)scene->intrinsics.cy;
+	j.mesh = mesh;
+	j.p = *params;
+	j.tex = &r->tex;
+	if ((st = shading_input(r, scene, params, &q, &j)) != RX_OK)
+		goto done;
+	if ((st = rx_image_alloc(r->ctx, &sh, scene->width, scene->height, 1, RX_PIX_F32)) != RX_OK)
+		goto done;
+	if (!(px = rx_alloc_array(n, sizeof(uint32_t)))) {
+		st = rx_error(r->ctx, RX_ERR_NOMEM, "render: out of memory");
+		goto done;
+	}
+	j.shade = sh.data;
+	j.rgba = px;
+	if ((st = r->ops->run(r, &j)) != RX_OK)
+		goto done;
+	if ((st = rx_image_alloc(r->ctx, out, scene->width, scene->height, 3, RX_PIX_U8)) != RX_OK)
+		goto done;
+	memcpy(out->data, scene->color.data, rx_image_bytes(out));
+	composite(scene, px, out, &inf);
+	inf.shading = j.mode;
+	inf.ir_median = j.mode == RX_RENDER_SHADE_IR ? j.median : 0.0;
+	inf.triangles_dropped = j.dropped;
+	if (info)
+		*info = inf;
+	if (shade) {
+		*shade = sh;
+		memset(&sh, 0, sizeof(sh));
+	}
+done:
+	free(px);
+	rx_image_free(&q);
+	rx_image_free(&sh);
+	return st;
+}
+
+const char *rx_render_name(const struct rx_render *r)
+{
+	return r ? r->ops->name : "none";
+}
+
+void rx_render_destroy(struct rx_render *r)
+{
+	if (!r)
+		return;
+	r->ops->fini(r);
+	rx_smooth_destroy(r->smooth);
+	free(r->tex.texels);
+	free(r);
+}
