@@ -11,6 +11,8 @@ static const struct rx_cli_cmd commands[] = {
 	 rx_usage_demo},
 	{"synth", "write a synthetic scene, garment and ground truth", rx_cmd_synth,
 	 rx_usage_synth},
+	{"render", "texture, shade and composite a scene's garment", rx_cmd_render,
+	 rx_usage_render},
 	{"bench", "benchmark a stage, print numbers (JSON with --json)", rx_cmd_bench,
 	 rx_usage_bench},
 	{"devices", "list the OpenCL and Vulkan devices and check each one", rx_cmd_devices,
