@@ -2,8 +2,10 @@
 #include "bench/bench.h"
 
 enum rx_status rx_bench_synth(struct rx_bench *b);
+enum rx_status rx_bench_render(struct rx_bench *b);
 
 const struct rx_bench_def rx_bench_defs[] = {
 	{"synth", "generate one scene (cases tshirt, longsleeve, pants)", rx_bench_synth},
+	{"render", "shade, raster and composite one 512x424 frame (case frame512)", rx_bench_render},
 	{0, 0, 0},
 };

@@ -125,6 +125,19 @@ static void check_plane(struct rx_ctx *ctx, struct rx_render *r)
 		          rx_render_name(r), wrong);
 		RXT_CHECK(outside_diff(&out, &s.color, &s.mask) == 0, "plane: outside untouched");
 	}
+	rx_image_free(&out);
+	rx_image_free(&shade);
+	/* No garment pixel at all: the frame comes back as it was, S = 1. */
+	memset(s.mask.data, 0, rx_image_bytes(&s.mask));
+	RXT_OK(ctx, rx_render_frame(r, &s, &mb.mesh, NULL, &out, &shade, &info));
+	if (out.data && shade.data) {
+		size_t not_one = 0;
+		for (size_t i = 0; i < (size_t)W * H; i++)
+			not_one += ((float *)shade.data)[i] != 1.0f;
+		RXT_CHECK(!memcmp(out.data, s.color.data, rx_image_bytes(&out)) && not_one == 0 &&
+		                  info.pixels_drawn == 0,
+		          "%s: empty mask: frame unchanged, S = 1", rx_render_name(r));
+	}
 	rx_render_mesh_free(&mb);
 done:
 	rx_image_free(&out);

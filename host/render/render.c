@@ -231,35 +231,87 @@ static enum rx_status shading_input(struct rx_render *r, const struct rx_scene *
 	return RX_OK;
 }
 
-/* Step 4 of render.h into out (a copy of the colour frame). */
-static void composite(const struct rx_scene *s, const uint32_t *px, struct rx_image *out,
-                      struct rx_render_info *info)
+/* The garment's box: every pixel the frame's result depends on is a mask
+ * pixel or reads only mask pixels (smoothing, normals, the composite's
+ * fill), so the device work is done on this crop alone: about a tenth of a
+ * 512x424 frame for a person at 1.5-2 m. */
+struct box {
+	int x0, y0, w, h;
+};
+
+static struct box mask_box(const struct rx_image *m)
+{
+	int x0 = m->width, y0 = m->height, x1 = -1, y1 = -1;
+	struct box b;
+
+	for (int y = 0; y < m->height; y++)
+		for (int x = 0; x < m->width; x++)
+			if (*rx_image_u8(m, x, y)) {
+				x0 = x < x0 ? x : x0;
+				x1 = x > x1 ? x : x1;
+				y0 = y < y0 ? y : y0;
+				y1 = y > y1 ? y : y1;
+			}
+	b.x0 = x1 < 0 ? 0 : x0;
+	b.y0 = y1 < 0 ? 0 : y0;
+	b.w = x1 < 0 ? 0 : x1 - x0 + 1;
+	b.h = y1 < 0 ? 0 : y1 - y0 + 1;
+	return b;
+}
+
+/* dst = src's box b (dst empty when src has no pixels). */
+static enum rx_status crop(struct rx_ctx *ctx, const struct rx_image *src, struct box b,
+                           struct rx_image *dst)
+{
+	enum rx_status st;
+	size_t px = (size_t)src->channels * (size_t)src->type;
+
+	memset(dst, 0, sizeof(*dst));
+	if (!src->data)
+		return RX_OK;
+	if ((st = rx_image_alloc(ctx, dst, b.w, b.h, src->channels, src->type)) != RX_OK)
+		return st;
+	for (int y = 0; y < b.h; y++)
+		memcpy((uint8_t *)dst->data + (size_t)y * b.w * px,
+		       (const uint8_t *)src->data + ((size_t)(b.y0 + y) * src->width + b.x0) * px,
+		       (size_t)b.w * px);
+	return RX_OK;
+}
+
+/* Step 4 of render.h into out (a copy of the colour frame); px is the
+ * render of box b. */
+static void composite(const struct rx_scene *s, struct box b, const uint32_t *px,
+                      struct rx_image *out, struct rx_render_info *info)
 {
 	const int w = s->width, h = s->height;
 	const uint8_t *m = s->mask.data;
 
-	for (int y = 0; y < h; y++)
-		for (int x = 0; x < w; x++) {
-			size_t i = (size_t)y * w + x;
+	for (int y = b.y0; y < b.y0 + b.h; y++)
+		for (int x = b.x0; x < b.x0 + b.w; x++) {
+			size_t i = (size_t)y * w + x, pi = (size_t)(y - b.y0) * b.w + (x - b.x0);
 			unsigned sum[3] = {0, 0, 0}, cnt = 0, c[3];
 			int edge = 0;
 			if (!m[i])
 				continue;
-			if (px[i] >> 24) {
+			if (px[pi] >> 24) {
 				cnt = 1;
 				for (int k = 0; k < 3; k++)
-					sum[k] = px[i] >> 8 * k & 255;
+					sum[k] = px[pi] >> 8 * k & 255;
 				info->pixels_drawn++;
 			} else {
+				/* Mask neighbours lie inside the box. */
 				for (int dy = -1; dy <= 1; dy++)
 					for (int dx = -1; dx <= 1; dx++) {
 						int xx = x + dx, yy = y + dy;
-						size_t k = (size_t)yy * w + xx;
 						if (xx < 0 || yy < 0 || xx >= w || yy >= h ||
-						    !m[k] || !(px[k] >> 24))
+						    !m[(size_t)yy * w + xx])
+							continue;
+						uint32_t v =
+						        px[(size_t)(yy - b.y0) * b.w + (xx - b.x0)];
+						if (!(v >> 24))
 							continue;
 						for (int ch = 0; ch < 3; ch++)
-							sum[ch] += px[k] >> 8 * ch & 255;
+							sum[ch] += v >> 8 * ch & 255;
 						cnt++;
 					}
 				if (!cnt)
@@ -276,6 +328,18 @@ static void composite(const struct rx_scene *s, const uint32_t *px, struct rx_im
 		}
 }
 
+/* The caller's shading map: S of the box, 1 elsewhere (render.h). */
+static void place_shade(const float *src, struct box b, struct rx_image *dst)
+{
+	float *d = dst->data;
+
+	for (size_t i = 0; i < (size_t)dst->width * dst->height; i++)
+		d[i] = 1.0f;
+	for (int y = 0; y < b.h; y++)
+		memcpy(d + (size_t)(b.y0 + y) * dst->width + b.x0, src + (size_t)y * b.w,
+		       (size_t)b.w * sizeof(float));
+}
+
 enum rx_status rx_render_frame(struct rx_render *r, const struct rx_scene *scene,
                                const struct rx_render_mesh *mesh,
                                const struct rx_render_params *params, struct rx_image *out,
@@ -284,11 +348,13 @@ enum rx_status rx_render_frame(struct rx_render *r, const struct rx_scene *scene
 	struct rx_render_params defaults;
 	struct rx_render_info inf;
 	struct rx_render_job j;
+	struct rx_scene cs; /* the box of the scene: ir, depth, mask */
 	struct rx_image q = {0}, sh = {0};
 	uint32_t *px = NULL;
 	enum rx_status st;
-	size_t n;
+	struct box b;
 
+	memset(&cs, 0, sizeof(cs));
 	if (!r)
 		return RX_ERR_INVALID_ARG;
 	if (out)
@@ -304,23 +370,42 @@ enum rx_status rx_render_frame(struct rx_render *r, const struct rx_scene *scene
 		params = &defaults;
 	if ((st = check_frame(r->ctx, scene, mesh, params)) != RX_OK)
 		return st;
-	n = (size_t)scene->width * (size_t)scene->height;
 	memset(&j, 0, sizeof(j));
 	memset(&inf, 0, sizeof(inf));
-	j.width = scene->width;
-	j.height = scene->height;
+	b = mask_box(&scene->mask);
+	if ((st = rx_image_alloc(r->ctx, out, scene->width, scene->height, 3, RX_PIX_U8)) != RX_OK)
+		goto done;
+	memcpy(out->data, scene->color.data, rx_image_bytes(out));
+	if (shade && (st = rx_image_alloc(r->ctx, shade, scene->width, scene->height, 1,
+	                                  RX_PIX_F32)) != RX_OK)
+		goto done;
+	inf.shading = scene->ir.data ? RX_RENDER_SHADE_IR : RX_RENDER_SHADE_LAMBERT;
+	if (b.w == 0) { /* no garment: nothing to render */
+		if (shade)
+			place_shade(NULL, b, shade);
+		goto done;
+	}
+	cs = *scene;
+	cs.width = b.w;
+	cs.height = b.h;
+	if ((st = crop(r->ctx, &scene->ir, b, &cs.ir)) != RX_OK ||
+	    (st = crop(r->ctx, &scene->depth, b, &cs.depth)) != RX_OK ||
+	    (st = crop(r->ctx, &scene->mask, b, &cs.mask)) != RX_OK)
+		goto done;
+	j.width = b.w;
+	j.height = b.h;
 	j.fx = (float)scene->intrinsics.fx;
 	j.fy = (float)scene->intrinsics.fy;
-	j.cx = (float)scene->intrinsics.cx;
-	j.cy = (float)scene->intrinsics.cy;
+	j.cx = (float)(scene->intrinsics.cx - b.x0);
+	j.cy = (float)(scene->intrinsics.cy - b.y0);
 	j.mesh = mesh;
 	j.p = *params;
 	j.tex = &r->tex;
-	if ((st = shading_input(r, scene, params, &q, &j)) != RX_OK)
+	if ((st = shading_input(r, &cs, params, &q, &j)) != RX_OK)
 		goto done;
-	if ((st = rx_image_alloc(r->ctx, &sh, scene->width, scene->height, 1, RX_PIX_F32)) != RX_OK)
+	if ((st = rx_image_alloc(r->ctx, &sh, b.w, b.h, 1, RX_PIX_F32)) != RX_OK)
 		goto done;
-	if (!(px = rx_alloc_array(n, sizeof(uint32_t)))) {
+	if (!(px = rx_alloc_array((size_t)b.w * b.h, sizeof(uint32_t)))) {
 		st = rx_error(r->ctx, RX_ERR_NOMEM, "render: out of memory");
 		goto done;
 	}
@@ -328,23 +413,26 @@ enum rx_status rx_render_frame(struct rx_render *r, const struct rx_scene *scene
 	j.rgba = px;
 	if ((st = r->ops->run(r, &j)) != RX_OK)
 		goto done;
-	if ((st = rx_image_alloc(r->ctx, out, scene->width, scene->height, 3, RX_PIX_U8)) != RX_OK)
-		goto done;
-	memcpy(out->data, scene->color.data, rx_image_bytes(out));
-	composite(scene, px, out, &inf);
+	composite(scene, b, px, out, &inf);
+	if (shade)
+		place_shade(sh.data, b, shade);
 	inf.shading = j.mode;
 	inf.ir_median = j.mode == RX_RENDER_SHADE_IR ? j.median : 0.0;
 	inf.triangles_dropped = j.dropped;
-	if (info)
-		*info = inf;
-	if (shade) {
-		*shade = sh;
-		memset(&sh, 0, sizeof(sh));
-	}
 done:
+	if (st == RX_OK && info)
+		*info = inf;
+	if (st != RX_OK) {
+		rx_image_free(out);
+		if (shade)
+			rx_image_free(shade);
+	}
 	free(px);
 	rx_image_free(&q);
 	rx_image_free(&sh);
+	rx_image_free(&cs.ir);
+	rx_image_free(&cs.depth);
+	rx_image_free(&cs.mask);
 	return st;
 }
 
