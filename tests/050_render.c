@@ -159,11 +159,17 @@ static void frame_free(struct frame *f)
 	rx_image_free(&f->shade);
 }
 
+static void render_p(struct rx_render *r, const struct rx_scene *s, const struct rx_render_mesh *m,
+                     const struct rx_render_params *p, struct frame *f)
+{
+	memset(f, 0, sizeof(*f));
+	f->st = rx_render_frame(r, s, m, p, &f->out, &f->shade, &f->info);
+}
+
 static void render(struct rx_render *r, const struct rx_scene *s, const struct rx_render_mesh *m,
                    struct frame *f)
 {
-	memset(f, 0, sizeof(*f));
-	f->st = rx_render_frame(r, s, m, NULL, &f->out, &f->shade, &f->info);
+	render_p(r, s, m, NULL, f);
 }
 
 /* Every pixel of a render is either the input (outside the mask) or finite
@@ -210,9 +216,9 @@ static void compare(const char *what, const struct rx_scene *s, const struct fra
 	RXT_CHECK(outside_diff(&gpu->out, &cpu->out, &s->mask) == 0, "%s: outside", what);
 }
 
-enum { C_IR, C_NO_IR, C_IR_ZERO, C_BAD_UV, C_BAD_MESH, C_WRONG_TEX, N_CASES };
-static const char *const case_names[N_CASES] = {"ir",          "no ir",    "ir all zero",
-                                                "bad mapping", "bad mesh", "mirrored photo"};
+enum { C_IR, C_NO_IR, C_IR_ZERO, C_BAD_UV, C_BAD_MESH, C_FLAT, C_WRONG_TEX, N_CASES };
+static const char *const case_names[N_CASES] = {
+        "ir", "no ir", "ir all zero", "bad mapping", "bad mesh", "flat shading", "mirrored photo"};
 
 /* The inputs of every case of one scene. */
 struct scene_case {
@@ -312,6 +318,13 @@ static void render_cases(struct rx_ctx *ctx, struct rx_render *r, struct scene_c
 	s.ir = c->so.scene.ir;
 	render(r, &s, &c->bad_uv_mesh.mesh, &f[C_BAD_UV]);
 	render(r, &s, &c->bad_mesh.mesh, &f[C_BAD_MESH]);
+	{
+		/* gamma -> 0: S = gain everywhere, the photo without the folds. */
+		struct rx_render_params p;
+		rx_render_defaults(&p);
+		p.gamma = 1e-6f;
+		render_p(r, &s, &c->mesh.mesh, &p, &f[C_FLAT]);
+	}
 	RXT_OK(ctx, rx_render_set_garment(r, &c->mirrored));
 	render(r, &s, &c->mesh.mesh, &f[C_WRONG_TEX]);
 	for (int k = 0; k < N_CASES; k++)
@@ -326,7 +339,7 @@ static void check_cpu_cases(const char *scene, struct scene_case *c, struct fram
 	const size_t n_mask = mask_count(&s->mask);
 	char what[96];
 	size_t below = 0, kept = 0, band = 0;
-	double gt, gt_lambert, wrong;
+	double gt, gt_lambert, wrong, flat;
 	struct rx_render_params p;
 	float gain;
 
@@ -337,7 +350,8 @@ static void check_cpu_cases(const char *scene, struct scene_case *c, struct fram
 		check_sane(what, s, &f[k]);
 	}
 	if (!f[C_IR].out.data || !f[C_NO_IR].out.data || !f[C_IR_ZERO].out.data ||
-	    !f[C_BAD_UV].out.data || !f[C_BAD_MESH].out.data || !f[C_WRONG_TEX].out.data)
+	    !f[C_BAD_UV].out.data || !f[C_BAD_MESH].out.data || !f[C_WRONG_TEX].out.data ||
+	    !f[C_FLAT].out.data)
 		return;
 	RXT_CHECK(f[C_IR].info.shading == RX_RENDER_SHADE_IR && f[C_IR].info.ir_median > 0,
 	          "%s: IR shading", scene);
@@ -359,10 +373,13 @@ static void check_cpu_cases(const char *scene, struct scene_case *c, struct fram
 	gt = psnr_mask(&f[C_IR].out, &s->color, &s->mask);
 	gt_lambert = psnr_mask(&f[C_NO_IR].out, &s->color, &s->mask);
 	wrong = psnr_mask(&f[C_WRONG_TEX].out, &s->color, &s->mask);
+	flat = psnr_mask(&f[C_FLAT].out, &s->color, &s->mask);
 	fprintf(stderr,
 	        "%s: ground-truth render vs scene colour: PSNR %.2f dB (IR shading), %.2f dB "
-	        "(Lambert); mirrored photo %.2f dB\n",
-	        scene, gt, gt_lambert, wrong);
+	        "(Lambert), %.2f dB (flat: no shading); mirrored photo %.2f dB\n",
+	        scene, gt, gt_lambert, flat, wrong);
+	RXT_CHECK(gt >= flat + 2.0, "%s: IR shading helps: %.2f dB vs flat %.2f dB", scene, gt,
+	          flat);
 	/* Measured (seeds 1-3): IR 23.8-24.9 dB, Lambert 21.4-24.1 dB. */
 	RXT_CHECK(gt >= 22.0 && gt_lambert >= 20.0, "%s: ground truth PSNR %.2f / %.2f dB", scene,
 	          gt, gt_lambert);

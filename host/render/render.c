@@ -328,13 +328,15 @@ static void composite(const struct rx_scene *s, struct box b, const uint32_t *px
 		}
 }
 
-/* The caller's shading map: S of the box, 1 elsewhere (render.h). */
-static void place_shade(const float *src, struct box b, struct rx_image *dst)
+/* The caller's shading map: S of the box, elsewhere what a pixel without
+ * shading input gets inside it (1, clamped). */
+static void place_shade(const float *src, struct box b, const struct rx_render_params *p,
+                        struct rx_image *dst)
 {
-	float *d = dst->data;
+	float *d = dst->data, one = fminf(fmaxf(1.0f, p->shade_min), p->shade_max);
 
 	for (size_t i = 0; i < (size_t)dst->width * dst->height; i++)
-		d[i] = 1.0f;
+		d[i] = one;
 	for (int y = 0; y < b.h; y++)
 		memcpy(d + (size_t)(b.y0 + y) * dst->width + b.x0, src + (size_t)y * b.w,
 		       (size_t)b.w * sizeof(float));
@@ -382,7 +384,7 @@ enum rx_status rx_render_frame(struct rx_render *r, const struct rx_scene *scene
 	inf.shading = scene->ir.data ? RX_RENDER_SHADE_IR : RX_RENDER_SHADE_LAMBERT;
 	if (b.w == 0) { /* no garment: nothing to render */
 		if (shade)
-			place_shade(NULL, b, shade);
+			place_shade(NULL, b, params, shade);
 		goto done;
 	}
 	cs = *scene;
@@ -415,7 +417,7 @@ enum rx_status rx_render_frame(struct rx_render *r, const struct rx_scene *scene
 		goto done;
 	composite(scene, b, px, out, &inf);
 	if (shade)
-		place_shade(sh.data, b, shade);
+		place_shade(sh.data, b, params, shade);
 	inf.shading = j.mode;
 	inf.ir_median = j.mode == RX_RENDER_SHADE_IR ? j.median : 0.0;
 	inf.triangles_dropped = j.dropped;

@@ -129,6 +129,7 @@ void rx_render_destroy(struct rx_render *r);           /* NULL is fine */
  * pixels whose depths are within 5 cm of each other (no skins across depth
  * edges). Pixels with an invalid mapping get no vertex, so they are not drawn.
  */
+/* The arrays are owned by the struct: free with rx_render_mesh_free. */
 struct rx_render_mesh_buf {
 	struct rx_render_mesh mesh; /* points into the arrays below */
 	float *xyz, *uv;
