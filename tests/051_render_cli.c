@@ -113,6 +113,9 @@ int main(void)
 	         tmp, tmp, tmp, tmp);
 	rc = run(args);
 	RXT_CHECK(rc == 0 || rc == 3, "render vulkan: exit %d", rc);
+	err = slurp("err");
+	RXT_CHECK(!err || !strstr(err, "validation"), "render vulkan: validation says: %s", err);
+	free(err);
 	if (rc == 0 && scene.color.data)
 		check_output(ctx, &scene, "vk.png");
 
