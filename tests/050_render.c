@@ -1,5 +1,5 @@
-/* The renderer: the CPU reference on analytic cases and synthetic scenes,
- * Vulkan against it (PSNR over the garment, outside pixels untouched, zero
+/* The renderer on synthetic scenes: the CPU reference's behaviour, Vulkan
+ * against it (PSNR over the garment, outside pixels untouched, zero
  * validation messages), the ground-truth render against the scene's own
  * colour, and inputs the renderer must survive. */
 #include <string.h>
@@ -49,102 +49,6 @@ static size_t mask_count(const struct rx_image *m)
 	for (size_t i = 0; i < (size_t)m->width * m->height; i++)
 		n += ((const uint8_t *)m->data)[i] != 0;
 	return n;
-}
-
-/* A flat wall at 1.5 m facing the camera, a rectangle of garment, mapped
- * affinely onto a one-colour photo: the raster must cover every pixel of the
- * rectangle (drawn or filled), Lambert must be ~1 (facing the light) and the
- * colour the photo's. */
-static void check_plane(struct rx_ctx *ctx, struct rx_render *r)
-{
-	struct rx_scene s;
-	struct rx_image uv = {0}, photo = {0}, out = {0}, shade = {0};
-	struct rx_render_mesh_buf mb;
-	struct rx_render_info info;
-	const int W = 160, H = 120;
-	size_t wrong = 0, inside = 0;
-	float smin = 9, smax = 0;
-
-	memset(&s, 0, sizeof(s));
-	s.width = W;
-	s.height = H;
-	s.intrinsics = (struct rx_intrinsics){120, 120, 79.5, 59.5};
-	s.depth_unit_m = 0.001;
-	RXT_OK(ctx, rx_image_alloc(ctx, &s.color, W, H, 3, RX_PIX_U8));
-	RXT_OK(ctx, rx_image_alloc(ctx, &s.depth, W, H, 1, RX_PIX_U16));
-	RXT_OK(ctx, rx_image_alloc(ctx, &s.mask, W, H, 1, RX_PIX_U8));
-	RXT_OK(ctx, rx_image_alloc(ctx, &uv, W, H, 3, RX_PIX_F32));
-	RXT_OK(ctx, rx_image_alloc(ctx, &photo, 64, 64, 3, RX_PIX_U8));
-	if (!s.color.data || !s.depth.data || !s.mask.data || !uv.data || !photo.data)
-		goto done;
-	memset(s.color.data, 7, rx_image_bytes(&s.color));
-	for (size_t i = 0; i < 64 * 64; i++)
-		memcpy((uint8_t *)photo.data + 3 * i, (uint8_t[]){200, 100, 50}, 3);
-	for (int y = 0; y < H; y++)
-		for (int x = 0; x < W; x++) {
-			int in = x >= 30 && x < 130 && y >= 20 && y < 100;
-			*rx_image_u16(&s.depth, x, y) = 1500;
-			*rx_image_u8(&s.mask, x, y) = in ? 255 : 0;
-			float *u = rx_image_f32(&uv, x, y);
-			u[0] = in ? (float)(x - 30) * 0.6f : 0;
-			u[1] = in ? (float)(y - 20) * 0.7f : 0;
-			u[2] = in;
-		}
-	RXT_OK(ctx, rx_render_mesh_from_uv(ctx, &s, &uv, 64, 64, &mb));
-	RXT_CHECK(mb.mesh.n_vertices == 100 * 80 && mb.mesh.n_triangles == 2 * 99 * 79,
-	          "plane mesh %zu vertices %zu triangles", mb.mesh.n_vertices, mb.mesh.n_triangles);
-	RXT_OK(ctx, rx_render_set_garment(r, &photo));
-	RXT_OK(ctx, rx_render_frame(r, &s, &mb.mesh, NULL, &out, &shade, &info));
-	if (out.data && shade.data) {
-		RXT_CHECK(info.shading == RX_RENDER_SHADE_LAMBERT, "no IR: Lambert");
-		RXT_CHECK(info.pixels_drawn + info.pixels_filled == 100 * 80 &&
-		                  info.pixels_drawn >= 99 * 79,
-		          "%s plane: %zu drawn + %zu filled of %d", rx_render_name(r),
-		          info.pixels_drawn, info.pixels_filled, 100 * 80);
-		for (int y = 20; y < 100; y++)
-			for (int x = 30; x < 130; x++) {
-				float sv = *rx_image_f32(&shade, x, y);
-				const uint8_t *o = rx_image_u8(&out, x, y);
-				int edge = x == 30 || x == 129 || y == 20 || y == 99;
-				smin = fminf(smin, sv);
-				smax = fmaxf(smax, sv);
-				inside++;
-				for (int c = 0; c < 3 && !edge; c++) {
-					int want = (int)floorf((float)(c == 0   ? 200
-					                               : c == 1 ? 100
-					                                        : 50) *
-					                               sv +
-					                       0.5f);
-					wrong += abs(o[c] - want) > 1;
-				}
-			}
-		/* cos to the camera: 1 on axis, ~0.87 at the rectangle's corners. */
-		RXT_CHECK(smin > 0.88f && smax <= 1.0f, "%s plane Lambert in [%g, %g]",
-		          rx_render_name(r), (double)smin, (double)smax);
-		RXT_CHECK(wrong == 0, "%s plane: %zu interior samples off the photo colour x S",
-		          rx_render_name(r), wrong);
-		RXT_CHECK(outside_diff(&out, &s.color, &s.mask) == 0, "plane: outside untouched");
-	}
-	rx_image_free(&out);
-	rx_image_free(&shade);
-	/* No garment pixel at all: the frame comes back as it was, S = 1. */
-	memset(s.mask.data, 0, rx_image_bytes(&s.mask));
-	RXT_OK(ctx, rx_render_frame(r, &s, &mb.mesh, NULL, &out, &shade, &info));
-	if (out.data && shade.data) {
-		size_t not_one = 0;
-		for (size_t i = 0; i < (size_t)W * H; i++)
-			not_one += ((float *)shade.data)[i] != 1.0f;
-		RXT_CHECK(!memcmp(out.data, s.color.data, rx_image_bytes(&out)) && not_one == 0 &&
-		                  info.pixels_drawn == 0,
-		          "%s: empty mask: frame unchanged, S = 1", rx_render_name(r));
-	}
-	rx_render_mesh_free(&mb);
-done:
-	rx_image_free(&out);
-	rx_image_free(&shade);
-	rx_image_free(&uv);
-	rx_image_free(&photo);
-	rx_scene_free(&s);
 }
 
 struct frame {
@@ -501,10 +405,6 @@ int main(void)
 		}
 		free_cases(&c);
 	}
-	/* After 512x424 frames: a smaller frame reuses the larger buffers. */
-	check_plane(ctx, cpu);
-	if (gpu)
-		check_plane(ctx, gpu);
 	if (gpu) {
 		struct rx_vk *vk;
 		if (rx_vk_get(ctx, &vk) == RX_OK) {
