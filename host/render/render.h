@@ -69,8 +69,8 @@
 /* The renderer's input mesh; all arrays borrowed by the calls that take it. */
 struct rx_render_mesh {
 	size_t n_vertices;
-	const float
-	        *xyz; /* n_vertices * 3: camera coordinates, metres (X right, Y down, Z forward) */
+	/* n_vertices * 3: camera coordinates in metres (X right, Y down, Z forward) */
+	const float *xyz;
 	const float *uv; /* n_vertices * 2: garment-image pixel x, y */
 	size_t n_triangles;
 	const uint32_t *tri; /* n_triangles * 3 vertex indices */
@@ -128,8 +128,8 @@ void rx_render_destroy(struct rx_render *r);           /* NULL is fine */
  * the intrinsics, uv from the mapping; two triangles per 2x2 block of such
  * pixels whose depths are within 5 cm of each other (no skins across depth
  * edges). Pixels with an invalid mapping get no vertex, so they are not drawn.
+ * The arrays are owned by the struct: free with rx_render_mesh_free.
  */
-/* The arrays are owned by the struct: free with rx_render_mesh_free. */
 struct rx_render_mesh_buf {
 	struct rx_render_mesh mesh; /* points into the arrays below */
 	float *xyz, *uv;
