@@ -242,7 +242,7 @@ static void check_cpu_cases(const char *scene, struct scene_case *c, struct fram
 	const struct rx_scene *s = &c->so.scene;
 	const size_t n_mask = mask_count(&s->mask);
 	char what[96];
-	size_t below = 0, kept = 0, band = 0;
+	size_t below = 0, at_or_below = 0, with_ir = 0, kept = 0, band = 0;
 	double gt, gt_lambert, wrong, flat;
 	struct rx_render_params p;
 	float gain;
@@ -267,12 +267,20 @@ static void check_cpu_cases(const char *scene, struct scene_case *c, struct fram
 	RXT_CHECK(f[C_IR].info.pixels_drawn + f[C_IR].info.pixels_filled >= n_mask * 97 / 100,
 	          "%s: %zu drawn + %zu filled of %zu garment pixels", scene,
 	          f[C_IR].info.pixels_drawn, f[C_IR].info.pixels_filled, n_mask);
-	for (size_t i = 0; i < (size_t)s->width * s->height; i++)
-		if (((uint8_t *)s->mask.data)[i] && ((float *)f[C_IR].shade.data)[i] > 0)
-			below += ((float *)f[C_IR].shade.data)[i] < gain;
-	RXT_CHECK(below > n_mask * 35 / 100 && below < n_mask * 65 / 100,
-	          "%s: median normalisation: %zu of %zu garment pixels darkened", scene, below,
-	          n_mask);
+	/* S = gain exactly at the median: half the garment pixels with an IR
+	 * reading (those with a smoothed value) lie below it, half above. */
+	for (size_t i = 0; i < (size_t)s->width * s->height; i++) {
+		float v = ((float *)f[C_IR].shade.data)[i];
+		if (!((uint8_t *)s->mask.data)[i] || !((uint16_t *)s->ir.data)[i])
+			continue;
+		with_ir++;
+		below += v < gain;
+		at_or_below += v <= gain;
+	}
+	RXT_CHECK(below <= (with_ir + 1) / 2 && at_or_below >= with_ir / 2 &&
+	                  below + 20 >= with_ir / 2 && below > 0,
+	          "%s: median normalisation: %zu (<=: %zu) of %zu pixels with IR darkened", scene,
+	          below, at_or_below, with_ir);
 	/* The shading model is the only difference from the scene's colour. */
 	gt = psnr_mask(&f[C_IR].out, &s->color, &s->mask);
 	gt_lambert = psnr_mask(&f[C_NO_IR].out, &s->color, &s->mask);
