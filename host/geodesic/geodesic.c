@@ -1,0 +1,273 @@
+/* The geodesic interface: argument checks, the choice of implementation, the
+ * CPU implementation over fast marching, and the per-scene table. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "geodesic/geodesic_impl.h"
+
+static enum rx_status cpu_init(struct rx_geodesic *g)
+{
+	(void)g;
+	return RX_OK;
+}
+
+/* One source after another (1 thread), each into a double field scattered
+ * into the vertex-major table. */
+static enum rx_status cpu_fields(struct rx_geodesic *g, const struct rx_mesh *m,
+                                 const struct rx_geo_topo *t, const uint32_t *sources, size_t n,
+                                 float *dist)
+{
+	struct rx_geo_fmm *f = NULL;
+	double *u = rx_alloc_array((size_t)m->n_vertices + 1, sizeof(*u));
+	enum rx_status st;
+
+	if (!u)
+		return rx_error(g->ctx, RX_ERR_NOMEM, "geodesic: out of memory");
+	if ((st = rx_geo_fmm_create(g->ctx, m->n_vertices, &f)) == RX_OK) {
+		for (size_t j = 0; j < n; j++) {
+			rx_geo_fmm_run(f, m, t, sources[j], 0, RX_GEODESIC_INIT_RINGS, u);
+			for (uint32_t v = 0; v < m->n_vertices; v++)
+				dist[(size_t)v * n + j] = (float)u[v];
+		}
+	}
+	rx_geo_fmm_destroy(f);
+	free(u);
+	return st;
+}
+
+static void cpu_fini(struct rx_geodesic *g)
+{
+	(void)g;
+}
+
+static const struct rx_geodesic_ops cpu_ops = {"cpu", cpu_init, cpu_fields, cpu_fini};
+
+enum rx_status rx_geodesic_create(struct rx_ctx *ctx, enum rx_impl impl, struct rx_geodesic **out)
+{
+	struct rx_geodesic *g;
+	enum rx_status st;
+
+	if (!ctx || !out)
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "rx_geodesic_create: NULL argument");
+	*out = NULL;
+	if (!(g = calloc(1, sizeof(*g))))
+		return rx_error(ctx, RX_ERR_NOMEM, "geodesic: out of memory");
+	g->ctx = ctx;
+	g->rel_tol = 1e-6;
+	switch (impl) {
+	case RX_IMPL_CPU: g->ops = &cpu_ops; break;
+	case RX_IMPL_OPENCL: g->ops = &rx_geodesic_cl_ops; break;
+	default:
+		free(g);
+		return rx_error(ctx, RX_ERR_UNSUPPORTED, "geodesic: no %s implementation",
+		                rx_impl_name(impl));
+	}
+	if ((st = g->ops->init(g)) != RX_OK) {
+		rx_geodesic_destroy(g);
+		return st;
+	}
+	*out = g;
+	return RX_OK;
+}
+
+void rx_geodesic_destroy(struct rx_geodesic *g)
+{
+	if (!g)
+		return;
+	g->ops->fini(g);
+	free(g);
+}
+
+const char *rx_geodesic_name(const struct rx_geodesic *g)
+{
+	return g ? g->ops->name : "none";
+}
+
+enum rx_status rx_geodesic_set_tolerance(struct rx_geodesic *g, double rel_tol, int max_iter)
+{
+	if (!g)
+		return RX_ERR_INVALID_ARG;
+	if (!(rel_tol > 0 && rel_tol < 0.1) || max_iter < 0)
+		return rx_error(
+		        g->ctx, RX_ERR_INVALID_ARG,
+		        "geodesic: tolerance %g must be in (0, 0.1), cap %d >= 0 (0: default)",
+		        rel_tol, max_iter);
+	g->rel_tol = rel_tol;
+	g->max_iter = max_iter;
+	return RX_OK;
+}
+
+int rx_geodesic_iterations(const struct rx_geodesic *g)
+{
+	return g ? g->iterations : 0;
+}
+
+static enum rx_status check_sources(struct rx_ctx *ctx, const struct rx_mesh *m,
+                                    const uint32_t *sources, size_t n)
+{
+	enum rx_status st;
+
+	if ((st = rx_mesh_validate(ctx, m)) != RX_OK)
+		return st;
+	if (!sources || n == 0 || n > RX_GEODESIC_MAX_SOURCES)
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "geodesic: %zu sources: 1..%d", n,
+		                RX_GEODESIC_MAX_SOURCES);
+	for (size_t j = 0; j < n; j++)
+		if (sources[j] >= m->n_vertices)
+			return rx_error(ctx, RX_ERR_INVALID_ARG,
+			                "geodesic: source %zu is vertex %u of %u", j, sources[j],
+			                m->n_vertices);
+	return RX_OK;
+}
+
+enum rx_status rx_geodesic_fields(struct rx_geodesic *g, const struct rx_mesh *m,
+                                  const uint32_t *sources, size_t n, float *dist)
+{
+	struct rx_geo_topo t;
+	enum rx_status st;
+
+	if (!g)
+		return RX_ERR_INVALID_ARG;
+	g->iterations = 0;
+	if (!dist)
+		return rx_error(g->ctx, RX_ERR_INVALID_ARG, "geodesic: NULL output");
+	if ((st = check_sources(g->ctx, m, sources, n)) != RX_OK)
+		return st;
+	if ((st = rx_geo_topo_build(g->ctx, m, &t)) != RX_OK)
+		return st;
+	st = g->ops->fields(g, m, &t, sources, n, dist);
+	rx_geo_topo_free(&t);
+	return st;
+}
+
+enum rx_status rx_geodesic_dijkstra(struct rx_ctx *ctx, const struct rx_mesh *m, uint32_t source,
+                                    float *dist)
+{
+	struct rx_geo_topo t = {0};
+	struct rx_geo_fmm *f = NULL;
+	double *u = NULL;
+	enum rx_status st;
+
+	if (!dist)
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "dijkstra: NULL output");
+	if ((st = check_sources(ctx, m, &source, 1)) != RX_OK)
+		return st;
+	if ((st = rx_geo_topo_build(ctx, m, &t)) != RX_OK ||
+	    (st = rx_geo_fmm_create(ctx, m->n_vertices, &f)) != RX_OK)
+		goto done;
+	if (!(u = rx_alloc_array((size_t)m->n_vertices + 1, sizeof(*u)))) {
+		st = rx_error(ctx, RX_ERR_NOMEM, "dijkstra: out of memory");
+		goto done;
+	}
+	rx_geo_fmm_run(f, m, &t, source, 1, 0, u);
+	for (uint32_t v = 0; v < m->n_vertices; v++)
+		dist[v] = (float)u[v];
+done:
+	free(u);
+	rx_geo_fmm_destroy(f);
+	rx_geo_topo_free(&t);
+	return st;
+}
+
+struct rx_geodesic_table {
+	uint32_t n_vertices, n_triangles, n;
+	uint64_t hash;
+	uint32_t *sources; /* n */
+	float *field;      /* n_vertices × n */
+	float *between;    /* n × n */
+};
+
+/* FNV-1a over the mesh arrays: cheap next to the fields, and enough to catch
+ * a table handed a different mesh. */
+static uint64_t mesh_hash(const struct rx_mesh *m)
+{
+	const unsigned char *p[2] = {(const void *)m->xyz, (const void *)m->tri};
+	size_t len[2] = {12 * (size_t)m->n_vertices, 12 * (size_t)m->n_triangles};
+	uint64_t h = 1469598103934665603ull;
+
+	for (int k = 0; k < 2; k++)
+		for (size_t i = 0; i < len[k]; i++)
+			h = (h ^ p[k][i]) * 1099511628211ull;
+	return h;
+}
+
+enum rx_status rx_geodesic_table_create(struct rx_geodesic *g, const struct rx_mesh *m,
+                                        const uint32_t *sources, size_t n,
+                                        struct rx_geodesic_table **out)
+{
+	struct rx_geodesic_table *t;
+	enum rx_status st;
+
+	if (!g || !out)
+		return g ? rx_error(g->ctx, RX_ERR_INVALID_ARG, "geodesic table: NULL output")
+		         : RX_ERR_INVALID_ARG;
+	*out = NULL;
+	if ((st = check_sources(g->ctx, m, sources, n)) != RX_OK)
+		return st;
+	if (!(t = calloc(1, sizeof(*t))))
+		return rx_error(g->ctx, RX_ERR_NOMEM, "geodesic table: out of memory");
+	t->n_vertices = m->n_vertices;
+	t->n_triangles = m->n_triangles;
+	t->n = (uint32_t)n;
+	t->sources = rx_alloc_array(n, sizeof(*t->sources));
+	t->field = rx_alloc_array((size_t)m->n_vertices * n, sizeof(*t->field));
+	t->between = rx_alloc_array(n * n, sizeof(*t->between));
+	if (!t->sources || !t->field || !t->between) {
+		st = rx_error(g->ctx, RX_ERR_NOMEM, "geodesic table %u × %zu: out of memory",
+		              m->n_vertices, n);
+		goto fail;
+	}
+	memcpy(t->sources, sources, n * sizeof(*sources));
+	if ((st = rx_geodesic_fields(g, m, sources, n, t->field)) != RX_OK)
+		goto fail;
+	for (size_t i = 0; i < n; i++)
+		for (size_t j = 0; j < n; j++) {
+			/* field[s_i][j]: from source j to vertex s_i */
+			float a = t->field[(size_t)sources[i] * n + j];
+			float b = t->field[(size_t)sources[j] * n + i];
+			t->between[i * n + j] = i == j ? 0.0f : 0.5f * (a + b);
+		}
+	t->hash = mesh_hash(m);
+	*out = t;
+	return RX_OK;
+fail:
+	rx_geodesic_table_destroy(t);
+	return st;
+}
+
+void rx_geodesic_table_destroy(struct rx_geodesic_table *t)
+{
+	if (!t)
+		return;
+	free(t->sources);
+	free(t->field);
+	free(t->between);
+	free(t);
+}
+
+const float *rx_geodesic_table_field(const struct rx_geodesic_table *t, uint32_t *n_vertices,
+                                     uint32_t *n_sources)
+{
+	if (n_vertices)
+		*n_vertices = t ? t->n_vertices : 0;
+	if (n_sources)
+		*n_sources = t ? t->n : 0;
+	return t ? t->field : NULL;
+}
+
+const float *rx_geodesic_table_sources(const struct rx_geodesic_table *t)
+{
+	return t ? t->between : NULL;
+}
+
+int rx_geodesic_table_matches(const struct rx_geodesic_table *t, const struct rx_mesh *m,
+                              const uint32_t *sources, size_t n)
+{
+	if (!t || !m || !sources || n != t->n || m->n_vertices != t->n_vertices ||
+	    m->n_triangles != t->n_triangles)
+		return 0;
+	if (memcmp(sources, t->sources, n * sizeof(*sources)))
+		return 0;
+	return mesh_hash(m) == t->hash;
+}

@@ -1,0 +1,269 @@
+/* Batched geodesic fields on OpenCL (kernels/geodesic.cl): every source of
+ * the batch relaxes at once over an active list of (vertex, source) items;
+ * the host only reads the next list's length between sweeps. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/cl.h"
+#include "geodesic/geodesic_impl.h"
+
+struct geo_cl {
+	struct rx_cl *cl; /* the context's; borrowed */
+	cl_kernel update, commit;
+};
+
+enum { B_XYZ, B_OFF, B_OPP, B_U, B_UNEW, B_FLAG, B_LIST0, B_LIST1, B_CHANGED, B_COUNTS, B_N };
+
+static enum rx_status cl_init(struct rx_geodesic *g)
+{
+	struct geo_cl *p = calloc(1, sizeof(*p));
+	cl_program prog;
+	enum rx_status st;
+
+	if (!p)
+		return rx_error(g->ctx, RX_ERR_NOMEM, "geodesic opencl: out of memory");
+	g->priv = p;
+	if ((st = rx_cl_get(g->ctx, &p->cl)) != RX_OK ||
+	    (st = rx_cl_program(g->ctx, "geodesic", "-cl-denorms-are-zero", &prog)) != RX_OK ||
+	    (st = rx_cl_kernel(g->ctx, prog, "geo_update", &p->update)) != RX_OK)
+		return st;
+	return rx_cl_kernel(g->ctx, prog, "geo_commit", &p->commit);
+}
+
+static void cl_fini(struct rx_geodesic *g)
+{
+	struct geo_cl *p = g->priv;
+
+	if (!p)
+		return;
+	if (p->update)
+		clReleaseKernel(p->update);
+	if (p->commit)
+		clReleaseKernel(p->commit);
+	free(p);
+	g->priv = NULL;
+}
+
+static enum rx_status set_arg(struct rx_ctx *ctx, cl_kernel k, cl_uint i, size_t size,
+                              const void *v)
+{
+	cl_int err = clSetKernelArg(k, i, size, v);
+	char call[48];
+
+	if (err == CL_SUCCESS)
+		return RX_OK;
+	snprintf(call, sizeof(call), "clSetKernelArg(%u)", i);
+	return rx_cl_error(ctx, call, err);
+}
+
+static size_t round_up(size_t x)
+{
+	return (x + 63) / 64 * 64;
+}
+
+/* Sweeps until the active list is empty or the cap is hit. */
+static enum rx_status sweep(struct rx_geodesic *g, struct geo_cl *p, cl_mem *b, size_t n_first,
+                            cl_uint n, size_t max_iter)
+{
+	static const cl_uint zero[2] = {0, 0};
+	cl_command_queue q = rx_cl_queue(p->cl);
+	cl_float tol = (cl_float)g->rel_tol;
+	cl_uint counts[2], n_active = (cl_uint)n_first;
+	int cur = 0;
+	enum rx_status st;
+	cl_int err;
+
+	if ((st = set_arg(g->ctx, p->update, 0, sizeof(cl_mem), &b[B_XYZ])) ||
+	    (st = set_arg(g->ctx, p->update, 1, sizeof(cl_mem), &b[B_OFF])) ||
+	    (st = set_arg(g->ctx, p->update, 2, sizeof(cl_mem), &b[B_OPP])) ||
+	    (st = set_arg(g->ctx, p->update, 3, sizeof(cl_mem), &b[B_U])) ||
+	    (st = set_arg(g->ctx, p->update, 4, sizeof(cl_mem), &b[B_UNEW])) ||
+	    (st = set_arg(g->ctx, p->update, 5, sizeof(cl_mem), &b[B_FLAG])) ||
+	    (st = set_arg(g->ctx, p->update, 8, sizeof(cl_mem), &b[B_CHANGED])) ||
+	    (st = set_arg(g->ctx, p->update, 9, sizeof(cl_mem), &b[B_COUNTS])) ||
+	    (st = set_arg(g->ctx, p->update, 10, sizeof(cl_uint), &n)) ||
+	    (st = set_arg(g->ctx, p->update, 11, sizeof(cl_float), &tol)) ||
+	    (st = set_arg(g->ctx, p->commit, 0, sizeof(cl_mem), &b[B_OFF])) ||
+	    (st = set_arg(g->ctx, p->commit, 1, sizeof(cl_mem), &b[B_OPP])) ||
+	    (st = set_arg(g->ctx, p->commit, 2, sizeof(cl_mem), &b[B_U])) ||
+	    (st = set_arg(g->ctx, p->commit, 3, sizeof(cl_mem), &b[B_UNEW])) ||
+	    (st = set_arg(g->ctx, p->commit, 4, sizeof(cl_mem), &b[B_FLAG])) ||
+	    (st = set_arg(g->ctx, p->commit, 5, sizeof(cl_mem), &b[B_CHANGED])) ||
+	    (st = set_arg(g->ctx, p->commit, 6, sizeof(cl_mem), &b[B_COUNTS])) ||
+	    (st = set_arg(g->ctx, p->commit, 8, sizeof(cl_uint), &n)))
+		return st;
+	while (n_active > 0) {
+		size_t global = round_up(n_active);
+		if ((size_t)g->iterations >= max_iter)
+			return rx_error(g->ctx, RX_ERR_NOT_CONVERGED,
+			                "geodesic opencl: %d sweeps and %u items still changing "
+			                "(tolerance %g)",
+			                g->iterations, n_active, g->rel_tol);
+		g->iterations++;
+		if ((st = set_arg(g->ctx, p->update, 6, sizeof(cl_mem), &b[B_LIST0 + cur])) ||
+		    (st = set_arg(g->ctx, p->update, 7, sizeof(cl_uint), &n_active)) ||
+		    (st = set_arg(g->ctx, p->commit, 7, sizeof(cl_mem), &b[B_LIST0 + !cur])))
+			return st;
+		err = clEnqueueWriteBuffer(q, b[B_COUNTS], CL_FALSE, 0, sizeof(zero), zero, 0, NULL,
+		                           NULL);
+		if (err != CL_SUCCESS)
+			return rx_cl_error(g->ctx, "clEnqueueWriteBuffer(counts)", err);
+		err = clEnqueueNDRangeKernel(q, p->update, 1, NULL, &global, NULL, 0, NULL, NULL);
+		if (err != CL_SUCCESS)
+			return rx_cl_error(g->ctx, "clEnqueueNDRangeKernel(geo_update)", err);
+		err = clEnqueueNDRangeKernel(q, p->commit, 1, NULL, &global, NULL, 0, NULL, NULL);
+		if (err != CL_SUCCESS)
+			return rx_cl_error(g->ctx, "clEnqueueNDRangeKernel(geo_commit)", err);
+		err = clEnqueueReadBuffer(q, b[B_COUNTS], CL_TRUE, 0, sizeof(counts), counts, 0,
+		                          NULL, NULL);
+		if (err != CL_SUCCESS)
+			return rx_cl_error(g->ctx, "clEnqueueReadBuffer(counts)", err);
+		n_active = counts[1];
+		cur = !cur;
+	}
+	return RX_OK;
+}
+
+/* The start, as the CPU's: each source's ball at straight-line distances in
+ * dist, fixed (flag 2: never activated), and all of them listed in *first as
+ * changed so the first commit activates their neighbours. */
+static enum rx_status start(struct rx_geodesic *g, const struct rx_mesh *m,
+                            const struct rx_geo_topo *t, const uint32_t *sources, size_t n,
+                            float *dist, uint32_t **first, uint32_t **flags, cl_uint *n_first)
+{
+	size_t items = (size_t)m->n_vertices * n, k = 0;
+	struct rx_geo_fmm *f = NULL;
+	enum rx_status st;
+
+	*first = rx_alloc_array(items, sizeof(**first));
+	*flags = rx_alloc_array(items, sizeof(**flags));
+	if (!*first || !*flags)
+		return rx_error(g->ctx, RX_ERR_NOMEM, "geodesic opencl: out of memory");
+	if ((st = rx_geo_fmm_create(g->ctx, m->n_vertices, &f)) != RX_OK)
+		return st;
+	for (size_t j = 0; j < n; j++) {
+		uint32_t nb = rx_geo_ball(f, t, sources[j], RX_GEODESIC_INIT_RINGS);
+		const uint32_t *ball = rx_geo_ball_list(f);
+		const float *s = m->xyz + 3 * (size_t)sources[j];
+		for (uint32_t i = 0; i < nb; i++) {
+			const float *p = m->xyz + 3 * (size_t)ball[i];
+			double dx = (double)p[0] - s[0], dy = (double)p[1] - s[1],
+			       dz = (double)p[2] - s[2];
+			size_t vj = (size_t)ball[i] * n + j;
+			dist[vj] = (float)sqrt(dx * dx + dy * dy + dz * dz);
+			(*flags)[vj] = 2;
+			(*first)[k++] = (uint32_t)vj;
+		}
+	}
+	rx_geo_fmm_destroy(f);
+	*n_first = (cl_uint)k;
+	return RX_OK;
+}
+
+/* Uploads the mesh and the start (sources at 0, their neighbours active),
+ * sweeps, reads the table back. */
+static enum rx_status cl_fields(struct rx_geodesic *g, const struct rx_mesh *m,
+                                const struct rx_geo_topo *t, const uint32_t *sources, size_t n,
+                                float *dist)
+{
+	struct geo_cl *p = g->priv;
+	cl_context c = rx_cl_context(p->cl);
+	cl_command_queue q = rx_cl_queue(p->cl);
+	size_t items = (size_t)m->n_vertices * n, corners = t->off[m->n_vertices];
+	size_t max_iter = g->max_iter ? (size_t)g->max_iter : 4 * (size_t)m->n_vertices + 64;
+	size_t sizes[B_N] = {12 * (size_t)m->n_vertices + 12,
+	                     4 * ((size_t)m->n_vertices + 1),
+	                     8 * corners + 8,
+	                     4 * items,
+	                     4 * items,
+	                     4 * items,
+	                     4 * items,
+	                     4 * items,
+	                     4 * items,
+	                     8};
+	cl_mem b[B_N] = {0};
+	uint32_t *first = NULL, *flags = NULL;
+	cl_uint first_n[2] = {0, 0};
+	enum rx_status st = RX_OK;
+	cl_int err = CL_SUCCESS;
+
+	if (items >= UINT32_MAX)
+		return rx_error(g->ctx, RX_ERR_LIMIT,
+		                "geodesic opencl: %u vertices × %zu sources: at most 2^32 items",
+		                m->n_vertices, n);
+	for (int k = 0; k < B_N && err == CL_SUCCESS; k++)
+		b[k] = clCreateBuffer(c, CL_MEM_READ_WRITE, sizes[k], NULL, &err);
+	if (err != CL_SUCCESS) {
+		st = rx_cl_error(g->ctx, "clCreateBuffer", err);
+		goto done;
+	}
+	for (size_t i = 0; i < items; i++)
+		dist[i] = INFINITY;
+	if ((st = start(g, m, t, sources, n, dist, &first, &flags, &first_n[0])) != RX_OK)
+		goto done;
+	{
+		size_t global = round_up(first_n[0]);
+		cl_uint nn = (cl_uint)n;
+		err = clEnqueueWriteBuffer(q, b[B_XYZ], CL_FALSE, 0, 12 * (size_t)m->n_vertices,
+		                           m->xyz, 0, NULL, NULL);
+		if (!err)
+			err = clEnqueueWriteBuffer(q, b[B_OFF], CL_FALSE, 0, sizes[B_OFF], t->off,
+			                           0, NULL, NULL);
+		if (!err && corners)
+			err = clEnqueueWriteBuffer(q, b[B_OPP], CL_FALSE, 0, 8 * corners, t->opp, 0,
+			                           NULL, NULL);
+		if (!err)
+			err = clEnqueueWriteBuffer(q, b[B_U], CL_FALSE, 0, 4 * items, dist, 0, NULL,
+			                           NULL);
+		if (!err)
+			err = clEnqueueWriteBuffer(q, b[B_UNEW], CL_FALSE, 0, 4 * items, dist, 0,
+			                           NULL, NULL);
+		if (!err)
+			err = clEnqueueWriteBuffer(q, b[B_FLAG], CL_FALSE, 0, 4 * items, flags, 0,
+			                           NULL, NULL);
+		if (!err)
+			err = clEnqueueWriteBuffer(q, b[B_CHANGED], CL_FALSE, 0,
+			                           4 * (size_t)first_n[0], first, 0, NULL, NULL);
+		if (!err)
+			err = clEnqueueWriteBuffer(q, b[B_COUNTS], CL_FALSE, 0, sizeof(first_n),
+			                           first_n, 0, NULL, NULL);
+		if (err) {
+			st = rx_cl_error(g->ctx, "clEnqueueWriteBuffer", err);
+			goto done;
+		}
+		if ((st = set_arg(g->ctx, p->commit, 0, sizeof(cl_mem), &b[B_OFF])) ||
+		    (st = set_arg(g->ctx, p->commit, 1, sizeof(cl_mem), &b[B_OPP])) ||
+		    (st = set_arg(g->ctx, p->commit, 2, sizeof(cl_mem), &b[B_U])) ||
+		    (st = set_arg(g->ctx, p->commit, 3, sizeof(cl_mem), &b[B_UNEW])) ||
+		    (st = set_arg(g->ctx, p->commit, 4, sizeof(cl_mem), &b[B_FLAG])) ||
+		    (st = set_arg(g->ctx, p->commit, 5, sizeof(cl_mem), &b[B_CHANGED])) ||
+		    (st = set_arg(g->ctx, p->commit, 6, sizeof(cl_mem), &b[B_COUNTS])) ||
+		    (st = set_arg(g->ctx, p->commit, 7, sizeof(cl_mem), &b[B_LIST0])) ||
+		    (st = set_arg(g->ctx, p->commit, 8, sizeof(cl_uint), &nn)))
+			goto done;
+		err = clEnqueueNDRangeKernel(q, p->commit, 1, NULL, &global, NULL, 0, NULL, NULL);
+		if (!err)
+			err = clEnqueueReadBuffer(q, b[B_COUNTS], CL_TRUE, 0, sizeof(first_n),
+			                          first_n, 0, NULL, NULL);
+		if (err) {
+			st = rx_cl_error(g->ctx, "geodesic opencl: start", err);
+			goto done;
+		}
+	}
+	if ((st = sweep(g, p, b, first_n[1], (cl_uint)n, max_iter)) != RX_OK)
+		goto done;
+	err = clEnqueueReadBuffer(q, b[B_U], CL_TRUE, 0, 4 * items, dist, 0, NULL, NULL);
+	if (err != CL_SUCCESS)
+		st = rx_cl_error(g->ctx, "clEnqueueReadBuffer(fields)", err);
+done:
+	free(first);
+	free(flags);
+	for (int k = 0; k < B_N; k++)
+		if (b[k])
+			clReleaseMemObject(b[k]);
+	return st;
+}
+
+const struct rx_geodesic_ops rx_geodesic_cl_ops = {"opencl", cl_init, cl_fields, cl_fini};

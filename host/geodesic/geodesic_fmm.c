@@ -1,0 +1,278 @@
+/* The CPU reference: corner lists, the triangle update, fast marching and
+ * Dijkstra over one indexed binary heap. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "geodesic/geodesic_impl.h"
+
+enum rx_status rx_geo_topo_build(struct rx_ctx *ctx, const struct rx_mesh *m, struct rx_geo_topo *t)
+{
+	uint32_t *fill = NULL;
+	enum rx_status st = RX_OK;
+
+	memset(t, 0, sizeof(*t));
+	t->n_vertices = m->n_vertices;
+	t->off = rx_alloc_array((size_t)m->n_vertices + 1, sizeof(*t->off));
+	t->opp = rx_alloc_array(6 * (size_t)m->n_triangles + 2, sizeof(*t->opp));
+	fill = rx_alloc_array((size_t)m->n_vertices + 1, sizeof(*fill));
+	if (!t->off || !t->opp || !fill) {
+		st = rx_error(ctx, RX_ERR_NOMEM, "geodesic: out of memory for the mesh topology");
+		rx_geo_topo_free(t);
+		goto done;
+	}
+	for (size_t k = 0; k < m->n_triangles; k++) {
+		const uint32_t *v = m->tri + 3 * k;
+		if (v[0] == v[1] || v[1] == v[2] || v[0] == v[2])
+			continue;
+		for (int c = 0; c < 3; c++)
+			t->off[v[c] + 1]++;
+	}
+	for (uint32_t v = 0; v < m->n_vertices; v++)
+		t->off[v + 1] += t->off[v];
+	memcpy(fill, t->off, (size_t)m->n_vertices * sizeof(*fill));
+	for (size_t k = 0; k < m->n_triangles; k++) {
+		const uint32_t *v = m->tri + 3 * k;
+		if (v[0] == v[1] || v[1] == v[2] || v[0] == v[2])
+			continue;
+		for (int c = 0; c < 3; c++) {
+			uint32_t e = fill[v[c]]++;
+			t->opp[2 * e] = v[(c + 1) % 3];
+			t->opp[2 * e + 1] = v[(c + 2) % 3];
+		}
+	}
+done:
+	free(fill);
+	return st;
+}
+
+void rx_geo_topo_free(struct rx_geo_topo *t)
+{
+	free(t->off);
+	free(t->opp);
+	memset(t, 0, sizeof(*t));
+}
+
+static double dist3(const float *a, const float *b)
+{
+	double x = (double)a[0] - b[0], y = (double)a[1] - b[1], z = (double)a[2] - b[2];
+	return sqrt(x * x + y * y + z * z);
+}
+
+/* With e1 = A − C, e2 = B − C, G = EᵀE and t = (ua, ub), a planar front
+ * u(C + x) = u + g·x with |g| = 1 through A and B needs
+ * (t − u)ᵀ G⁻¹ (t − u) = 1; its larger root is the arrival time. The front
+ * comes through the triangle when −g = λ1 e1 + λ2 e2 with λ ≥ 0, i.e.
+ * −G⁻¹(t − u) ≥ 0. Values are shifted by min(ua, ub) so large distances do
+ * not cancel. */
+double rx_geo_update(const float *C, const float *A, const float *B, double ua, double ub)
+{
+	double e1[3], e2[3], g11 = 0, g12 = 0, g22 = 0, det, m, w1, w2, a, b, c, disc, u;
+	double edge = fmin(ua + dist3(A, C), ub + dist3(B, C));
+
+	if (!isfinite(ua) || !isfinite(ub))
+		return edge;
+	for (int k = 0; k < 3; k++) {
+		e1[k] = (double)A[k] - C[k];
+		e2[k] = (double)B[k] - C[k];
+		g11 += e1[k] * e1[k];
+		g12 += e1[k] * e2[k];
+		g22 += e2[k] * e2[k];
+	}
+	det = g11 * g22 - g12 * g12;
+	if (!(det > 1e-12 * g11 * g22)) /* degenerate (or zero-length edges) */
+		return edge;
+	m = fmin(ua, ub);
+	w1 = ua - m;
+	w2 = ub - m;
+	a = (g11 + g22 - 2 * g12) / det;
+	b = ((g22 - g12) * w1 + (g11 - g12) * w2) / det;
+	c = (g22 * w1 * w1 - 2 * g12 * w1 * w2 + g11 * w2 * w2) / det - 1;
+	disc = b * b - a * c;
+	if (!(a > 0) || disc < 0)
+		return edge;
+	u = (b + sqrt(disc)) / a;
+	w1 -= u;
+	w2 -= u;
+	/* λ = −G⁻¹w */
+	if (-(g22 * w1 - g12 * w2) < 0 || -(g11 * w2 - g12 * w1) < 0)
+		return edge;
+	return fmin(edge, m + u);
+}
+
+enum { ACCEPTED = 1, FIXED = 2 }; /* rx_geo_fmm.done bits */
+
+struct rx_geo_fmm {
+	uint32_t n;
+	uint32_t *ball; /* rx_geo_ball's list */
+	int32_t *ring;  /* ring number, -1: not reached; all -1 between calls */
+	uint32_t *heap; /* vertex ids */
+	uint32_t *pos;  /* heap slot of a vertex; UINT32_MAX: not in the heap */
+	uint8_t *done;  /* accepted */
+	double *key;    /* borrowed from the run: u */
+	uint32_t size;
+};
+
+enum rx_status rx_geo_fmm_create(struct rx_ctx *ctx, uint32_t n_vertices, struct rx_geo_fmm **out)
+{
+	struct rx_geo_fmm *f = calloc(1, sizeof(*f));
+
+	*out = NULL;
+	if (f) {
+		f->n = n_vertices;
+		f->heap = rx_alloc_array((size_t)n_vertices + 1, sizeof(*f->heap));
+		f->pos = rx_alloc_array((size_t)n_vertices + 1, sizeof(*f->pos));
+		f->done = rx_alloc_array((size_t)n_vertices + 1, 1);
+		f->ball = rx_alloc_array((size_t)n_vertices + 1, sizeof(*f->ball));
+		f->ring = rx_alloc_array((size_t)n_vertices + 1, sizeof(*f->ring));
+		if (f->ring)
+			for (uint32_t v = 0; v < n_vertices; v++)
+				f->ring[v] = -1;
+	}
+	if (!f || !f->heap || !f->pos || !f->done || !f->ball || !f->ring) {
+		rx_geo_fmm_destroy(f);
+		return rx_error(ctx, RX_ERR_NOMEM, "geodesic: out of memory for fast marching");
+	}
+	*out = f;
+	return RX_OK;
+}
+
+void rx_geo_fmm_destroy(struct rx_geo_fmm *f)
+{
+	if (!f)
+		return;
+	free(f->heap);
+	free(f->pos);
+	free(f->done);
+	free(f->ball);
+	free(f->ring);
+	free(f);
+}
+
+uint32_t rx_geo_ball(struct rx_geo_fmm *f, const struct rx_geo_topo *t, uint32_t source, int rings)
+{
+	uint32_t head = 0, n = 0;
+
+	f->ball[n++] = source;
+	f->ring[source] = 0;
+	while (head < n) {
+		uint32_t v = f->ball[head++];
+		if (f->ring[v] >= rings)
+			continue;
+		for (uint32_t e = t->off[v]; e < t->off[v + 1]; e++)
+			for (int k = 0; k < 2; k++) {
+				uint32_t c = t->opp[2 * e + k];
+				if (f->ring[c] < 0) {
+					f->ring[c] = f->ring[v] + 1;
+					f->ball[n++] = c;
+				}
+			}
+	}
+	for (uint32_t i = 0; i < n; i++)
+		f->ring[f->ball[i]] = -1;
+	return n;
+}
+
+const uint32_t *rx_geo_ball_list(const struct rx_geo_fmm *f)
+{
+	return f->ball;
+}
+
+static void sift_up(struct rx_geo_fmm *f, uint32_t i)
+{
+	uint32_t v = f->heap[i];
+	double k = f->key[v];
+
+	while (i > 0) {
+		uint32_t p = (i - 1) / 2;
+		if (f->key[f->heap[p]] <= k)
+			break;
+		f->heap[i] = f->heap[p];
+		f->pos[f->heap[i]] = i;
+		i = p;
+	}
+	f->heap[i] = v;
+	f->pos[v] = i;
+}
+
+static uint32_t pop(struct rx_geo_fmm *f)
+{
+	uint32_t top = f->heap[0], i = 0, v;
+	double k;
+
+	f->pos[top] = UINT32_MAX;
+	if (--f->size == 0)
+		return top;
+	v = f->heap[f->size];
+	k = f->key[v];
+	for (;;) {
+		uint32_t c = 2 * i + 1;
+		if (c >= f->size)
+			break;
+		if (c + 1 < f->size && f->key[f->heap[c + 1]] < f->key[f->heap[c]])
+			c++;
+		if (f->key[f->heap[c]] >= k)
+			break;
+		f->heap[i] = f->heap[c];
+		f->pos[f->heap[i]] = i;
+		i = c;
+	}
+	f->heap[i] = v;
+	f->pos[v] = i;
+	return top;
+}
+
+static void relax(struct rx_geo_fmm *f, uint32_t v, double value)
+{
+	if (!(value < f->key[v]))
+		return;
+	f->key[v] = value;
+	if (f->pos[v] == UINT32_MAX) {
+		f->heap[f->size] = v;
+		f->pos[v] = f->size++;
+	}
+	sift_up(f, f->pos[v]);
+}
+
+void rx_geo_fmm_run(struct rx_geo_fmm *f, const struct rx_mesh *m, const struct rx_geo_topo *t,
+                    uint32_t source, int dijkstra, int rings, double *u)
+{
+	const float *P = m->xyz;
+
+	for (uint32_t v = 0; v < f->n; v++) {
+		u[v] = INFINITY;
+		f->pos[v] = UINT32_MAX;
+	}
+	memset(f->done, 0, f->n);
+	f->key = u;
+	f->size = 0;
+	relax(f, source, 0.0);
+	if (rings > 0) {
+		uint32_t nb = rx_geo_ball(f, t, source, rings);
+		for (uint32_t i = 1; i < nb; i++) {
+			uint32_t c = f->ball[i];
+			relax(f, c, dist3(P + 3 * (size_t)c, P + 3 * (size_t)source));
+			f->done[c] = FIXED;
+		}
+	}
+	while (f->size) {
+		uint32_t v = pop(f);
+		f->done[v] |= ACCEPTED;
+		for (uint32_t e = t->off[v]; e < t->off[v + 1]; e++) {
+			uint32_t a = t->opp[2 * e], b = t->opp[2 * e + 1];
+			for (int side = 0; side < 2; side++) {
+				uint32_t c = side ? b : a, o = side ? a : b;
+				const float *Pc = P + 3 * (size_t)c;
+				double val;
+				if (f->done[c])
+					continue;
+				if (!dijkstra && (f->done[o] & ACCEPTED))
+					val = rx_geo_update(Pc, P + 3 * (size_t)v,
+					                    P + 3 * (size_t)o, u[v], u[o]);
+				else
+					val = u[v] + dist3(P + 3 * (size_t)v, Pc);
+				relax(f, c, val);
+			}
+		}
+	}
+}

@@ -1,0 +1,59 @@
+/* What an implementation of rx_geodesic provides, and the mesh topology the
+ * implementations share (host/geodesic only). */
+#ifndef RX_GEODESIC_GEODESIC_IMPL_H
+#define RX_GEODESIC_GEODESIC_IMPL_H
+
+#include "geodesic/geodesic.h"
+
+/* Corner lists: the triangles around vertex v are entries off[v]..off[v+1]−1
+ * of opp, each the other two vertices (a, b) of one triangle. Triangles that
+ * repeat a vertex are left out (they add no edge a triangle does not). */
+struct rx_geo_topo {
+	uint32_t n_vertices;
+	uint32_t *off; /* n_vertices + 1 */
+	uint32_t *opp; /* 2 × off[n_vertices] */
+};
+
+enum rx_status rx_geo_topo_build(struct rx_ctx *ctx, const struct rx_mesh *m,
+                                 struct rx_geo_topo *t);
+void rx_geo_topo_free(struct rx_geo_topo *t);
+
+/* The local update at C from A, B with values ua, ub (double precision):
+ * the planar-front solve when the front comes through the triangle, else the
+ * smaller edge update. */
+double rx_geo_update(const float *C, const float *A, const float *B, double ua, double ub);
+
+/* Fast marching from one source into u (n_vertices doubles, written);
+ * scratch is reused between calls. dijkstra: edge updates only. rings: the
+ * start ball (RX_GEODESIC_INIT_RINGS; 0 for none). */
+struct rx_geo_fmm;
+enum rx_status rx_geo_fmm_create(struct rx_ctx *ctx, uint32_t n_vertices, struct rx_geo_fmm **out);
+void rx_geo_fmm_destroy(struct rx_geo_fmm *f);
+void rx_geo_fmm_run(struct rx_geo_fmm *f, const struct rx_mesh *m, const struct rx_geo_topo *t,
+                    uint32_t source, int dijkstra, int rings, double *u);
+/* The vertices within rings edge steps of source, source first; returns the
+ * count, the list is rx_geo_ball_list's (valid until the next call). */
+uint32_t rx_geo_ball(struct rx_geo_fmm *f, const struct rx_geo_topo *t, uint32_t source, int rings);
+const uint32_t *rx_geo_ball_list(const struct rx_geo_fmm *f);
+
+struct rx_geodesic_ops {
+	const char *name;
+	enum rx_status (*init)(struct rx_geodesic *g);
+	enum rx_status (*fields)(struct rx_geodesic *g, const struct rx_mesh *m,
+	                         const struct rx_geo_topo *t, const uint32_t *sources, size_t n,
+	                         float *dist);
+	void (*fini)(struct rx_geodesic *g); /* also after a failed init */
+};
+
+struct rx_geodesic {
+	struct rx_ctx *ctx; /* borrowed */
+	const struct rx_geodesic_ops *ops;
+	void *priv;
+	double rel_tol;
+	int max_iter; /* 0: the default for the mesh */
+	int iterations;
+};
+
+extern const struct rx_geodesic_ops rx_geodesic_cl_ops;
+
+#endif
