@@ -2,8 +2,10 @@
 #include "bench/bench.h"
 
 enum rx_status rx_bench_synth(struct rx_bench *b);
+enum rx_status rx_bench_geodesic(struct rx_bench *b);
 
 const struct rx_bench_def rx_bench_defs[] = {
 	{"synth", "generate one scene (cases tshirt, longsleeve, pants)", rx_bench_synth},
+	{"geodesic", "geodesic fields: accuracy, tshirt-120, mesh631k-1 (cpu-fmm, opencl)", rx_bench_geodesic},
 	{0, 0, 0},
 };

@@ -16,8 +16,17 @@
  *	active   list of vj to update this sweep; n_active entries
  *	changed  list of vj whose value dropped by more than rel_tol (geo_update
  *	         appends, count in counts[0])
- *	next     the next sweep's active list (geo_commit appends, counts[1])
+ *	next     the next sweep's active list (geo_commit appends the neighbours
+ *	         of changed items, geo_update the deferred ones; counts[1])
  *	counts   2 uints, zeroed by the host before each sweep
+ *	band     only values up to band are taken; an item whose new value lies
+ *	         beyond it stays on the list for a later sweep (the host raises
+ *	         band by about an edge length a sweep). Without it every vertex
+ *	         took its first, hop-count-shaped value and then kept improving
+ *	         in a thick band behind the front (far more updates than fast
+ *	         marching); with it the relaxation moves roughly in distance
+ *	         order, as fast marching does, yet all items of a sweep run in
+ *	         parallel.
  * NDRange: 1D, global >= the list length, any local size.
  *
  * The lists' order depends on scheduling, their contents do not: an update
@@ -61,7 +70,8 @@ float3 geo_vertex(__global const float *xyz, uint v)
 __kernel void geo_update(__global const float *xyz, __global const uint *off,
 			 __global const uint *opp, __global const float *u, __global float *u_new,
 			 __global uint *flag, __global const uint *active, uint n_active,
-			 __global uint *changed, __global uint *counts, uint n, float rel_tol)
+			 __global uint *changed, __global uint *counts, uint n, float rel_tol,
+			 float band, __global uint *next)
 {
 	uint i = get_global_id(0), vj, v, j;
 	float old, best;
@@ -83,10 +93,15 @@ __kernel void geo_update(__global const float *xyz, __global const uint *off,
 			continue;
 		best = fmin(best, geo_tri(C, geo_vertex(xyz, a), geo_vertex(xyz, b), ua, ub));
 	}
-	if (best < old - rel_tol * best) {
-		u_new[vj] = best;
-		changed[atomic_inc(&counts[0])] = vj;
+	if (!(best < old - rel_tol * best))
+		return;
+	if (best > band) { /* ahead of the band: stays active, unchanged */
+		flag[vj] = 1;
+		next[atomic_inc(&counts[1])] = vj;
+		return;
 	}
+	u_new[vj] = best;
+	changed[atomic_inc(&counts[0])] = vj;
 }
 
 __kernel void geo_commit(__global const uint *off, __global const uint *opp, __global float *u,

@@ -89,12 +89,12 @@ static void compare_shapes(struct rx_ctx *ctx, struct rx_geodesic *cpu, struct r
 		          "%s: two runs differ", name);
 		if (s == RX_SHAPE_PLANE) {
 			enum rx_status st;
-			RXT_OK(ctx, rx_geodesic_set_tolerance(dev, 1e-6, 5));
+			RXT_OK(ctx, rx_geodesic_set_tolerance(dev, 1e-5, 5));
 			st = rx_geodesic_fields(dev, &m, src, N_SOURCES, again);
 			RXT_CHECK(st == RX_ERR_NOT_CONVERGED &&
 			                  strstr(rx_ctx_errmsg(ctx), "sweeps"),
 			          "cap of 5 sweeps: %s: %s", rx_status_str(st), rx_ctx_errmsg(ctx));
-			RXT_OK(ctx, rx_geodesic_set_tolerance(dev, 1e-6, 0));
+			RXT_OK(ctx, rx_geodesic_set_tolerance(dev, 1e-5, 0));
 		}
 		free(ref);
 		free(got);

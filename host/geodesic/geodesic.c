@@ -54,7 +54,7 @@ enum rx_status rx_geodesic_create(struct rx_ctx *ctx, enum rx_impl impl, struct 
 	if (!(g = calloc(1, sizeof(*g))))
 		return rx_error(ctx, RX_ERR_NOMEM, "geodesic: out of memory");
 	g->ctx = ctx;
-	g->rel_tol = 1e-6;
+	g->rel_tol = 1e-5;
 	switch (impl) {
 	case RX_IMPL_CPU: g->ops = &cpu_ops; break;
 	case RX_IMPL_OPENCL: g->ops = &rx_geodesic_cl_ops; break;

@@ -50,9 +50,11 @@ void rx_geodesic_destroy(struct rx_geodesic *g);           /* NULL is fine */
 const char *rx_geodesic_name(const struct rx_geodesic *g); /* "cpu", "opencl" */
 
 /* Iterative implementations: stop when no value changes by more than rel_tol
- * times itself in a sweep (default 1e-6), fail after max_iter sweeps (default
- * 4 · n_vertices + 64, never reached by a convergent run). The CPU ignores
- * them. */
+ * times itself in a sweep (default 1e-5: about 0.003% from the CPU's fields;
+ * 1e-4 is faster and about 0.03% off, 1e-6 lets float round-off keep values
+ * creeping for many sweeps), fail after max_iter sweeps (default
+ * 4 · n_vertices + 64, never reached by a convergent run) with
+ * RX_ERR_NOT_CONVERGED. The CPU ignores them. */
 enum rx_status rx_geodesic_set_tolerance(struct rx_geodesic *g, double rel_tol, int max_iter);
 /* Sweeps the last rx_geodesic_fields call needed (0 for the CPU). */
 int rx_geodesic_iterations(const struct rx_geodesic *g);

@@ -58,20 +58,25 @@ static enum rx_status set_arg(struct rx_ctx *ctx, cl_kernel k, cl_uint i, size_t
 	return rx_cl_error(ctx, call, err);
 }
 
+/* One fixed work-group size: PoCL compiles a work-group function per local
+ * size, and letting it pick one per list length recompiled every sweep. */
+static const size_t local_size = 64;
+
 static size_t round_up(size_t x)
 {
-	return (x + 63) / 64 * 64;
+	return (x + local_size - 1) / local_size * local_size;
 }
 
 /* Sweeps until the active list is empty or the cap is hit. */
 static enum rx_status sweep(struct rx_geodesic *g, struct geo_cl *p, cl_mem *b, size_t n_first,
-                            cl_uint n, size_t max_iter)
+                            cl_uint n, size_t max_iter, double band0, double step)
 {
 	static const cl_uint zero[2] = {0, 0};
 	cl_command_queue q = rx_cl_queue(p->cl);
 	cl_float tol = (cl_float)g->rel_tol;
 	cl_uint counts[2], n_active = (cl_uint)n_first;
 	int cur = 0;
+	double band = band0;
 	enum rx_status st;
 	cl_int err;
 
@@ -101,8 +106,12 @@ static enum rx_status sweep(struct rx_geodesic *g, struct geo_cl *p, cl_mem *b, 
 			                "geodesic opencl: %d sweeps and %u items still changing "
 			                "(tolerance %g)",
 			                g->iterations, n_active, g->rel_tol);
+		cl_float band_f = (cl_float)band;
 		g->iterations++;
+		band += step;
 		if ((st = set_arg(g->ctx, p->update, 6, sizeof(cl_mem), &b[B_LIST0 + cur])) ||
+		    (st = set_arg(g->ctx, p->update, 12, sizeof(cl_float), &band_f)) ||
+		    (st = set_arg(g->ctx, p->update, 13, sizeof(cl_mem), &b[B_LIST0 + !cur])) ||
 		    (st = set_arg(g->ctx, p->update, 7, sizeof(cl_uint), &n_active)) ||
 		    (st = set_arg(g->ctx, p->commit, 7, sizeof(cl_mem), &b[B_LIST0 + !cur])))
 			return st;
@@ -110,10 +119,12 @@ static enum rx_status sweep(struct rx_geodesic *g, struct geo_cl *p, cl_mem *b, 
 		                           NULL);
 		if (err != CL_SUCCESS)
 			return rx_cl_error(g->ctx, "clEnqueueWriteBuffer(counts)", err);
-		err = clEnqueueNDRangeKernel(q, p->update, 1, NULL, &global, NULL, 0, NULL, NULL);
+		err = clEnqueueNDRangeKernel(q, p->update, 1, NULL, &global, &local_size, 0, NULL,
+		                             NULL);
 		if (err != CL_SUCCESS)
 			return rx_cl_error(g->ctx, "clEnqueueNDRangeKernel(geo_update)", err);
-		err = clEnqueueNDRangeKernel(q, p->commit, 1, NULL, &global, NULL, 0, NULL, NULL);
+		err = clEnqueueNDRangeKernel(q, p->commit, 1, NULL, &global, &local_size, 0, NULL,
+		                             NULL);
 		if (err != CL_SUCCESS)
 			return rx_cl_error(g->ctx, "clEnqueueNDRangeKernel(geo_commit)", err);
 		err = clEnqueueReadBuffer(q, b[B_COUNTS], CL_TRUE, 0, sizeof(counts), counts, 0,
@@ -126,12 +137,29 @@ static enum rx_status sweep(struct rx_geodesic *g, struct geo_cl *p, cl_mem *b, 
 	return RX_OK;
 }
 
+/* The band's step: the mean edge length (one ring a sweep, about). */
+static double mean_edge(const struct rx_mesh *m, const struct rx_geo_topo *t)
+{
+	double sum = 0;
+	size_t k = 0;
+
+	for (uint32_t v = 0; v < m->n_vertices; v++)
+		for (uint32_t e = t->off[v]; e < t->off[v + 1]; e++, k++) {
+			const float *a = m->xyz + 3 * (size_t)v,
+			            *c = m->xyz + 3 * (size_t)t->opp[2 * e];
+			sum += sqrt(pow((double)a[0] - c[0], 2) + pow((double)a[1] - c[1], 2) +
+			            pow((double)a[2] - c[2], 2));
+		}
+	return k && sum > 0 ? sum / (double)k : 1.0;
+}
+
 /* The start, as the CPU's: each source's ball at straight-line distances in
  * dist, fixed (flag 2: never activated), and all of them listed in *first as
  * changed so the first commit activates their neighbours. */
 static enum rx_status start(struct rx_geodesic *g, const struct rx_mesh *m,
                             const struct rx_geo_topo *t, const uint32_t *sources, size_t n,
-                            float *dist, uint32_t **first, uint32_t **flags, cl_uint *n_first)
+                            float *dist, uint32_t **first, uint32_t **flags, cl_uint *n_first,
+                            double *band0)
 {
 	size_t items = (size_t)m->n_vertices * n, k = 0;
 	struct rx_geo_fmm *f = NULL;
@@ -153,6 +181,8 @@ static enum rx_status start(struct rx_geodesic *g, const struct rx_mesh *m,
 			       dz = (double)p[2] - s[2];
 			size_t vj = (size_t)ball[i] * n + j;
 			dist[vj] = (float)sqrt(dx * dx + dy * dy + dz * dz);
+			if (dist[vj] > *band0)
+				*band0 = dist[vj];
 			(*flags)[vj] = 2;
 			(*first)[k++] = (uint32_t)vj;
 		}
@@ -186,6 +216,7 @@ static enum rx_status cl_fields(struct rx_geodesic *g, const struct rx_mesh *m,
 	cl_mem b[B_N] = {0};
 	uint32_t *first = NULL, *flags = NULL;
 	cl_uint first_n[2] = {0, 0};
+	double band0 = 0;
 	enum rx_status st = RX_OK;
 	cl_int err = CL_SUCCESS;
 
@@ -201,7 +232,7 @@ static enum rx_status cl_fields(struct rx_geodesic *g, const struct rx_mesh *m,
 	}
 	for (size_t i = 0; i < items; i++)
 		dist[i] = INFINITY;
-	if ((st = start(g, m, t, sources, n, dist, &first, &flags, &first_n[0])) != RX_OK)
+	if ((st = start(g, m, t, sources, n, dist, &first, &flags, &first_n[0], &band0)) != RX_OK)
 		goto done;
 	{
 		size_t global = round_up(first_n[0]);
@@ -243,7 +274,8 @@ static enum rx_status cl_fields(struct rx_geodesic *g, const struct rx_mesh *m,
 		    (st = set_arg(g->ctx, p->commit, 7, sizeof(cl_mem), &b[B_LIST0])) ||
 		    (st = set_arg(g->ctx, p->commit, 8, sizeof(cl_uint), &nn)))
 			goto done;
-		err = clEnqueueNDRangeKernel(q, p->commit, 1, NULL, &global, NULL, 0, NULL, NULL);
+		err = clEnqueueNDRangeKernel(q, p->commit, 1, NULL, &global, &local_size, 0, NULL,
+		                             NULL);
 		if (!err)
 			err = clEnqueueReadBuffer(q, b[B_COUNTS], CL_TRUE, 0, sizeof(first_n),
 			                          first_n, 0, NULL, NULL);
@@ -252,7 +284,8 @@ static enum rx_status cl_fields(struct rx_geodesic *g, const struct rx_mesh *m,
 			goto done;
 		}
 	}
-	if ((st = sweep(g, p, b, first_n[1], (cl_uint)n, max_iter)) != RX_OK)
+	if ((st = sweep(g, p, b, first_n[1], (cl_uint)n, max_iter, band0, mean_edge(m, t))) !=
+	    RX_OK)
 		goto done;
 	err = clEnqueueReadBuffer(q, b[B_U], CL_TRUE, 0, 4 * items, dist, 0, NULL, NULL);
 	if (err != CL_SUCCESS)
