@@ -15,6 +15,7 @@ static const struct rx_cli_cmd commands[] = {
 	 rx_usage_bench},
 	{"devices", "list the OpenCL and Vulkan devices and check each one", rx_cmd_devices,
 	 rx_usage_devices},
+	{"geodesic", "geodesic distances on a PLY or OBJ mesh", rx_cmd_geodesic, rx_usage_geodesic},
 };
 #define N_COMMANDS (sizeof(commands) / sizeof(commands[0]))
 
