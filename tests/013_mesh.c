@@ -127,6 +127,7 @@ static void depth_mesh(struct rx_ctx *ctx)
 	RXT_OK(ctx, rx_mesh_from_depth(ctx, sm, &s, NULL, &p, &m));
 	RXT_CHECK(m.n_triangles == 2 * (35 * 55 - 4), "no edge at 0.5: %u", m.n_triangles);
 	memset(s.mask.data, 0, (size_t)W * H);
+	rx_mesh_free(&big); /* outputs are overwritten, not freed */
 	RXT_CHECK(rx_mesh_from_depth(ctx, sm, &s, NULL, &p, &big) == RX_ERR_INVALID_ARG,
 	          "empty mask");
 done:
