@@ -17,16 +17,19 @@
  *	changed  list of vj whose value dropped by more than rel_tol (geo_update
  *	         appends, count in counts[0])
  *	next     the next sweep's active list (geo_commit appends the neighbours
- *	         of changed items, geo_update the deferred ones; counts[1])
- *	counts   2 uints, zeroed by the host before each sweep
+ *	         of changed items; counts[1])
+ *	wait     items beyond the band (geo_update appends; counts[2]); the host
+ *	         appends them to the next list when the band moves
+ *	counts   3 uints; the host zeroes [0] and [1] before each sweep, [2]
+ *	         after moving the waiting items
  *	band     only values up to band are taken; an item whose new value lies
- *	         beyond it stays on the list for a later sweep (the host raises
- *	         band by about an edge length a sweep). Without it every vertex
- *	         took its first, hop-count-shaped value and then kept improving
- *	         in a thick band behind the front (far more updates than fast
- *	         marching); with it the relaxation moves roughly in distance
- *	         order, as fast marching does, yet all items of a sweep run in
- *	         parallel.
+ *	         beyond it goes to the wait list (counts[2]) until the host
+ *	         raises band, by a mean edge length, once a sweep changes nothing
+ *	         inside it. Without the band every vertex took a first,
+ *	         hop-count-shaped value and kept improving (46 changes a vertex
+ *	         on a 631K torus); with it the relaxation moves in distance
+ *	         order like bucketed fast marching (about 1.5 changes a vertex),
+ *	         while all items of a sweep still run in parallel.
  * NDRange: 1D, global >= the list length, any local size.
  *
  * The lists' order depends on scheduling, their contents do not: an update
@@ -71,7 +74,7 @@ __kernel void geo_update(__global const float *xyz, __global const uint *off,
 			 __global const uint *opp, __global const float *u, __global float *u_new,
 			 __global uint *flag, __global const uint *active, uint n_active,
 			 __global uint *changed, __global uint *counts, uint n, float rel_tol,
-			 float band, __global uint *next)
+			 float band, __global uint *wait)
 {
 	uint i = get_global_id(0), vj, v, j;
 	float old, best;
@@ -95,9 +98,9 @@ __kernel void geo_update(__global const float *xyz, __global const uint *off,
 	}
 	if (!(best < old - rel_tol * best))
 		return;
-	if (best > band) { /* ahead of the band: stays active, unchanged */
+	if (best > band) { /* ahead of the band: waits, unchanged, still flagged */
 		flag[vj] = 1;
-		next[atomic_inc(&counts[1])] = vj;
+		wait[atomic_inc(&counts[2])] = vj;
 		return;
 	}
 	u_new[vj] = best;

@@ -14,7 +14,20 @@ struct geo_cl {
 	cl_kernel update, commit;
 };
 
-enum { B_XYZ, B_OFF, B_OPP, B_U, B_UNEW, B_FLAG, B_LIST0, B_LIST1, B_CHANGED, B_COUNTS, B_N };
+enum {
+	B_XYZ,
+	B_OFF,
+	B_OPP,
+	B_U,
+	B_UNEW,
+	B_FLAG,
+	B_LIST0,
+	B_LIST1,
+	B_CHANGED,
+	B_WAIT,
+	B_COUNTS,
+	B_N
+};
 
 static enum rx_status cl_init(struct rx_geodesic *g)
 {
@@ -67,14 +80,16 @@ static size_t round_up(size_t x)
 	return (x + local_size - 1) / local_size * local_size;
 }
 
-/* Sweeps until the active list is empty or the cap is hit. */
+/* Sweeps until no item is active or waiting, or the cap is hit. counts[0]:
+ * changed this sweep, [1]: next list, [2]: waiting (kept across sweeps until
+ * the band moves, then appended to the next list). */
 static enum rx_status sweep(struct rx_geodesic *g, struct geo_cl *p, cl_mem *b, size_t n_first,
                             cl_uint n, size_t max_iter, double band0, double step)
 {
 	static const cl_uint zero[2] = {0, 0};
 	cl_command_queue q = rx_cl_queue(p->cl);
 	cl_float tol = (cl_float)g->rel_tol;
-	cl_uint counts[2], n_active = (cl_uint)n_first;
+	cl_uint counts[3], n_active = (cl_uint)n_first;
 	int cur = 0;
 	double band = band0;
 	enum rx_status st;
@@ -90,6 +105,7 @@ static enum rx_status sweep(struct rx_geodesic *g, struct geo_cl *p, cl_mem *b, 
 	    (st = set_arg(g->ctx, p->update, 9, sizeof(cl_mem), &b[B_COUNTS])) ||
 	    (st = set_arg(g->ctx, p->update, 10, sizeof(cl_uint), &n)) ||
 	    (st = set_arg(g->ctx, p->update, 11, sizeof(cl_float), &tol)) ||
+	    (st = set_arg(g->ctx, p->update, 13, sizeof(cl_mem), &b[B_WAIT])) ||
 	    (st = set_arg(g->ctx, p->commit, 0, sizeof(cl_mem), &b[B_OFF])) ||
 	    (st = set_arg(g->ctx, p->commit, 1, sizeof(cl_mem), &b[B_OPP])) ||
 	    (st = set_arg(g->ctx, p->commit, 2, sizeof(cl_mem), &b[B_U])) ||
@@ -99,40 +115,61 @@ static enum rx_status sweep(struct rx_geodesic *g, struct geo_cl *p, cl_mem *b, 
 	    (st = set_arg(g->ctx, p->commit, 6, sizeof(cl_mem), &b[B_COUNTS])) ||
 	    (st = set_arg(g->ctx, p->commit, 8, sizeof(cl_uint), &n)))
 		return st;
-	while (n_active > 0) {
+	counts[2] = 0;
+	while (n_active > 0 || counts[2] > 0) {
 		size_t global = round_up(n_active);
+		cl_float band_f = (cl_float)band;
 		if ((size_t)g->iterations >= max_iter)
 			return rx_error(g->ctx, RX_ERR_NOT_CONVERGED,
-			                "geodesic opencl: %d sweeps and %u items still changing "
-			                "(tolerance %g)",
-			                g->iterations, n_active, g->rel_tol);
-		cl_float band_f = (cl_float)band;
+			                "geodesic opencl: %d sweeps and %u items still active, %u "
+			                "waiting (tolerance %g)",
+			                g->iterations, n_active, counts[2], g->rel_tol);
 		g->iterations++;
-		band += step;
 		if ((st = set_arg(g->ctx, p->update, 6, sizeof(cl_mem), &b[B_LIST0 + cur])) ||
-		    (st = set_arg(g->ctx, p->update, 12, sizeof(cl_float), &band_f)) ||
-		    (st = set_arg(g->ctx, p->update, 13, sizeof(cl_mem), &b[B_LIST0 + !cur])) ||
 		    (st = set_arg(g->ctx, p->update, 7, sizeof(cl_uint), &n_active)) ||
+		    (st = set_arg(g->ctx, p->update, 12, sizeof(cl_float), &band_f)) ||
 		    (st = set_arg(g->ctx, p->commit, 7, sizeof(cl_mem), &b[B_LIST0 + !cur])))
 			return st;
 		err = clEnqueueWriteBuffer(q, b[B_COUNTS], CL_FALSE, 0, sizeof(zero), zero, 0, NULL,
 		                           NULL);
 		if (err != CL_SUCCESS)
 			return rx_cl_error(g->ctx, "clEnqueueWriteBuffer(counts)", err);
-		err = clEnqueueNDRangeKernel(q, p->update, 1, NULL, &global, &local_size, 0, NULL,
-		                             NULL);
-		if (err != CL_SUCCESS)
-			return rx_cl_error(g->ctx, "clEnqueueNDRangeKernel(geo_update)", err);
-		err = clEnqueueNDRangeKernel(q, p->commit, 1, NULL, &global, &local_size, 0, NULL,
-		                             NULL);
-		if (err != CL_SUCCESS)
-			return rx_cl_error(g->ctx, "clEnqueueNDRangeKernel(geo_commit)", err);
+		if (n_active > 0) {
+			err = clEnqueueNDRangeKernel(q, p->update, 1, NULL, &global, &local_size, 0,
+			                             NULL, NULL);
+			if (err != CL_SUCCESS)
+				return rx_cl_error(g->ctx, "clEnqueueNDRangeKernel(geo_update)",
+				                   err);
+			err = clEnqueueNDRangeKernel(q, p->commit, 1, NULL, &global, &local_size, 0,
+			                             NULL, NULL);
+			if (err != CL_SUCCESS)
+				return rx_cl_error(g->ctx, "clEnqueueNDRangeKernel(geo_commit)",
+				                   err);
+		}
 		err = clEnqueueReadBuffer(q, b[B_COUNTS], CL_TRUE, 0, sizeof(counts), counts, 0,
 		                          NULL, NULL);
 		if (err != CL_SUCCESS)
 			return rx_cl_error(g->ctx, "clEnqueueReadBuffer(counts)", err);
 		n_active = counts[1];
 		cur = !cur;
+		if (counts[0] > 0 && n_active > 0)
+			continue;
+		/* Nothing inside the band changes any more: move it on and give the
+		 * waiting items their turn. */
+		band += step;
+		if (counts[2] > 0) {
+			static const cl_uint none = 0;
+			err = clEnqueueCopyBuffer(q, b[B_WAIT], b[B_LIST0 + cur], 0,
+			                          (size_t)n_active * 4, (size_t)counts[2] * 4, 0,
+			                          NULL, NULL);
+			if (err == CL_SUCCESS)
+				err = clEnqueueWriteBuffer(q, b[B_COUNTS], CL_TRUE, 8, 4, &none, 0,
+				                           NULL, NULL);
+			if (err != CL_SUCCESS)
+				return rx_cl_error(g->ctx, "geodesic opencl: waiting list", err);
+			n_active += counts[2];
+			counts[2] = 0;
+		}
 	}
 	return RX_OK;
 }
@@ -212,10 +249,11 @@ static enum rx_status cl_fields(struct rx_geodesic *g, const struct rx_mesh *m,
 	                     4 * items,
 	                     4 * items,
 	                     4 * items,
-	                     8};
+	                     4 * items,
+	                     12};
 	cl_mem b[B_N] = {0};
 	uint32_t *first = NULL, *flags = NULL;
-	cl_uint first_n[2] = {0, 0};
+	cl_uint first_n[3] = {0, 0, 0}; /* the counts buffer's first contents */
 	double band0 = 0;
 	enum rx_status st = RX_OK;
 	cl_int err = CL_SUCCESS;
