@@ -11,9 +11,11 @@
  *    back to the two edge updates u(A) + |AC|, u(B) + |BC|: an upper bound
  *    that keeps the march monotone, at first-order cost in accuracy there.
  *  - "opencl": a parallel iterative solver (Jacobi relaxation of the same
- *    local update over all vertices and all sources of the batch at once,
+ *    local update over the active (vertex, source) pairs of all sources of
+ *    the batch at once, in a band of distance that moves on as it settles;
  *    kernels/geodesic.cl) run until no value changes by more than a relative
- *    tolerance; hitting the iteration cap is RX_ERR_NOT_CONVERGED.
+ *    tolerance; hitting the iteration cap is RX_ERR_NOT_CONVERGED. Two runs
+ *    give the same bits (updates read only the previous sweep's values).
  *
  * Both start from a ball around the source: the vertices within
  * RX_GEODESIC_INIT_RINGS edge steps get their straight-line distance to the
