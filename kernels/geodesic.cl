@@ -30,7 +30,11 @@
  *	         on a 631K torus); with it the relaxation moves in distance
  *	         order like bucketed fast marching (about 1.5 changes a vertex),
  *	         while all items of a sweep still run in parallel.
- * NDRange: 1D, global >= the list length, any local size.
+ *	n        sources in the batch (uint); n_active (uint): active's length
+ *	rel_tol  float: a value counts as changed when it drops by more than
+ *	         rel_tol times itself
+ * NDRange: 1D, global >= the list length (geo_commit: >= counts[0]), any
+ * local size (the host uses 64).
  *
  * The lists' order depends on scheduling, their contents do not: an update
  * reads only u, which changes between kernels, so the fields are the same
