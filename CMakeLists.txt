@@ -33,6 +33,11 @@ find_library(LAPACKE_LIB lapacke REQUIRED)
 find_library(LBFGS_LIB lbfgs REQUIRED)
 find_library(MATH_LIB m REQUIRED)
 find_program(GLSLANG glslangValidator REQUIRED)
+# OpenNI2 (libopenni2-dev) for RGB-D capture: recordings and cameras.
+pkg_check_modules(OPENNI2 IMPORTED_TARGET libopenni2)
+if(NOT OPENNI2_FOUND)
+  message(FATAL_ERROR "OpenNI2 not found (pkg-config libopenni2): install libopenni2-dev (scripts/deps.sh)")
+endif()
 
 include(cmake/embed.cmake)
 
@@ -59,7 +64,7 @@ target_include_directories(retexlib PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOUR
 target_compile_definitions(retexlib PUBLIC CL_TARGET_OPENCL_VERSION=120
                            RETEX_VERSION="${PROJECT_VERSION}")
 target_link_libraries(retexlib PUBLIC OpenCL::OpenCL Vulkan::Vulkan ${OpenCV_LIBS}
-                      PkgConfig::CJSON ${LAPACKE_LIB} ${LBFGS_LIB} ${MATH_LIB})
+                      PkgConfig::CJSON PkgConfig::OPENNI2 ${LAPACKE_LIB} ${LBFGS_LIB} ${MATH_LIB})
 
 file(GLOB RX_CLI_C CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/cli/*.c)
 add_executable(retex ${RX_CLI_C})
