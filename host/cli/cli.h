@@ -20,6 +20,13 @@ int rx_cmd_demo(struct rx_ctx *ctx, int argc, char **argv);
 void rx_usage_demo(void);
 int rx_cmd_devices(struct rx_ctx *ctx, int argc, char **argv);
 void rx_usage_devices(void);
+int rx_cmd_capture(struct rx_ctx *ctx, int argc, char **argv);
+void rx_usage_capture(void);
+
+/* retex synth --oni: writes frames of a slowly swaying scene (synth_oni.c). */
+struct rx_synth_params;
+enum rx_status rx_cli_synth_oni(struct rx_ctx *ctx, const struct rx_synth_params *p,
+                                const char *path, long frames);
 
 /* Prints "retex: error: <message>" for the context's error and returns the exit
  * code for st: 2 for bad usage or input, 3 for devices, 1 otherwise. */

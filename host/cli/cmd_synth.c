@@ -8,6 +8,7 @@
 void rx_usage_synth(void)
 {
 	printf("usage: retex synth --garment tshirt|longsleeve|pants --seed N -o DIR [options]\n"
+	       "       retex synth ... --oni FILE [--frames N] [-o DIR]\n"
 	       "\n"
 	       "Writes DIR/scene (scene.json, color.png, depth.png, ir.png, mask.png), "
 	       "DIR/garment\n"
@@ -26,7 +27,11 @@ void rx_usage_synth(void)
 	       "  --garment-size PX    long side of the garment photo (800)\n"
 	       "  --supersample N      colour samples per pixel side (3)\n"
 	       "  --other-texture      the worn garment wears a different texture than the "
-	       "photo\n");
+	       "photo\n"
+	       "  --oni FILE           also (or, without -o, only) write an OpenNI2 recording of "
+	       "the\n"
+	       "                       scene swaying slowly: depth, colour, IR at 30 fps\n"
+	       "  --frames N           frames in the recording, 1..1000 (10)\n");
 }
 
 static int parse_size(const char *s, int *w, int *h)
@@ -54,8 +59,8 @@ int rx_cmd_synth(struct rx_ctx *ctx, int argc, char **argv)
 	struct rx_synth_params p;
 	struct rx_synth_out out;
 	enum rx_garment_type type = RX_GARMENT_NONE;
-	const char *dir = NULL;
-	long seed = -1, n;
+	const char *dir = NULL, *oni = NULL;
+	long seed = -1, n, frames = 10;
 	enum rx_status st;
 	double t0;
 
@@ -110,6 +115,13 @@ int rx_cmd_synth(struct rx_ctx *ctx, int argc, char **argv)
 			if (rx_cli_parse_long(v, 1, 5, &n))
 				return rx_cli_usage_error("synth", "--supersample takes 1..5");
 			p.supersample = (int)n;
+		} else if (!strcmp(a, "--oni")) {
+			if (!v || !*v)
+				return rx_cli_usage_error("synth", "--oni takes an output file");
+			oni = v;
+		} else if (!strcmp(a, "--frames")) {
+			if (rx_cli_parse_long(v, 1, 1000, &frames))
+				return rx_cli_usage_error("synth", "--frames takes 1..1000");
 		} else if (!strcmp(a, "--other-texture")) {
 			p.other_texture = 1;
 			used = 0;
@@ -122,12 +134,21 @@ int rx_cmd_synth(struct rx_ctx *ctx, int argc, char **argv)
 		return rx_cli_usage_error("synth", "--garment is required");
 	if (seed < 0)
 		return rx_cli_usage_error("synth", "--seed is required");
-	if (!dir)
-		return rx_cli_usage_error("synth", "-o DIR is required");
+	if (!dir && !oni)
+		return rx_cli_usage_error("synth", "-o DIR (or --oni FILE) is required");
 	p.type = type;
 	p.seed = (uint64_t)seed;
 
 	t0 = rx_now_ms();
+	if (oni) {
+		st = rx_cli_synth_oni(ctx, &p, oni, frames);
+		if (st != RX_OK)
+			return rx_cli_fail(ctx, st);
+		printf("retex synth: %s seed %ld -> %s (%ld frames, %.0f ms)\n",
+		       rx_garment_type_name(type), seed, oni, frames, rx_now_ms() - t0);
+		if (!dir)
+			return 0;
+	}
 	st = rx_synth_generate(ctx, &p, &out);
 	if (st == RX_OK)
 		st = rx_synth_write(ctx, dir, &out);

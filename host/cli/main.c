@@ -15,6 +15,8 @@ static const struct rx_cli_cmd commands[] = {
 	 rx_usage_bench},
 	{"devices", "list the OpenCL and Vulkan devices and check each one", rx_cmd_devices,
 	 rx_usage_devices},
+	{"capture", "read an RGB-D frame (.oni recording or OpenNI2 camera) as a scene",
+	 rx_cmd_capture, rx_usage_capture},
 };
 #define N_COMMANDS (sizeof(commands) / sizeof(commands[0]))
 

@@ -63,10 +63,24 @@ void rx_oni_intrinsics_from_fov(int width, int height, double hfov, double vfov,
 	k->cy = (height - 1) / 2.0;
 }
 
+/* OpenNI2's last error on one line: it indents and ends its lines. */
 static const char *oni_msg(void)
 {
+	static _Thread_local char buf[512];
 	const char *m = oniGetExtendedError();
-	return m && *m ? m : "no details from OpenNI2";
+	size_t n = 0;
+
+	for (; m && *m && n + 1 < sizeof(buf); m++) {
+		int space = *m == ' ' || *m == '\t' || *m == '\n' || *m == '\r';
+		if (!space)
+			buf[n++] = *m;
+		else if (n && buf[n - 1] != ' ')
+			buf[n++] = ' ';
+	}
+	while (n && buf[n - 1] == ' ')
+		n--;
+	buf[n] = '\0';
+	return n ? buf : "no details from OpenNI2";
 }
 
 static void to_mode(const OniVideoMode *v, struct rx_oni_mode *m)

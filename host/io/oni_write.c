@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <OniCEnums.h>
@@ -304,6 +305,12 @@ enum rx_status rx_oni_writer_create(struct rx_ctx *ctx, const char *path,
 		w->tmp[0] = '\0';
 		st = rx_error(ctx, RX_ERR_IO, "%s: cannot create: %s", path, strerror(errno));
 		goto fail;
+	}
+	{
+		/* mkstemp makes the file private; a recording gets the usual mode. */
+		mode_t um = umask(0);
+		umask(um);
+		fchmod(fd, 0666 & ~um);
 	}
 	w->f = fdopen(fd, "wb");
 	if (!w->f) {

@@ -85,6 +85,13 @@ void sx_body_make(struct sx_body *b, const struct rx_synth_params *p)
 	b->front = isnan(p->distance_m) ? rx_rng_range(&r, 1.4, 2.2) : p->distance_m;
 	b->arm_angle = (isnan(p->arm_angle_deg) ? rx_rng_range(&r, 12, 40) : p->arm_angle_deg) *
 	               SX_PI / 180;
+	if (p->frame) {
+		/* Recorded sequences sway slowly: 3 cm sideways over 4 s, the arms
+		 * 3 degrees over 3 s. */
+		double t = p->frame / 30.0;
+		b->x0 += 0.03 * sin(2 * SX_PI * t / 4);
+		b->arm_angle += 3 * SX_PI / 180 * sin(2 * SX_PI * t / 3);
+	}
 	b->forearm_angle = b->arm_angle + rx_rng_range(&r, -0.05, 0.30);
 	b->leg_angle = rx_rng_range(&r, 0.02, 0.08);
 

@@ -25,6 +25,7 @@ struct rx_synth_params {
 	int garment_long_side;           /* garment photo long side in pixels (800) */
 	int other_texture;               /* 1: the worn garment wears another texture */
 	int supersample;                 /* colour samples per pixel side (3) */
+	int frame; /* frame of a slowly swaying sequence at 30 fps (0: the still pose) */
 };
 
 /* Defaults above for type and seed. */
