@@ -24,7 +24,12 @@ static int run(const char *args)
 	char cmd[8192];
 	int rc;
 
-	snprintf(cmd, sizeof(cmd), "'%s' %s >'%s/out' 2>'%s/err'", bin, args, tmp, tmp);
+	/* In a sanitizer build the list of suppressions used (OpenNI2's driver
+	 * leaks, tests/lsan.supp) would be more lines on stderr. */
+	snprintf(cmd, sizeof(cmd),
+	         "LSAN_OPTIONS=\"$LSAN_OPTIONS:print_suppressions=0\" '%s' %s >'%s/out' "
+	         "2>'%s/err'",
+	         bin, args, tmp, tmp);
 	rc = system(cmd);
 	return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }

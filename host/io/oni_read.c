@@ -5,7 +5,9 @@
  * stream keeps only its latest frame, so reading depth frame k leaves the
  * colour and IR frames recorded just before it waiting (play_to). */
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
+#include <stdio.h>
 #include <string.h>
 #include <sys/stat.h>
 
@@ -25,7 +27,6 @@ typedef struct _OniRecorder _OniRecorder;
 
 struct rx_oni {
 	char name[4096];
-	int inited;
 	OniDeviceHandle dev;
 	OniStreamHandle st[RX_ONI_SENSOR_COUNT];
 	struct rx_oni_stream_info info[RX_ONI_SENSOR_COUNT];
@@ -81,6 +82,20 @@ static const char *oni_msg(void)
 		n--;
 	buf[n] = '\0';
 	return n ? buf : "no details from OpenNI2";
+}
+
+/* OpenNI2 is started once per process and never shut down: oniShutdown
+ * unloads the drivers without freeing what their static objects hold, and
+ * every start loads all of them again. */
+static pthread_once_t oni_once = PTHREAD_ONCE_INIT;
+static OniStatus oni_started = ONI_STATUS_ERROR;
+static char oni_start_msg[512];
+
+static void oni_start(void)
+{
+	oni_started = oniInitialize(ONI_API_VERSION);
+	if (oni_started != ONI_STATUS_OK)
+		snprintf(oni_start_msg, sizeof(oni_start_msg), "%s", oni_msg());
 }
 
 static void to_mode(const OniVideoMode *v, struct rx_oni_mode *m)
@@ -234,11 +249,11 @@ enum rx_status rx_oni_open(struct rx_ctx *ctx, const char *uri, struct rx_oni **
 		if ((st = rx_oni_check_file(ctx, uri)) != RX_OK)
 			goto fail;
 	}
-	if (oniInitialize(ONI_API_VERSION) != ONI_STATUS_OK) {
-		st = rx_error(ctx, RX_ERR_IO, "OpenNI2 does not start: %s", oni_msg());
+	pthread_once(&oni_once, oni_start);
+	if (oni_started != ONI_STATUS_OK) {
+		st = rx_error(ctx, RX_ERR_IO, "OpenNI2 does not start: %s", oni_start_msg);
 		goto fail;
 	}
-	o->inited = 1;
 	if (oniDeviceOpen(uri, &o->dev) != ONI_STATUS_OK) {
 		o->dev = NULL;
 		st = rx_error(ctx, o->recording ? RX_ERR_FORMAT : RX_ERR_NO_DEVICE,
@@ -285,8 +300,6 @@ void rx_oni_close(struct rx_oni *o)
 	}
 	if (o->dev)
 		oniDeviceClose(o->dev);
-	if (o->inited)
-		oniShutdown();
 	free(o);
 }
 
