@@ -203,6 +203,11 @@ int main(void)
 		          rx_oni_sensor_name((enum rx_oni_sensor)s), in->mode.width,
 		          in->mode.height, in->mode.fps, in->n_modes, in->hfov, in->vfov);
 	}
+	{
+		const char *what = NULL;
+		RXT_CHECK(rx_oni_registration(o, &what) == 0 && what && strstr(what, "recording"),
+		          "registration reported: %s", what ? what : "(none)");
+	}
 	RXT_OK(ctx, rx_oni_intrinsics(ctx, o, &k));
 	RXT_CHECK(fabs(k.fx - W / (2 * tan(0.6))) < 1e-4 && fabs(k.cx - (W - 1) / 2.0) < 1e-12,
 	          "intrinsics from the field of view: fx %g cx %g", k.fx, k.cx);

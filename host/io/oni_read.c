@@ -291,11 +291,15 @@ void rx_oni_close(struct rx_oni *o)
 {
 	if (!o)
 		return;
-	for (int s = 0; s < RX_ONI_SENSOR_COUNT; s++) {
-		if (o->st[s]) {
+	/* Every stream stops before any is destroyed: the file driver's player
+	 * thread walks its stream list without a lock, so it should find no
+	 * started stream to deliver to while the list shrinks. */
+	for (int s = 0; s < RX_ONI_SENSOR_COUNT; s++)
+		if (o->st[s])
 			oniStreamStop(o->st[s]);
+	for (int s = 0; s < RX_ONI_SENSOR_COUNT; s++) {
+		if (o->st[s])
 			oniStreamDestroy(o->st[s]);
-		}
 		free(o->info[s].modes);
 	}
 	if (o->dev)
