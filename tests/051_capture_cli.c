@@ -184,6 +184,33 @@ int main(void)
 	          "list: %s", a ? a : "");
 	free(a);
 
+	/* The pipeline's input from a recording is the scene's bundle, less what a
+	 * camera does not record (mask, joints, garment type): synth -o and --oni
+	 * in one run, captured with the scene's intrinsics. */
+	snprintf(args, sizeof(args), "synth " SYNTH " -o '%s/b' --oni '%s/b.oni' --frames 2", tmp,
+	         tmp);
+	RXT_CHECK(run(args) == 0, "synth -o and --oni");
+	snprintf(args, sizeof(args),
+	         "capture --oni '%s/b.oni' --intrinsics %.17g,%.17g,%.17g,%.17g -o '%s/bc'", tmp,
+	         p.intrinsics.fx, p.intrinsics.fy, p.intrinsics.cx, p.intrinsics.cy, tmp);
+	RXT_CHECK(run(args) == 0, "capture frame 0");
+	{
+		struct rx_scene s1, s2;
+		snprintf(path, sizeof(path), "%s/b/scene", tmp);
+		RXT_OK(ctx, rx_scene_read(ctx, path, &s1));
+		snprintf(path, sizeof(path), "%s/bc", tmp);
+		RXT_OK(ctx, rx_scene_read(ctx, path, &s2));
+		RXT_CHECK(same(&s1.depth, &s2.depth) && same(&s1.color, &s2.color) &&
+		                  same(&s1.ir, &s2.ir) && s1.depth_unit_m == s2.depth_unit_m &&
+		                  s1.intrinsics.fx == s2.intrinsics.fx &&
+		                  s1.intrinsics.fy == s2.intrinsics.fy &&
+		                  s1.intrinsics.cx == s2.intrinsics.cx &&
+		                  s1.intrinsics.cy == s2.intrinsics.cy,
+		          "scene from the recording = scene from the bundle");
+		rx_scene_free(&s1);
+		rx_scene_free(&s2);
+	}
+
 	/* Errors: one line each, nothing written. */
 	snprintf(args, sizeof(args), "capture --oni '%s/s0.oni' --frame 3 -o '%s/c3'", tmp, tmp);
 	fails(args, 2, "frames 0..2");

@@ -210,7 +210,7 @@ static void registration(struct rx_oni *o)
 }
 
 /* Manual playback (see the top of the file) and rewind at the end, so every
- * frame set stays reachable by seeking. */
+ * frame set stays reachable by playing on (play_to). */
 static enum rx_status setup_playback(struct rx_ctx *ctx, struct rx_oni *o)
 {
 	float speed = -1.0f;
