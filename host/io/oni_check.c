@@ -89,6 +89,76 @@ static enum rx_status read_rec(struct rx_ctx *ctx, struct walk *w, uint64_t pos,
 	return st;
 }
 
+/* The property names OpenNI2's recorder writes (and the older ones its player
+ * still reads). The player hashes a name with signed characters, so a name
+ * with a byte over 127 makes it index outside its table: anything else is
+ * refused, which also catches most damage to a name. */
+static const char *const known_props[] = {"oniRequiredFrameSize",
+                                          "xnIsGenerating",
+                                          "xnDeviceMaxDepth",
+                                          "xnSupportedMapOutputModesCount",
+                                          "xnSupportedMapOutputModes",
+                                          "xnMapOutputMode",
+                                          "xnSupportedPixelFormats",
+                                          "xnPixelFormat",
+                                          "oniPixelFormat",
+                                          "xnFOV",
+                                          "Cropping",
+                                          "xnCropping",
+                                          "Mirror",
+                                          "xnMirror",
+                                          "InputFormat",
+                                          "CroppingMode",
+                                          "WhiteBalancedEnabled",
+                                          "Gain",
+                                          "HoleFilter",
+                                          "RegistrationType",
+                                          "AGCBin",
+                                          "ConstShift",
+                                          "PixelSizeFactor",
+                                          "MaxShift",
+                                          "ParamCoeff",
+                                          "ShiftScale",
+                                          "S2D",
+                                          "D2S",
+                                          "ZPD",
+                                          "ZPPS",
+                                          "LDDIS",
+                                          "DCRCDIS",
+                                          "CloseRange",
+                                          "PixelRegistration",
+                                          "xnRealWorldTranslationData",
+                                          "RequiredDataSize",
+                                          "xnBytesPerPixel",
+                                          "xnStateReady",
+                                          "xnFrameSyncedWith"};
+
+static int known_prop(const char *name)
+{
+	for (size_t i = 0; i < sizeof(known_props) / sizeof(known_props[0]); i++)
+		if (!strcmp(name, known_props[i]))
+			return 1;
+	return 0;
+}
+
+/* Node types and the codecs the player has for them (it fails to open a
+ * recording with any other pair): device 1; depth 2 uncompressed, "16zP" or
+ * "16zT"; IR 5 uncompressed or "16zP"; colour 3 uncompressed, "JPEG" or
+ * "Im8z". */
+static int node_ok(uint32_t type, uint32_t codec)
+{
+	const uint32_t z16 = 0x507A3631u, z16t = 0x547A3631u, jpeg = 0x4745504Au, z8 = 0x7A386D49u;
+
+	switch (type) {
+	case 1: return 1;
+	case RX_ONI_NODE_DEPTH: return codec == RX_ONI_CODEC_NONE || codec == z16 || codec == z16t;
+	case RX_ONI_NODE_IR: /* "16zT" needs a maximum depth, which IR has not */
+		return codec == RX_ONI_CODEC_NONE || codec == z16;
+	case RX_ONI_NODE_IMAGE: return codec == RX_ONI_CODEC_NONE || codec == jpeg || codec == z8;
+	default: return 0;
+	}
+}
+
 /* A string field at *off inside the record's fields. */
 static enum rx_status get_str(struct rx_ctx *ctx, struct walk *w, const struct rec *r, size_t *off)
 {
@@ -127,6 +197,13 @@ static enum rx_status check_rec(struct rx_ctx *ctx, struct walk *w, const struct
 		if ((st = get_str(ctx, w, r, &off)) != RX_OK ||
 		    (st = need(ctx, w, r, off + 4 + 4 + 4 + 8 + 8 + 8)) != RX_OK)
 			return st;
+		if (!node_ok(rx_oni_get32(w->fields + off), rx_oni_get32(w->fields + off + 4)))
+			return rx_error(
+			        ctx, RX_ERR_FORMAT,
+			        "%s: corrupted or unsupported: node type %u with codec 0x%08x "
+			        "at byte %llu",
+			        w->path, rx_oni_get32(w->fields + off),
+			        rx_oni_get32(w->fields + off + 4), (unsigned long long)r->pos);
 		nd->added = 1;
 		nd->frames = rx_oni_get32(w->fields + off + 8);
 		nd->table_pos = rx_oni_get64(w->fields + off + 28);
@@ -138,6 +215,22 @@ static enum rx_status check_rec(struct rx_ctx *ctx, struct walk *w, const struct
 		if ((st = get_str(ctx, w, r, &off)) != RX_OK ||
 		    (st = need(ctx, w, r, off + 4)) != RX_OK)
 			return st;
+		if (!known_prop((const char *)w->fields + w->hdr_size + 4))
+			return rx_error(ctx, RX_ERR_FORMAT,
+			                "%s: corrupted: unknown property in record at byte %llu",
+			                w->path, (unsigned long long)r->pos);
+		/* The player refuses to open a colour or IR stream in an OpenNI 1 pixel
+		 * format it does not know (1..5). */
+		if (!strcmp((const char *)w->fields + w->hdr_size + 4, "xnPixelFormat") &&
+		    r->type == RX_ONI_REC_INT_PROPERTY && rx_oni_get32(w->fields + off) == 8 &&
+		    r->fields >= off + 12 &&
+		    (rx_oni_get64(w->fields + off + 4) < 1 ||
+		     rx_oni_get64(w->fields + off + 4) > 5))
+			return rx_error(ctx, RX_ERR_FORMAT,
+			                "%s: corrupted: pixel format %llu in record at byte %llu",
+			                w->path,
+			                (unsigned long long)rx_oni_get64(w->fields + off + 4),
+			                (unsigned long long)r->pos);
 		if (rx_oni_get32(w->fields + off) > r->fields - off - 4)
 			return rx_error(ctx, RX_ERR_FORMAT,
 			                "%s: corrupted: property at byte %llu overruns its record",
