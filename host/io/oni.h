@@ -107,9 +107,13 @@ struct rx_oni_frameset {
 };
 
 /* Reads frame set index (0..count-1) of a recording, or, with index -1, the
- * next frame set of a live device. Images are allocated into *out (the
- * caller frees them with rx_oni_frameset_free); on error *out is empty.
- * An index past the end is RX_ERR_INVALID_ARG. */
+ * next frame set of a live device: the depth frame, and of colour and IR the
+ * latest frame of each recorded before it (in a recording retex wrote, the
+ * frames written together). Recordings are played on to the frame (OpenNI2's
+ * seek cannot be used, docs/capture.md): reading forward is cheap, going back
+ * costs a pass through the file. Images are allocated into *out (the caller
+ * frees them with rx_oni_frameset_free); on error *out is empty. An index
+ * past the end is RX_ERR_INVALID_ARG. */
 enum rx_status rx_oni_read(struct rx_ctx *ctx, struct rx_oni *o, long index,
                            struct rx_oni_frameset *out);
 void rx_oni_frameset_free(struct rx_oni_frameset *f);
