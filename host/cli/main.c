@@ -20,6 +20,8 @@ static const struct rx_cli_cmd commands[] = {
 	{"devices", "list the OpenCL and Vulkan devices and check each one", rx_cmd_devices,
 	 rx_usage_devices},
 	{"geodesic", "geodesic distances on a PLY or OBJ mesh", rx_cmd_geodesic, rx_usage_geodesic},
+	{"capture", "read an RGB-D frame (.oni recording or OpenNI2 camera) as a scene",
+	 rx_cmd_capture, rx_usage_capture},
 };
 #define N_COMMANDS (sizeof(commands) / sizeof(commands[0]))
 
