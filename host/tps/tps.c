@@ -1,0 +1,166 @@
+/* The TPS interface (argument checks, choice of implementation), the CPU
+ * reference evaluation and the Euclidean distance tables. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "tps/tps_impl.h"
+
+void rx_tps_eval_ref(const struct rx_tps_model *m, const struct rx_tps_job *job)
+{
+	const size_t n = (size_t)m->n;
+
+	for (size_t i = 0; i < job->n_x; i++) {
+		const double *x = job->x + 3 * i;
+		const float *g = job->gamma + i * n;
+		double d[3], u, v;
+
+		for (int c = 0; c < 3; c++)
+			d[c] = x[c] - m->centre[c];
+		u = m->a0[0] + m->a[0][0] * d[0] + m->a[0][1] * d[1] + m->a[0][2] * d[2];
+		v = m->a0[1] + m->a[1][0] * d[0] + m->a[1][1] * d[1] + m->a[1][2] * d[2];
+		for (size_t j = 0; j < n; j++) {
+			double k = rx_tps_kappa((double)g[j] * m->inv_l);
+			u += k * m->w[2 * j];
+			v += k * m->w[2 * j + 1];
+		}
+		job->out[2 * i] = u;
+		job->out[2 * i + 1] = v;
+	}
+}
+
+static enum rx_status cpu_init(struct rx_tps *t)
+{
+	(void)t;
+	return RX_OK;
+}
+
+static enum rx_status cpu_load(struct rx_tps *t)
+{
+	(void)t;
+	return RX_OK;
+}
+
+static enum rx_status cpu_eval(struct rx_tps *t, const struct rx_tps_job *job)
+{
+	rx_tps_eval_ref(&t->m, job);
+	return RX_OK;
+}
+
+static void cpu_fini(struct rx_tps *t)
+{
+	(void)t;
+}
+
+static const struct rx_tps_ops cpu_ops = {"cpu", cpu_init, cpu_load, cpu_eval, cpu_fini};
+
+enum rx_status rx_tps_create(struct rx_ctx *ctx, enum rx_impl impl, struct rx_tps **out)
+{
+	struct rx_tps *t;
+	enum rx_status st;
+
+	if (!ctx || !out)
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "rx_tps_create: NULL argument");
+	*out = NULL;
+	t = calloc(1, sizeof(*t));
+	if (!t)
+		return rx_error(ctx, RX_ERR_NOMEM, "tps: out of memory");
+	t->ctx = ctx;
+	switch (impl) {
+	case RX_IMPL_CPU: t->ops = &cpu_ops; break;
+	case RX_IMPL_OPENCL: t->ops = &rx_tps_cl_ops; break;
+	default:
+		free(t);
+		return rx_error(ctx, RX_ERR_UNSUPPORTED, "tps: no %s implementation",
+		                rx_impl_name(impl));
+	}
+	if ((st = t->ops->init(t)) != RX_OK) {
+		rx_tps_destroy(t);
+		return st;
+	}
+	*out = t;
+	return RX_OK;
+}
+
+enum rx_status rx_tps_solve(struct rx_tps *t, int n, const double *c_r, const double *c_f,
+                            const float *gamma_nn, double lambda_rel, struct rx_tps_info *info)
+{
+	enum rx_status st;
+
+	if (!t)
+		return RX_ERR_INVALID_ARG;
+	t->m.n = 0;
+	if (!c_r || !c_f || !gamma_nn)
+		return rx_error(t->ctx, RX_ERR_INVALID_ARG, "tps solve: NULL argument");
+	if (n < RX_TPS_MIN_POINTS)
+		return rx_error(t->ctx, RX_ERR_INVALID_ARG,
+		                "tps solve: %d control points: at least %d are needed", n,
+		                RX_TPS_MIN_POINTS);
+	if (n > RX_TPS_MAX_POINTS)
+		return rx_error(t->ctx, RX_ERR_LIMIT, "tps solve: %d control points: at most %d", n,
+		                RX_TPS_MAX_POINTS);
+	if ((st = rx_tps_solve_model(t, n, c_r, c_f, gamma_nn, lambda_rel, info)) != RX_OK)
+		return st;
+	if ((st = t->ops->load(t)) != RX_OK)
+		t->m.n = 0;
+	return st;
+}
+
+enum rx_status rx_tps_eval(struct rx_tps *t, size_t n_x, const double *x, const float *gamma,
+                           double *out_uv)
+{
+	struct rx_tps_job job = {n_x, x, gamma, out_uv};
+	size_t cells;
+
+	if (!t)
+		return RX_ERR_INVALID_ARG;
+	if (t->m.n == 0)
+		return rx_error(t->ctx, RX_ERR_INVALID_ARG,
+		                "tps eval: the spline is not solved (no successful rx_tps_solve)");
+	if (n_x == 0)
+		return RX_OK;
+	if (!x || !gamma || !out_uv)
+		return rx_error(t->ctx, RX_ERR_INVALID_ARG, "tps eval: NULL argument");
+	if (rx_mul_size(n_x, (size_t)t->m.n, &cells) || cells > ((size_t)1 << 31))
+		return rx_error(t->ctx, RX_ERR_LIMIT, "tps eval: %zu × %d table: too large", n_x,
+		                t->m.n);
+	/* A NaN or negative distance would spread into the output unnoticed. */
+	for (size_t i = 0; i < cells; i++)
+		if (!(gamma[i] >= 0.0f) || isinf(gamma[i]))
+			return rx_error(t->ctx, RX_ERR_INVALID_ARG,
+			                "tps eval: Γ(%zu, %zu) = %g: must be finite and >= 0",
+			                i / (size_t)t->m.n, i % (size_t)t->m.n, (double)gamma[i]);
+	for (size_t i = 0; i < 3 * n_x; i++)
+		if (!isfinite(x[i]))
+			return rx_error(t->ctx, RX_ERR_INVALID_ARG,
+			                "tps eval: vertex %zu: position is not finite", i / 3);
+	return t->ops->eval(t, &job);
+}
+
+const char *rx_tps_name(const struct rx_tps *t)
+{
+	return t ? t->ops->name : "none";
+}
+
+void rx_tps_destroy(struct rx_tps *t)
+{
+	if (!t)
+		return;
+	t->ops->fini(t);
+	free(t->m.w);
+	free(t);
+}
+
+enum rx_status rx_tps_dist_table(struct rx_ctx *ctx, size_t n_a, const double *a, size_t n_b,
+                                 const double *b, float *out)
+{
+	if (!a || !b || !out)
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "tps distance table: NULL argument");
+	for (size_t i = 0; i < n_a; i++)
+		for (size_t j = 0; j < n_b; j++) {
+			const double *p = a + 3 * i, *q = b + 3 * j;
+			double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
+			out[i * n_b + j] = (float)sqrt(dx * dx + dy * dy + dz * dz);
+		}
+	return RX_OK;
+}

@@ -1,0 +1,62 @@
+/* What an implementation of rx_tps provides (host/tps only). */
+#ifndef RX_TPS_TPS_IMPL_H
+#define RX_TPS_TPS_IMPL_H
+
+#include <math.h>
+
+#include "tps/tps.h"
+
+/* The solved spline in the form every implementation evaluates:
+ *	W(x) = a0 + A·(x − centre) + Σ_j κ(Γ(x, C_R_j) · inv_l) · w_j
+ * The affine part is folded back from the whitened basis of the solve into
+ * the caller's coordinates, centred so that float devices lose little. */
+struct rx_tps_model {
+	int n;        /* control points; 0 = not solved */
+	double inv_l; /* 1 / L */
+	double centre[3];
+	double a0[2];
+	double a[2][3]; /* row d: ∂W_d/∂x */
+	double *w;      /* n×2 kernel weights, owned by the rx_tps */
+};
+
+/* One checked evaluation; pointers borrowed for the call. */
+struct rx_tps_job {
+	size_t n_x;
+	const double *x;    /* n_x×3 */
+	const float *gamma; /* n_x×n, row i = vertex i */
+	double *out;        /* n_x×2 */
+};
+
+struct rx_tps_ops {
+	const char *name;
+	enum rx_status (*init)(struct rx_tps *t);
+	/* After a successful solve: take the new model (e.g. upload ω). */
+	enum rx_status (*load)(struct rx_tps *t);
+	enum rx_status (*eval)(struct rx_tps *t, const struct rx_tps_job *job);
+	void (*fini)(struct rx_tps *t); /* also after a failed init */
+};
+
+struct rx_tps {
+	struct rx_ctx *ctx; /* borrowed */
+	const struct rx_tps_ops *ops;
+	struct rx_tps_model m;
+	void *priv; /* the implementation's state, owned by it */
+};
+
+extern const struct rx_tps_ops rx_tps_cl_ops;
+
+/* κ(d) = d² log d with κ(0) = 0 (the limit); d ≥ 0. */
+static inline double rx_tps_kappa(double d)
+{
+	return d > 0.0 ? d * d * log(d) : 0.0;
+}
+
+/* The solve (tps_solve.c): fills t->m from checked inputs. */
+enum rx_status rx_tps_solve_model(struct rx_tps *t, int n, const double *c_r, const double *c_f,
+                                  const float *gamma_nn, double lambda_rel,
+                                  struct rx_tps_info *info);
+
+/* The reference evaluation, also used for the fit residual. */
+void rx_tps_eval_ref(const struct rx_tps_model *m, const struct rx_tps_job *job);
+
+#endif
