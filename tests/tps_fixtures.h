@@ -20,7 +20,7 @@ struct cyl {
 	float *geo_nn, *geo_xn; /* n×n, n_x×n */
 };
 
-static void cyl_point(const struct cyl *c, double th, double z, double *p, double *uv)
+static inline void cyl_point(const struct cyl *c, double th, double z, double *p, double *uv)
 {
 	p[0] = c->r * cos(th);
 	p[1] = c->r * sin(th);
@@ -29,7 +29,7 @@ static void cyl_point(const struct cyl *c, double th, double z, double *p, doubl
 	uv[1] = c->v0 + c->px_per_m * z;
 }
 
-static float cyl_geo(const struct cyl *c, double th1, double z1, double th2, double z2)
+static inline float cyl_geo(const struct cyl *c, double th1, double z1, double th2, double z2)
 {
 	double a = c->r * (th1 - th2), b = z1 - z2;
 	return (float)sqrt(a * a + b * b);
@@ -37,7 +37,7 @@ static float cyl_geo(const struct cyl *c, double th1, double z1, double th2, dou
 
 /* The contour: n points evenly along the rectangle's border in (rθ, z); the
  * vertices: an nx_u × nx_v grid strictly inside it. Returns 0 on success. */
-static int cyl_make(struct cyl *c, int n, int nx_u, int nx_v)
+static inline int cyl_make(struct cyl *c, int n, int nx_u, int nx_v)
 {
 	const double w = 2 * c->r * c->theta_max, h = c->height, per = 2 * (w + h);
 
@@ -89,7 +89,7 @@ static int cyl_make(struct cyl *c, int n, int nx_u, int nx_v)
 	return 0;
 }
 
-static void cyl_free(struct cyl *c)
+static inline void cyl_free(struct cyl *c)
 {
 	free(c->c_r);
 	free(c->c_f);
@@ -104,7 +104,8 @@ static void cyl_free(struct cyl *c)
 }
 
 /* Mean and max distance (pixels) between uv and the truth. */
-static void uv_error(size_t n, const double *uv, const double *truth, double *mean, double *max)
+static inline void uv_error(size_t n, const double *uv, const double *truth, double *mean,
+                            double *max)
 {
 	double s = 0, m = 0;
 

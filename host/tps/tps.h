@@ -32,7 +32,8 @@
  *
  * Implementations: "cpu" (the reference, double throughout) and "opencl"
  * (kernels/tps_eval.cl; double where the device has fp64, else float; within
- * 1e-5 of the reference relative to the largest |W|). The solve is the same
+ * 1e-5 of the reference relative to the largest |W|; RETEX_TPS_FP32=1 forces
+ * float, for testing that path on fp64 devices). The solve is the same
  * LAPACK call for both; the OpenCL one keeps ω on the device for evaluation.
  */
 #ifndef RX_TPS_TPS_H

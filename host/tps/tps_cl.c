@@ -41,6 +41,13 @@ static enum rx_status make_buffer(struct rx_ctx *ctx, struct tps_cl *p, size_t b
 	return RX_OK;
 }
 
+/* 1 when the variable is set to something other than "" or "0". */
+static int getenv_flag(const char *name)
+{
+	const char *v = getenv(name);
+	return v && *v && strcmp(v, "0") != 0;
+}
+
 static enum rx_status cl_init(struct rx_tps *t)
 {
 	struct tps_cl *p;
@@ -55,7 +62,7 @@ static enum rx_status cl_init(struct rx_tps *t)
 		return st;
 	/* Double where the device has it: ω's terms cancel, and float loses
 	 * digits there (see the precision test in tests/401_tps_backends.c). */
-	p->fp64 = rx_cl_info(p->cl)->has_fp64;
+	p->fp64 = rx_cl_info(p->cl)->has_fp64 && !getenv_flag("RETEX_TPS_FP32");
 	p->real_sz = p->fp64 ? sizeof(double) : sizeof(float);
 	if ((st = rx_cl_program(t->ctx, "tps_eval", p->fp64 ? "-DRX_TPS_FP64=1" : "-DRX_TPS_FP64=0",
 	                        &prog)) != RX_OK)

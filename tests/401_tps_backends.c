@@ -1,0 +1,183 @@
+/* TPS evaluation: every implementation against the CPU reference on the
+ * same solved splines (geodesic and Euclidean tables, λ = 0 and λ > 0, a
+ * planar contour), buffer reuse across sizes, and the float device path. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "rxtest.h"
+#include "tps/tps.h"
+#include "tps_fixtures.h"
+
+#define TOL 1e-5 /* max |W − W_ref| / max |W_ref| */
+
+struct scene {
+	const char *label;
+	int n;
+	size_t n_x;
+	const double *c_r, *c_f, *x;
+	const float *g_nn, *g_xn;
+	double lambda;
+	double *ref; /* n_x×2, the reference */
+};
+
+/* Relative to the largest |W| (pixels): single points near u = 0 would make
+ * a pointwise relative error meaningless. */
+static double rel_err(size_t n, const double *got, const double *ref)
+{
+	double scale = 1.0, worst = 0.0;
+
+	for (size_t i = 0; i < 2 * n; i++)
+		scale = fmax(scale, fabs(ref[i]));
+	for (size_t i = 0; i < 2 * n; i++) {
+		double e = fabs(got[i] - ref[i]) / scale;
+		if (!(e <= worst))
+			worst = isnan(e) ? INFINITY : e;
+	}
+	return worst;
+}
+
+static int run_impl(struct rx_ctx *ctx, enum rx_impl impl, const char *label, struct scene *sc,
+                    size_t n_sc)
+{
+	struct rx_tps *t = NULL;
+	enum rx_status st = rx_tps_create(ctx, impl, &t);
+	double *uv = NULL;
+	size_t max_x = 0;
+
+	if (st == RX_ERR_NO_DEVICE) {
+		fprintf(stderr, "SKIP %s: %s\n", label, rx_ctx_errmsg(ctx));
+		return 0;
+	}
+	RXT_CHECK(st == RX_OK, "%s: create: %s", label, rx_ctx_errmsg(ctx));
+	if (st != RX_OK)
+		return 1;
+	RXT_CHECK(!strcmp(rx_tps_name(t), rx_impl_name(impl)), "name %s", rx_tps_name(t));
+	for (size_t s = 0; s < n_sc; s++)
+		max_x = sc[s].n_x > max_x ? sc[s].n_x : max_x;
+	uv = calloc(max_x * 2, sizeof(double));
+	RXT_CHECK(uv != NULL, "memory");
+	/* Twice over: the second pass reuses buffers that have grown. */
+	for (int pass = 0; uv && pass < 2; pass++)
+		for (size_t s = 0; s < n_sc; s++) {
+			double e;
+			st = rx_tps_solve(t, sc[s].n, sc[s].c_r, sc[s].c_f, sc[s].g_nn,
+			                  sc[s].lambda, NULL);
+			RXT_CHECK(st == RX_OK, "%s %s: solve: %s", label, sc[s].label,
+			          rx_ctx_errmsg(ctx));
+			st = rx_tps_eval(t, sc[s].n_x, sc[s].x, sc[s].g_xn, uv);
+			RXT_CHECK(st == RX_OK, "%s %s: eval: %s", label, sc[s].label,
+			          rx_ctx_errmsg(ctx));
+			e = rel_err(sc[s].n_x, uv, sc[s].ref);
+			RXT_CHECK(e <= TOL, "%s %s: relative error %.3g > %g", label, sc[s].label,
+			          e, TOL);
+			if (pass == 0)
+				fprintf(stderr, "%s %s: max rel err %.3g (n %d, N %zu)\n", label,
+				        sc[s].label, e, sc[s].n, sc[s].n_x);
+		}
+	{
+		double t0 = rx_now_ms(), best = 1e30;
+		for (int rep = 0; rep < 3 && uv; rep++) {
+			t0 = rx_now_ms();
+			rx_tps_eval(t, sc[0].n_x, sc[0].x, sc[0].g_xn, uv);
+			best = fmin(best, rx_now_ms() - t0);
+		}
+		fprintf(stderr, "time %s: eval of %s: best of 3 %.2f ms\n", label, sc[0].label,
+		        best);
+	}
+	free(uv);
+	rx_tps_destroy(t);
+	return 1;
+}
+
+int main(void)
+{
+	struct rx_ctx *ctx = NULL;
+	struct rx_tps *cpu = NULL;
+	struct cyl wrap = {
+	        .r = 0.11, .theta_max = 2.5, .height = 0.4, .px_per_m = 1000, .u0 = 40, .v0 = 30};
+	struct cyl flat = {
+	        .r = 50.0, .theta_max = 0.004, .height = 0.3, .px_per_m = 900, .u0 = 10, .v0 = 5};
+	float *e_nn = NULL, *e_xn = NULL;
+	struct scene sc[4];
+	int devices = 0, ok;
+
+	memset(sc, 0, sizeof(sc));
+	RXT_REQUIRE(rx_ctx_create(&ctx) == RX_OK, "context");
+	ok = cyl_make(&wrap, 120, 100, 100) == 0 && cyl_make(&flat, 40, 30, 17) == 0;
+	e_nn = calloc(120 * 120, sizeof(float));
+	e_xn = calloc((size_t)wrap.n_x * 120, sizeof(float));
+	RXT_CHECK(ok && e_nn && e_xn, "fixtures");
+	if (!ok || !e_nn || !e_xn)
+		goto done;
+	RXT_OK(ctx, rx_tps_dist_table(ctx, 120, wrap.c_r, 120, wrap.c_r, e_nn));
+	RXT_OK(ctx, rx_tps_dist_table(ctx, (size_t)wrap.n_x, wrap.x, 120, wrap.c_r, e_xn));
+	sc[0] = (struct scene){"wrapped geodesic",
+	                       120,
+	                       (size_t)wrap.n_x,
+	                       wrap.c_r,
+	                       wrap.c_f,
+	                       wrap.x,
+	                       wrap.geo_nn,
+	                       wrap.geo_xn,
+	                       0.0,
+	                       NULL};
+	sc[1] = (struct scene){"wrapped euclidean",
+	                       120,
+	                       (size_t)wrap.n_x,
+	                       wrap.c_r,
+	                       wrap.c_f,
+	                       wrap.x,
+	                       e_nn,
+	                       e_xn,
+	                       0.0,
+	                       NULL};
+	sc[2] = (struct scene){"wrapped geodesic lambda 0.3",
+	                       120,
+	                       (size_t)wrap.n_x,
+	                       wrap.c_r,
+	                       wrap.c_f,
+	                       wrap.x,
+	                       wrap.geo_nn,
+	                       wrap.geo_xn,
+	                       0.3,
+	                       NULL};
+	/* r = 50 m: a gentle curve (sagitta 0.4 mm), and a different n. */
+	sc[3] = (struct scene){"gently curved, n 40",
+	                       40,
+	                       (size_t)flat.n_x,
+	                       flat.c_r,
+	                       flat.c_f,
+	                       flat.x,
+	                       flat.geo_nn,
+	                       flat.geo_xn,
+	                       0.0,
+	                       NULL};
+	RXT_OK(ctx, rx_tps_create(ctx, RX_IMPL_CPU, &cpu));
+	for (size_t s = 0; cpu && s < 4; s++) {
+		sc[s].ref = calloc(sc[s].n_x * 2, sizeof(double));
+		RXT_CHECK(sc[s].ref != NULL, "memory");
+		if (!sc[s].ref)
+			goto done;
+		RXT_OK(ctx, rx_tps_solve(cpu, sc[s].n, sc[s].c_r, sc[s].c_f, sc[s].g_nn,
+		                         sc[s].lambda, NULL));
+		RXT_OK(ctx, rx_tps_eval(cpu, sc[s].n_x, sc[s].x, sc[s].g_xn, sc[s].ref));
+	}
+	run_impl(ctx, RX_IMPL_CPU, "cpu", sc, 4);
+	devices += run_impl(ctx, RX_IMPL_OPENCL, "opencl", sc, 4);
+	/* The float path, which devices without fp64 take. */
+	setenv("RETEX_TPS_FP32", "1", 1);
+	devices += run_impl(ctx, RX_IMPL_OPENCL, "opencl fp32", sc, 4);
+	unsetenv("RETEX_TPS_FP32");
+done:
+	rx_tps_destroy(cpu);
+	for (size_t s = 0; s < 4; s++)
+		free(sc[s].ref);
+	free(e_nn);
+	free(e_xn);
+	cyl_free(&wrap);
+	cyl_free(&flat);
+	rx_ctx_destroy(ctx);
+	if (!rxt_failures && devices == 0)
+		RXT_SKIP("no device implementation ran (see SKIP lines above)");
+	return rxt_done();
+}
