@@ -1,6 +1,8 @@
 /* The TPS interface (argument checks, choice of implementation), the CPU
  * reference evaluation and the Euclidean distance tables. */
+#include <float.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -106,6 +108,28 @@ enum rx_status rx_tps_solve(struct rx_tps *t, int n, const double *c_r, const do
 	return st;
 }
 
+/* The index of the first distance that is NaN, infinite or < 0; n if none.
+ * As unsigned bits, exactly those (and −0.0, let through) are ≥ 0x7f800000;
+ * a branch-free first pass keeps this check well under the evaluation's
+ * cost on the 1.8 M-entry tables of a t-shirt. */
+static size_t first_bad_distance(const float *g, size_t n)
+{
+	uint32_t worst = 0;
+
+	for (size_t i = 0; i < n; i++) {
+		uint32_t b;
+		memcpy(&b, g + i, sizeof(b));
+		b = b == 0x80000000u ? 0 : b;
+		worst = b > worst ? b : worst;
+	}
+	if (worst < 0x7f800000u)
+		return n;
+	for (size_t i = 0; i < n; i++)
+		if (!(g[i] >= 0.0f && g[i] <= FLT_MAX))
+			return i;
+	return n;
+}
+
 enum rx_status rx_tps_eval(struct rx_tps *t, size_t n_x, const double *x, const float *gamma,
                            double *out_uv)
 {
@@ -124,12 +148,14 @@ enum rx_status rx_tps_eval(struct rx_tps *t, size_t n_x, const double *x, const 
 	if (rx_mul_size(n_x, (size_t)t->m.n, &cells) || cells > ((size_t)1 << 31))
 		return rx_error(t->ctx, RX_ERR_LIMIT, "tps eval: %zu × %d table: too large", n_x,
 		                t->m.n);
-	/* A NaN or negative distance would spread into the output unnoticed. */
-	for (size_t i = 0; i < cells; i++)
-		if (!(gamma[i] >= 0.0f) || isinf(gamma[i]))
-			return rx_error(t->ctx, RX_ERR_INVALID_ARG,
-			                "tps eval: Γ(%zu, %zu) = %g: must be finite and >= 0",
-			                i / (size_t)t->m.n, i % (size_t)t->m.n, (double)gamma[i]);
+	/* A NaN or negative distance would spread into the output unnoticed.
+	 * One branch-free pass over the bits, then a search only if needed. */
+	if (first_bad_distance(gamma, cells) < cells) {
+		size_t i = first_bad_distance(gamma, cells);
+		return rx_error(t->ctx, RX_ERR_INVALID_ARG,
+		                "tps eval: Γ(%zu, %zu) = %g: must be finite and >= 0",
+		                i / (size_t)t->m.n, i % (size_t)t->m.n, (double)gamma[i]);
+	}
 	for (size_t i = 0; i < 3 * n_x; i++)
 		if (!isfinite(x[i]))
 			return rx_error(t->ctx, RX_ERR_INVALID_ARG,
