@@ -154,12 +154,12 @@ done:
  * geodesic one sees the flat distances. A milder patch (115°) is reported
  * too: there the 3D affine part of the paper's W cannot follow the
  * unrolling either, and both variants err by a few pixels. */
-static void cylinder_case(struct rx_ctx *ctx, double theta_max, double e[2][2])
+static void cylinder_case(struct rx_ctx *ctx, double theta_max, double scale, double e[2][2])
 {
-	struct cyl c = {.r = 0.11,
+	struct cyl c = {.r = 0.11 * scale,
 	                .theta_max = theta_max,
-	                .height = 0.4,
-	                .px_per_m = 1000,
+	                .height = 0.4 * scale,
+	                .px_per_m = 1000 / scale,
 	                .u0 = 40,
 	                .v0 = 30};
 	struct rx_tps *t = NULL;
@@ -183,7 +183,7 @@ static void cylinder_case(struct rx_ctx *ctx, double theta_max, double e[2][2])
 		RXT_OK(ctx, rx_tps_eval(t, (size_t)c.n_x, c.x, v ? euc_xn : c.geo_xn, uv));
 		uv_error((size_t)c.n_x, uv, c.truth, &e[v][0], &e[v][1]);
 		fprintf(stderr,
-		        "cylinder r %.2f m, %.0f deg, %.0f x %.0f px, n %d, N %d, %s: mean err "
+		        "cylinder r %.3g m, %.0f deg, %.0f x %.0f px, n %d, N %d, %s: mean err "
 		        "%.3f px, max %.3f px; cond %.3g, fit %.2g px\n",
 		        c.r, 2 * theta_max * 180 / M_PI, 2 * c.r * c.theta_max * c.px_per_m,
 		        c.height * c.px_per_m, c.n, c.n_x, v ? "euclidean" : "geodesic", e[v][0],
@@ -203,14 +203,28 @@ static void check_cylinder(struct rx_ctx *ctx)
 {
 	double e[2][2]; /* [geodesic, euclidean][mean, max] px */
 
-	cylinder_case(ctx, 2.5, e);
+	cylinder_case(ctx, 2.5, 1.0, e);
 	RXT_CHECK(e[0][0] < 0.2 * e[1][0], "wrapped: geodesic mean %.3f px vs euclidean %.3f px",
 	          e[0][0], e[1][0]);
 	RXT_CHECK(e[0][1] < 0.2 * e[1][1], "wrapped: geodesic max %.3f px vs euclidean %.3f px",
 	          e[0][1], e[1][1]);
 	RXT_CHECK(e[0][0] < 5.0 && e[0][1] < 10.0, "wrapped: geodesic mean %.3f, max %.3f px",
 	          e[0][0], e[0][1]);
-	cylinder_case(ctx, 1.0, e);
+	/* The same scene in other length units: the same pixels (up to the float
+	 * rounding of Γ), and each fit exact, over a range of magnitudes that
+	 * puts every κ far from the unit (the reference's ln and the solve's
+	 * differ in how they get there). */
+	for (int k = 0; k < 4; k++) {
+		static const double scales[] = {1e-12, 1e-3, 1e3, 1e15};
+		double es[2][2];
+		cylinder_case(ctx, 2.5, scales[k], es);
+		for (int v = 0; v < 2; v++)
+			RXT_CHECK(
+			        fabs(es[v][0] - e[v][0]) < 1e-3 && fabs(es[v][1] - e[v][1]) < 1e-3,
+			        "scale %g, %s: mean %.6f vs %.6f px, max %.6f vs %.6f", scales[k],
+			        v ? "euclidean" : "geodesic", es[v][0], e[v][0], es[v][1], e[v][1]);
+	}
+	cylinder_case(ctx, 1.0, 1.0, e);
 	RXT_CHECK(e[0][0] < 6.0 && e[1][0] < 6.0, "mild: mean %.3f (geodesic), %.3f px", e[0][0],
 	          e[1][0]);
 }

@@ -8,9 +8,36 @@
 
 #include "tps/tps_impl.h"
 
+/* ln g for a float g > 0, to double accuracy (≤ 2e-15 absolute over the
+ * float range), about twice as fast as libm's log: the evaluation makes 1.8 M
+ * of them for a t-shirt and they are most of its time. g = 2^e · m with m in
+ * [1, 2) read from the bits; m = c_k (1 + r) with c_k from the top mantissa
+ * bits, so 0 ≤ r < 2^-12 and five terms of ln(1 + r) leave an error below
+ * r⁶/6 ≈ 10⁻²². m − c_k is exact (both have ≤ 24 significant bits). */
+static inline double ln_float(const double *tab, float g)
+{
+	uint32_t b, mb;
+	float mf;
+	double r;
+	int e;
+	size_t k;
+
+	memcpy(&b, &g, sizeof(b));
+	e = (int)(b >> 23) - 127;
+	if (e == -127) /* subnormal: not a distance anyone measures */
+		return log((double)g);
+	k = (b >> (23 - RX_TPS_LN_BITS)) & (RX_TPS_LN_TAB - 1);
+	mb = (b & 0x7fffffu) | 0x3f800000u;
+	memcpy(&mf, &mb, sizeof(mf));
+	r = ((double)mf - (1.0 + (double)k / RX_TPS_LN_TAB)) * tab[2 * k + 1];
+	return e * 0.69314718055994530942 + tab[2 * k] +
+	       r * (1.0 - r * (0.5 - r * (1.0 / 3 - r * (0.25 - r * 0.2))));
+}
+
 void rx_tps_eval_ref(const struct rx_tps_model *m, const struct rx_tps_job *job)
 {
 	const size_t n = (size_t)m->n;
+	const double ln_inv_l = log(m->inv_l);
 
 	for (size_t i = 0; i < job->n_x; i++) {
 		const double *x = job->x + 3 * i;
@@ -22,7 +49,10 @@ void rx_tps_eval_ref(const struct rx_tps_model *m, const struct rx_tps_job *job)
 		u = m->a0[0] + m->a[0][0] * d[0] + m->a[0][1] * d[1] + m->a[0][2] * d[2];
 		v = m->a0[1] + m->a[1][0] * d[0] + m->a[1][1] * d[1] + m->a[1][2] * d[2];
 		for (size_t j = 0; j < n; j++) {
-			double k = rx_tps_kappa((double)g[j] * m->inv_l);
+			/* κ(g/L) = (g/L)² (ln g − ln L); κ(0) = 0. */
+			double s = (double)g[j] * m->inv_l;
+			double k =
+			        g[j] > 0.0f ? s * s * (ln_float(m->ln_tab, g[j]) + ln_inv_l) : 0.0;
 			u += k * m->w[2 * j];
 			v += k * m->w[2 * j + 1];
 		}
@@ -68,10 +98,21 @@ enum rx_status rx_tps_create(struct rx_ctx *ctx, enum rx_impl impl, struct rx_tp
 	if (!t)
 		return rx_error(ctx, RX_ERR_NOMEM, "tps: out of memory");
 	t->ctx = ctx;
+	t->m.ln_tab = rx_alloc_array(2 * RX_TPS_LN_TAB, sizeof(double));
+	if (!t->m.ln_tab) {
+		free(t);
+		return rx_error(ctx, RX_ERR_NOMEM, "tps: out of memory");
+	}
+	for (int k = 0; k < RX_TPS_LN_TAB; k++) {
+		double c = 1.0 + (double)k / RX_TPS_LN_TAB;
+		t->m.ln_tab[2 * k] = log(c);
+		t->m.ln_tab[2 * k + 1] = 1.0 / c;
+	}
 	switch (impl) {
 	case RX_IMPL_CPU: t->ops = &cpu_ops; break;
 	case RX_IMPL_OPENCL: t->ops = &rx_tps_cl_ops; break;
 	default:
+		free(t->m.ln_tab);
 		free(t);
 		return rx_error(ctx, RX_ERR_UNSUPPORTED, "tps: no %s implementation",
 		                rx_impl_name(impl));
@@ -114,17 +155,30 @@ enum rx_status rx_tps_solve(struct rx_tps *t, int n, const double *c_r, const do
  * cost on the 1.8 M-entry tables of a t-shirt. */
 static size_t first_bad_distance(const float *g, size_t n)
 {
-	uint32_t worst = 0;
+	uint32_t lane[8] = {0}, worst = 0;
+	size_t i = 0;
 
-	for (size_t i = 0; i < n; i++) {
+	/* Eight independent lanes: straight-line code the compiler turns into
+	 * vector max at -O2; −0.0 (0x80000000) counts as 0. */
+	for (; i + 8 <= n; i += 8) {
+		uint32_t b[8];
+		memcpy(b, g + i, sizeof(b));
+		for (int l = 0; l < 8; l++) {
+			uint32_t v = b[l] == 0x80000000u ? 0 : b[l];
+			lane[l] = v > lane[l] ? v : lane[l];
+		}
+	}
+	for (; i < n; i++) {
 		uint32_t b;
 		memcpy(&b, g + i, sizeof(b));
 		b = b == 0x80000000u ? 0 : b;
 		worst = b > worst ? b : worst;
 	}
+	for (int l = 0; l < 8; l++)
+		worst = lane[l] > worst ? lane[l] : worst;
 	if (worst < 0x7f800000u)
 		return n;
-	for (size_t i = 0; i < n; i++)
+	for (i = 0; i < n; i++)
 		if (!(g[i] >= 0.0f && g[i] <= FLT_MAX))
 			return i;
 	return n;
@@ -174,6 +228,7 @@ void rx_tps_destroy(struct rx_tps *t)
 		return;
 	t->ops->fini(t);
 	free(t->m.w);
+	free(t->m.ln_tab);
 	free(t);
 }
 

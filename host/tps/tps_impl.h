@@ -17,7 +17,13 @@ struct rx_tps_model {
 	double a0[2];
 	double a[2][3]; /* row d: ∂W_d/∂x */
 	double *w;      /* n×2 kernel weights, owned by the rx_tps */
+	/* RX_TPS_LN_TAB pairs (ln c_k, 1/c_k), c_k = 1 + k/RX_TPS_LN_TAB, for the
+	 * reference's logarithm; owned by the rx_tps, filled by rx_tps_create. */
+	double *ln_tab;
 };
+
+#define RX_TPS_LN_BITS 12
+#define RX_TPS_LN_TAB  (1 << RX_TPS_LN_BITS)
 
 /* One checked evaluation; pointers borrowed for the call. */
 struct rx_tps_job {
