@@ -286,6 +286,22 @@ static void check_refusals(struct rx_ctx *ctx)
 	x[1] = NAN;
 	expect(ctx, rx_tps_eval(t, 1, x, gx, uv), RX_ERR_INVALID_ARG, "finite", "NaN X in eval");
 
+	/* n = 5: the check's tail, past its 8-wide blocks. */
+	{
+		float g5[25], gx5[5];
+		RXT_OK(ctx, rx_tps_dist_table(ctx, 5, b.c_r, 5, b.c_r, g5));
+		RXT_OK(ctx, rx_tps_solve(t, 5, b.c_r, b.c_f, g5, 0.0, NULL));
+		for (int j = 0; j < 5; j++)
+			gx5[j] = g5[5 + j];
+		RXT_OK(ctx, rx_tps_eval(t, 1, b.c_r + 3, gx5, uv));
+		RXT_CHECK(hypot(uv[0] - b.c_f[2], uv[1] - b.c_f[3]) < 1e-6,
+		          "n 5: point 1 maps home");
+		gx5[4] = NAN;
+		expect(ctx, rx_tps_eval(t, 1, b.c_r + 3, gx5, uv), RX_ERR_INVALID_ARG, "Γ(0, 4)",
+		       "NaN Γ in the tail");
+		gx5[4] = -0.0f;
+		RXT_OK(ctx, rx_tps_eval(t, 1, b.c_r + 3, gx5, uv));
+	}
 	expect(ctx, rx_tps_solve(t, 3, b.c_r, b.c_f, b.g, 0.0, NULL), RX_ERR_INVALID_ARG,
 	       "at least 4", "n = 3");
 	expect(ctx, rx_tps_eval(t, 1, b.c_r, gx, uv), RX_ERR_INVALID_ARG, "not solved",
