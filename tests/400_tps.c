@@ -326,6 +326,9 @@ static void check_refusals(struct rx_ctx *ctx)
 	expect(ctx, rx_tps_solve(t, BN, b.c_r, b.c_f, b.g, 0.0, NULL), RX_ERR_INVALID_ARG,
 	       "symmetric", "asymmetric Γ");
 	bad_make(ctx, &b);
+	b.g[1 * BN + 5] *= 1.005f; /* fast-marching-like: accepted */
+	RXT_OK(ctx, rx_tps_solve(t, BN, b.c_r, b.c_f, b.g, 0.0, NULL));
+	bad_make(ctx, &b);
 	b.g[2 * BN + 2] = 0.1f;
 	expect(ctx, rx_tps_solve(t, BN, b.c_r, b.c_f, b.g, 0.0, NULL), RX_ERR_INVALID_ARG,
 	       "diagonal", "nonzero diagonal");

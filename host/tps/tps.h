@@ -70,8 +70,8 @@ enum rx_status rx_tps_create(struct rx_ctx *ctx, enum rx_impl impl, struct rx_tp
 
 /* Solves for ω. c_r: n×3 positions, c_f: n×2 garment pixels, gamma_nn: n×n
  * distances Γ(C_R_i, C_R_j), rows packed (row i = from point i), ≥ 0, zero
- * diagonal, symmetric within 1% (fast marching gives slightly different
- * values from each end; the mean of Γ_ij and Γ_ji is used). lambda_rel:
+ * diagonal, symmetric within 2% + 1% of L (fast marching gives slightly
+ * different values from each end; the mean of Γ_ij and Γ_ji is used). lambda_rel:
  * finite, see above. info may be NULL. All inputs are borrowed for the call.
  * On error the spline is left unsolved (rx_tps_eval refuses it). */
 enum rx_status rx_tps_solve(struct rx_tps *t, int n, const double *c_r, const double *c_f,

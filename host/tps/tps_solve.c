@@ -9,10 +9,14 @@
 
 #include "tps/tps_impl.h"
 
-#define SYM_TOL 0.01 /* |Γ_ij − Γ_ji| ≤ 1% of the larger */
+/* |Γ_ij − Γ_ji| ≤ SYM_REL × the larger + SYM_ABS × L. Fast marching is off by
+ * a fraction of a mesh edge either way, which is a large relative error for
+ * two close points; a wrongly indexed table is off by far more. */
+#define SYM_REL 0.02
+#define SYM_ABS 0.01
 
-/* Γ: finite, ≥ 0, zero diagonal, symmetric within SYM_TOL; writes the
- * symmetrised table (double) and its off-diagonal mean. */
+/* Γ: finite, ≥ 0, zero diagonal, symmetric within the tolerance above;
+ * writes the symmetrised table (double) and its off-diagonal mean. */
 static enum rx_status check_gamma(struct rx_ctx *ctx, int n, const float *g, double *sym,
                                   double *mean)
 {
@@ -25,21 +29,25 @@ static enum rx_status check_gamma(struct rx_ctx *ctx, int n, const float *g, dou
 				return rx_error(ctx, RX_ERR_INVALID_ARG,
 				                "tps: Γ(%d, %d) = %g: must be finite and >= 0", i,
 				                j, a);
-			if (fabs(a - b) > SYM_TOL * fmax(a, b))
-				return rx_error(ctx, RX_ERR_INVALID_ARG,
-				                "tps: Γ(%d, %d) = %g but Γ(%d, %d) = %g: the table "
-				                "must be symmetric",
-				                i, j, a, j, i, b);
 			sym[(size_t)i * n + j] = i == j ? 0.0 : 0.5 * (a + b);
 			if (i != j)
 				sum += sym[(size_t)i * n + j];
 		}
 	*mean = sum / ((double)n * (n - 1));
-	for (int i = 0; i < n; i++)
+	for (int i = 0; i < n; i++) {
 		if (g[(size_t)i * n + i] > 1e-6 * *mean)
 			return rx_error(ctx, RX_ERR_INVALID_ARG,
 			                "tps: Γ(%d, %d) = %g: the diagonal must be 0", i, i,
 			                (double)g[(size_t)i * n + i]);
+		for (int j = i + 1; j < n; j++) {
+			double a = g[(size_t)i * n + j], b = g[(size_t)j * n + i];
+			if (fabs(a - b) > SYM_REL * fmax(a, b) + SYM_ABS * *mean)
+				return rx_error(ctx, RX_ERR_INVALID_ARG,
+				                "tps: Γ(%d, %d) = %g but Γ(%d, %d) = %g: the table "
+				                "must be symmetric",
+				                i, j, a, j, i, b);
+		}
+	}
 	return RX_OK;
 }
 
