@@ -1,6 +1,8 @@
 /*
  * Thin-plate spline mapping from the body surface to the flat garment image
- * (paper, section "Inner contour matching", equations 3–5).
+ * (paper, section "Inner contour matching": the ω system is its equation 3,
+ * \label{eq:tps}, the evaluation equation 4; equation 1 is the Euclidean
+ * form, equation 2 the geodesic distance).
  *
  * Solve: n contour points with 3D positions C_R (metres) and partners C_F
  * (garment-image pixels) give the coefficients ω of
@@ -18,17 +20,19 @@
  * the rescaling changes nothing at all: the d² log L term it adds lies in the
  * affine span.) The regulariser is λ = λ_rel · mean |K̇_ij| (i ≠ j, in those
  * units). λ_rel = 0 interpolates; λ_rel > 0 smooths toward the affine map
- * (κ is conditionally positive definite, so the bending energy ωᵀK̇ω is
- * positive); λ_rel < 0 is accepted because the paper uses λ = −1000, in
+ * (with Euclidean distances κ is conditionally positive definite, so the
+ * bending energy ωᵀK̇ω is positive; geodesic tables carry no such
+ * guarantee); λ_rel < 0 is accepted because the paper uses λ = −1000, in
  * units it does not give: with millimetres and a garment ~300 mm across,
- * mean |K̇| is ~5·10⁵ mm², so −1000 is λ_rel ≈ −0.002, nearly interpolation.
+ * mean |K̇| is ~5·10⁵ mm², so −1000 is roughly λ_rel ≈ −0.002, nearly
+ * interpolation (and closer to singular: the condition estimate grows).
  *
  * A contour that lies in a plane (rank-2 spread) keeps a 2D affine part in
  * that plane: the paper's 4-column P would be singular there, and a flat
  * patch is a legitimate (if unlikely) scene. Collinear or coincident control
  * points, two control points at distance 0, and systems whose condition
- * estimate exceeds RX_TPS_COND_MAX are RX_ERR_SINGULAR with a message; no
- * call ever returns NaNs.
+ * estimate exceeds RX_TPS_COND_MAX are RX_ERR_SINGULAR with a message,
+ * never NaN coefficients; NaN or infinite inputs are RX_ERR_INVALID_ARG.
  *
  * Implementations: "cpu" (the reference, double throughout) and "opencl"
  * (kernels/tps_eval.cl; double where the device has fp64, else float; within
