@@ -9,7 +9,7 @@
 #include "tps/tps_impl.h"
 
 /* ln g for a float g > 0, to double accuracy (a few ulp of the result:
- * ≤ 2e-15 absolute for g in [1e-3, 1], ≤ 1e-14 at the ends of the float
+ * ≤ 1e-15 absolute for g in [1e-3, 1], ≤ 3e-14 at the ends of the float
  * range), about twice as fast as libm's log: the evaluation makes 1.8 M
  * of them for a t-shirt and they are most of its time. g = 2^e · m with m in
  * [1, 2) read from the bits; m = c_k (1 + r) with c_k from the top mantissa
