@@ -98,7 +98,11 @@ int main(void)
 	struct cyl flat = {
 	        .r = 50.0, .theta_max = 0.004, .height = 0.3, .px_per_m = 900, .u0 = 10, .v0 = 5};
 	float *e_nn = NULL, *e_xn = NULL;
-	struct scene sc[4];
+	/* A planar contour (affine rank 2) with a non-affine target. */
+	enum { PN = 36, PX = 333 };
+	double p_cr[PN * 3], p_cf[PN * 2], p_x[PX * 3];
+	float p_nn[PN * PN], p_xn[PX * PN];
+	struct scene sc[5];
 	int devices = 0, ok;
 
 	memset(sc, 0, sizeof(sc));
@@ -152,8 +156,25 @@ int main(void)
 	                       flat.geo_xn,
 	                       0.0,
 	                       NULL};
+	for (int i = 0; i < PN; i++) {
+		double a = 2 * M_PI * i / PN;
+		p_cr[3 * i] = 0.3 + 0.2 * cos(a);
+		p_cr[3 * i + 1] = 0.15 * sin(a);
+		p_cr[3 * i + 2] = 0.9;
+		p_cf[2 * i] = 300 + 900 * p_cr[3 * i] + 40 * sin(9 * p_cr[3 * i + 1]);
+		p_cf[2 * i + 1] = 200 + 800 * p_cr[3 * i + 1] + 25 * cos(7 * p_cr[3 * i]);
+	}
+	for (int i = 0; i < PX; i++) {
+		double a = 0.37 * i, rr = 0.95 * (i + 0.5) / PX;
+		p_x[3 * i] = 0.3 + 0.2 * rr * cos(a);
+		p_x[3 * i + 1] = 0.15 * rr * sin(a);
+		p_x[3 * i + 2] = 0.9;
+	}
+	RXT_OK(ctx, rx_tps_dist_table(ctx, PN, p_cr, PN, p_cr, p_nn));
+	RXT_OK(ctx, rx_tps_dist_table(ctx, PX, p_x, PN, p_cr, p_xn));
+	sc[4] = (struct scene){"planar, n 36", PN, PX, p_cr, p_cf, p_x, p_nn, p_xn, 0.01, NULL};
 	RXT_OK(ctx, rx_tps_create(ctx, RX_IMPL_CPU, &cpu));
-	for (size_t s = 0; cpu && s < 4; s++) {
+	for (size_t s = 0; cpu && s < 5; s++) {
 		sc[s].ref = calloc(sc[s].n_x * 2, sizeof(double));
 		RXT_CHECK(sc[s].ref != NULL, "memory");
 		if (!sc[s].ref)
@@ -162,15 +183,15 @@ int main(void)
 		                         sc[s].lambda, NULL));
 		RXT_OK(ctx, rx_tps_eval(cpu, sc[s].n_x, sc[s].x, sc[s].g_xn, sc[s].ref));
 	}
-	run_impl(ctx, RX_IMPL_CPU, "cpu", sc, 4);
-	devices += run_impl(ctx, RX_IMPL_OPENCL, "opencl", sc, 4);
+	run_impl(ctx, RX_IMPL_CPU, "cpu", sc, 5);
+	devices += run_impl(ctx, RX_IMPL_OPENCL, "opencl", sc, 5);
 	/* The float path, which devices without fp64 take. */
 	setenv("RETEX_TPS_FP32", "1", 1);
-	devices += run_impl(ctx, RX_IMPL_OPENCL, "opencl fp32", sc, 4);
+	devices += run_impl(ctx, RX_IMPL_OPENCL, "opencl fp32", sc, 5);
 	unsetenv("RETEX_TPS_FP32");
 done:
 	rx_tps_destroy(cpu);
-	for (size_t s = 0; s < 4; s++)
+	for (size_t s = 0; s < 5; s++)
 		free(sc[s].ref);
 	free(e_nn);
 	free(e_xn);
