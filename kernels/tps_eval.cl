@@ -42,8 +42,9 @@ __kernel void tps_eval(__global const float *gamma, __global const real *x,
 	v = a[1] + a[5] * x[3 * i] + a[6] * x[3 * i + 1] + a[7] * x[3 * i + 2];
 	for (int j = 0; j < n; j++) {
 		real d = (real)g[j] * inv_l;
-		/* κ(0) = 0 is the limit; log(0) = −inf would give NaN. */
-		real k = d > (real)0 ? d * d * log(d) : (real)0;
+		/* κ(0) = 0 is the limit (log(0) = −inf would give NaN); a
+		 * negative or NaN Γ gives NaN, which the host reports. */
+		real k = d > (real)0 ? d * d * log(d) : d == (real)0 ? (real)0 : (real)NAN;
 		u += k * omega[2 * j];
 		v += k * omega[2 * j + 1];
 	}

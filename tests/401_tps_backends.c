@@ -74,6 +74,46 @@ static int run_impl(struct rx_ctx *ctx, enum rx_impl impl, const char *label, st
 				fprintf(stderr, "%s %s: max rel err %.3g (n %d, N %zu)\n", label,
 				        sc[s].label, e, sc[s].n, sc[s].n_x);
 		}
+	/* Bad distances are caught from the output, so every implementation
+	 * must turn them into non-finite W: NaN, −1 and inf refused, −0 fine. */
+	if (uv) {
+		const struct scene *p = &sc[n_sc - 1];
+		const size_t cells = p->n_x * (size_t)p->n, at = cells / 2 + 3;
+		const float bad[] = {NAN, -1.0f, INFINITY, -0.0f};
+		float *g = malloc(cells * sizeof(float));
+		RXT_CHECK(g != NULL, "memory");
+		RXT_OK(ctx, rx_tps_solve(t, p->n, p->c_r, p->c_f, p->g_nn, p->lambda, NULL));
+		for (int b = 0; g && b < 4; b++) {
+			memcpy(g, p->g_xn, cells * sizeof(float));
+			g[at] = bad[b];
+			st = rx_tps_eval(t, p->n_x, p->x, g, uv);
+			if (b < 3)
+				RXT_CHECK(st == RX_ERR_INVALID_ARG &&
+				                  strstr(rx_ctx_errmsg(ctx), "Γ("),
+				          "%s: Γ = %g: %s (%s)", label, (double)bad[b],
+				          rx_status_str(st), rx_ctx_errmsg(ctx));
+			else
+				RXT_CHECK(st == RX_OK, "%s: Γ = -0: %s", label, rx_ctx_errmsg(ctx));
+		}
+		/* Finite but huge: double stays finite, float overflows; either
+		 * way no non-finite W comes back as RX_OK. */
+		if (g) {
+			int finite = 1;
+			memcpy(g, p->g_xn, cells * sizeof(float));
+			g[at] = 1e30f;
+			st = rx_tps_eval(t, p->n_x, p->x, g, uv);
+			for (size_t i = 0; st == RX_OK && i < 2 * p->n_x; i++)
+				finite &= isfinite(uv[i]) != 0;
+			RXT_CHECK((st == RX_OK && finite) ||
+			                  (st == RX_ERR_LIMIT &&
+			                   strstr(rx_ctx_errmsg(ctx), "overflows")),
+			          "%s: Γ = 1e30: %s (%s)", label, rx_status_str(st),
+			          rx_ctx_errmsg(ctx));
+			fprintf(stderr, "%s: Γ = 1e30: %s\n", label,
+			        st == RX_OK ? "finite" : rx_ctx_errmsg(ctx));
+		}
+		free(g);
+	}
 	{
 		double t0 = rx_now_ms(), best = 1e30;
 		for (int rep = 0; rep < 3 && uv; rep++) {

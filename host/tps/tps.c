@@ -50,10 +50,12 @@ void rx_tps_eval_ref(const struct rx_tps_model *m, const struct rx_tps_job *job)
 		u = m->a0[0] + m->a[0][0] * d[0] + m->a[0][1] * d[1] + m->a[0][2] * d[2];
 		v = m->a0[1] + m->a[1][0] * d[0] + m->a[1][1] * d[1] + m->a[1][2] * d[2];
 		for (size_t j = 0; j < n; j++) {
-			/* κ(g/L) = (g/L)² (ln g − ln L); κ(0) = 0. */
+			/* κ(g/L) = (g/L)² (ln g − ln L); κ(0) = 0; NaN for a
+			 * negative or NaN g, which rx_tps_eval then reports. */
 			double s = (double)g[j] * m->inv_l;
-			double k =
-			        g[j] > 0.0f ? s * s * (ln_float(m->ln_tab, g[j]) + ln_inv_l) : 0.0;
+			double k = g[j] > 0.0f    ? s * s * (ln_float(m->ln_tab, g[j]) + ln_inv_l)
+			           : g[j] == 0.0f ? 0.0
+			                          : (double)NAN;
 			u += k * m->w[2 * j];
 			v += k * m->w[2 * j + 1];
 		}
@@ -151,35 +153,10 @@ enum rx_status rx_tps_solve(struct rx_tps *t, int n, const double *c_r, const do
 }
 
 /* The index of the first distance that is NaN, infinite or < 0; n if none.
- * As unsigned bits, exactly those (and −0.0, let through) are ≥ 0x7f800000;
- * a branch-free first pass keeps this check well under the evaluation's
- * cost on the 1.8 M-entry tables of a t-shirt. */
+ * Only run once an evaluation came out non-finite, to say why. */
 static size_t first_bad_distance(const float *g, size_t n)
 {
-	uint32_t lane[8] = {0}, worst = 0;
-	size_t i = 0;
-
-	/* Eight independent lanes: straight-line code the compiler turns into
-	 * vector max at -O2; −0.0 (0x80000000) counts as 0. */
-	for (; i + 8 <= n; i += 8) {
-		uint32_t b[8];
-		memcpy(b, g + i, sizeof(b));
-		for (int l = 0; l < 8; l++) {
-			uint32_t v = b[l] == 0x80000000u ? 0 : b[l];
-			lane[l] = v > lane[l] ? v : lane[l];
-		}
-	}
-	for (; i < n; i++) {
-		uint32_t b;
-		memcpy(&b, g + i, sizeof(b));
-		b = b == 0x80000000u ? 0 : b;
-		worst = b > worst ? b : worst;
-	}
-	for (int l = 0; l < 8; l++)
-		worst = lane[l] > worst ? lane[l] : worst;
-	if (worst < 0x7f800000u)
-		return n;
-	for (i = 0; i < n; i++)
+	for (size_t i = 0; i < n; i++)
 		if (!(g[i] >= 0.0f && g[i] <= FLT_MAX))
 			return i;
 	return n;
@@ -189,6 +166,7 @@ enum rx_status rx_tps_eval(struct rx_tps *t, size_t n_x, const double *x, const 
                            double *out_uv)
 {
 	struct rx_tps_job job = {n_x, x, gamma, out_uv};
+	enum rx_status st;
 	size_t cells;
 
 	if (!t)
@@ -203,19 +181,29 @@ enum rx_status rx_tps_eval(struct rx_tps *t, size_t n_x, const double *x, const 
 	if (rx_mul_size(n_x, (size_t)t->m.n, &cells) || cells > ((size_t)1 << 31))
 		return rx_error(t->ctx, RX_ERR_LIMIT, "tps eval: %zu × %d table: too large", n_x,
 		                t->m.n);
-	/* A NaN or negative distance would spread into the output unnoticed.
-	 * One branch-free pass over the bits, then a search only if needed. */
-	if (first_bad_distance(gamma, cells) < cells) {
-		size_t i = first_bad_distance(gamma, cells);
-		return rx_error(t->ctx, RX_ERR_INVALID_ARG,
-		                "tps eval: Γ(%zu, %zu) = %g: must be finite and >= 0",
-		                i / (size_t)t->m.n, i % (size_t)t->m.n, (double)gamma[i]);
-	}
 	for (size_t i = 0; i < 3 * n_x; i++)
 		if (!isfinite(x[i]))
 			return rx_error(t->ctx, RX_ERR_INVALID_ARG,
 			                "tps eval: vertex %zu: position is not finite", i / 3);
-	return t->ops->eval(t, &job);
+	if ((st = t->ops->eval(t, &job)) != RX_OK)
+		return st;
+	/* A NaN, infinite or negative Γ makes its vertex's W non-finite in
+	 * every implementation (κ of a negative distance is NaN there), so the
+	 * 2·n_x outputs are checked instead of the n_x·n table: a separate pass
+	 * over the table cost a fifth of the CPU evaluation. */
+	for (size_t i = 0; i < 2 * n_x; i++)
+		if (!isfinite(out_uv[i])) {
+			size_t b = first_bad_distance(gamma, cells);
+			if (b < cells)
+				return rx_error(
+				        t->ctx, RX_ERR_INVALID_ARG,
+				        "tps eval: Γ(%zu, %zu) = %g: must be finite and >= 0",
+				        b / (size_t)t->m.n, b % (size_t)t->m.n, (double)gamma[b]);
+			return rx_error(t->ctx, RX_ERR_LIMIT,
+			                "tps eval: vertex %zu: the mapping overflows (%g, %g)",
+			                i / 2, out_uv[i & ~(size_t)1], out_uv[i | 1]);
+		}
+	return RX_OK;
 }
 
 const char *rx_tps_name(const struct rx_tps *t)

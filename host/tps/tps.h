@@ -84,7 +84,9 @@ enum rx_status rx_tps_solve(struct rx_tps *t, int n, const double *c_r, const do
 /* Evaluates the solved spline at n_x vertices. x: n_x×3 positions, gamma:
  * n_x×n distances Γ(X_i, C_R_j) (row i = vertex i), out_uv: n_x×2 garment
  * pixels, caller-owned, overwritten. Inputs are borrowed for the call; on
- * error out_uv is unspecified. */
+ * error out_uv is unspecified. A NaN, infinite or negative Γ or a
+ * non-finite position is RX_ERR_INVALID_ARG; a W that overflows (float
+ * devices, absurd distances) is RX_ERR_LIMIT. */
 enum rx_status rx_tps_eval(struct rx_tps *t, size_t n_x, const double *x, const float *gamma,
                            double *out_uv);
 
