@@ -168,8 +168,10 @@ static enum rx_status cl_eval(struct rx_tps *t, const struct rx_tps_job *j)
 	if (err == CL_SUCCESS)
 		err = clEnqueueWriteBuffer(q, p->x, CL_FALSE, 0, j->n_x * 3 * p->real_sz, p->host_x,
 		                           0, NULL, NULL);
-	if (err != CL_SUCCESS)
-		return rx_cl_error(t->ctx, "clEnqueueWriteBuffer", err);
+	if (err != CL_SUCCESS) {
+		st = rx_cl_error(t->ctx, "clEnqueueWriteBuffer", err);
+		goto fail;
+	}
 	{
 		const void *inv = p->fp64 ? (const void *)&inv_l : (const void *)&inv_l_f;
 		const struct {
@@ -186,22 +188,32 @@ static enum rx_status cl_eval(struct rx_tps *t, const struct rx_tps_job *j)
 			    CL_SUCCESS) {
 				char call[48];
 				snprintf(call, sizeof(call), "clSetKernelArg(tps_eval, %u)", a);
-				return rx_cl_error(t->ctx, call, err);
+				st = rx_cl_error(t->ctx, call, err);
+				goto fail;
 			}
 	}
 	err = clEnqueueNDRangeKernel(q, p->kernel, 1, NULL, &global, &local, 0, NULL, NULL);
-	if (err != CL_SUCCESS)
-		return rx_cl_error(t->ctx, "clEnqueueNDRangeKernel(tps_eval)", err);
+	if (err != CL_SUCCESS) {
+		st = rx_cl_error(t->ctx, "clEnqueueNDRangeKernel(tps_eval)", err);
+		goto fail;
+	}
 	/* Blocking: the staging writes above and this read finish before we
 	 * return, so the borrowed job memory is free again. */
 	err = clEnqueueReadBuffer(q, p->out, CL_TRUE, 0, j->n_x * 2 * p->real_sz, p->host_out, 0,
 	                          NULL, NULL);
-	if (err != CL_SUCCESS)
-		return rx_cl_error(t->ctx, "clEnqueueReadBuffer(tps_eval)", err);
+	if (err != CL_SUCCESS) {
+		st = rx_cl_error(t->ctx, "clEnqueueReadBuffer(tps_eval)", err);
+		goto fail;
+	}
 	for (size_t i = 0; i < 2 * j->n_x; i++)
 		j->out[i] =
 		        p->fp64 ? ((double *)p->host_out)[i] : (double)((float *)p->host_out)[i];
 	return RX_OK;
+fail:
+	/* The writes were not blocking: they may still read the caller's
+	 * gamma, which is only borrowed until we return. */
+	clFinish(q);
+	return st;
 }
 
 static void cl_fini(struct rx_tps *t)
