@@ -66,6 +66,28 @@ void rx_vk_buffer_free(struct rx_vk *vk, struct rx_vk_buffer *b);
 enum rx_status rx_vk_submit(struct rx_ctx *ctx, void (*record)(VkCommandBuffer cmd, void *arg),
 			    void *arg);
 
+/* A compute program: n storage buffers at bindings 0..n-1 of one descriptor
+ * set, one push-constant range, and a pipeline per shader, all sharing the
+ * layout (vk_compute.c). Made once per stage and kept; destroy before the
+ * context. */
+#define RX_VK_COMPUTE_MAX_PIPES 4
+#define RX_VK_COMPUTE_MAX_BINDINGS 16
+struct rx_vk_compute {
+	struct rx_vk *vk; /* the context's; borrowed */
+	VkDescriptorSetLayout set_layout;
+	VkPipelineLayout layout;
+	VkDescriptorPool pool;
+	VkDescriptorSet set;
+	VkPipeline pipe[RX_VK_COMPUTE_MAX_PIPES]; /* in the order of the shaders given */
+	uint32_t n_bindings, n_pipes;
+};
+enum rx_status rx_vk_compute_create(struct rx_ctx *ctx, const char *const *shaders,
+                                    uint32_t n_shaders, uint32_t n_bindings, uint32_t push_bytes,
+                                    struct rx_vk_compute *out);
+/* Points the set's bindings at bufs[0..n_bindings-1] (not while in use). */
+void rx_vk_compute_bind(struct rx_vk_compute *c, const struct rx_vk_buffer *bufs);
+void rx_vk_compute_destroy(struct rx_vk_compute *c); /* a zeroed one is fine */
+
 /* "VK_ERROR_OUT_OF_DEVICE_MEMORY" for -2, ... */
 const char *rx_vk_resultname(VkResult r);
 

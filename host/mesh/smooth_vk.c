@@ -11,11 +11,7 @@ enum { B_SRC, B_MASK, B_WEIGHTS, B_NUM, B_DEN, B_OUT, N_BINDINGS };
 
 struct smooth_vk {
 	struct rx_vk *vk; /* the context's; borrowed */
-	VkDescriptorSetLayout set_layout;
-	VkPipelineLayout layout;
-	VkPipeline pipeline;
-	VkDescriptorPool pool;
-	VkDescriptorSet set;
+	struct rx_vk_compute prog;
 	struct rx_vk_buffer buf[N_BINDINGS]; /* image buffers sized for n_pixels */
 	size_t n_pixels;                     /* 0: no image buffers yet */
 };
@@ -25,74 +21,6 @@ struct smooth_rec {
 	struct smooth_vk *p;
 	struct rx_smooth_vk_push push;
 };
-
-static enum rx_status make_pipeline(struct rx_smooth *s, struct smooth_vk *p)
-{
-	VkDevice dev = rx_vk_device(p->vk);
-	VkDescriptorSetLayoutBinding b[N_BINDINGS];
-	VkDescriptorSetLayoutCreateInfo dli = {
-	        .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-	VkPushConstantRange range = {VK_SHADER_STAGE_COMPUTE_BIT, 0,
-	                             sizeof(struct rx_smooth_vk_push)};
-	VkPipelineLayoutCreateInfo pli = {.sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-	VkComputePipelineCreateInfo cpi = {.sType = VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
-	VkDescriptorPoolSize ps = {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, N_BINDINGS};
-	VkDescriptorPoolCreateInfo dpi = {.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-	VkDescriptorSetAllocateInfo dai = {.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-	VkShaderModule module = VK_NULL_HANDLE;
-	enum rx_status st = RX_OK;
-	VkResult r;
-
-	memset(b, 0, sizeof(b));
-	for (uint32_t i = 0; i < N_BINDINGS; i++) {
-		b[i].binding = i;
-		b[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-		b[i].descriptorCount = 1;
-		b[i].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
-	}
-	dli.bindingCount = N_BINDINGS;
-	dli.pBindings = b;
-	if ((r = vkCreateDescriptorSetLayout(dev, &dli, NULL, &p->set_layout)) != VK_SUCCESS) {
-		st = rx_vk_error(s->ctx, "vkCreateDescriptorSetLayout", r);
-		goto done;
-	}
-	pli.setLayoutCount = 1;
-	pli.pSetLayouts = &p->set_layout;
-	pli.pushConstantRangeCount = 1;
-	pli.pPushConstantRanges = &range;
-	if ((r = vkCreatePipelineLayout(dev, &pli, NULL, &p->layout)) != VK_SUCCESS) {
-		st = rx_vk_error(s->ctx, "vkCreatePipelineLayout", r);
-		goto done;
-	}
-	if ((st = rx_vk_shader(s->ctx, "smooth.comp", &module)) != RX_OK)
-		goto done;
-	cpi.stage.sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
-	cpi.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
-	cpi.stage.module = module;
-	cpi.stage.pName = "main";
-	cpi.layout = p->layout;
-	r = vkCreateComputePipelines(dev, VK_NULL_HANDLE, 1, &cpi, NULL, &p->pipeline);
-	if (r != VK_SUCCESS) {
-		st = rx_vk_error(s->ctx, "vkCreateComputePipelines(smooth.comp)", r);
-		goto done;
-	}
-	dpi.maxSets = 1;
-	dpi.poolSizeCount = 1;
-	dpi.pPoolSizes = &ps;
-	if ((r = vkCreateDescriptorPool(dev, &dpi, NULL, &p->pool)) != VK_SUCCESS) {
-		st = rx_vk_error(s->ctx, "vkCreateDescriptorPool", r);
-		goto done;
-	}
-	dai.descriptorPool = p->pool;
-	dai.descriptorSetCount = 1;
-	dai.pSetLayouts = &p->set_layout;
-	if ((r = vkAllocateDescriptorSets(dev, &dai, &p->set)) != VK_SUCCESS)
-		st = rx_vk_error(s->ctx, "vkAllocateDescriptorSets", r);
-done:
-	if (module)
-		vkDestroyShaderModule(dev, module, NULL);
-	return st;
-}
 
 static void free_images(struct smooth_vk *p)
 {
@@ -106,8 +34,6 @@ static void free_images(struct smooth_vk *p)
 static enum rx_status ensure_buffers(struct rx_smooth *s, struct smooth_vk *p, size_t n)
 {
 	const VkBufferUsageFlags use = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
-	VkDescriptorBufferInfo info[N_BINDINGS];
-	VkWriteDescriptorSet w[N_BINDINGS];
 	VkDeviceSize bytes[N_BINDINGS];
 	enum rx_status st;
 
@@ -125,19 +51,7 @@ static enum rx_status ensure_buffers(struct rx_smooth *s, struct smooth_vk *p, s
 			return st;
 		}
 	}
-	memset(w, 0, sizeof(w));
-	for (uint32_t i = 0; i < N_BINDINGS; i++) {
-		info[i].buffer = p->buf[i].buf;
-		info[i].offset = 0;
-		info[i].range = VK_WHOLE_SIZE;
-		w[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
-		w[i].dstSet = p->set;
-		w[i].dstBinding = i;
-		w[i].descriptorCount = 1;
-		w[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-		w[i].pBufferInfo = &info[i];
-	}
-	vkUpdateDescriptorSets(rx_vk_device(p->vk), N_BINDINGS, w, 0, NULL);
+	rx_vk_compute_bind(&p->prog, p->buf);
 	p->n_pixels = n;
 	return RX_OK;
 }
@@ -176,17 +90,17 @@ static void record(VkCommandBuffer cmd, void *arg)
 	const VkBufferMemoryBarrier sums[2] = {written(&p->buf[B_NUM]), written(&p->buf[B_DEN])};
 	const VkBufferMemoryBarrier out[1] = {written(&p->buf[B_OUT])};
 
-	vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->pipeline);
-	vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->layout, 0, 1, &p->set, 0,
-	                        NULL);
+	vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->prog.pipe[0]);
+	vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->prog.layout, 0, 1,
+	                        &p->prog.set, 0, NULL);
 	rec->push.pass = 0;
-	vkCmdPushConstants(cmd, p->layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(rec->push),
+	vkCmdPushConstants(cmd, p->prog.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(rec->push),
 	                   &rec->push);
 	vkCmdDispatch(cmd, gx, gy, 1);
 	/* The column pass reads the row pass's sums. */
 	barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT, sums, 2);
 	rec->push.pass = 1;
-	vkCmdPushConstants(cmd, p->layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(rec->push),
+	vkCmdPushConstants(cmd, p->prog.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(rec->push),
 	                   &rec->push);
 	vkCmdDispatch(cmd, gx, gy, 1);
 	/* The host reads out through the mapping after the fence. */
@@ -204,7 +118,8 @@ static enum rx_status vk_init(struct rx_smooth *s)
 	s->priv = p;
 	if ((st = rx_vk_get(s->ctx, &p->vk)) != RX_OK)
 		return st;
-	if ((st = make_pipeline(s, p)) != RX_OK)
+	if ((st = rx_vk_compute_create(s->ctx, (const char *const[]){"smooth.comp"}, 1, N_BINDINGS,
+	                               sizeof(struct rx_smooth_vk_push), &p->prog)) != RX_OK)
 		return st;
 	return rx_vk_buffer_alloc(s->ctx, (RX_SMOOTH_MAX_RADIUS + 1) * sizeof(float),
 	                          VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, &p->buf[B_WEIGHTS]);
@@ -239,23 +154,14 @@ static enum rx_status vk_run(struct rx_smooth *s, const struct rx_smooth_job *j)
 static void vk_fini(struct rx_smooth *s)
 {
 	struct smooth_vk *p = s->priv;
-	VkDevice dev;
 
 	if (!p)
 		return;
 	if (p->vk) {
-		dev = rx_vk_device(p->vk);
 		free_images(p);
 		rx_vk_buffer_free(p->vk, &p->buf[B_WEIGHTS]);
-		if (p->pool)
-			vkDestroyDescriptorPool(dev, p->pool, NULL);
-		if (p->pipeline)
-			vkDestroyPipeline(dev, p->pipeline, NULL);
-		if (p->layout)
-			vkDestroyPipelineLayout(dev, p->layout, NULL);
-		if (p->set_layout)
-			vkDestroyDescriptorSetLayout(dev, p->set_layout, NULL);
 	}
+	rx_vk_compute_destroy(&p->prog);
 	free(p);
 	s->priv = NULL;
 }

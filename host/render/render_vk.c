@@ -17,13 +17,11 @@
 
 enum { B_VERTS, B_TRIS, B_TEX, B_LEVELS, B_Q, B_SHADE, B_ZKEY, B_IDS, B_OUT, N_BINDINGS };
 
+enum { P_SHADE, P_RASTER };
+
 struct render_vk {
-	struct rx_vk *vk; /* the context's; borrowed */
-	VkDescriptorSetLayout set_layout;
-	VkPipelineLayout layout;
-	VkPipeline shade, raster;
-	VkDescriptorPool pool;
-	VkDescriptorSet set;
+	struct rx_vk *vk;          /* the context's; borrowed */
+	struct rx_vk_compute prog; /* shade.comp, render.comp */
 	struct rx_vk_buffer buf[N_BINDINGS];
 	int dirty; /* a buffer changed since the set was written */
 };
@@ -33,76 +31,6 @@ struct render_rec {
 	struct rx_render_vk_push push;
 	uint32_t tri_gx, tri_gy;
 };
-
-static enum rx_status make_pipeline(struct rx_ctx *ctx, struct render_vk *p, const char *name,
-                                    VkPipeline *out)
-{
-	VkComputePipelineCreateInfo cpi = {.sType = VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
-	VkShaderModule module = VK_NULL_HANDLE;
-	enum rx_status st;
-	char call[96];
-	VkResult r;
-
-	if ((st = rx_vk_shader(ctx, name, &module)) != RX_OK)
-		return st;
-	cpi.stage.sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
-	cpi.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
-	cpi.stage.module = module;
-	cpi.stage.pName = "main";
-	cpi.layout = p->layout;
-	r = vkCreateComputePipelines(rx_vk_device(p->vk), VK_NULL_HANDLE, 1, &cpi, NULL, out);
-	if (r != VK_SUCCESS) {
-		*out = VK_NULL_HANDLE;
-		snprintf(call, sizeof(call), "vkCreateComputePipelines(%s)", name);
-		st = rx_vk_error(ctx, call, r);
-	}
-	vkDestroyShaderModule(rx_vk_device(p->vk), module, NULL);
-	return st;
-}
-
-static enum rx_status make_layouts(struct rx_ctx *ctx, struct render_vk *p)
-{
-	VkDevice dev = rx_vk_device(p->vk);
-	VkDescriptorSetLayoutBinding b[N_BINDINGS];
-	VkDescriptorSetLayoutCreateInfo dli = {
-	        .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-	VkPushConstantRange range = {VK_SHADER_STAGE_COMPUTE_BIT, 0,
-	                             sizeof(struct rx_render_vk_push)};
-	VkPipelineLayoutCreateInfo pli = {.sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-	VkDescriptorPoolSize ps = {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, N_BINDINGS};
-	VkDescriptorPoolCreateInfo dpi = {.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-	VkDescriptorSetAllocateInfo dai = {.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-	VkResult r;
-
-	memset(b, 0, sizeof(b));
-	for (uint32_t i = 0; i < N_BINDINGS; i++) {
-		b[i].binding = i;
-		b[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-		b[i].descriptorCount = 1;
-		b[i].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
-	}
-	dli.bindingCount = N_BINDINGS;
-	dli.pBindings = b;
-	if ((r = vkCreateDescriptorSetLayout(dev, &dli, NULL, &p->set_layout)) != VK_SUCCESS)
-		return rx_vk_error(ctx, "vkCreateDescriptorSetLayout", r);
-	pli.setLayoutCount = 1;
-	pli.pSetLayouts = &p->set_layout;
-	pli.pushConstantRangeCount = 1;
-	pli.pPushConstantRanges = &range;
-	if ((r = vkCreatePipelineLayout(dev, &pli, NULL, &p->layout)) != VK_SUCCESS)
-		return rx_vk_error(ctx, "vkCreatePipelineLayout", r);
-	dpi.maxSets = 1;
-	dpi.poolSizeCount = 1;
-	dpi.pPoolSizes = &ps;
-	if ((r = vkCreateDescriptorPool(dev, &dpi, NULL, &p->pool)) != VK_SUCCESS)
-		return rx_vk_error(ctx, "vkCreateDescriptorPool", r);
-	dai.descriptorPool = p->pool;
-	dai.descriptorSetCount = 1;
-	dai.pSetLayouts = &p->set_layout;
-	if ((r = vkAllocateDescriptorSets(dev, &dai, &p->set)) != VK_SUCCESS)
-		return rx_vk_error(ctx, "vkAllocateDescriptorSets", r);
-	return RX_OK;
-}
 
 /* Buffer i holds at least bytes (never 0: every binding must be valid). */
 static enum rx_status ensure(struct rx_ctx *ctx, struct render_vk *p, int i, size_t bytes)
@@ -121,22 +49,7 @@ static enum rx_status ensure(struct rx_ctx *ctx, struct render_vk *p, int i, siz
 
 static void write_set(struct render_vk *p)
 {
-	VkDescriptorBufferInfo info[N_BINDINGS];
-	VkWriteDescriptorSet w[N_BINDINGS];
-
-	memset(w, 0, sizeof(w));
-	for (uint32_t i = 0; i < N_BINDINGS; i++) {
-		info[i].buffer = p->buf[i].buf;
-		info[i].offset = 0;
-		info[i].range = VK_WHOLE_SIZE;
-		w[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
-		w[i].dstSet = p->set;
-		w[i].dstBinding = i;
-		w[i].descriptorCount = 1;
-		w[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-		w[i].pBufferInfo = &info[i];
-	}
-	vkUpdateDescriptorSets(rx_vk_device(p->vk), N_BINDINGS, w, 0, NULL);
+	rx_vk_compute_bind(&p->prog, p->buf);
 	p->dirty = 0;
 }
 
@@ -153,7 +66,7 @@ static void barrier(VkCommandBuffer cmd, VkPipelineStageFlags src, VkAccessFlags
 static void push(VkCommandBuffer cmd, struct render_rec *rec, uint32_t pass)
 {
 	rec->push.pass = pass;
-	vkCmdPushConstants(cmd, rec->p->layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(rec->push),
+	vkCmdPushConstants(cmd, rec->p->prog.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(rec->push),
 	                   &rec->push);
 }
 
@@ -168,12 +81,12 @@ static void record(VkCommandBuffer cmd, void *arg)
 	vkCmdFillBuffer(cmd, p->buf[B_ZKEY].buf, 0, VK_WHOLE_SIZE, 0xffffffffu);
 	vkCmdFillBuffer(cmd, p->buf[B_IDS].buf, 0, VK_WHOLE_SIZE, 0xffffffffu);
 	barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, cs, rw);
-	vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->layout, 0, 1, &p->set, 0,
-	                        NULL);
-	vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->shade);
+	vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->prog.layout, 0, 1,
+	                        &p->prog.set, 0, NULL);
+	vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->prog.pipe[P_SHADE]);
 	push(cmd, rec, 0);
 	vkCmdDispatch(cmd, px_gx, px_gy, 1);
-	vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->raster);
+	vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->prog.pipe[P_RASTER]);
 	push(cmd, rec, 0);
 	vkCmdDispatch(cmd, rec->tri_gx, rec->tri_gy, 1);
 	/* Pass 1 compares with the final depth keys of pass 0. */
@@ -198,11 +111,8 @@ static enum rx_status vk_init(struct rx_render *r)
 	r->priv = p;
 	if ((st = rx_vk_get(r->ctx, &p->vk)) != RX_OK)
 		return st;
-	if ((st = make_layouts(r->ctx, p)) != RX_OK)
-		return st;
-	if ((st = make_pipeline(r->ctx, p, "shade.comp", &p->shade)) != RX_OK)
-		return st;
-	return make_pipeline(r->ctx, p, "render.comp", &p->raster);
+	return rx_vk_compute_create(r->ctx, (const char *const[]){"shade.comp", "render.comp"}, 2,
+	                            N_BINDINGS, sizeof(struct rx_render_vk_push), &p->prog);
 }
 
 static enum rx_status vk_set_texture(struct rx_render *r, const struct rx_render_tex *t)
@@ -290,25 +200,13 @@ static enum rx_status vk_run(struct rx_render *r, struct rx_render_job *j)
 static void vk_fini(struct rx_render *r)
 {
 	struct render_vk *p = r->priv;
-	VkDevice dev;
 
 	if (!p)
 		return;
-	if (p->vk) {
-		dev = rx_vk_device(p->vk);
+	if (p->vk)
 		for (int i = 0; i < N_BINDINGS; i++)
 			rx_vk_buffer_free(p->vk, &p->buf[i]);
-		if (p->pool)
-			vkDestroyDescriptorPool(dev, p->pool, NULL);
-		if (p->shade)
-			vkDestroyPipeline(dev, p->shade, NULL);
-		if (p->raster)
-			vkDestroyPipeline(dev, p->raster, NULL);
-		if (p->layout)
-			vkDestroyPipelineLayout(dev, p->layout, NULL);
-		if (p->set_layout)
-			vkDestroyDescriptorSetLayout(dev, p->set_layout, NULL);
-	}
+	rx_vk_compute_destroy(&p->prog);
 	free(p);
 	r->priv = NULL;
 }
