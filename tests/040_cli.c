@@ -11,42 +11,7 @@
 
 #include "core/fs.h"
 #include "rxtest.h"
-
-static char tmp[] = "/tmp/rx040.XXXXXX";
-static const char *bin;
-
-/* Runs "retex ARGS" with stdout and stderr to files; returns the exit code. */
-static int run(const char *args)
-{
-	char cmd[8192];
-	int rc;
-
-	snprintf(cmd, sizeof(cmd), "'%s' %s >'%s/out' 2>'%s/err'", bin, args, tmp, tmp);
-	rc = system(cmd);
-	return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
-
-static char *slurp(const char *name, size_t *len)
-{
-	char path[4096];
-	void *buf = NULL;
-	size_t n = 0;
-
-	snprintf(path, sizeof(path), "%s/%s", tmp, name);
-	if (rx_fs_read(NULL, path, 64u << 20, &buf, &n) != RX_OK)
-		return NULL;
-	if (len)
-		*len = n;
-	return buf;
-}
-
-static int lines(const char *s)
-{
-	int n = 0;
-	for (; s && *s; s++)
-		n += *s == '\n';
-	return n;
-}
+#include "rxtest_cli.h"
 
 static void same_file(const char *a, const char *b)
 {

@@ -12,39 +12,7 @@
 #include "io/bundle.h"
 #include "io/imageio.h"
 #include "rxtest.h"
-
-static char tmp[] = "/tmp/rx051.XXXXXX";
-static const char *bin;
-
-static int run(const char *args)
-{
-	char cmd[8192];
-	int rc;
-
-	snprintf(cmd, sizeof(cmd), "'%s' %s >'%s/out' 2>'%s/err'", bin, args, tmp, tmp);
-	rc = system(cmd);
-	return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
-
-static char *slurp(const char *name)
-{
-	char path[4096];
-	void *buf = NULL;
-	size_t n = 0;
-
-	snprintf(path, sizeof(path), "%s/%s", tmp, name);
-	if (rx_fs_read(NULL, path, 64u << 20, &buf, &n) != RX_OK)
-		return NULL;
-	return buf;
-}
-
-static int lines(const char *s)
-{
-	int n = 0;
-	for (; s && *s; s++)
-		n += *s == '\n';
-	return n;
-}
+#include "rxtest_cli.h"
 
 /* The written frame: the scene's size, identical outside the mask, and
  * changed somewhere inside (a mirrored photo cannot give the same colours). */
@@ -101,8 +69,8 @@ int main(void)
 	         "render --scene '%s/s/scene' --garment '%s/small/garment' --mapping "
 	         "'%s/s/truth/uv.pfm' -o '%s/cpu.png' --render cpu",
 	         tmp, tmp, tmp, tmp);
-	RXT_CHECK(run(args) == 0, "render cpu: %s", slurp("err"));
-	out = slurp("out");
+	RXT_CHECK(run(args) == 0, "render cpu: %s", slurp("err", NULL));
+	out = slurp("out", NULL);
 	RXT_CHECK(out && strstr(out, "shading IR") && lines(out) == 1, "says: %s", out ? out : "");
 	free(out);
 	if (scene.color.data)
@@ -113,7 +81,7 @@ int main(void)
 	         tmp, tmp, tmp, tmp);
 	rc = run(args);
 	RXT_CHECK(rc == 0 || rc == 3, "render vulkan: exit %d", rc);
-	err = slurp("err");
+	err = slurp("err", NULL);
 	RXT_CHECK(!err || !strstr(err, "validation"), "render vulkan: validation says: %s", err);
 	free(err);
 	if (rc == 0 && scene.color.data)
@@ -121,7 +89,7 @@ int main(void)
 
 	/* Usage and input errors: exit 2, one line naming the problem. */
 	RXT_CHECK(run("render") == 2, "no options");
-	err = slurp("err");
+	err = slurp("err", NULL);
 	RXT_CHECK(err && lines(err) == 1 && strstr(err, "--mapping"), "one line: %s", err);
 	free(err);
 	snprintf(args, sizeof(args),
@@ -134,7 +102,7 @@ int main(void)
 	         "'%s/small/truth/uv.pfm' -o '%s/x.png' --render cpu",
 	         tmp, tmp, tmp, tmp);
 	RXT_CHECK(run(args) == 2, "mapping of another size");
-	err = slurp("err");
+	err = slurp("err", NULL);
 	RXT_CHECK(err && lines(err) == 1 && strstr(err, "uv.pfm"), "one line: %s", err);
 	free(err);
 	snprintf(args, sizeof(args),
@@ -145,7 +113,7 @@ int main(void)
 
 	/* Bench: case frame512, cpu always, vulkan where there is a device. */
 	RXT_CHECK(run("bench render --json --runs 1 --warmup 0") == 0, "bench render");
-	out = slurp("out");
+	out = slurp("out", NULL);
 	{
 		cJSON *j = out ? cJSON_Parse(out) : NULL;
 		cJSON *res = cJSON_GetObjectItemCaseSensitive(j, "results");

@@ -11,50 +11,11 @@
 #include "core/fs.h"
 #include "io/oni.h"
 #include "rxtest.h"
+#include "rxtest_cli.h"
 #include "synth/synth.h"
 
 #define FRAMES 3
 #define SYNTH  "--garment tshirt --seed 4 --size 128x106 --supersample 1"
-
-static char tmp[] = "/tmp/rx051.XXXXXX";
-static const char *bin;
-
-static int run(const char *args)
-{
-	char cmd[8192];
-	int rc;
-
-	/* In a sanitizer build the list of suppressions used (OpenNI2's driver
-	 * leaks, tests/lsan.supp) would be more lines on stderr. */
-	snprintf(cmd, sizeof(cmd),
-	         "LSAN_OPTIONS=\"$LSAN_OPTIONS:print_suppressions=0\" '%s' %s >'%s/out' "
-	         "2>'%s/err'",
-	         bin, args, tmp, tmp);
-	rc = system(cmd);
-	return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
-
-static char *slurp(const char *name, size_t *len)
-{
-	char path[4096];
-	void *buf = NULL;
-	size_t n = 0;
-
-	snprintf(path, sizeof(path), "%s/%s", tmp, name);
-	if (rx_fs_read(NULL, path, 64u << 20, &buf, &n) != RX_OK)
-		return NULL;
-	if (len)
-		*len = n;
-	return buf;
-}
-
-static int lines(const char *s)
-{
-	int n = 0;
-	for (; s && *s; s++)
-		n += *s == '\n';
-	return n;
-}
 
 static int same(const struct rx_image *a, const struct rx_image *b)
 {
