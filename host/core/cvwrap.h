@@ -24,6 +24,66 @@ enum rx_status rx_cv_decode(struct rx_ctx *ctx, const void *buf, size_t len, con
 enum rx_status rx_cv_encode_png(struct rx_ctx *ctx, const struct rx_image *img, void **buf,
 				size_t *len);
 
+/* ---- segmentation (host/segment/). Masks are U8 × 1, 0 = off, 255 = on. */
+
+/* GrabCut labels, as OpenCV numbers them. */
+enum rx_cv_gc {
+	RX_CV_GC_BGD = 0,    /* certainly background */
+	RX_CV_GC_FGD = 1,    /* certainly foreground */
+	RX_CV_GC_PR_BGD = 2, /* probably background */
+	RX_CV_GC_PR_FGD = 3, /* probably foreground */
+};
+
+/* Runs GrabCut (mask initialisation) on rgb (U8 × 3) with labels (U8 × 1,
+ * rx_cv_gc values, same size) updated in place. Only the bounding box of the
+ * pixels not labelled RX_CV_GC_BGD, plus margin pixels, is processed: the rest
+ * is certain background and costs nothing. RX_ERR_INVALID_ARG when there is
+ * no foreground or no background label to learn from. */
+enum rx_status rx_cv_grabcut(struct rx_ctx *ctx, const struct rx_image *rgb, struct rx_image *labels,
+			     int iterations, int margin);
+
+/* Keeps the 8-connected component of mask with most pixels and fills its
+ * holes (everything inside its outer boundary); *area gets its pixel count
+ * (0 when the mask is empty, which is not an error here). */
+enum rx_status rx_cv_mask_largest_filled(struct rx_ctx *ctx, struct rx_image *mask, size_t *area);
+
+/* Morphological opening of mask with an elliptic (disk) kernel of the given
+ * diameter in pixels. */
+enum rx_status rx_cv_mask_open(struct rx_ctx *ctx, struct rx_image *mask, int diameter);
+
+/* Clears every non-zero pixel of mask that is not 8-connected to the image
+ * border through non-zero pixels (keeps what can be reached from the border). */
+enum rx_status rx_cv_mask_keep_border_connected(struct rx_ctx *ctx, struct rx_image *mask);
+
+/* Resizes a U8 image (1 or 3 channels) into dst (allocated, caller frees) of
+ * width × height: nearest neighbour when nearest is set (labels), else area
+ * averaging when shrinking and bilinear when growing. */
+enum rx_status rx_cv_resize(struct rx_ctx *ctx, const struct rx_image *src, int width, int height,
+			    int nearest, struct rx_image *dst);
+
+/* Gradient magnitude (Sobel 3×3, the largest over the channels) of a U8 × 3
+ * image into dst (F32 × 1, allocated, caller frees). */
+enum rx_status rx_cv_gradient(struct rx_ctx *ctx, const struct rx_image *rgb, struct rx_image *dst);
+
+/* The outer boundary of the largest external contour of mask, every boundary
+ * pixel in OpenCV's order (CHAIN_APPROX_NONE), as x, y pixel centres in
+ * *pts (malloc'ed, caller frees), *n points. *n = 0 for an empty mask. */
+enum rx_status rx_cv_outer_contour(struct rx_ctx *ctx, const struct rx_image *mask,
+				   double (**pts)[2], size_t *n);
+
+/* Drawing into U8 images of 1 or 3 channels; value[c] per channel, clipped to
+ * the image. A polygon is filled (it may be non-convex); thickness is a line's
+ * full width in pixels. */
+enum rx_status rx_cv_fill_poly(struct rx_ctx *ctx, struct rx_image *img, const double (*pts)[2],
+			       size_t n, const uint8_t *value);
+enum rx_status rx_cv_line(struct rx_ctx *ctx, struct rx_image *img, const double a[2],
+			  const double b[2], int thickness, const uint8_t *value);
+enum rx_status rx_cv_circle(struct rx_ctx *ctx, struct rx_image *img, const double c[2], double r,
+			    int filled, const uint8_t *value);
+/* Draws the outer boundaries of mask (every external contour) onto img. */
+enum rx_status rx_cv_draw_mask_edge(struct rx_ctx *ctx, struct rx_image *img,
+				    const struct rx_image *mask, int thickness, const uint8_t *value);
+
 #ifdef __cplusplus
 }
 #endif

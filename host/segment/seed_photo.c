@@ -1,0 +1,104 @@
+/*
+ * GrabCut seeds for a flat-garment photo: the paper initialises the
+ * background from the pixels on the image border. Here the border strip is
+ * certain background, and what can be reached from it through pixels that
+ * look like the border (colour within the border's own spread, no edge) is
+ * probable background; everything else is probable garment. The thresholds
+ * come from the border's statistics, not fixed levels, so a white shirt on a
+ * white table still has its outline: its edge and shading stop the flood.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "segment/segment_impl.h"
+
+/* Spread floors: JPEG and synthetic backgrounds can be flatter than any
+ * garment edge, and a spread of 0 would make every pixel an outlier. */
+#define MIN_SPREAD 2.0
+#define MIN_EDGE   3.0
+/* How many spreads from the border's colour still count as border-like. */
+#define K_COLOUR 4.0
+#define K_EDGE   4.0
+
+static int cmp_float(const void *a, const void *b)
+{
+	float x = *(const float *)a, y = *(const float *)b;
+	return x < y ? -1 : x > y;
+}
+
+static float median(float *v, size_t n)
+{
+	qsort(v, n, sizeof(*v), cmp_float);
+	return v[n / 2];
+}
+
+static int on_border(int x, int y, int w, int h, int b)
+{
+	return x < b || y < b || x >= w - b || y >= h - b;
+}
+
+enum rx_status rx_segment_seed_photo(struct rx_ctx *ctx, const struct rx_image *rgb,
+                                     struct rx_image *labels)
+{
+	const int w = rgb->width, h = rgb->height;
+	int b = (w < h ? w : h) / 100;
+	struct rx_image grad = {0}, like = {0};
+	float *v = NULL, med[3], spread[3], edge;
+	size_t nb = 0, cap;
+	enum rx_status st;
+
+	b = b < 2 ? 2 : b;
+	cap = 2 * (size_t)b * ((size_t)w + (size_t)h);
+	st = rx_cv_gradient(ctx, rgb, &grad);
+	if (st == RX_OK)
+		st = rx_image_alloc(ctx, &like, w, h, 1, RX_PIX_U8);
+	if (st != RX_OK)
+		goto out;
+	v = rx_alloc_array(cap, sizeof(*v));
+	if (!v) {
+		st = rx_error(ctx, RX_ERR_NOMEM, "photo seeds: out of memory");
+		goto out;
+	}
+	/* Robust border statistics: median and 1.4826 × median absolute
+	 * deviation per channel, so a shadow or a sleeve touching the border
+	 * does not widen them much. */
+	for (int c = 0; c < 3; c++) {
+		nb = 0;
+		for (int y = 0; y < h; y++)
+			for (int x = 0; x < w; x++)
+				if (on_border(x, y, w, h, b) && nb < cap)
+					v[nb++] = rx_image_u8(rgb, x, y)[c];
+		med[c] = median(v, nb);
+		for (size_t i = 0; i < nb; i++)
+			v[i] = fabsf(v[i] - med[c]);
+		spread[c] = fmaxf(1.4826f * median(v, nb), MIN_SPREAD);
+	}
+	nb = 0;
+	for (int y = 0; y < h; y++)
+		for (int x = 0; x < w; x++)
+			if (on_border(x, y, w, h, b) && nb < cap)
+				v[nb++] = *rx_image_f32(&grad, x, y);
+	edge = fmaxf(K_EDGE * median(v, nb), MIN_EDGE);
+	for (int y = 0; y < h; y++)
+		for (int x = 0; x < w; x++) {
+			const uint8_t *p = rx_image_u8(rgb, x, y);
+			int ok = *rx_image_f32(&grad, x, y) < edge;
+			for (int c = 0; c < 3 && ok; c++)
+				ok = fabsf(p[c] - med[c]) < K_COLOUR * spread[c];
+			*rx_image_u8(&like, x, y) = ok || on_border(x, y, w, h, b) ? 255 : 0;
+		}
+	st = rx_cv_mask_keep_border_connected(ctx, &like);
+	if (st != RX_OK)
+		goto out;
+	for (int y = 0; y < h; y++)
+		for (int x = 0; x < w; x++)
+			*rx_image_u8(labels, x, y) = on_border(x, y, w, h, b)    ? RX_CV_GC_BGD
+			                             : *rx_image_u8(&like, x, y) ? RX_CV_GC_PR_BGD
+			                                                         : RX_CV_GC_PR_FGD;
+out:
+	free(v);
+	rx_image_free(&grad);
+	rx_image_free(&like);
+	return st;
+}
