@@ -181,6 +181,9 @@ extern "C" enum rx_status rx_cv_grabcut(struct rx_ctx *ctx, const struct rx_imag
 		    0)
 			return rx_error(ctx, RX_ERR_INVALID_ARG, "GrabCut: no background seed");
 		cv::Mat img = as_mat(rgb)(box).clone(), m = roi_lab.clone(), bgd, fgd;
+		// GrabCut's k-means starts from OpenCV's (thread-local) random
+		// generator: a fixed state makes the result depend on the input only.
+		cv::theRNG() = cv::RNG(0x5eed);
 		cv::grabCut(img, m, cv::Rect(), bgd, fgd, iterations, cv::GC_INIT_WITH_MASK);
 		m.copyTo(roi_lab);
 		return RX_OK;
@@ -219,15 +222,16 @@ extern "C" enum rx_status rx_cv_mask_largest_filled(struct rx_ctx *ctx, struct r
 	});
 }
 
-extern "C" enum rx_status rx_cv_mask_open(struct rx_ctx *ctx, struct rx_image *mask, int diameter)
+extern "C" enum rx_status rx_cv_mask_morph(struct rx_ctx *ctx, struct rx_image *mask, int open,
+					   int diameter)
 {
 	if (!is_u8(mask, 1) || diameter < 1)
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "opening: need a U8 mask and a diameter >= 1");
 	return guarded(ctx, "opening", [&]() {
 		cv::Mat m = as_mat(mask);
 		cv::Mat k = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(diameter, diameter));
-		cv::morphologyEx(m, m, cv::MORPH_OPEN, k, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT,
-				 0);
+		cv::morphologyEx(m, m, open ? cv::MORPH_OPEN : cv::MORPH_ERODE, k, cv::Point(-1, -1),
+				 1, cv::BORDER_CONSTANT, 0);
 		return RX_OK;
 	});
 }

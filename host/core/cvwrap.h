@@ -47,9 +47,10 @@ enum rx_status rx_cv_grabcut(struct rx_ctx *ctx, const struct rx_image *rgb, str
  * (0 when the mask is empty, which is not an error here). */
 enum rx_status rx_cv_mask_largest_filled(struct rx_ctx *ctx, struct rx_image *mask, size_t *area);
 
-/* Morphological opening of mask with an elliptic (disk) kernel of the given
- * diameter in pixels. */
-enum rx_status rx_cv_mask_open(struct rx_ctx *ctx, struct rx_image *mask, int diameter);
+/* Morphological opening (open = 1) or erosion (open = 0) of mask with an
+ * elliptic (disk) kernel of the given diameter in pixels; outside the image
+ * counts as off. */
+enum rx_status rx_cv_mask_morph(struct rx_ctx *ctx, struct rx_image *mask, int open, int diameter);
 
 /* Clears every non-zero pixel of mask that is not 8-connected to the image
  * border through non-zero pixels (keeps what can be reached from the border). */

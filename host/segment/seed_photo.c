@@ -43,7 +43,8 @@ enum rx_status rx_segment_seed_photo(struct rx_ctx *ctx, const struct rx_image *
 {
 	const int w = rgb->width, h = rgb->height;
 	int b = (w < h ? w : h) / 100;
-	struct rx_image grad = {0}, like = {0};
+	struct rx_image grad = {0}, like = {0}, fg = {0}, bg = {0};
+	int band;
 	float *v = NULL, med[3], spread[3], edge;
 	size_t nb = 0, cap;
 	enum rx_status st;
@@ -91,14 +92,41 @@ enum rx_status rx_segment_seed_photo(struct rx_ctx *ctx, const struct rx_image *
 	st = rx_cv_mask_keep_border_connected(ctx, &like);
 	if (st != RX_OK)
 		goto out;
+	/* The flood's outline is already close to the garment's: GrabCut
+	 * decides a band round it, and well inside either side is certain.
+	 * Left free everywhere, it would trade a low-contrast white-on-white
+	 * edge for the stronger grid or print edges just inside the garment. */
+	st = rx_image_alloc(ctx, &fg, w, h, 1, RX_PIX_U8);
+	if (st == RX_OK)
+		st = rx_image_alloc(ctx, &bg, w, h, 1, RX_PIX_U8);
+	if (st != RX_OK)
+		goto out;
+	for (size_t i = 0; i < (size_t)w * (size_t)h; i++) {
+		((uint8_t *)fg.data)[i] = ((uint8_t *)like.data)[i] ? 0 : 255;
+		((uint8_t *)bg.data)[i] = ((uint8_t *)like.data)[i];
+	}
+	band = (w < h ? w : h) / 100;
+	band = band < 3 ? 3 : band;
+	st = rx_cv_mask_morph(ctx, &bg, 0, 2 * band + 1);
+	if (st == RX_OK)
+		st = rx_cv_mask_morph(ctx, &fg, 0, 2 * band + 1);
+	if (st != RX_OK)
+		goto out;
 	for (int y = 0; y < h; y++)
-		for (int x = 0; x < w; x++)
-			*rx_image_u8(labels, x, y) = on_border(x, y, w, h, b)    ? RX_CV_GC_BGD
-			                             : *rx_image_u8(&like, x, y) ? RX_CV_GC_PR_BGD
-			                                                         : RX_CV_GC_PR_FGD;
+		for (int x = 0; x < w; x++) {
+			uint8_t *l = rx_image_u8(labels, x, y);
+			if (on_border(x, y, w, h, b) || *rx_image_u8(&bg, x, y))
+				*l = RX_CV_GC_BGD;
+			else if (*rx_image_u8(&fg, x, y))
+				*l = RX_CV_GC_FGD;
+			else
+				*l = *rx_image_u8(&like, x, y) ? RX_CV_GC_PR_BGD : RX_CV_GC_PR_FGD;
+		}
 out:
 	free(v);
 	rx_image_free(&grad);
 	rx_image_free(&like);
+	rx_image_free(&fg);
+	rx_image_free(&bg);
 	return st;
 }

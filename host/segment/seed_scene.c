@@ -68,28 +68,23 @@ static enum rx_status quad(struct seeds *k, enum rx_joint a, enum rx_joint b, en
 	return rx_cv_fill_poly(k->ctx, k->lab, (const double(*)[2])p, 4, &v);
 }
 
-/* A disk at joint a + t (a - b) (beyond a, away from b), radius r shoulder widths. */
-static enum rx_status blob(struct seeds *k, enum rx_joint a, enum rx_joint b, double t, double r,
-                           uint8_t v)
-{
-	double c[2];
-
-	if (!has(k, a) || !has(k, b))
-		return RX_OK;
-	lerp(k->j[a], k->j[b], -t, c);
-	return rx_cv_circle(k->ctx, k->lab, c, r * k->sw, 1, &v);
-}
-
 static enum rx_status head(struct seeds *k)
 {
-	double c[2];
+	double c[2], n[2];
+	enum rx_status st;
 	uint8_t v = RX_CV_GC_BGD;
 
 	if (!has(k, RX_JOINT_SPINE_SHOULDER))
 		return RX_OK;
 	c[0] = k->j[RX_JOINT_SPINE_SHOULDER][0];
 	c[1] = k->j[RX_JOINT_SPINE_SHOULDER][1] - 0.55 * k->sw;
-	return rx_cv_circle(k->ctx, k->lab, c, 0.22 * k->sw, 1, &v);
+	st = rx_cv_circle(k->ctx, k->lab, c, 0.22 * k->sw, 1, &v);
+	/* The neck, down to just above the neckline. */
+	n[0] = c[0];
+	n[1] = k->j[RX_JOINT_SPINE_SHOULDER][1] - 0.12 * k->sw;
+	if (st == RX_OK)
+		st = rx_cv_line(k->ctx, k->lab, c, n, (int)lround(0.14 * k->sw) + 1, &v);
+	return st;
 }
 
 static enum rx_status seed_top(struct seeds *k, int longsleeve)
@@ -118,7 +113,7 @@ static enum rx_status seed_top(struct seeds *k, int longsleeve)
 				st = limb(k, el[s], wr[s], 0.15, 1, 0.12, B);
 		}
 		if (st == RX_OK)
-			st = blob(k, wr[s], el[s], 0.35, 0.12, B);
+			st = limb(k, el[s], wr[s], 1.1, 1.8, 0.14, B);
 		if (st == RX_OK)
 			st = limb(k, hip[s], kn[s], 0.4, 1.6, 0.2, B);
 	}
@@ -148,7 +143,7 @@ static enum rx_status seed_pants(struct seeds *k)
 		if (st == RX_OK)
 			st = limb(k, el[s], wr[s], 0, 1, 0.12, B);
 		if (st == RX_OK)
-			st = blob(k, wr[s], el[s], 0.35, 0.12, B);
+			st = limb(k, el[s], wr[s], 1.1, 1.8, 0.14, B);
 	}
 	return st;
 }
@@ -329,7 +324,7 @@ enum rx_status rx_segment_seed_scene(struct rx_ctx *ctx, const struct rx_scene *
 			for (int x = 0; x < s->width; x++) {
 				double z = *rx_image_u16(&s->depth, x, y) * unit_mm;
 				if (z > 0 && (z > z_body + BEHIND_MM || z < z_body - FRONT_MM))
-					*rx_image_u8(labels, x, y) = RX_CV_GC_BGD;
+					*rx_image_u8(labels, x, y) = RX_SEGMENT_FAR;
 			}
 		if (count_fg(labels) >= MIN_SEED_PX)
 			break;

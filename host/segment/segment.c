@@ -164,7 +164,7 @@ static enum rx_status clean_mask(struct rx_ctx *ctx, struct rx_image *mask, int 
 	enum rx_status st = rx_cv_mask_largest_filled(ctx, mask, area);
 
 	if (st == RX_OK && open_diameter > 1 && *area > 0) {
-		st = rx_cv_mask_open(ctx, mask, open_diameter);
+		st = rx_cv_mask_morph(ctx, mask, 1, open_diameter);
 		if (st == RX_OK)
 			st = rx_cv_mask_largest_filled(ctx, mask, area);
 	}
@@ -219,13 +219,35 @@ static enum rx_status finish(struct rx_ctx *ctx, const struct rx_image *rgb,
 	return st;
 }
 
+/* A copy of rgb with the RX_SEGMENT_FAR pixels painted (segment_impl.h says
+ * why); their labels become RX_CV_GC_BGD. */
+static enum rx_status paint_far(struct rx_ctx *ctx, const struct rx_image *rgb,
+                                struct rx_image *labels, struct rx_image *out)
+{
+	static const uint8_t far[3] = {RX_SEGMENT_FAR_RGB};
+	size_t n = (size_t)rgb->width * (size_t)rgb->height;
+	enum rx_status st = rx_image_alloc(ctx, out, rgb->width, rgb->height, 3, RX_PIX_U8);
+
+	if (st != RX_OK)
+		return st;
+	memcpy(out->data, rgb->data, rx_image_bytes(rgb));
+	for (size_t i = 0; i < n; i++) {
+		uint8_t *l = (uint8_t *)labels->data + i;
+		if (*l == RX_SEGMENT_FAR) {
+			memcpy((uint8_t *)out->data + 3 * i, far, 3);
+			*l = RX_CV_GC_BGD;
+		}
+	}
+	return RX_OK;
+}
+
 enum rx_status rx_segment_scene(struct rx_ctx *ctx, const struct rx_scene *s,
                                 const struct rx_segment_opts *o, struct rx_image *mask,
                                 struct rx_segment_info *info)
 {
 	struct rx_segment_opts def;
 	struct rx_segment_info tmp;
-	struct rx_image labels = {0};
+	struct rx_image labels = {0}, painted = {0};
 	const struct rx_image *given = NULL;
 	enum rx_status st;
 
@@ -258,13 +280,16 @@ enum rx_status rx_segment_scene(struct rx_ctx *ctx, const struct rx_scene *s,
 		if (st == RX_OK)
 			st = rx_segment_seed_scene(ctx, s, o->use_joints, &labels, &info->seed,
 			                           &info->fallback);
+		if (st == RX_OK)
+			st = paint_far(ctx, &s->color, &labels, &painted);
 		if (st != RX_OK)
 			goto out;
 	}
-	st = finish(ctx, &s->color, given, &labels, o, o->open_diameter,
+	st = finish(ctx, given ? &s->color : &painted, given, &labels, o, o->open_diameter,
 	            given ? "scene mask" : "scene segmentation", mask, info);
 out:
 	rx_image_free(&labels);
+	rx_image_free(&painted);
 	return st;
 }
 
