@@ -20,6 +20,8 @@ int rx_cmd_demo(struct rx_ctx *ctx, int argc, char **argv);
 void rx_usage_demo(void);
 int rx_cmd_devices(struct rx_ctx *ctx, int argc, char **argv);
 void rx_usage_devices(void);
+int rx_cmd_segment(struct rx_ctx *ctx, int argc, char **argv);
+void rx_usage_segment(void);
 
 /* Prints "retex: error: <message>" for the context's error and returns the exit
  * code for st: 2 for bad usage or input, 3 for devices, 1 otherwise. */

@@ -13,6 +13,8 @@ static const struct rx_cli_cmd commands[] = {
 	 rx_usage_synth},
 	{"bench", "benchmark a stage, print numbers (JSON with --json)", rx_cmd_bench,
 	 rx_usage_bench},
+	{"segment", "garment mask and outer contour of a scene or garment bundle", rx_cmd_segment,
+	 rx_usage_segment},
 	{"devices", "list the OpenCL and Vulkan devices and check each one", rx_cmd_devices,
 	 rx_usage_devices},
 };
