@@ -192,7 +192,7 @@ enum rx_status rx_segment_normalize(struct rx_ctx *ctx, const struct rx_segment_
 	t->scale = 1.0 / side;
 	for (size_t i = 0; i < c->n; i++)
 		for (int d = 0; d < 2; d++)
-			out->pts[i][d] = fmin(fmax((c->pts[i][d] - lo[d]) * t->scale, 0.0), 1.0);
+			out->pts[i][d] = (c->pts[i][d] - lo[d]) / side;
 	out->n = c->n;
 	return RX_OK;
 }
