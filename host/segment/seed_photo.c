@@ -20,6 +20,8 @@
 /* How many spreads from the border's colour still count as border-like. */
 #define K_COLOUR 4.0
 #define K_EDGE   4.0
+/* Fewer pixels unlike the border than this is no garment. */
+#define MIN_GARMENT_PX 64
 
 static int cmp_float(const void *a, const void *b)
 {
@@ -92,6 +94,17 @@ enum rx_status rx_segment_seed_photo(struct rx_ctx *ctx, const struct rx_image *
 	st = rx_cv_mask_keep_border_connected(ctx, &like);
 	if (st != RX_OK)
 		goto out;
+	nb = 0;
+	for (size_t i = 0; i < (size_t)w * (size_t)h; i++)
+		nb += ((uint8_t *)like.data)[i] == 0;
+	if (nb < MIN_GARMENT_PX) {
+		st = rx_error(
+		        ctx, RX_ERR_FORMAT,
+		        "garment photo: nothing stands out from the border's colour (%zu pixels): "
+		        "no garment found",
+		        nb);
+		goto out;
+	}
 	/* The flood's outline is already close to the garment's: GrabCut
 	 * decides a band round it, and well inside either side is certain.
 	 * Left free everywhere, it would trade a low-contrast white-on-white

@@ -256,6 +256,14 @@ static size_t count_fg(const struct rx_image *lab)
 	return n;
 }
 
+static size_t count_far(const struct rx_image *lab)
+{
+	size_t n = 0, all = (size_t)lab->width * (size_t)lab->height;
+	for (size_t i = 0; i < all; i++)
+		n += ((const uint8_t *)lab->data)[i] == RX_SEGMENT_FAR;
+	return n;
+}
+
 /* Body depth: from the torso joints when there are joints, else the nearer
  * part of the middle of the frame (the body covers about a third of it; the
  * wall behind is farther, the floor is lower). */
@@ -326,6 +334,13 @@ enum rx_status rx_segment_seed_scene(struct rx_ctx *ctx, const struct rx_scene *
 				if (z > 0 && (z > z_body + BEHIND_MM || z < z_body - FRONT_MM))
 					*rx_image_u8(labels, x, y) = RX_SEGMENT_FAR;
 			}
+		/* Without joints the body is only a body if something is behind
+		 * it: a frame all at one depth (a wall, a close-up) has no figure. */
+		if (!joints && count_far(labels) < n / 20)
+			return rx_error(
+			        ctx, RX_ERR_FORMAT,
+			        "scene: no person in front of a background (under 5%% of the "
+			        "frame is behind the body depth)");
 		if (count_fg(labels) >= MIN_SEED_PX)
 			break;
 		if (!joints)
