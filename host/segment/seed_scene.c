@@ -183,6 +183,48 @@ static enum rx_status depth_quantile(struct rx_ctx *ctx, const struct rx_image *
 	return RX_OK;
 }
 
+/* The arms of the body model: on each side, the body pixel farthest from
+ * the shoulder, outside the legs and above the fingertips' lowest reach
+ * (0.62 H below the top of the head; the floor is lower), is the hand's tip.
+ * The wrist is 0.09 H back towards the shoulder and the elbow 0.56 of the
+ * way from shoulder to wrist (upper arm 0.186 H, forearm 0.146 H). */
+static void arms(const struct rx_scene *s, double z_mm, double hp, double ytop, double cx,
+                 struct seeds *k)
+{
+	const struct rx_image *d = &s->depth;
+	double unit_mm = s->depth_unit_m * 1000.0;
+
+	for (int l = 0; l < 2; l++) {
+		enum rx_joint sh = l ? RX_JOINT_SHOULDER_RIGHT : RX_JOINT_SHOULDER_LEFT;
+		enum rx_joint el = l ? RX_JOINT_ELBOW_RIGHT : RX_JOINT_ELBOW_LEFT;
+		enum rx_joint wr = l ? RX_JOINT_WRIST_RIGHT : RX_JOINT_WRIST_LEFT;
+		const double *a = k->j[sh];
+		double best = 0, tip[2] = {0, 0}, len;
+		int y1 = (int)fmin(ytop + 0.7 * hp, d->height - 1);
+
+		for (int y = (int)fmax(a[1], 0); y <= y1; y++)
+			for (int x = 0; x < d->width; x++) {
+				double z = *rx_image_u16(d, x, y) * unit_mm, r;
+				if ((l ? x > cx - 0.14 * hp : x < cx + 0.14 * hp) || z <= 0 ||
+				    fabs(z - z_mm) > BEHIND_MM)
+					continue;
+				r = hypot(x - a[0], y - a[1]);
+				if (r > best) {
+					best = r;
+					tip[0] = x;
+					tip[1] = y;
+				}
+			}
+		len = best - 0.09 * hp;
+		if (best < 0.25 * hp)
+			continue;
+		k->j[wr][0] = a[0] + (tip[0] - a[0]) * len / best;
+		k->j[wr][1] = a[1] + (tip[1] - a[1]) * len / best;
+		lerp(a, k->j[wr], 0.56, k->j[el]);
+		k->have |= 1u << el | 1u << wr;
+	}
+}
+
 /* Fits joints to the depth silhouette when the scene has none: the body is
  * what is near the body depth; its top is the top of the head; the scale is
  * metric (depth and fy) for a person of 1.75 m, and the joints sit at
@@ -234,6 +276,7 @@ static void body_model(const struct rx_scene *s, double z_mm, struct seeds *k)
 	          1u << RX_JOINT_SHOULDER_RIGHT | 1u << RX_JOINT_SPINE_BASE |
 	          1u << RX_JOINT_HIP_LEFT | 1u << RX_JOINT_HIP_RIGHT | 1u << RX_JOINT_KNEE_LEFT |
 	          1u << RX_JOINT_KNEE_RIGHT;
+	arms(s, z_mm, hp, ytop, cx, k);
 }
 
 /* Joints the seeds of each garment type cannot do without. */

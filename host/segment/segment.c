@@ -21,7 +21,7 @@ const char *rx_segment_seed_name(enum rx_segment_seed s)
 void rx_segment_defaults(struct rx_segment_opts *o)
 {
 	memset(o, 0, sizeof(*o));
-	o->iterations = 5;
+	o->iterations = 3;
 	o->open_diameter = 5;
 	o->max_side = 1024;
 	o->use_given_mask = 1;

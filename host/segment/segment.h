@@ -22,7 +22,7 @@ enum rx_segment_seed {
 const char *rx_segment_seed_name(enum rx_segment_seed s); /* "given", "joints", ... */
 
 struct rx_segment_opts {
-	int iterations;    /* GrabCut iterations (5) */
+	int iterations;    /* GrabCut iterations (3: 5 measures no better, docs/segment.md) */
 	int open_diameter; /* scene mask opening, disk diameter in pixels (5, the paper); 0: none */
 	int max_side;      /* GrabCut runs on the image shrunk to this long side at most and the
 	                      mask is scaled back up (1024; 0: always full size) */
