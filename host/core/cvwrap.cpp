@@ -281,6 +281,28 @@ extern "C" enum rx_status rx_cv_resize(struct rx_ctx *ctx, const struct rx_image
 	return st;
 }
 
+extern "C" enum rx_status rx_cv_blur(struct rx_ctx *ctx, const struct rx_image *src, int ksize,
+				     struct rx_image *dst)
+{
+	std::memset(dst, 0, sizeof(*dst));
+	if (!is_u8(src, 0) || (src->channels != 1 && src->channels != 3) || ksize < 1 ||
+	    ksize % 2 == 0)
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "blur: need U8 with 1 or 3 channels, odd size");
+	enum rx_status st = rx_image_alloc(ctx, dst, src->width, src->height, src->channels,
+					   RX_PIX_U8);
+	if (st != RX_OK)
+		return st;
+	st = guarded(ctx, "blur", [&]() {
+		cv::Mat out = as_mat(dst);
+		cv::GaussianBlur(as_mat(src), out, cv::Size(ksize, ksize), 0, 0,
+				 cv::BORDER_REPLICATE);
+		return RX_OK;
+	});
+	if (st != RX_OK)
+		rx_image_free(dst);
+	return st;
+}
+
 extern "C" enum rx_status rx_cv_gradient(struct rx_ctx *ctx, const struct rx_image *rgb,
 					 struct rx_image *dst)
 {

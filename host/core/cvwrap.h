@@ -62,6 +62,11 @@ enum rx_status rx_cv_mask_keep_border_connected(struct rx_ctx *ctx, struct rx_im
 enum rx_status rx_cv_resize(struct rx_ctx *ctx, const struct rx_image *src, int width, int height,
 			    int nearest, struct rx_image *dst);
 
+/* Gaussian blur of a U8 image (1 or 3 channels) with a ksize × ksize kernel
+ * (odd) into dst (allocated, caller frees); borders replicate. */
+enum rx_status rx_cv_blur(struct rx_ctx *ctx, const struct rx_image *src, int ksize,
+			  struct rx_image *dst);
+
 /* Gradient magnitude (Sobel 3×3, the largest over the channels) of a U8 × 3
  * image into dst (F32 × 1, allocated, caller frees). */
 enum rx_status rx_cv_gradient(struct rx_ctx *ctx, const struct rx_image *rgb, struct rx_image *dst);

@@ -61,6 +61,13 @@ static size_t canonical_start(const double (*p)[2], size_t n, double cx, double 
 			best = i;
 		}
 	}
+	/* The centroid of a polygon is within its x range, so some edge meets
+	 * the line; should rounding say otherwise, the first vertex is the start. */
+	if (!isfinite(best_y)) {
+		s[0] = p[0][0];
+		s[1] = p[0][1];
+		return n - 1;
+	}
 	s[0] = cx;
 	s[1] = best_y;
 	return best;

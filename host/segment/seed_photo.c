@@ -15,7 +15,7 @@
 
 /* Spread floors: JPEG and synthetic backgrounds can be flatter than any
  * garment edge, and a spread of 0 would make every pixel an outlier. */
-#define MIN_SPREAD 2.0
+#define MIN_SPREAD 1.0
 #define MIN_EDGE   3.0
 /* How many spreads from the border's colour still count as border-like. */
 #define K_COLOUR 4.0
@@ -45,7 +45,7 @@ enum rx_status rx_segment_seed_photo(struct rx_ctx *ctx, const struct rx_image *
 {
 	const int w = rgb->width, h = rgb->height;
 	int b = (w < h ? w : h) / 100;
-	struct rx_image grad = {0}, like = {0}, fg = {0}, bg = {0};
+	struct rx_image grad = {0}, like = {0}, fg = {0}, bg = {0}, sm = {0};
 	int band;
 	float *v = NULL, med[3], spread[3], edge;
 	size_t nb = 0, cap;
@@ -53,7 +53,12 @@ enum rx_status rx_segment_seed_photo(struct rx_ctx *ctx, const struct rx_image *
 
 	b = b < 2 ? 2 : b;
 	cap = 2 * (size_t)b * ((size_t)w + (size_t)h);
+	/* Colour is compared on a blurred copy: the sensor or JPEG noise
+	 * averages out, the border's spread shrinks, and cloth a few levels off
+	 * the background colour (white on cream) no longer passes for it. */
 	st = rx_cv_gradient(ctx, rgb, &grad);
+	if (st == RX_OK)
+		st = rx_cv_blur(ctx, rgb, 5, &sm);
 	if (st == RX_OK)
 		st = rx_image_alloc(ctx, &like, w, h, 1, RX_PIX_U8);
 	if (st != RX_OK)
@@ -71,7 +76,7 @@ enum rx_status rx_segment_seed_photo(struct rx_ctx *ctx, const struct rx_image *
 		for (int y = 0; y < h; y++)
 			for (int x = 0; x < w; x++)
 				if (on_border(x, y, w, h, b) && nb < cap)
-					v[nb++] = rx_image_u8(rgb, x, y)[c];
+					v[nb++] = rx_image_u8(&sm, x, y)[c];
 		med[c] = median(v, nb);
 		for (size_t i = 0; i < nb; i++)
 			v[i] = fabsf(v[i] - med[c]);
@@ -85,10 +90,11 @@ enum rx_status rx_segment_seed_photo(struct rx_ctx *ctx, const struct rx_image *
 	edge = fmaxf(K_EDGE * median(v, nb), MIN_EDGE);
 	for (int y = 0; y < h; y++)
 		for (int x = 0; x < w; x++) {
-			const uint8_t *p = rx_image_u8(rgb, x, y);
-			int ok = *rx_image_f32(&grad, x, y) < edge;
-			for (int c = 0; c < 3 && ok; c++)
-				ok = fabsf(p[c] - med[c]) < K_COLOUR * spread[c];
+			const uint8_t *p = rx_image_u8(&sm, x, y);
+			float d2 = 0;
+			for (int c = 0; c < 3; c++)
+				d2 += (p[c] - med[c]) * (p[c] - med[c]) / (spread[c] * spread[c]);
+			int ok = *rx_image_f32(&grad, x, y) < edge && d2 < K_COLOUR * K_COLOUR;
 			*rx_image_u8(&like, x, y) = ok || on_border(x, y, w, h, b) ? 255 : 0;
 		}
 	st = rx_cv_mask_keep_border_connected(ctx, &like);
@@ -141,5 +147,6 @@ out:
 	rx_image_free(&like);
 	rx_image_free(&fg);
 	rx_image_free(&bg);
+	rx_image_free(&sm);
 	return st;
 }

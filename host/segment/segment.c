@@ -263,9 +263,11 @@ enum rx_status rx_segment_scene(struct rx_ctx *ctx, const struct rx_scene *s,
 	if (st != RX_OK)
 		return st;
 	if (o->use_given_mask && s->mask.data) {
-		if (s->mask.width != s->color.width || s->mask.height != s->color.height)
-			return rx_error(ctx, RX_ERR_INVALID_ARG,
-			                "scene mask: size differs from colour");
+		if (s->mask.width != s->color.width || s->mask.height != s->color.height ||
+		    s->mask.type != RX_PIX_U8 || s->mask.channels != 1)
+			return rx_error(
+			        ctx, RX_ERR_INVALID_ARG,
+			        "scene mask: must be 8-bit, 1 channel, the colour image's size");
 		given = &s->mask;
 		info->seed = RX_SEGMENT_SEED_GIVEN;
 		info->work_width = s->color.width;
@@ -315,9 +317,10 @@ enum rx_status rx_segment_garment(struct rx_ctx *ctx, const struct rx_garment *g
 	if (st != RX_OK)
 		return st;
 	if (o->use_given_mask && g->mask.data) {
-		if (g->mask.width != g->image.width || g->mask.height != g->image.height)
+		if (g->mask.width != g->image.width || g->mask.height != g->image.height ||
+		    g->mask.type != RX_PIX_U8 || g->mask.channels != 1)
 			return rx_error(ctx, RX_ERR_INVALID_ARG,
-			                "garment mask: size differs from photo");
+			                "garment mask: must be 8-bit, 1 channel, the photo's size");
 		given = &g->mask;
 		info->seed = RX_SEGMENT_SEED_GIVEN;
 		info->work_width = g->image.width;
