@@ -81,7 +81,7 @@ static enum rx_status head(struct seeds *k)
 	st = rx_cv_circle(k->ctx, k->lab, c, 0.22 * k->sw, 1, &v);
 	/* The neck, down to just above the neckline. */
 	n[0] = c[0];
-	n[1] = k->j[RX_JOINT_SPINE_SHOULDER][1] - 0.12 * k->sw;
+	n[1] = k->j[RX_JOINT_SPINE_SHOULDER][1] - 0.2 * k->sw;
 	if (st == RX_OK)
 		st = rx_cv_line(k->ctx, k->lab, c, n, (int)lround(0.14 * k->sw) + 1, &v);
 	return st;
@@ -104,7 +104,7 @@ static enum rx_status seed_top(struct seeds *k, int longsleeve)
 		if (longsleeve) {
 			st = limb(k, sh[s], el[s], 0, 1, 0.25, PF);
 			if (st == RX_OK)
-				st = limb(k, el[s], wr[s], 0, 0.85, 0.2, PF);
+				st = limb(k, el[s], wr[s], 0, 0.4, 0.2, PF);
 			if (st == RX_OK)
 				st = limb(k, sh[s], el[s], 0.15, 0.8, 0.08, F);
 		} else {
