@@ -190,8 +190,8 @@ extern "C" enum rx_status rx_cv_grabcut(struct rx_ctx *ctx, const struct rx_imag
 	});
 }
 
-extern "C" enum rx_status rx_cv_mask_largest_filled(struct rx_ctx *ctx, struct rx_image *mask,
-						    size_t *area)
+extern "C" enum rx_status rx_cv_mask_largest(struct rx_ctx *ctx, struct rx_image *mask, int fill,
+					     size_t *area)
 {
 	*area = 0;
 	if (!is_u8(mask, 1))
@@ -211,6 +211,12 @@ extern "C" enum rx_status rx_cv_mask_largest_filled(struct rx_ctx *ctx, struct r
 		// Holes: background pixels of the component's box that the outside
 		// of the box cannot reach without crossing the component.
 		cv::Mat comp = lab == best;
+		if (!fill) {
+			m.setTo(0);
+			m.setTo(255, comp);
+			*area = (size_t)cv::countNonZero(comp);
+			return RX_OK;
+		}
 		cv::Mat outside;
 		cv::copyMakeBorder(comp, outside, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);
 		cv::floodFill(outside, cv::Point(0, 0), 128, nullptr, 0, 0, 4);

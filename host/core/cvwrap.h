@@ -42,10 +42,11 @@ enum rx_cv_gc {
 enum rx_status rx_cv_grabcut(struct rx_ctx *ctx, const struct rx_image *rgb, struct rx_image *labels,
 			     int iterations, int margin);
 
-/* Keeps the 8-connected component of mask with most pixels and fills its
- * holes (everything inside its outer boundary); *area gets its pixel count
- * (0 when the mask is empty, which is not an error here). */
-enum rx_status rx_cv_mask_largest_filled(struct rx_ctx *ctx, struct rx_image *mask, size_t *area);
+/* Keeps the 8-connected component of mask with most pixels and, with fill,
+ * fills its holes (everything inside its outer boundary); *area gets its
+ * pixel count (0 when the mask is empty, which is not an error here). */
+enum rx_status rx_cv_mask_largest(struct rx_ctx *ctx, struct rx_image *mask, int fill,
+				  size_t *area);
 
 /* Morphological opening (open = 1) or erosion (open = 0) of mask with an
  * elliptic (disk) kernel of the given diameter in pixels; outside the image

@@ -299,6 +299,36 @@ static size_t count_fg(const struct rx_image *lab)
 	return n;
 }
 
+/* Probable background farther than margin from the box of every seed drawn
+ * (garment, sleeves, head, hands, legs) becomes certain: the garment lies in
+ * that box, and GrabCut, which works on the box of uncertain pixels, then has
+ * a body-sized problem instead of the whole frame. Trousers reach the feet,
+ * wherever the seeds stop: open_below keeps the box open at the bottom. */
+static void outside_is_background(struct rx_image *lab, int margin, int open_below)
+{
+	int x0 = lab->width, y0 = lab->height, x1 = -1, y1 = -1;
+
+	for (int y = 0; y < lab->height; y++)
+		for (int x = 0; x < lab->width; x++)
+			if (*rx_image_u8(lab, x, y) != RX_CV_GC_PR_BGD) {
+				x0 = x < x0 ? x : x0;
+				x1 = x > x1 ? x : x1;
+				y0 = y < y0 ? y : y0;
+				y1 = y > y1 ? y : y1;
+			}
+	if (x1 < 0)
+		return;
+	x0 -= margin;
+	y0 -= margin;
+	x1 += margin;
+	y1 = open_below ? lab->height : y1 + margin;
+	for (int y = 0; y < lab->height; y++)
+		for (int x = 0; x < lab->width; x++)
+			if ((x < x0 || x > x1 || y < y0 || y > y1) &&
+			    *rx_image_u8(lab, x, y) == RX_CV_GC_PR_BGD)
+				*rx_image_u8(lab, x, y) = RX_CV_GC_BGD;
+}
+
 static size_t count_far(const struct rx_image *lab)
 {
 	size_t n = 0, all = (size_t)lab->width * (size_t)lab->height;
@@ -369,6 +399,8 @@ enum rx_status rx_segment_seed_scene(struct rx_ctx *ctx, const struct rx_scene *
 			             : seed_top(&k, s->garment_type == RX_GARMENT_LONGSLEEVE);
 		if (st != RX_OK)
 			return st;
+		outside_is_background(labels, (int)lround(0.35 * k.sw),
+		                      s->garment_type == RX_GARMENT_PANTS);
 		/* Depth has the last word: far behind or well in front of the
 		 * body is background whatever the joints say. */
 		for (int y = 0; y < s->height; y++)

@@ -156,18 +156,26 @@ out:
 	return st;
 }
 
-/* Largest component, holes filled, optionally opened (and then the largest
- * component again: an opening can cut a thin part off). */
-static enum rx_status clean_mask(struct rx_ctx *ctx, struct rx_image *mask, int open_diameter,
-                                 size_t *area)
+/* Largest component, holes filled, hard background taken out again,
+ * optionally opened, and then the largest component again (an opening can
+ * cut a thin part off). labels: GrabCut's seeds, NULL for a given mask. */
+static enum rx_status clean_mask(struct rx_ctx *ctx, struct rx_image *mask,
+                                 const struct rx_image *labels, int open_diameter, size_t *area)
 {
-	enum rx_status st = rx_cv_mask_largest_filled(ctx, mask, area);
+	enum rx_status st = rx_cv_mask_largest(ctx, mask, 1, area);
+	size_t n = (size_t)mask->width * (size_t)mask->height;
 
-	if (st == RX_OK && open_diameter > 1 && *area > 0) {
+	/* Filling holes must not undo GrabCut's hard constraints: the gap
+	 * between trouser legs closed by the floor at the feet is a "hole" whose
+	 * wall the depth already called background. */
+	if (st == RX_OK && labels)
+		for (size_t i = 0; i < n; i++)
+			if (((const uint8_t *)labels->data)[i] == RX_CV_GC_BGD)
+				((uint8_t *)mask->data)[i] = 0;
+	if (st == RX_OK && open_diameter > 1 && *area > 0)
 		st = rx_cv_mask_morph(ctx, mask, 1, open_diameter);
-		if (st == RX_OK)
-			st = rx_cv_mask_largest_filled(ctx, mask, area);
-	}
+	if (st == RX_OK && (labels || open_diameter > 1))
+		st = rx_cv_mask_largest(ctx, mask, 0, area);
 	return st;
 }
 
@@ -209,7 +217,7 @@ static enum rx_status finish(struct rx_ctx *ctx, const struct rx_image *rgb,
 	else
 		st = run_grabcut(ctx, rgb, labels, o, mask, info);
 	if (st == RX_OK)
-		st = clean_mask(ctx, mask, given ? 0 : open_diameter, &area);
+		st = clean_mask(ctx, mask, given ? NULL : labels, given ? 0 : open_diameter, &area);
 	if (st == RX_OK)
 		st = rx_segment_check_mask(ctx, mask, what);
 	if (st != RX_OK)
