@@ -139,11 +139,35 @@ static void scenes(struct rx_ctx *ctx, struct rx_synth_out *o)
 	struct rx_scene *s = &o->scene;
 	struct rx_image m = {0};
 	size_t n = (size_t)s->width * (size_t)s->height;
+	double joints[RX_JOINT_COUNT][2];
 	struct rx_image depth = {0};
 
 	RXT_OK(ctx, rx_image_alloc(ctx, &depth, s->width, s->height, 1, RX_PIX_U16));
 	memcpy(depth.data, s->depth.data, rx_image_bytes(&depth));
 	rx_image_free(&s->mask);
+	memcpy(joints, s->joints, sizeof(joints));
+	/* Joints that are finite but absurd (a skeleton a million frames wide,
+	 * or all on one point): the depth fallback, no crash, no overflow. */
+	for (int j = 0; j < RX_JOINT_COUNT; j++) {
+		s->joints[j][0] = j % 2 ? 1e15 : -1e15;
+		s->joints[j][1] = j % 3 ? 1e300 : -1e300;
+	}
+	{
+		struct rx_segment_info info;
+		RXT_OK(ctx, rx_segment_scene(ctx, s, NULL, &m, &info));
+		RXT_CHECK(info.seed == RX_SEGMENT_SEED_DEPTH && info.fallback,
+		          "absurd joints: depth fallback");
+		rx_image_free(&m);
+		for (int j = 0; j < RX_JOINT_COUNT; j++) {
+			s->joints[j][0] = 100;
+			s->joints[j][1] = 100;
+		}
+		RXT_OK(ctx, rx_segment_scene(ctx, s, NULL, &m, &info));
+		RXT_CHECK(info.seed == RX_SEGMENT_SEED_DEPTH && info.fallback,
+		          "joints on one point: depth fallback");
+		rx_image_free(&m);
+		memcpy(s->joints, joints, sizeof(joints));
+	}
 	/* No depth readings at all. */
 	memset(s->depth.data, 0, n * 2);
 	expect(ctx, rx_segment_scene(ctx, s, NULL, &m, NULL), RX_ERR_FORMAT, "no depth",

@@ -17,6 +17,15 @@
 /* Seeds inside the frame below this many pixels are not seeds. */
 #define MIN_SEED_PX 64
 
+/* v rounded down and clamped to lo..hi; NaN gives lo. Joints are any finite
+ * numbers (docs/formats.md), and a double out of int range must not be cast. */
+static int to_int(double v, int lo, int hi)
+{
+	if (!(v >= lo))
+		return lo;
+	return v > hi ? hi : (int)floor(v);
+}
+
 struct seeds {
 	struct rx_ctx *ctx;
 	struct rx_image *lab;
@@ -41,7 +50,7 @@ static enum rx_status limb(struct seeds *k, enum rx_joint a, enum rx_joint b, do
                            double width, uint8_t v)
 {
 	double p[2], q[2];
-	int w = (int)lround(width * k->sw);
+	int w = to_int(width * k->sw + 0.5, 1, 32767);
 
 	if (!has(k, a) || !has(k, b))
 		return RX_OK;
@@ -83,7 +92,7 @@ static enum rx_status head(struct seeds *k)
 	n[0] = c[0];
 	n[1] = k->j[RX_JOINT_SPINE_SHOULDER][1] - 0.2 * k->sw;
 	if (st == RX_OK)
-		st = rx_cv_line(k->ctx, k->lab, c, n, (int)lround(0.14 * k->sw) + 1, &v);
+		st = rx_cv_line(k->ctx, k->lab, c, n, to_int(0.14 * k->sw + 1.5, 1, 32767), &v);
 	return st;
 }
 
@@ -200,9 +209,9 @@ static void arms(const struct rx_scene *s, double z_mm, double hp, double ytop, 
 		enum rx_joint wr = l ? RX_JOINT_WRIST_RIGHT : RX_JOINT_WRIST_LEFT;
 		const double *a = k->j[sh];
 		double best = 0, tip[2] = {0, 0}, len;
-		int y1 = (int)fmin(ytop + 0.7 * hp, d->height - 1);
+		int y1 = to_int(ytop + 0.7 * hp, -1, d->height - 1);
 
-		for (int y = (int)fmax(a[1], 0); y <= y1; y++)
+		for (int y = to_int(a[1], 0, d->height); y <= y1; y++)
 			for (int x = 0; x < d->width; x++) {
 				double z = *rx_image_u16(d, x, y) * unit_mm, r;
 				if ((l ? x > cx - 0.14 * hp : x < cx + 0.14 * hp) || z <= 0 ||
@@ -348,8 +357,10 @@ static enum rx_status body_depth(struct rx_ctx *ctx, const struct rx_scene *s,
 	enum rx_status st = RX_OK;
 
 	if (joints) {
-		int x0 = (int)fmin(a[0], b[0]), x1 = (int)fmax(a[0], b[0]) + 1;
-		int y0 = (int)fmin(a[1], b[1]), y1 = (int)fmax(a[1], b[1]) + 1;
+		int x0 = to_int(fmin(a[0], b[0]), -1, s->width + 1);
+		int x1 = to_int(fmax(a[0], b[0]) + 1, -1, s->width + 1);
+		int y0 = to_int(fmin(a[1], b[1]), -1, s->height + 1);
+		int y1 = to_int(fmax(a[1], b[1]) + 1, -1, s->height + 1);
 		st = depth_quantile(ctx, &s->depth, x0, y0, x1, y1, 0.5, &z);
 	}
 	if (st == RX_OK && z == 0)
@@ -372,6 +383,7 @@ enum rx_status rx_segment_seed_scene(struct rx_ctx *ctx, const struct rx_scene *
 	double z_body = 0, unit_mm = s->depth_unit_m * 1000.0;
 	enum rx_status st;
 	size_t n = (size_t)s->width * (size_t)s->height;
+	int side = s->width > s->height ? s->width : s->height;
 
 	memset(&k, 0, sizeof(k));
 	k.ctx = ctx;
@@ -391,6 +403,12 @@ enum rx_status rx_segment_seed_scene(struct rx_ctx *ctx, const struct rx_scene *
 		    k.sw < 4)
 			k.sw = 1.5 * hypot(k.j[RX_JOINT_HIP_LEFT][0] - k.j[RX_JOINT_HIP_RIGHT][0],
 			                   k.j[RX_JOINT_HIP_LEFT][1] - k.j[RX_JOINT_HIP_RIGHT][1]);
+		/* A skeleton wider than twice the frame is not this person's. */
+		if (joints && !(k.sw <= 2.0 * side)) {
+			joints = 0;
+			*fallback = 1;
+			continue;
+		}
 		memset(labels->data, RX_CV_GC_PR_BGD, n);
 		st = head(&k);
 		if (st == RX_OK)
@@ -399,7 +417,7 @@ enum rx_status rx_segment_seed_scene(struct rx_ctx *ctx, const struct rx_scene *
 			             : seed_top(&k, s->garment_type == RX_GARMENT_LONGSLEEVE);
 		if (st != RX_OK)
 			return st;
-		outside_is_background(labels, (int)lround(0.35 * k.sw),
+		outside_is_background(labels, to_int(0.35 * k.sw + 0.5, 0, 2 * side),
 		                      s->garment_type == RX_GARMENT_PANTS);
 		/* Depth has the last word: far behind or well in front of the
 		 * body is background whatever the joints say. */
