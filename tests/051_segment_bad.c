@@ -184,7 +184,8 @@ static void scenes(struct rx_ctx *ctx, struct rx_synth_out *o)
 	ok_or_error(ctx, rx_segment_scene(ctx, s, NULL, &m, NULL), &m, "flat wall, joints");
 	rx_image_free(&m);
 	memset(s->color.data, 128, rx_image_bytes(&s->color));
-	ok_or_error(ctx, rx_segment_scene(ctx, s, NULL, &m, NULL), &m, "flat grey wall, joints");
+	expect(ctx, rx_segment_scene(ctx, s, NULL, &m, NULL), RX_ERR_FORMAT, "flat colour",
+	       "flat grey wall, joints");
 	rx_image_free(&m);
 	memcpy(s->depth.data, depth.data, rx_image_bytes(&depth));
 	rx_image_free(&depth);

@@ -181,6 +181,13 @@ extern "C" enum rx_status rx_cv_grabcut(struct rx_ctx *ctx, const struct rx_imag
 		    0)
 			return rx_error(ctx, RX_ERR_INVALID_ARG, "GrabCut: no background seed");
 		cv::Mat img = as_mat(rgb)(box).clone(), m = roi_lab.clone(), bgd, fgd;
+		// A flat colour gives GrabCut no colour models and no contrast: its
+		// max-flow then crawls (a minute on a grey 512 x 424) to no answer.
+		cv::Scalar mean, dev;
+		cv::meanStdDev(img, mean, dev);
+		if (dev[0] < 0.5 && dev[1] < 0.5 && dev[2] < 0.5)
+			return rx_error(ctx, RX_ERR_FORMAT,
+					"GrabCut: the image is one flat colour, nothing to segment by");
 		// GrabCut's k-means starts from OpenCV's (thread-local) random
 		// generator: a fixed state makes the result depend on the input only.
 		cv::theRNG() = cv::RNG(0x5eed);
