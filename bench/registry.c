@@ -2,6 +2,7 @@
 #include "bench/bench.h"
 
 enum rx_status rx_bench_synth(struct rx_bench *b);
+enum rx_status rx_bench_segment(struct rx_bench *b);
 enum rx_status rx_bench_register(struct rx_bench *b);
 enum rx_status rx_bench_geodesic(struct rx_bench *b);
 enum rx_status rx_bench_tps(struct rx_bench *b);
@@ -9,6 +10,8 @@ enum rx_status rx_bench_render(struct rx_bench *b);
 
 const struct rx_bench_def rx_bench_defs[] = {
 	{"synth", "generate one scene (cases tshirt, longsleeve, pants)", rx_bench_synth},
+	{"segment", "GrabCut masks and contours (cases scene, scene-nojoints, garment, contour)",
+	 rx_bench_segment},
 	{"register", "contour registration, default schedule (case warp400)", rx_bench_register},
 	{"geodesic", "geodesic fields: accuracy, tshirt-120, mesh631k-1 (cpu-fmm, opencl)",
 	 rx_bench_geodesic},

@@ -17,6 +17,8 @@ static const struct rx_cli_cmd commands[] = {
 	 rx_usage_bench},
 	{"register", "match two contours, write the correspondences", rx_cmd_register,
 	 rx_usage_register},
+	{"segment", "garment mask and outer contour of a scene or garment bundle", rx_cmd_segment,
+	 rx_usage_segment},
 	{"devices", "list the OpenCL and Vulkan devices and check each one", rx_cmd_devices,
 	 rx_usage_devices},
 	{"geodesic", "geodesic distances on a PLY or OBJ mesh", rx_cmd_geodesic, rx_usage_geodesic},
