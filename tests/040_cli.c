@@ -123,16 +123,49 @@ int main(void)
 	free(out);
 	RXT_CHECK(run("bench nosuch") == 2, "unknown bench");
 
-	snprintf(args, sizeof(args), "demo -o '%s/demo'", tmp);
+	/* retex map on a written scene: the two files, whole; usage errors. */
+	snprintf(args, sizeof(args), "map --scene '%s/s0/scene' --garment '%s/s0/garment' -o '%s/m'",
+	         tmp, tmp, tmp);
+	{
+		int rc = run(args);
+		err = slurp("err", NULL);
+		RXT_CHECK(rc == 0, "map: %s", err ? err : "");
+		free(err);
+	}
+	{
+		char p[4096];
+		snprintf(p, sizeof(p), "%s/m/mapping.pfm", tmp);
+		RXT_CHECK(stat(p, &sb) == 0 && sb.st_size > 512 * 424 * 12, "mapping.pfm written");
+		snprintf(p, sizeof(p), "%s/m/preview.png", tmp);
+		RXT_CHECK(stat(p, &sb) == 0, "preview.png written");
+	}
+	snprintf(args, sizeof(args), "map --scene '%s/s0/scene' -o '%s/m2'", tmp, tmp);
+	RXT_CHECK(run(args) == 2, "map without --garment");
+	snprintf(args, sizeof(args),
+	         "map --scene '%s/s0/scene' --garment '%s/s0/garment' --method affine -o '%s/m2'", tmp,
+	         tmp, tmp);
+	RXT_CHECK(run(args) == 2, "map with an unknown method");
+	snprintf(args, sizeof(args), "map --scene '%s/nowhere' --garment '%s/s0/garment' -o '%s/m2'",
+	         tmp, tmp, tmp);
+	RXT_CHECK(run(args) == 2, "map of a missing scene");
+	err = slurp("err", NULL);
+	RXT_CHECK(err && lines(err) == 1 && strstr(err, "nowhere"), "one line: %s", err ? err : "");
+	free(err);
+	snprintf(args, sizeof(args), "%s/m2", tmp);
+	RXT_CHECK(stat(args, &sb) != 0, "nothing written on failure");
+
+	snprintf(args, sizeof(args), "demo -o '%s/demo' --render cpu", tmp);
 	RXT_CHECK(run(args) == 0, "demo");
 	out = slurp("out", NULL);
-	RXT_CHECK(out && strstr(out, "sheet.png") && strstr(out, "not built yet"), "demo says: %s",
+	RXT_CHECK(out && strstr(out, "sheet.png") && strstr(out, "landmark error"), "demo says: %s",
 	          out ? out : "");
 	free(out);
 	{
 		char p[4096];
 		snprintf(p, sizeof(p), "%s/demo/sheet.png", tmp);
 		RXT_CHECK(stat(p, &sb) == 0 && sb.st_size > 10000, "sheet written");
+		snprintf(p, sizeof(p), "%s/demo/longsleeve/retextured.png", tmp);
+		RXT_CHECK(stat(p, &sb) == 0, "retextured written");
 	}
 	rx_fs_remove_tree(NULL, tmp);
 	return rxt_done();

@@ -1,94 +1,152 @@
 /* retex demo: the README's main command. Generates a t-shirt and a
- * long-sleeve scene, runs the stages that exist, writes a picture sheet and
- * says which stages are not built yet. */
+ * long-sleeve scene, retextures each with its own flat garment through the
+ * whole pipeline (GrabCut, contour registration, depth mesh, geodesic
+ * fields, thin-plate spline, IR shading and compositing), writes a picture
+ * sheet and reports the landmark error against the ground truth. */
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "cli/cli.h"
 #include "core/cl.h"
 #include "core/fs.h"
 #include "core/vk.h"
+#include "eval/eval.h"
 #include "io/imageio.h"
+#include "render/render.h"
 #include "render/sheet.h"
 #include "synth/synth.h"
+#include "tps/map.h"
 
 void rx_usage_demo(void)
 {
-	printf("usage: retex demo [-o DIR]\n"
+	printf("usage: retex demo [-o DIR] [--render cpu|vulkan]\n"
 	       "\n"
 	       "Generates a t-shirt and a long-sleeve scene with 'retex synth' into DIR (default\n"
-	       "out/demo), retextures them with every stage built so far, and writes\n"
-	       "DIR/sheet.png: per scene the colour frame, the flat garment, the ground-truth\n"
-	       "mapping and the depth. Prints which stages ran and which are not built yet.\n");
+	       "out/demo), retextures each through the whole pipeline and writes\n"
+	       "DIR/TYPE/retextured.png and DIR/sheet.png: per scene the colour frame, the flat\n"
+	       "garment, the contour correspondences and the result. Prints the landmark error\n"
+	       "against the ground truth. --render picks the renderer (vulkan where a Vulkan\n"
+	       "device opens, else cpu).\n");
 }
 
-/* Stages of the pipeline not built yet, with the issue that builds them. */
-static const char *const missing[][2] = {
-        {"segment", "GrabCut garment masks and contours (issue 3)"},
-        {"register", "GMM contour registration (issue 4)"},
-        {"mesh+geodesic", "depth mesh and geodesic fields (issue 5)"},
-        {"tps", "geodesic thin-plate spline mapping (issue 6)"},
-        {"render", "IR shading and compositing on Vulkan (issue 7)"},
+struct scene_run {
+	struct rx_synth_out syn;
+	struct rx_image corr, result;
 };
 
-static void report_devices(struct rx_ctx *ctx)
+static enum rx_status one(struct rx_ctx *ctx, enum rx_garment_type type, uint64_t seed,
+                          const char *dir, enum rx_impl render_impl, struct scene_run *sr)
 {
-	struct rx_cl *cl;
-	struct rx_vk *vk;
+	struct rx_synth_params p;
+	struct rx_map_opts o;
+	struct rx_map_scene *ms = NULL;
+	struct rx_map_garment *mg = NULL;
+	struct rx_map_result r = {0};
+	struct rx_render *rd = NULL;
+	struct rx_render_info info;
+	struct rx_render_params rp;
+	struct rx_render_mesh rm;
+	struct rx_eval_landmarks lm;
+	struct rx_scene view;
+	const struct rx_mesh *m;
+	float *uv = NULL;
+	char sub[2048], path[4096];
+	const double(*sc)[2], (*gc)[2];
+	size_t ns, ng;
+	enum rx_status st;
+	double t0;
 
-	if (rx_cl_get(ctx, &cl) == RX_OK)
-		printf("  OpenCL device: %s\n", rx_cl_info(cl)->name);
-	else
-		printf("  OpenCL device: none (%s)\n", rx_ctx_errmsg(ctx));
-	if (rx_vk_get(ctx, &vk) == RX_OK)
-		printf("  Vulkan device: %s\n", rx_vk_info(vk)->name);
-	else
-		printf("  Vulkan device: none (%s)\n", rx_ctx_errmsg(ctx));
-	rx_ctx_clear_error(ctx);
+	rx_synth_defaults(&p, type, seed);
+	if ((st = rx_synth_generate(ctx, &p, &sr->syn)) != RX_OK ||
+	    (st = rx_fs_join(ctx, sub, sizeof(sub), dir, rx_garment_type_name(type))) != RX_OK ||
+	    (st = rx_synth_write(ctx, sub, &sr->syn)) != RX_OK)
+		return st;
+	t0 = rx_now_ms();
+	rx_map_defaults(&o);
+	o.use_given_mask = 0; /* segment for real: the synthetic mask is ground truth */
+	if ((st = rx_map_scene_create(ctx, &sr->syn.scene, &o, &ms)) != RX_OK ||
+	    (st = rx_map_garment_create(ctx, &sr->syn.garment, &o, &mg)) != RX_OK ||
+	    (st = rx_map_pair(ctx, ms, mg, RX_MAP_GEODESIC, &o, &r)) != RX_OK)
+		goto out;
+	m = rx_map_scene_mesh(ms);
+	uv = rx_alloc_array((size_t)m->n_vertices * 2, sizeof(float));
+	if (!uv) {
+		st = rx_error(ctx, RX_ERR_NOMEM, "demo: out of memory");
+		goto out;
+	}
+	for (size_t i = 0; i < (size_t)m->n_vertices * 2; i++)
+		uv[i] = (float)r.uv[i];
+	rm = (struct rx_render_mesh){m->n_vertices, m->xyz, uv, m->n_triangles, m->tri};
+	/* Render into the garment as segmented, not as the generator drew it. */
+	view = sr->syn.scene;
+	view.mask = *rx_map_scene_mask(ms);
+	rx_render_defaults(&rp);
+	if ((st = rx_render_create(ctx, render_impl, &rd)) != RX_OK ||
+	    (st = rx_render_set_garment(rd, &sr->syn.garment.image)) != RX_OK ||
+	    (st = rx_render_frame(rd, &view, &rm, &rp, &sr->result, NULL, &info)) != RX_OK)
+		goto out;
+	sc = rx_map_scene_contour(ms, &ns);
+	gc = rx_map_garment_contour(mg, &ng);
+	if ((st = rx_sheet_correspondences(ctx, sc, ns, gc, ng, (const double(*)[2])r.scene_pts,
+	                                   (const double(*)[2])r.garment_pts, r.n_corr, 424,
+	                                   &sr->corr)) != RX_OK ||
+	    (st = rx_fs_join(ctx, path, sizeof(path), sub, "retextured.png")) != RX_OK ||
+	    (st = rx_png_write(ctx, path, &sr->result)) != RX_OK ||
+	    (st = rx_eval_landmarks(ctx, &r.mapping, &sr->syn.garment, &sr->syn.truth, 20, &lm)) !=
+	            RX_OK)
+		goto out;
+	printf("  %-10s %u vertices, %zu correspondences, %s render (%s shading) in %.0f ms -> %s\n",
+	       rx_garment_type_name(type), m->n_vertices, r.n_corr, rx_render_name(rd),
+	       info.shading == RX_RENDER_SHADE_IR ? "IR" : "Lambert", rx_now_ms() - t0, path);
+	printf("  %-10s landmark error against the ground truth: mean %.1f px over %zu landmarks\n",
+	       "", lm.mean_px, lm.n);
+out:
+	free(uv);
+	rx_render_destroy(rd);
+	rx_map_result_free(&r);
+	rx_map_garment_destroy(mg);
+	rx_map_scene_destroy(ms);
+	return st;
 }
 
 int rx_cmd_demo(struct rx_ctx *ctx, int argc, char **argv)
 {
 	static const enum rx_garment_type types[2] = {RX_GARMENT_TSHIRT, RX_GARMENT_LONGSLEEVE};
-	struct rx_synth_out out[2];
-	struct rx_image pics[2][2], sheet;
+	struct scene_run sr[2];
+	struct rx_image sheet = {0};
 	const struct rx_image *cells[8];
 	const char *dir = "out/demo";
+	enum rx_impl render_impl = RX_IMPL_VULKAN;
+	struct rx_vk *vk;
 	char path[4096];
 	enum rx_status st = RX_OK;
 
-	memset(out, 0, sizeof(out));
-	memset(pics, 0, sizeof(pics));
-	memset(&sheet, 0, sizeof(sheet));
+	memset(sr, 0, sizeof(sr));
 	for (int i = 1; i < argc; i++) {
 		if ((!strcmp(argv[i], "-o") || !strcmp(argv[i], "--output")) && i + 1 < argc)
 			dir = argv[++i];
+		else if (!strcmp(argv[i], "--render") && i + 1 < argc && !strcmp(argv[i + 1], "cpu") &&
+		         ++i)
+			render_impl = RX_IMPL_CPU;
+		else if (!strcmp(argv[i], "--render") && i + 1 < argc &&
+		         !strcmp(argv[i + 1], "vulkan") && ++i)
+			render_impl = RX_IMPL_VULKAN;
 		else
 			return rx_cli_usage_error("demo", "unexpected '%s'", argv[i]);
 	}
+	if (render_impl == RX_IMPL_VULKAN && rx_vk_get(ctx, &vk) != RX_OK) {
+		printf("retex demo: no Vulkan device (%s): rendering on the CPU\n", rx_ctx_errmsg(ctx));
+		rx_ctx_clear_error(ctx);
+		render_impl = RX_IMPL_CPU;
+	}
 	printf("retex demo\n");
-	report_devices(ctx);
 	for (int t = 0; t < 2 && st == RX_OK; t++) {
-		struct rx_synth_params p;
-		char sub[4096];
-		rx_synth_defaults(&p, types[t], (uint64_t)(t + 1));
-		st = rx_synth_generate(ctx, &p, &out[t]);
-		if (st == RX_OK)
-			st = rx_fs_join(ctx, sub, sizeof(sub), dir, rx_garment_type_name(types[t]));
-		if (st == RX_OK)
-			st = rx_synth_write(ctx, sub, &out[t]);
-		if (st == RX_OK)
-			st = rx_sheet_uv(ctx, &out[t].truth.uv, out[t].garment.image.width,
-			                 out[t].garment.image.height, &pics[t][0]);
-		if (st == RX_OK)
-			st = rx_sheet_depth(ctx, &out[t].scene.depth, 1000, 4000, &pics[t][1]);
-		if (st == RX_OK)
-			printf("  synth: %s scene -> %s/{scene,garment,truth}\n",
-			       rx_garment_type_name(types[t]), sub);
-		cells[4 * t + 0] = &out[t].scene.color;
-		cells[4 * t + 1] = &out[t].garment.image;
-		cells[4 * t + 2] = &pics[t][0];
-		cells[4 * t + 3] = &pics[t][1];
+		st = one(ctx, types[t], (uint64_t)(t + 1), dir, render_impl, &sr[t]);
+		cells[4 * t + 0] = &sr[t].syn.scene.color;
+		cells[4 * t + 1] = &sr[t].syn.garment.image;
+		cells[4 * t + 2] = &sr[t].corr;
+		cells[4 * t + 3] = &sr[t].result;
 	}
 	if (st == RX_OK)
 		st = rx_sheet_compose(ctx, cells, 2, 4, 424, &sheet);
@@ -96,17 +154,12 @@ int rx_cmd_demo(struct rx_ctx *ctx, int argc, char **argv)
 		st = rx_fs_join(ctx, path, sizeof(path), dir, "sheet.png");
 	if (st == RX_OK)
 		st = rx_png_write(ctx, path, &sheet);
-	if (st == RX_OK) {
-		printf("  not built yet, so not run:\n");
-		for (size_t i = 0; i < sizeof(missing) / sizeof(missing[0]); i++)
-			printf("    %-14s %s\n", missing[i][0], missing[i][1]);
-		printf("  sheet (colour | flat garment | ground-truth mapping | depth): %s\n",
-		       path);
-	}
+	if (st == RX_OK)
+		printf("  sheet (original | flat garment | correspondences | retextured): %s\n", path);
 	for (int t = 0; t < 2; t++) {
-		rx_synth_free(&out[t]);
-		rx_image_free(&pics[t][0]);
-		rx_image_free(&pics[t][1]);
+		rx_synth_free(&sr[t].syn);
+		rx_image_free(&sr[t].corr);
+		rx_image_free(&sr[t].result);
 	}
 	rx_image_free(&sheet);
 	return st == RX_OK ? 0 : rx_cli_fail(ctx, st);

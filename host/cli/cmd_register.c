@@ -6,12 +6,12 @@
 #include <string.h>
 
 #include "cli/cli.h"
+#include "render/sheet.h"
 #include "core/fs.h"
 #include "io/imageio.h"
 #include "register/register.h"
 
 #define PIC    640 /* the picture's side */
-#define MARGIN 40
 
 void rx_usage_register(void)
 {
@@ -34,73 +34,16 @@ void rx_usage_register(void)
 	       "  --isotropic          normalise with one scale per contour, not x and y apart\n");
 }
 
-static void put(struct rx_image *img, int x, int y, const uint8_t rgb[3])
-{
-	if (x < 0 || y < 0 || x >= img->width || y >= img->height)
-		return;
-	memcpy(rx_image_u8(img, x, y), rgb, 3);
-}
-
-static void line(struct rx_image *img, const double a[2], const double b[2], const uint8_t rgb[3])
-{
-	int steps = (int)ceil(fmax(fabs(b[0] - a[0]), fabs(b[1] - a[1]))) + 1;
-
-	for (int i = 0; i <= steps; i++) {
-		double u = (double)i / steps;
-		put(img, (int)lround(a[0] + u * (b[0] - a[0])),
-		    (int)lround(a[1] + u * (b[1] - a[1])), rgb);
-	}
-}
-
-/* Points of a contour in picture pixels: its own bounding box to the frame. */
-static void to_pic(const double (*p)[2], size_t n, const double (*box)[2], size_t nbox,
-                   double (*out)[2])
-{
-	double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
-
-	for (size_t i = 0; i < nbox; i++)
-		for (int a = 0; a < 2; a++) {
-			lo[a] = fmin(lo[a], box[i][a]);
-			hi[a] = fmax(hi[a], box[i][a]);
-		}
-	for (size_t i = 0; i < n; i++)
-		for (int a = 0; a < 2; a++)
-			out[i][a] = MARGIN + (p[i][a] - lo[a]) / fmax(hi[a] - lo[a], 1e-12) *
-			                             (PIC - 2 * MARGIN);
-}
-
 static enum rx_status picture(struct rx_ctx *ctx, const char *path, const double (*scene)[2],
                               size_t ns, const double (*garment)[2], size_t ng,
                               const double (*sp)[2], const double (*gp)[2], size_t k)
 {
-	static const uint8_t red[3] = {220, 30, 30}, blue[3] = {30, 60, 220},
-	                     grey[3] = {90, 160, 90};
-	double(*a)[2] = rx_alloc_array(ns + ng + 2 * k, sizeof(*a)), (*b)[2], (*c)[2], (*d)[2];
 	struct rx_image img = {0};
-	enum rx_status st;
+	enum rx_status st = rx_sheet_correspondences(ctx, scene, ns, garment, ng, sp, gp, k, PIC, &img);
 
-	if (!a)
-		return rx_error(ctx, RX_ERR_NOMEM, "register: out of memory");
-	b = a + ns;
-	c = b + ng;
-	d = c + k;
-	if ((st = rx_image_alloc(ctx, &img, PIC, PIC, 3, RX_PIX_U8)) != RX_OK)
-		goto done;
-	memset(img.data, 255, rx_image_bytes(&img));
-	to_pic(scene, ns, scene, ns, a);
-	to_pic(garment, ng, garment, ng, b);
-	to_pic(sp, k, scene, ns, c);
-	to_pic(gp, k, garment, ng, d);
-	for (size_t j = 0; j < k; j++)
-		line(&img, c[j], d[j], grey);
-	for (size_t i = 0; i < ns; i++)
-		line(&img, a[i], a[(i + 1) % ns], red);
-	for (size_t i = 0; i < ng; i++)
-		line(&img, b[i], b[(i + 1) % ng], blue);
-	st = rx_png_write(ctx, path, &img);
-done:
+	if (st == RX_OK)
+		st = rx_png_write(ctx, path, &img);
 	rx_image_free(&img);
-	free(a);
 	return st;
 }
 

@@ -1,4 +1,5 @@
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "render/sheet.h"
@@ -130,4 +131,76 @@ enum rx_status rx_sheet_uv(struct rx_ctx *ctx, const struct rx_image *uv, int gw
 			}
 		}
 	return RX_OK;
+}
+
+/* ---- the paper's Figure 2: both contours and lines between partners ---- */
+
+static void put(struct rx_image *img, int x, int y, const uint8_t rgb[3])
+{
+	if (x < 0 || y < 0 || x >= img->width || y >= img->height)
+		return;
+	memcpy(rx_image_u8(img, x, y), rgb, 3);
+}
+
+static void line(struct rx_image *img, const double a[2], const double b[2], const uint8_t rgb[3])
+{
+	int steps = (int)ceil(fmax(fabs(b[0] - a[0]), fabs(b[1] - a[1]))) + 1;
+
+	for (int i = 0; i <= steps; i++) {
+		double u = (double)i / steps;
+		put(img, (int)lround(a[0] + u * (b[0] - a[0])),
+		    (int)lround(a[1] + u * (b[1] - a[1])), rgb);
+	}
+}
+
+/* Points of a contour in picture pixels: its own bounding box to the frame. */
+static void to_pic(const double (*p)[2], size_t n, const double (*box)[2], size_t nbox,
+                   int side, double (*out)[2])
+{
+	double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+
+	for (size_t i = 0; i < nbox; i++)
+		for (int a = 0; a < 2; a++) {
+			lo[a] = fmin(lo[a], box[i][a]);
+			hi[a] = fmax(hi[a], box[i][a]);
+		}
+	for (size_t i = 0; i < n; i++)
+		for (int a = 0; a < 2; a++)
+			out[i][a] = side / 16.0 + (p[i][a] - lo[a]) / fmax(hi[a] - lo[a], 1e-12) *
+			                             (side - side / 8.0);
+}
+
+enum rx_status rx_sheet_correspondences(struct rx_ctx *ctx, const double (*scene)[2], size_t ns,
+                                        const double (*garment)[2], size_t ng,
+                                        const double (*sp)[2], const double (*gp)[2], size_t k,
+                                        int side, struct rx_image *out)
+{
+	static const uint8_t red[3] = {220, 30, 30}, blue[3] = {30, 60, 220},
+	                     grey[3] = {90, 160, 90};
+	double(*a)[2] = rx_alloc_array(ns + ng + 2 * k, sizeof(*a)), (*b)[2], (*c)[2], (*d)[2];
+	enum rx_status st;
+
+	memset(out, 0, sizeof(*out));
+	if (!a)
+		return rx_error(ctx, RX_ERR_NOMEM, "sheet: out of memory");
+	b = a + ns;
+	c = b + ng;
+	d = c + k;
+	if ((st = rx_image_alloc(ctx, out, side, side, 3, RX_PIX_U8)) != RX_OK)
+		goto done;
+	memset(out->data, 255, rx_image_bytes(out));
+	/* Each contour fills the frame by its own bounding box, as in the paper. */
+	to_pic(scene, ns, scene, ns, side, a);
+	to_pic(garment, ng, garment, ng, side, b);
+	to_pic(sp, k, scene, ns, side, c);
+	to_pic(gp, k, garment, ng, side, d);
+	for (size_t j = 0; j < k; j++)
+		line(out, c[j], d[j], grey);
+	for (size_t i = 0; i < ns; i++)
+		line(out, a[i], a[(i + 1) % ns], red);
+	for (size_t i = 0; i < ng; i++)
+		line(out, b[i], b[(i + 1) % ng], blue);
+done:
+	free(a);
+	return st;
 }

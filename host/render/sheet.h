@@ -20,4 +20,13 @@ enum rx_status rx_sheet_depth(struct rx_ctx *ctx, const struct rx_image *depth, 
 enum rx_status rx_sheet_uv(struct rx_ctx *ctx, const struct rx_image *uv, int gw, int gh,
                            struct rx_image *out);
 
+/* The paper's Figure 2: the scene contour (red) and the flat contour (blue),
+ * each scaled to a side x side picture by its own bounding box, and a line
+ * from each of the k scene points sp to its partner gp. *out RGB U8,
+ * allocated. */
+enum rx_status rx_sheet_correspondences(struct rx_ctx *ctx, const double (*scene)[2], size_t ns,
+                                        const double (*garment)[2], size_t ng,
+                                        const double (*sp)[2], const double (*gp)[2], size_t k,
+                                        int side, struct rx_image *out);
+
 #endif

@@ -1,0 +1,85 @@
+/*
+ * The mapping of a worn garment onto a flat garment photo: for every vertex
+ * of the scene's garment mesh (and so every garment pixel), the photo pixel
+ * it shows. The method of the paper (sections 3.2-3.3): masks and outer
+ * contours (segment), contour registration (register), the depth mesh and
+ * geodesic fields from the contour points (mesh, geodesic), the thin-plate
+ * spline through the correspondences (tps).
+ *
+ * The work splits as it is reused: a scene's part (mask, contours, mesh,
+ * fields) is made once and serves every garment tried on it; a garment's
+ * part (mask, contour) once per garment; correspondences and the spline per
+ * pair. Every handle is owned by the caller and destroyed before the context.
+ */
+#ifndef RX_TPS_MAP_H
+#define RX_TPS_MAP_H
+
+#include "io/bundle.h"
+#include "mesh/mesh.h"
+#include "register/register.h"
+#include "tps/tps.h"
+
+enum rx_map_method {
+	RX_MAP_GEODESIC = 0, /* the paper: kernel of geodesic distances on the mesh */
+	RX_MAP_EUCLIDEAN,    /* the same spline with straight 3D distances */
+};
+const char *rx_map_method_name(enum rx_map_method m); /* "geodesic", "euclidean" */
+
+struct rx_map_opts {
+	enum rx_impl impl;     /* geodesic fields and spline: cpu (default) or opencl */
+	enum rx_impl reg_impl; /* registration: cpu (default) or opencl */
+	int reg_points;        /* contour points for registration (400, the paper) */
+	int inner_points;      /* contour points for the spline (120, the paper) */
+	double lambda_rel;     /* spline regulariser, relative (docs/tps.md) */
+	int use_given_mask;    /* 1: a mask.png in a bundle replaces GrabCut (1) */
+	int snap_radius;       /* contour pixel to mesh vertex, at most this far (8 px) */
+	struct rx_mesh_params mesh;
+	struct rx_register_opts reg;
+};
+void rx_map_defaults(struct rx_map_opts *o);
+
+struct rx_map_scene; /* opaque: mask, contours, mesh, geodesic table */
+enum rx_status rx_map_scene_create(struct rx_ctx *ctx, const struct rx_scene *s,
+                                   const struct rx_map_opts *o, struct rx_map_scene **out);
+void rx_map_scene_destroy(struct rx_map_scene *ms); /* NULL is fine */
+/* Borrowed views, valid while ms lives. */
+const struct rx_image *rx_map_scene_mask(const struct rx_map_scene *ms); /* U8, scene size */
+const struct rx_mesh *rx_map_scene_mesh(const struct rx_map_scene *ms);
+/* The contour used for registration (scene pixels), *n points. */
+const double (*rx_map_scene_contour(const struct rx_map_scene *ms, size_t *n))[2];
+/* Time spent, ms: [0] segmentation and contours, [1] mesh, [2] geodesic fields. */
+const double *rx_map_scene_times(const struct rx_map_scene *ms);
+
+struct rx_map_garment; /* opaque: mask and contours of a flat garment */
+enum rx_status rx_map_garment_create(struct rx_ctx *ctx, const struct rx_garment *g,
+                                     const struct rx_map_opts *o, struct rx_map_garment **out);
+void rx_map_garment_destroy(struct rx_map_garment *mg); /* NULL is fine */
+const struct rx_image *rx_map_garment_mask(const struct rx_map_garment *mg);
+const double (*rx_map_garment_contour(const struct rx_map_garment *mg, size_t *n))[2];
+
+struct rx_map_result {
+	/* Correspondences used by the spline: n scene contour points (scene
+	 * pixels) and their partners on the flat contour (photo pixels). */
+	size_t n_corr;
+	double (*scene_pts)[2], (*garment_pts)[2];
+	size_t n_vertices;
+	double *uv;              /* n_vertices × 2: photo pixel of each mesh vertex */
+	struct rx_image mapping; /* F32 × 3, scene size: photo x, y, 1 (0,0,0 elsewhere) */
+	struct rx_register_stats reg;
+	struct rx_tps_info tps;
+	double register_ms, tps_ms;
+};
+/* Registers the pair's contours and solves and evaluates the spline of
+ * method. *out is filled (free with rx_map_result_free); on error empty. */
+enum rx_status rx_map_pair(struct rx_ctx *ctx, struct rx_map_scene *ms,
+                           const struct rx_map_garment *mg, enum rx_map_method method,
+                           const struct rx_map_opts *o, struct rx_map_result *out);
+void rx_map_result_free(struct rx_map_result *r);
+
+/* The garment photo pulled through a mapping (bilinear, no shading) over the
+ * scene's colour: *out RGB U8, scene size, allocated. */
+enum rx_status rx_map_preview(struct rx_ctx *ctx, const struct rx_scene *s,
+                              const struct rx_image *photo, const struct rx_image *mapping,
+                              struct rx_image *out);
+
+#endif
