@@ -139,6 +139,16 @@ int main(void)
 		snprintf(p, sizeof(p), "%s/m/preview.png", tmp);
 		RXT_CHECK(stat(p, &sb) == 0, "preview.png written");
 	}
+	/* retex register on bundles segments them first. */
+	snprintf(args, sizeof(args),
+	         "register --scene '%s/s0/scene' --garment '%s/s0/garment' --segment -o '%s/r'", tmp,
+	         tmp, tmp);
+	RXT_CHECK(run(args) == 0, "register on bundles");
+	{
+		char p[4096];
+		snprintf(p, sizeof(p), "%s/r/correspondences.json", tmp);
+		RXT_CHECK(stat(p, &sb) == 0 && sb.st_size > 1000, "correspondences.json written");
+	}
 	snprintf(args, sizeof(args), "map --scene '%s/s0/scene' -o '%s/m2'", tmp, tmp);
 	RXT_CHECK(run(args) == 2, "map without --garment");
 	snprintf(args, sizeof(args),

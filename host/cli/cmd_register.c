@@ -10,12 +10,15 @@
 #include "core/fs.h"
 #include "io/imageio.h"
 #include "register/register.h"
+#include "segment/contour.h"
+#include "segment/segment.h"
 
 #define PIC    640 /* the picture's side */
 
 void rx_usage_register(void)
 {
-	printf("usage: retex register --scene-contour FILE --garment-contour FILE -o DIR "
+	printf("usage: retex register --scene DIR --garment DIR -o OUT [options]\n"
+	       "       retex register --scene-contour FILE --garment-contour FILE -o OUT "
 	       "[options]\n"
 	       "\n"
 	       "Registers the worn garment's outer contour (C_R) onto the flat garment's (C_F)\n"
@@ -25,13 +28,16 @@ void rx_usage_register(void)
 	       "DIR/correspondences.png (both contours normalised to one frame, red C_R, blue "
 	       "C_F,\n"
 	       "a line per pair). Contour files are contour.json as `retex segment` writes them:\n"
-	       "{\"points\": [[x, y], ...]}, a closed polygon in order.\n"
+	       "{\"points\": [[x, y], ...]}, a closed polygon in order. With --scene and\n"
+	       "--garment (bundles) the contours come from segmenting them (a bundle's\n"
+	       "mask.png is used where there is one, unless --segment).\n"
 	       "\n"
 	       "options:\n"
 	       "  --points K           scene contour points to match (120)\n"
 	       "  --reg-points N       points of each contour in the registration (400)\n"
 	       "  --impl cpu|opencl    where the Gaussian sums run (cpu)\n"
-	       "  --isotropic          normalise with one scale per contour, not x and y apart\n");
+	       "  --isotropic          normalise with one scale per contour, not x and y apart\n"
+	       "  --segment            run GrabCut even where a bundle has a mask.png\n");
 }
 
 static enum rx_status picture(struct rx_ctx *ctx, const char *path, const double (*scene)[2],
@@ -47,8 +53,46 @@ static enum rx_status picture(struct rx_ctx *ctx, const char *path, const double
 	return st;
 }
 
+/* The outer contour of a scene or garment bundle's garment, as a malloc'ed
+ * array (caller frees). */
+static enum rx_status bundle_contour(struct rx_ctx *ctx, const char *dir, int is_scene,
+                                     int use_given, double (**pts)[2], size_t *n)
+{
+	struct rx_scene s = {0};
+	struct rx_garment g = {0};
+	struct rx_segment_opts o;
+	struct rx_image mask = {0};
+	struct rx_segment_contour c = {0};
+	enum rx_status st;
+
+	rx_segment_defaults(&o);
+	o.use_given_mask = use_given;
+	if (is_scene)
+		st = rx_scene_read(ctx, dir, &s);
+	else
+		st = rx_garment_read(ctx, dir, &g);
+	if (st == RX_OK)
+		st = is_scene ? rx_segment_scene(ctx, &s, &o, &mask, NULL)
+		              : rx_segment_garment(ctx, &g, &o, &mask, NULL);
+	if (st == RX_OK)
+		st = rx_segment_contour(ctx, &mask, &c);
+	if (st == RX_OK) {
+		/* The contour's array is handed over as is. */
+		*pts = c.pts;
+		*n = c.n;
+		c.pts = NULL;
+	}
+	rx_segment_contour_free(&c);
+	rx_image_free(&mask);
+	rx_scene_free(&s);
+	rx_garment_free(&g);
+	return st;
+}
+
 int rx_cmd_register(struct rx_ctx *ctx, int argc, char **argv)
 {
+	const char *scene_dir = NULL, *garment_dir = NULL;
+	int use_given = 1;
 	const char *scene_path = NULL, *garment_path = NULL, *dir = NULL;
 	double(*scene)[2] = NULL, (*garment)[2] = NULL, (*sr)[2] = NULL, (*gr)[2] = NULL;
 	double(*pts)[2] = NULL, (*partners)[2] = NULL;
@@ -66,7 +110,14 @@ int rx_cmd_register(struct rx_ctx *ctx, int argc, char **argv)
 	for (int i = 1; i < argc; i++) {
 		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
 		int used = 1;
-		if (!strcmp(a, "--scene-contour") && v) {
+		if (!strcmp(a, "--scene") && v) {
+			scene_dir = scene_path = v;
+		} else if (!strcmp(a, "--garment") && v) {
+			garment_dir = garment_path = v;
+		} else if (!strcmp(a, "--segment")) {
+			use_given = 0;
+			used = 0;
+		} else if (!strcmp(a, "--scene-contour") && v) {
 			scene_path = v;
 		} else if (!strcmp(a, "--garment-contour") && v) {
 			garment_path = v;
@@ -96,8 +147,9 @@ int rx_cmd_register(struct rx_ctx *ctx, int argc, char **argv)
 		i += used;
 	}
 	if (!scene_path || !garment_path || !dir)
-		return rx_cli_usage_error("register",
-		                          "--scene-contour, --garment-contour and -o are required");
+		return rx_cli_usage_error("register", "a scene (--scene or --scene-contour), a garment "
+		                                      "(--garment or --garment-contour) and -o are "
+		                                      "required");
 	sr = rx_alloc_array((size_t)nreg, sizeof(*sr));
 	gr = rx_alloc_array((size_t)nreg, sizeof(*gr));
 	pts = rx_alloc_array((size_t)k, sizeof(*pts));
@@ -106,8 +158,12 @@ int rx_cmd_register(struct rx_ctx *ctx, int argc, char **argv)
 		st = rx_error(ctx, RX_ERR_NOMEM, "register: out of memory");
 		goto fail;
 	}
-	if ((st = rx_register_load_contour(ctx, scene_path, &scene, &ns)) != RX_OK ||
-	    (st = rx_register_load_contour(ctx, garment_path, &garment, &ng)) != RX_OK)
+	st = scene_dir ? bundle_contour(ctx, scene_dir, 1, use_given, &scene, &ns)
+	               : rx_register_load_contour(ctx, scene_path, &scene, &ns);
+	if (st == RX_OK)
+		st = garment_dir ? bundle_contour(ctx, garment_dir, 0, use_given, &garment, &ng)
+		                 : rx_register_load_contour(ctx, garment_path, &garment, &ng);
+	if (st != RX_OK)
 		goto fail;
 	/* The paper registers 400-point contours and matches 120 scene points. */
 	if ((st = rx_register_resample(ctx, (const double(*)[2])scene, ns, (size_t)nreg, sr)) ||
