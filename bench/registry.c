@@ -9,13 +9,14 @@ enum rx_status rx_bench_tps(struct rx_bench *b);
 enum rx_status rx_bench_render(struct rx_bench *b);
 
 const struct rx_bench_def rx_bench_defs[] = {
-	{"synth", "generate one scene (cases tshirt, longsleeve, pants)", rx_bench_synth},
-	{"segment", "GrabCut masks and contours (cases scene, scene-nojoints, garment, contour)",
-	 rx_bench_segment},
-	{"register", "contour registration, default schedule (case warp400)", rx_bench_register},
-	{"geodesic", "geodesic fields: accuracy, tshirt-120, mesh631k-1 (cpu-fmm, opencl)",
-	 rx_bench_geodesic},
-	{"tps", "solve + evaluate a spline, n 120, N 15000 (case tshirt-120)", rx_bench_tps},
-	{"render", "shade, raster and composite one 512x424 frame (case frame512)", rx_bench_render},
-	{0, 0, 0},
+        {"synth", "generate one scene (cases tshirt, longsleeve, pants)", rx_bench_synth},
+        {"segment", "GrabCut masks and contours (cases scene, scene-nojoints, garment, contour)",
+         rx_bench_segment},
+        {"register", "contour registration, default schedule (case warp400)", rx_bench_register},
+        {"geodesic", "geodesic fields: accuracy, tshirt-120, mesh631k-1 (cpu-fmm, opencl)",
+         rx_bench_geodesic},
+        {"tps", "solve + evaluate a spline, n 120, N 15000 (case tshirt-120)", rx_bench_tps},
+        {"render", "shade, raster and composite one 512x424 frame (case frame512)",
+         rx_bench_render},
+        {0, 0, 0},
 };

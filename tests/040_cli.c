@@ -124,8 +124,8 @@ int main(void)
 	RXT_CHECK(run("bench nosuch") == 2, "unknown bench");
 
 	/* retex map on a written scene: the two files, whole; usage errors. */
-	snprintf(args, sizeof(args), "map --scene '%s/s0/scene' --garment '%s/s0/garment' -o '%s/m'",
-	         tmp, tmp, tmp);
+	snprintf(args, sizeof(args),
+	         "map --scene '%s/s0/scene' --garment '%s/s0/garment' -o '%s/m'", tmp, tmp, tmp);
 	{
 		int rc = run(args);
 		err = slurp("err", NULL);
@@ -141,8 +141,8 @@ int main(void)
 	}
 	/* retex register on bundles segments them first. */
 	snprintf(args, sizeof(args),
-	         "register --scene '%s/s0/scene' --garment '%s/s0/garment' --segment -o '%s/r'", tmp,
-	         tmp, tmp);
+	         "register --scene '%s/s0/scene' --garment '%s/s0/garment' --segment -o '%s/r'",
+	         tmp, tmp, tmp);
 	RXT_CHECK(run(args) == 0, "register on bundles");
 	{
 		char p[4096];
@@ -152,11 +152,11 @@ int main(void)
 	snprintf(args, sizeof(args), "map --scene '%s/s0/scene' -o '%s/m2'", tmp, tmp);
 	RXT_CHECK(run(args) == 2, "map without --garment");
 	snprintf(args, sizeof(args),
-	         "map --scene '%s/s0/scene' --garment '%s/s0/garment' --method affine -o '%s/m2'", tmp,
-	         tmp, tmp);
-	RXT_CHECK(run(args) == 2, "map with an unknown method");
-	snprintf(args, sizeof(args), "map --scene '%s/nowhere' --garment '%s/s0/garment' -o '%s/m2'",
+	         "map --scene '%s/s0/scene' --garment '%s/s0/garment' --method affine -o '%s/m2'",
 	         tmp, tmp, tmp);
+	RXT_CHECK(run(args) == 2, "map with an unknown method");
+	snprintf(args, sizeof(args),
+	         "map --scene '%s/nowhere' --garment '%s/s0/garment' -o '%s/m2'", tmp, tmp, tmp);
 	RXT_CHECK(run(args) == 2, "map of a missing scene");
 	err = slurp("err", NULL);
 	RXT_CHECK(err && lines(err) == 1 && strstr(err, "nowhere"), "one line: %s", err ? err : "");

@@ -57,7 +57,8 @@ int main(void)
 			struct rx_synth_out so;
 			struct rx_segment_opts o;
 			struct rx_image sm = {0}, gm = {0};
-			struct rx_segment_contour sf = {0}, gf = {0}, s400 = {0}, g400 = {0}, s120 = {0};
+			struct rx_segment_contour sf = {0}, gf = {0}, s400 = {0}, g400 = {0},
+			                          s120 = {0};
 			struct rx_register *r = NULL;
 			double(*partners)[2] = NULL, len, sum = 0;
 			int n = 0;
@@ -77,26 +78,32 @@ int main(void)
 			partners = calloc(120, sizeof(*partners));
 			if (r && partners && s400.pts && g400.pts && s120.pts) {
 				RXT_OK(ctx, rx_register_run(r, (const double(*)[2])s400.pts, 400,
-				                            (const double(*)[2])g400.pts, 400, NULL, NULL));
-				RXT_OK(ctx, rx_register_correspond(r, (const double(*)[2])s120.pts, 120,
-				                                   (const double(*)[2])gf.pts, gf.n,
-				                                   partners, NULL));
+				                            (const double(*)[2])g400.pts, 400, NULL,
+				                            NULL));
+				RXT_OK(ctx, rx_register_correspond(r, (const double(*)[2])s120.pts,
+				                                   120, (const double(*)[2])gf.pts,
+				                                   gf.n, partners, NULL));
 				len = poly_length((const double(*)[2])gf.pts, gf.n);
 				for (int j = 0; j < 120; j++) {
 					double g[2], truth[2];
-					if (!truth_at(&so.truth.uv, s120.pts[j][0], s120.pts[j][1], g))
+					if (!truth_at(&so.truth.uv, s120.pts[j][0], s120.pts[j][1],
+					              g))
 						continue;
-					rx_register_closest_on_polyline((const double(*)[2])gf.pts, gf.n, g,
-					                                truth);
-					sum += hypot(partners[j][0] - truth[0], partners[j][1] - truth[1]);
+					rx_register_closest_on_polyline((const double(*)[2])gf.pts,
+					                                gf.n, g, truth);
+					sum += hypot(partners[j][0] - truth[0],
+					             partners[j][1] - truth[1]);
 					n++;
 				}
-				fprintf(stderr, "%s seed %d: %d partners against the truth, mean %.2f%% of "
-				                "the contour length\n",
-				        rx_garment_type_name(types[t]), seed, n, 100 * sum / n / len);
+				fprintf(stderr,
+				        "%s seed %d: %d partners against the truth, mean %.2f%% of "
+				        "the contour length\n",
+				        rx_garment_type_name(types[t]), seed, n,
+				        100 * sum / n / len);
 				RXT_CHECK(n >= 100, "%d partners with a truth", n);
 				RXT_CHECK(sum / n <= 0.02 * len, "%s seed %d: mean %.2f%% > 2%%",
-				          rx_garment_type_name(types[t]), seed, 100 * sum / n / len);
+				          rx_garment_type_name(types[t]), seed,
+				          100 * sum / n / len);
 			}
 			free(partners);
 			rx_register_destroy(r);

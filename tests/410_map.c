@@ -51,31 +51,36 @@ int main(void)
 				struct rx_eval_landmarks lm;
 				double dense, inside;
 				size_t nd;
-				RXT_OK(ctx, rx_map_pair(ctx, ms, mg, (enum rx_map_method)m, &o, &r));
+				RXT_OK(ctx,
+				       rx_map_pair(ctx, ms, mg, (enum rx_map_method)m, &o, &r));
 				if (!r.uv)
 					continue;
-				RXT_OK(ctx, rx_eval_landmarks(ctx, &r.mapping, &so.garment, &so.truth, 20,
-				                              &lm));
+				RXT_OK(ctx, rx_eval_landmarks(ctx, &r.mapping, &so.garment,
+				                              &so.truth, 20, &lm));
 				RXT_OK(ctx, rx_eval_dense(ctx, &r.mapping, &so.truth, &dense, &nd));
 				inside = rx_eval_inside(&r.mapping, rx_map_garment_mask(mg));
 				fprintf(stderr,
-				        "%s seed %d %s: landmarks %zu mean %.2f px, dense %.2f px, inside "
+				        "%s seed %d %s: landmarks %zu mean %.2f px, dense %.2f px, "
+				        "inside "
 				        "%.4f, cond %.3g, reg %.0f ms (cost %.3g), tps %.0f ms\n",
 				        rx_garment_type_name(types[t]), seed,
-				        rx_map_method_name((enum rx_map_method)m), lm.n, lm.mean_px, dense,
-				        inside, r.tps.cond, r.register_ms, r.reg.final_cost, r.tps_ms);
+				        rx_map_method_name((enum rx_map_method)m), lm.n, lm.mean_px,
+				        dense, inside, r.tps.cond, r.register_ms, r.reg.final_cost,
+				        r.tps_ms);
 				RXT_CHECK(inside >= 0.70, "inside the flat garment: %.4f", inside);
-				RXT_CHECK(lm.n >= 10 && lm.mean_px < 16, "landmarks: %zu, mean %.2f px",
-				          lm.n, lm.mean_px);
+				RXT_CHECK(lm.n >= 10 && lm.mean_px < 16,
+				          "landmarks: %zu, mean %.2f px", lm.n, lm.mean_px);
 				RXT_CHECK((double)nd >= 0.9 * (double)truth_px && dense < 70,
-				          "dense error %.2f px over %zu of %zu garment pixels", dense, nd,
-				          truth_px);
+				          "dense error %.2f px over %zu of %zu garment pixels",
+				          dense, nd, truth_px);
 				lm_sum[m] += lm.mean_px;
 				dense_sum[m] += dense;
 				rx_map_result_free(&r);
 			}
 			count++;
-			fprintf(stderr, "  scene: segment %.0f ms, mesh %.0f ms (%u vertices), geodesic %.0f ms\n",
+			fprintf(stderr,
+			        "  scene: segment %.0f ms, mesh %.0f ms (%u vertices), geodesic "
+			        "%.0f ms\n",
 			        rx_map_scene_times(ms)[0], rx_map_scene_times(ms)[1],
 			        rx_map_scene_mesh(ms)->n_vertices, rx_map_scene_times(ms)[2]);
 			rx_map_scene_destroy(ms);
@@ -83,9 +88,11 @@ int main(void)
 			rx_synth_free(&so);
 		}
 		if (count)
-			fprintf(stderr, "%s over %d scenes: landmark mean geodesic %.2f, euclidean %.2f px; dense %.2f / %.2f px\n",
-			        rx_garment_type_name(types[t]), count, lm_sum[0] / count, lm_sum[1] / count,
-			        dense_sum[0] / count, dense_sum[1] / count);
+			fprintf(stderr,
+			        "%s over %d scenes: landmark mean geodesic %.2f, euclidean %.2f "
+			        "px; dense %.2f / %.2f px\n",
+			        rx_garment_type_name(types[t]), count, lm_sum[0] / count,
+			        lm_sum[1] / count, dense_sum[0] / count, dense_sum[1] / count);
 	}
 	rx_ctx_destroy(ctx);
 	return rxt_done();

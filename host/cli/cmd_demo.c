@@ -96,7 +96,8 @@ static enum rx_status one(struct rx_ctx *ctx, enum rx_garment_type type, uint64_
 	    (st = rx_eval_landmarks(ctx, &r.mapping, &sr->syn.garment, &sr->syn.truth, 20, &lm)) !=
 	            RX_OK)
 		goto out;
-	printf("  %-10s %u vertices, %zu correspondences, %s render (%s shading) in %.0f ms -> %s\n",
+	printf("  %-10s %u vertices, %zu correspondences, %s render (%s shading) in %.0f ms -> "
+	       "%s\n",
 	       rx_garment_type_name(type), m->n_vertices, r.n_corr, rx_render_name(rd),
 	       info.shading == RX_RENDER_SHADE_IR ? "IR" : "Lambert", rx_now_ms() - t0, path);
 	printf("  %-10s landmark error against the ground truth: mean %.1f px over %zu landmarks\n",
@@ -126,8 +127,8 @@ int rx_cmd_demo(struct rx_ctx *ctx, int argc, char **argv)
 	for (int i = 1; i < argc; i++) {
 		if ((!strcmp(argv[i], "-o") || !strcmp(argv[i], "--output")) && i + 1 < argc)
 			dir = argv[++i];
-		else if (!strcmp(argv[i], "--render") && i + 1 < argc && !strcmp(argv[i + 1], "cpu") &&
-		         ++i)
+		else if (!strcmp(argv[i], "--render") && i + 1 < argc &&
+		         !strcmp(argv[i + 1], "cpu") && ++i)
 			render_impl = RX_IMPL_CPU;
 		else if (!strcmp(argv[i], "--render") && i + 1 < argc &&
 		         !strcmp(argv[i + 1], "vulkan") && ++i)
@@ -136,7 +137,8 @@ int rx_cmd_demo(struct rx_ctx *ctx, int argc, char **argv)
 			return rx_cli_usage_error("demo", "unexpected '%s'", argv[i]);
 	}
 	if (render_impl == RX_IMPL_VULKAN && rx_vk_get(ctx, &vk) != RX_OK) {
-		printf("retex demo: no Vulkan device (%s): rendering on the CPU\n", rx_ctx_errmsg(ctx));
+		printf("retex demo: no Vulkan device (%s): rendering on the CPU\n",
+		       rx_ctx_errmsg(ctx));
 		rx_ctx_clear_error(ctx);
 		render_impl = RX_IMPL_CPU;
 	}
@@ -155,7 +157,8 @@ int rx_cmd_demo(struct rx_ctx *ctx, int argc, char **argv)
 	if (st == RX_OK)
 		st = rx_png_write(ctx, path, &sheet);
 	if (st == RX_OK)
-		printf("  sheet (original | flat garment | correspondences | retextured): %s\n", path);
+		printf("  sheet (original | flat garment | correspondences | retextured): %s\n",
+		       path);
 	for (int t = 0; t < 2; t++) {
 		rx_synth_free(&sr[t].syn);
 		rx_image_free(&sr[t].corr);

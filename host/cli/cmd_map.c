@@ -18,7 +18,8 @@ void rx_usage_map(void)
 	       "\n"
 	       "options:\n"
 	       "  --method geodesic|euclidean  the spline's distance (geodesic, the paper)\n"
-	       "  --lambda X                   regulariser, relative to the kernel (1; docs/tps.md)\n"
+	       "  --lambda X                   regulariser, relative to the kernel (1; "
+	       "docs/tps.md)\n"
 	       "  --device cpu|opencl          geodesic fields and spline (cpu)\n"
 	       "  --segment                    run GrabCut even where a bundle has a mask.png\n");
 }
@@ -84,7 +85,8 @@ int rx_cmd_map(struct rx_ctx *ctx, int argc, char **argv)
 	    (st = rx_png_write(ctx, path, &preview)) != RX_OK ||
 	    (st = rx_fs_stage_commit(ctx, &stage)) != RX_OK)
 		goto out;
-	printf("retex map: %s, %zu correspondences, %zu vertices, condition %.3g -> %s/{mapping.pfm,"
+	printf("retex map: %s, %zu correspondences, %zu vertices, condition %.3g -> "
+	       "%s/{mapping.pfm,"
 	       "preview.png}\n",
 	       rx_map_method_name(method), r.n_corr, r.n_vertices, r.tps.cond, out_dir);
 out:

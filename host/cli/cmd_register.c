@@ -13,7 +13,7 @@
 #include "segment/contour.h"
 #include "segment/segment.h"
 
-#define PIC    640 /* the picture's side */
+#define PIC 640 /* the picture's side */
 
 void rx_usage_register(void)
 {
@@ -45,7 +45,8 @@ static enum rx_status picture(struct rx_ctx *ctx, const char *path, const double
                               const double (*sp)[2], const double (*gp)[2], size_t k)
 {
 	struct rx_image img = {0};
-	enum rx_status st = rx_sheet_correspondences(ctx, scene, ns, garment, ng, sp, gp, k, PIC, &img);
+	enum rx_status st =
+	        rx_sheet_correspondences(ctx, scene, ns, garment, ng, sp, gp, k, PIC, &img);
 
 	if (st == RX_OK)
 		st = rx_png_write(ctx, path, &img);
@@ -147,9 +148,10 @@ int rx_cmd_register(struct rx_ctx *ctx, int argc, char **argv)
 		i += used;
 	}
 	if (!scene_path || !garment_path || !dir)
-		return rx_cli_usage_error("register", "a scene (--scene or --scene-contour), a garment "
-		                                      "(--garment or --garment-contour) and -o are "
-		                                      "required");
+		return rx_cli_usage_error("register",
+		                          "a scene (--scene or --scene-contour), a garment "
+		                          "(--garment or --garment-contour) and -o are "
+		                          "required");
 	sr = rx_alloc_array((size_t)nreg, sizeof(*sr));
 	gr = rx_alloc_array((size_t)nreg, sizeof(*gr));
 	pts = rx_alloc_array((size_t)k, sizeof(*pts));

@@ -7,38 +7,40 @@
 #include "cli/cli.h"
 
 static const struct rx_cli_cmd commands[] = {
-	{"demo", "generate scenes, retexture them, write a picture sheet", rx_cmd_demo,
-	 rx_usage_demo},
-	{"synth", "write a synthetic scene, garment and ground truth", rx_cmd_synth,
-	 rx_usage_synth},
-	{"capture", "read an RGB-D frame (.oni recording or OpenNI2 camera) as a scene",
-	 rx_cmd_capture, rx_usage_capture},
-	{"segment", "garment mask and outer contour of a scene or garment bundle", rx_cmd_segment,
-	 rx_usage_segment},
-	{"register", "match two contours, write the correspondences", rx_cmd_register,
-	 rx_usage_register},
-	{"geodesic", "geodesic distances on a PLY or OBJ mesh", rx_cmd_geodesic, rx_usage_geodesic},
-	{"map", "the photo pixel every garment pixel of a scene shows (thin-plate spline)",
-	 rx_cmd_map, rx_usage_map},
-	{"render", "texture, shade and composite a scene's garment", rx_cmd_render,
-	 rx_usage_render},
-	{"bench", "benchmark a stage, print numbers (JSON with --json)", rx_cmd_bench,
-	 rx_usage_bench},
-	{"devices", "list the OpenCL and Vulkan devices and check each one", rx_cmd_devices,
-	 rx_usage_devices},
+        {"demo", "generate scenes, retexture them, write a picture sheet", rx_cmd_demo,
+         rx_usage_demo},
+        {"synth", "write a synthetic scene, garment and ground truth", rx_cmd_synth,
+         rx_usage_synth},
+        {"capture", "read an RGB-D frame (.oni recording or OpenNI2 camera) as a scene",
+         rx_cmd_capture, rx_usage_capture},
+        {"segment", "garment mask and outer contour of a scene or garment bundle", rx_cmd_segment,
+         rx_usage_segment},
+        {"register", "match two contours, write the correspondences", rx_cmd_register,
+         rx_usage_register},
+        {"geodesic", "geodesic distances on a PLY or OBJ mesh", rx_cmd_geodesic, rx_usage_geodesic},
+        {"map", "the photo pixel every garment pixel of a scene shows (thin-plate spline)",
+         rx_cmd_map, rx_usage_map},
+        {"render", "texture, shade and composite a scene's garment", rx_cmd_render,
+         rx_usage_render},
+        {"bench", "benchmark a stage, print numbers (JSON with --json)", rx_cmd_bench,
+         rx_usage_bench},
+        {"devices", "list the OpenCL and Vulkan devices and check each one", rx_cmd_devices,
+         rx_usage_devices},
 };
 #define N_COMMANDS (sizeof(commands) / sizeof(commands[0]))
 
 static void usage(FILE *f)
 {
 	fprintf(f, "usage: retex COMMAND [options]   (retex COMMAND --help for its options)\n\n"
-		   "commands:\n");
+	           "commands:\n");
 	for (size_t i = 0; i < N_COMMANDS; i++)
 		fprintf(f, "  %-9s %s\n", commands[i].name, commands[i].summary);
 	fprintf(f, "\nenvironment:\n"
-		   "  RETEX_CL_DEVICE  OpenCL device: index (as 'retex devices' lists) or name substring\n"
-		   "  RETEX_VK_DEVICE  Vulkan device: index or name substring\n"
-		   "\nexit codes: 0 success, 1 failure, 2 bad usage or bad input, 3 no usable device\n");
+	           "  RETEX_CL_DEVICE  OpenCL device: index (as 'retex devices' lists) or name "
+	           "substring\n"
+	           "  RETEX_VK_DEVICE  Vulkan device: index or name substring\n"
+	           "\nexit codes: 0 success, 1 failure, 2 bad usage or bad input, 3 no usable "
+	           "device\n");
 }
 
 int rx_cli_usage_error(const char *cmd, const char *fmt, ...)
@@ -67,14 +69,11 @@ int rx_cli_fail(struct rx_ctx *ctx, enum rx_status st)
 	case RX_ERR_IO:
 	case RX_ERR_FORMAT:
 	case RX_ERR_LIMIT:
-	case RX_ERR_UNSUPPORTED:
-		return 2;
+	case RX_ERR_UNSUPPORTED: return 2;
 	case RX_ERR_NO_DEVICE:
 	case RX_ERR_OPENCL:
-	case RX_ERR_VULKAN:
-		return 3;
-	default:
-		return 1;
+	case RX_ERR_VULKAN: return 3;
+	default: return 1;
 	}
 }
 

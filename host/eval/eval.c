@@ -7,8 +7,9 @@ static enum rx_status check(struct rx_ctx *ctx, const struct rx_image *m, const 
 {
 	if (m->channels != 3 || m->type != RX_PIX_F32 || m->width != t->uv.width ||
 	    m->height != t->uv.height)
-		return rx_error(ctx, RX_ERR_INVALID_ARG, "eval: mapping %dx%d does not match truth %dx%d",
-		                m->width, m->height, t->uv.width, t->uv.height);
+		return rx_error(ctx, RX_ERR_INVALID_ARG,
+		                "eval: mapping %dx%d does not match truth %dx%d", m->width,
+		                m->height, t->uv.width, t->uv.height);
 	return RX_OK;
 }
 
@@ -69,7 +70,8 @@ enum rx_status rx_eval_dense(struct rx_ctx *ctx, const struct rx_image *mapping,
 		return st;
 	for (int y = 0; y < mapping->height; y++)
 		for (int x = 0; x < mapping->width; x++) {
-			const float *p = rx_image_f32(mapping, x, y), *q = rx_image_f32(&t->uv, x, y);
+			const float *p = rx_image_f32(mapping, x, y),
+			            *q = rx_image_f32(&t->uv, x, y);
 			if (p[2] != 1.0f || q[2] != 1.0f)
 				continue;
 			sum += hypot(p[0] - q[0], p[1] - q[1]);

@@ -9,9 +9,9 @@
 #include "io/bundle.h"
 
 struct rx_eval_landmarks {
-	size_t n;          /* landmarks visible in the truth and reached by the mapping */
-	double mean_px;    /* mean distance in scene pixels */
-	double mse_px2;    /* mean squared distance */
+	size_t n;       /* landmarks visible in the truth and reached by the mapping */
+	double mean_px; /* mean distance in scene pixels */
+	double mse_px2; /* mean squared distance */
 	double err[RX_LANDMARKS_MAX]; /* per landmark, NAN where not measured */
 };
 

@@ -154,8 +154,8 @@ static void line(struct rx_image *img, const double a[2], const double b[2], con
 }
 
 /* Points of a contour in picture pixels: its own bounding box to the frame. */
-static void to_pic(const double (*p)[2], size_t n, const double (*box)[2], size_t nbox,
-                   int side, double (*out)[2])
+static void to_pic(const double (*p)[2], size_t n, const double (*box)[2], size_t nbox, int side,
+                   double (*out)[2])
 {
 	double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
 
@@ -167,7 +167,7 @@ static void to_pic(const double (*p)[2], size_t n, const double (*box)[2], size_
 	for (size_t i = 0; i < n; i++)
 		for (int a = 0; a < 2; a++)
 			out[i][a] = side / 16.0 + (p[i][a] - lo[a]) / fmax(hi[a] - lo[a], 1e-12) *
-			                             (side - side / 8.0);
+			                                  (side - side / 8.0);
 }
 
 enum rx_status rx_sheet_correspondences(struct rx_ctx *ctx, const double (*scene)[2], size_t ns,

@@ -51,8 +51,8 @@ void rx_map_defaults(struct rx_map_opts *o)
 static enum rx_status check_opts(struct rx_ctx *ctx, const struct rx_map_opts *o)
 {
 	if (o->reg_points < RX_REGISTER_MIN_POINTS || o->reg_points > RX_REGISTER_MAX_POINTS ||
-	    o->inner_points < 8 || o->inner_points > RX_TPS_MAX_POINTS || !isfinite(o->lambda_rel) ||
-	    o->snap_radius < 0 || o->snap_radius > 64)
+	    o->inner_points < 8 || o->inner_points > RX_TPS_MAX_POINTS ||
+	    !isfinite(o->lambda_rel) || o->snap_radius < 0 || o->snap_radius > 64)
 		return rx_error(ctx, RX_ERR_INVALID_ARG,
 		                "map: points %d/%d, lambda %g or snap radius %d out of range",
 		                o->reg_points, o->inner_points, o->lambda_rel, o->snap_radius);
@@ -83,16 +83,17 @@ static enum rx_status scene_mesh(struct rx_map_scene *ms, const struct rx_segmen
 		goto out;
 	}
 	for (size_t i = 0; i < inner->n; i++)
-		if (rx_mesh_pixel_to_vertex(ctx, all, inner->pts[i][0], inner->pts[i][1], radius, &v) ==
-		    RX_OK)
+		if (rx_mesh_pixel_to_vertex(ctx, all, inner->pts[i][0], inner->pts[i][1], radius,
+		                            &v) == RX_OK)
 			votes[label[v]]++;
 	for (uint32_t c = 1; c < nc; c++)
 		if (votes[c] > votes[best])
 			best = c;
 	if (!votes[best]) {
-		st = rx_error(ctx, RX_ERR_FORMAT,
-		              "map: no mesh vertex within %d px of the garment contour (no depth there?)",
-		              radius);
+		st = rx_error(
+		        ctx, RX_ERR_FORMAT,
+		        "map: no mesh vertex within %d px of the garment contour (no depth there?)",
+		        radius);
 		goto out;
 	}
 	for (v = 0; label[v] != best; v++)
@@ -108,8 +109,8 @@ static enum rx_status scene_mesh(struct rx_map_scene *ms, const struct rx_segmen
 	}
 	rx_ctx_clear_error(ctx);
 	for (size_t i = 0; i < inner->n; i++) {
-		if (rx_mesh_pixel_to_vertex(ctx, &ms->mesh, inner->pts[i][0], inner->pts[i][1], radius,
-		                            &v) != RX_OK ||
+		if (rx_mesh_pixel_to_vertex(ctx, &ms->mesh, inner->pts[i][0], inner->pts[i][1],
+		                            radius, &v) != RX_OK ||
 		    used[v])
 			continue;
 		used[v] = 1;
@@ -276,8 +277,8 @@ const struct rx_image *rx_map_garment_mask(const struct rx_map_garment *mg)
 
 /* The kernel's distance tables for method: borrowed from the geodesic table
  * or the straight distances, made once per scene. */
-static enum rx_status tables(struct rx_map_scene *ms, enum rx_map_method method,
-                             const float **nn, const float **nx)
+static enum rx_status tables(struct rx_map_scene *ms, enum rx_map_method method, const float **nn,
+                             const float **nx)
 {
 	size_t n = ms->n_src, nv = ms->mesh.n_vertices;
 	enum rx_status st;
@@ -334,8 +335,8 @@ enum rx_status rx_map_pair(struct rx_ctx *ctx, struct rx_map_scene *ms,
 	/* The scene contour (model) is warped onto the flat one (target). */
 	if ((st = rx_register_create(ctx, o->reg_impl, &reg)) != RX_OK ||
 	    (st = rx_register_run(reg, (const double(*)[2])ms->reg.pts, ms->reg.n,
-	                          (const double(*)[2])mg->reg.pts, mg->reg.n, &o->reg, &out->reg)) !=
-	            RX_OK ||
+	                          (const double(*)[2])mg->reg.pts, mg->reg.n, &o->reg,
+	                          &out->reg)) != RX_OK ||
 	    (st = rx_register_correspond(reg, (const double(*)[2])ms->src_px, ms->n_src,
 	                                 (const double(*)[2])mg->full.pts, mg->full.n,
 	                                 out->garment_pts, NULL)) != RX_OK)
@@ -385,7 +386,8 @@ enum rx_status rx_map_preview(struct rx_ctx *ctx, const struct rx_scene *s,
 
 	if (mapping->width != s->width || mapping->height != s->height || mapping->channels != 3 ||
 	    mapping->type != RX_PIX_F32 || photo->channels != 3 || photo->type != RX_PIX_U8)
-		return rx_error(ctx, RX_ERR_INVALID_ARG, "map preview: mapping or photo of wrong shape");
+		return rx_error(ctx, RX_ERR_INVALID_ARG,
+		                "map preview: mapping or photo of wrong shape");
 	if ((st = rx_image_alloc(ctx, out, s->width, s->height, 3, RX_PIX_U8)) != RX_OK)
 		return st;
 	memcpy(out->data, s->color.data, rx_image_bytes(out));
