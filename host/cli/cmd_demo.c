@@ -46,11 +46,8 @@ static enum rx_status one(struct rx_ctx *ctx, enum rx_garment_type type, uint64_
 	struct rx_render *rd = NULL;
 	struct rx_render_info info;
 	struct rx_render_params rp;
-	struct rx_render_mesh rm;
 	struct rx_eval_landmarks lm;
-	struct rx_scene view;
 	const struct rx_mesh *m;
-	float *uv = NULL;
 	char sub[2048], path[4096];
 	const double(*sc)[2], (*gc)[2];
 	size_t ns, ng;
@@ -70,21 +67,10 @@ static enum rx_status one(struct rx_ctx *ctx, enum rx_garment_type type, uint64_
 	    (st = rx_map_pair(ctx, ms, mg, RX_MAP_GEODESIC, &o, &r)) != RX_OK)
 		goto out;
 	m = rx_map_scene_mesh(ms);
-	uv = rx_alloc_array((size_t)m->n_vertices * 2, sizeof(float));
-	if (!uv) {
-		st = rx_error(ctx, RX_ERR_NOMEM, "demo: out of memory");
-		goto out;
-	}
-	for (size_t i = 0; i < (size_t)m->n_vertices * 2; i++)
-		uv[i] = (float)r.uv[i];
-	rm = (struct rx_render_mesh){m->n_vertices, m->xyz, uv, m->n_triangles, m->tri};
-	/* Render into the garment as segmented, not as the generator drew it. */
-	view = sr->syn.scene;
-	view.mask = *rx_map_scene_mask(ms);
 	rx_render_defaults(&rp);
 	if ((st = rx_render_create(ctx, render_impl, &rd)) != RX_OK ||
 	    (st = rx_render_set_garment(rd, &sr->syn.garment.image)) != RX_OK ||
-	    (st = rx_render_frame(rd, &view, &rm, &rp, &sr->result, NULL, &info)) != RX_OK)
+	    (st = rx_render_mapping(rd, &sr->syn.scene, ms, &r, &rp, &sr->result, &info)) != RX_OK)
 		goto out;
 	sc = rx_map_scene_contour(ms, &ns);
 	gc = rx_map_garment_contour(mg, &ng);
@@ -103,7 +89,6 @@ static enum rx_status one(struct rx_ctx *ctx, enum rx_garment_type type, uint64_
 	printf("  %-10s landmark error against the ground truth: mean %.1f px over %zu landmarks\n",
 	       "", lm.mean_px, lm.n);
 out:
-	free(uv);
 	rx_render_destroy(rd);
 	rx_map_result_free(&r);
 	rx_map_garment_destroy(mg);

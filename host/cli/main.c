@@ -9,6 +9,8 @@
 static const struct rx_cli_cmd commands[] = {
         {"demo", "generate scenes, retexture them, write a picture sheet", rx_cmd_demo,
          rx_usage_demo},
+        {"run", "retexture a scene's garment with one or more flat garments", rx_cmd_run,
+         rx_usage_run},
         {"synth", "write a synthetic scene, garment and ground truth", rx_cmd_synth,
          rx_usage_synth},
         {"capture", "read an RGB-D frame (.oni recording or OpenNI2 camera) as a scene",

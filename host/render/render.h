@@ -118,6 +118,17 @@ enum rx_status rx_render_frame(struct rx_render *r, const struct rx_scene *scene
                                struct rx_image *shade, struct rx_render_info *info);
 
 const char *rx_render_name(const struct rx_render *r); /* "cpu" or "vulkan" */
+
+/* Renders a mapping made by host/tps/map.h: the scene's kept garment mesh
+ * with the spline's photo coordinate at each vertex, into scene with the mask
+ * the mapping segmented (scene's own mask is not used). out as for
+ * rx_render_frame. */
+struct rx_map_scene;
+struct rx_map_result;
+enum rx_status rx_render_mapping(struct rx_render *r, const struct rx_scene *scene,
+                                 const struct rx_map_scene *ms, const struct rx_map_result *res,
+                                 const struct rx_render_params *params, struct rx_image *out,
+                                 struct rx_render_info *info);
 void rx_render_destroy(struct rx_render *r);           /* NULL is fine */
 
 /*

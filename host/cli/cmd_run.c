@@ -1,0 +1,311 @@
+/* retex run: the whole pipeline on a scene and one or more garments. The
+ * scene's work (segmentation, mesh, geodesic fields) is done once and serves
+ * every garment: the catalogue case of a try-on service. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cjson/cJSON.h>
+
+#include "cli/cli.h"
+#include "core/cl.h"
+#include "core/fs.h"
+#include "core/vk.h"
+#include "eval/eval.h"
+#include "io/imageio.h"
+#include "render/render.h"
+#include "render/sheet.h"
+#include "tps/map.h"
+
+#define MAX_GARMENTS 256
+
+void rx_usage_run(void)
+{
+	printf("usage: retex run --scene DIR --garment DIR [--garment DIR ...] -o OUT [options]\n"
+	       "\n"
+	       "Segments the scene and each garment, registers the contours, builds the depth\n"
+	       "mesh and its geodesic fields (once for all garments), solves the thin-plate\n"
+	       "spline, shades from IR and composites. Writes OUT/retextured.png,\n"
+	       "OUT/mapping.pfm and OUT/report.json (per-stage times, sizes, devices,\n"
+	       "parameters, warnings); with several garments OUT/report.json and one folder\n"
+	       "OUT/N-NAME per garment (N from 1, NAME the garment folder's name). Nothing is\n"
+	       "written unless every garment succeeds.\n"
+	       "\n"
+	       "options:\n"
+	       "  --method geodesic|euclidean  the spline's distance (geodesic, the paper)\n"
+	       "  --device cpu|opencl          geodesic fields and spline (cpu)\n"
+	       "  --render vulkan|cpu          renderer (vulkan; cpu with a warning if none)\n"
+	       "  --lambda X                   spline regulariser, relative (1; docs/tps.md)\n"
+	       "  --segment                    run GrabCut even where a bundle has a mask.png\n"
+	       "  --debug                      also write masks, correspondences.png, "
+	       "preview.png\n");
+}
+
+struct run_opts {
+	const char *scene_dir, *out_dir;
+	const char *garments[MAX_GARMENTS];
+	int n_garments, debug;
+	enum rx_map_method method;
+	enum rx_impl render;
+	struct rx_map_opts map;
+};
+
+static int parse(int argc, char **argv, struct run_opts *o)
+{
+	memset(o, 0, sizeof(*o));
+	o->render = RX_IMPL_VULKAN;
+	rx_map_defaults(&o->map);
+	for (int i = 1; i < argc; i++) {
+		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+		if (!strcmp(a, "--segment")) {
+			o->map.use_given_mask = 0;
+			continue;
+		}
+		if (!strcmp(a, "--debug")) {
+			o->debug = 1;
+			continue;
+		}
+		if (!v)
+			return rx_cli_usage_error("run", "%s needs a value", a);
+		i++;
+		if (!strcmp(a, "--scene"))
+			o->scene_dir = v;
+		else if (!strcmp(a, "--garment") && o->n_garments < MAX_GARMENTS)
+			o->garments[o->n_garments++] = v;
+		else if (!strcmp(a, "-o") || !strcmp(a, "--output"))
+			o->out_dir = v;
+		else if (!strcmp(a, "--method") && !strcmp(v, "geodesic"))
+			o->method = RX_MAP_GEODESIC;
+		else if (!strcmp(a, "--method") && !strcmp(v, "euclidean"))
+			o->method = RX_MAP_EUCLIDEAN;
+		else if (!strcmp(a, "--method") && (!strcmp(v, "cpd") || !strcmp(v, "nricp")))
+			return rx_cli_usage_error("run",
+			                          "--method %s: the baselines are not built yet "
+			                          "(issue 8)",
+			                          v);
+		else if (!strcmp(a, "--device") && !strcmp(v, "cpu"))
+			o->map.impl = RX_IMPL_CPU;
+		else if (!strcmp(a, "--device") && !strcmp(v, "opencl"))
+			o->map.impl = RX_IMPL_OPENCL;
+		else if (!strcmp(a, "--render") && !strcmp(v, "cpu"))
+			o->render = RX_IMPL_CPU;
+		else if (!strcmp(a, "--render") && !strcmp(v, "vulkan"))
+			o->render = RX_IMPL_VULKAN;
+		else if (!strcmp(a, "--lambda") && !rx_cli_parse_double(v, &o->map.lambda_rel))
+			;
+		else
+			return rx_cli_usage_error("run", "bad option or value: %s %s", a, v);
+	}
+	if (!o->scene_dir || !o->n_garments || !o->out_dir)
+		return rx_cli_usage_error("run",
+		                          "--scene, at least one --garment and -o are required");
+	return 0;
+}
+
+/* Where garment k's files go inside the staging folder. */
+static enum rx_status garment_dir(struct rx_ctx *ctx, const struct run_opts *o, int k,
+                                  const char *stage, char *out, size_t n)
+{
+	char name[512];
+	const char *base = strrchr(o->garments[k], '/');
+	size_t len;
+
+	if (o->n_garments == 1) {
+		snprintf(out, n, "%s", stage);
+		return RX_OK;
+	}
+	base = base && base[1] ? base + 1 : o->garments[k];
+	len = strcspn(base, "/");
+	snprintf(name, sizeof(name), "%d-%.*s", k + 1, (int)(len < 200 ? len : 200), base);
+	if (rx_fs_join(ctx, out, n, stage, name) != RX_OK)
+		return rx_ctx_errstatus(ctx);
+	return rx_fs_mkdir_p(ctx, out);
+}
+
+static enum rx_status write_png(struct rx_ctx *ctx, const char *dir, const char *name,
+                                const struct rx_image *img)
+{
+	char path[4096];
+	enum rx_status st = rx_fs_join(ctx, path, sizeof(path), dir, name);
+	return st == RX_OK ? rx_png_write(ctx, path, img) : st;
+}
+
+/* The debug pictures of one garment. */
+static enum rx_status debug_pictures(struct rx_ctx *ctx, const char *dir, const struct rx_scene *s,
+                                     const struct rx_garment *g, const struct rx_map_scene *ms,
+                                     const struct rx_map_garment *mg, const struct rx_map_result *r)
+{
+	struct rx_image corr = {0}, prev = {0};
+	const double(*sc)[2], (*gc)[2];
+	size_t ns, ng;
+	enum rx_status st;
+
+	sc = rx_map_scene_contour(ms, &ns);
+	gc = rx_map_garment_contour(mg, &ng);
+	if ((st = write_png(ctx, dir, "scene_mask.png", rx_map_scene_mask(ms))) == RX_OK &&
+	    (st = write_png(ctx, dir, "garment_mask.png", rx_map_garment_mask(mg))) == RX_OK &&
+	    (st = rx_sheet_correspondences(ctx, sc, ns, gc, ng, (const double(*)[2])r->scene_pts,
+	                                   (const double(*)[2])r->garment_pts, r->n_corr, 640,
+	                                   &corr)) == RX_OK &&
+	    (st = write_png(ctx, dir, "correspondences.png", &corr)) == RX_OK &&
+	    (st = rx_map_preview(ctx, s, &g->image, &r->mapping, &prev)) == RX_OK)
+		st = write_png(ctx, dir, "preview.png", &prev);
+	rx_image_free(&corr);
+	rx_image_free(&prev);
+	return st;
+}
+
+static void add_times(cJSON *o, const char *const *names, const double *ms, int n)
+{
+	cJSON *t = cJSON_AddObjectToObject(o, "stages_ms");
+	for (int i = 0; i < n; i++)
+		cJSON_AddNumberToObject(t, names[i], ms[i]);
+}
+
+int rx_cmd_run(struct rx_ctx *ctx, int argc, char **argv)
+{
+	static const char *const scene_stages[] = {"segment", "mesh", "geodesic"};
+	static const char *const pair_stages[] = {"segment_garment", "register", "tps", "render"};
+	struct run_opts o;
+	struct rx_scene s = {0};
+	struct rx_map_scene *ms = NULL;
+	struct rx_render *rd = NULL;
+	struct rx_render_params rp;
+	struct rx_fs_stage stage = {{0}, {0}};
+	cJSON *report = NULL, *garments, *warn;
+	char *text = NULL, dir[4096], path[4096];
+	enum rx_status st;
+	struct rx_vk *vk;
+	struct rx_cl *cl;
+	double t_all = rx_now_ms();
+	int rc;
+
+	if ((rc = parse(argc, argv, &o)) != 0)
+		return rc;
+	report = cJSON_CreateObject();
+	if (!report)
+		return rx_cli_fail(ctx, rx_error(ctx, RX_ERR_NOMEM, "run: out of memory"));
+	warn = cJSON_AddArrayToObject(report, "warnings");
+	if (o.render == RX_IMPL_VULKAN && rx_vk_get(ctx, &vk) != RX_OK) {
+		char w[1024];
+		snprintf(w, sizeof(w), "no Vulkan device (%s): rendered on the CPU",
+		         rx_ctx_errmsg(ctx));
+		cJSON_AddItemToArray(warn, cJSON_CreateString(w));
+		rx_ctx_clear_error(ctx);
+		o.render = RX_IMPL_CPU;
+	}
+	if ((st = rx_scene_read(ctx, o.scene_dir, &s)) != RX_OK ||
+	    (st = rx_map_scene_create(ctx, &s, &o.map, &ms)) != RX_OK ||
+	    (st = rx_render_create(ctx, o.render, &rd)) != RX_OK ||
+	    (st = rx_fs_stage_begin(ctx, o.out_dir, &stage)) != RX_OK)
+		goto out;
+	cJSON_AddStringToObject(report, "scene", o.scene_dir);
+	cJSON_AddNumberToObject(report, "width", s.width);
+	cJSON_AddNumberToObject(report, "height", s.height);
+	{
+		cJSON *d = cJSON_AddObjectToObject(report, "devices"), *p;
+		cJSON_AddStringToObject(d, "render", rx_render_name(rd));
+		if (o.map.impl == RX_IMPL_OPENCL && rx_cl_get(ctx, &cl) == RX_OK)
+			cJSON_AddStringToObject(d, "opencl", rx_cl_info(cl)->name);
+		else
+			cJSON_AddStringToObject(d, "compute", "cpu");
+		if (o.render == RX_IMPL_VULKAN && rx_vk_get(ctx, &vk) == RX_OK)
+			cJSON_AddStringToObject(d, "vulkan", rx_vk_info(vk)->name);
+		p = cJSON_AddObjectToObject(report, "params");
+		cJSON_AddStringToObject(p, "method", rx_map_method_name(o.method));
+		cJSON_AddNumberToObject(p, "lambda_rel", o.map.lambda_rel);
+		cJSON_AddNumberToObject(p, "reg_points", o.map.reg_points);
+		cJSON_AddNumberToObject(p, "inner_points", o.map.inner_points);
+		cJSON_AddBoolToObject(p, "use_given_mask", o.map.use_given_mask);
+		add_times(report, scene_stages, rx_map_scene_times(ms), 3);
+		cJSON_AddNumberToObject(report, "mesh_vertices", rx_map_scene_mesh(ms)->n_vertices);
+		cJSON_AddNumberToObject(report, "mesh_triangles",
+		                        rx_map_scene_mesh(ms)->n_triangles);
+	}
+	garments = cJSON_AddArrayToObject(report, "garments");
+	rx_render_defaults(&rp);
+	for (int k = 0; k < o.n_garments; k++) {
+		struct rx_garment g = {0};
+		struct rx_map_garment *mg = NULL;
+		struct rx_map_result r = {0};
+		struct rx_image out = {0};
+		struct rx_render_info info;
+		double ms_[4], t0 = rx_now_ms();
+		cJSON *gj = cJSON_CreateObject();
+
+		cJSON_AddItemToArray(garments, gj);
+		if ((st = rx_garment_read(ctx, o.garments[k], &g)) == RX_OK &&
+		    (st = rx_map_garment_create(ctx, &g, &o.map, &mg)) == RX_OK) {
+			ms_[0] = rx_now_ms() - t0;
+			st = rx_map_pair(ctx, ms, mg, o.method, &o.map, &r);
+		}
+		if (st == RX_OK) {
+			ms_[1] = r.register_ms;
+			ms_[2] = r.tps_ms;
+			t0 = rx_now_ms();
+			if ((st = rx_render_set_garment(rd, &g.image)) == RX_OK)
+				st = rx_render_mapping(rd, &s, ms, &r, &rp, &out, &info);
+			ms_[3] = rx_now_ms() - t0;
+		}
+		if (st == RX_OK)
+			st = garment_dir(ctx, &o, k, stage.tmp, dir, sizeof(dir));
+		if (st == RX_OK && (st = write_png(ctx, dir, "retextured.png", &out)) == RX_OK &&
+		    (st = rx_fs_join(ctx, path, sizeof(path), dir, "mapping.pfm")) == RX_OK)
+			st = rx_pfm_write(ctx, path, &r.mapping);
+		if (st == RX_OK && o.debug)
+			st = debug_pictures(ctx, dir, &s, &g, ms, mg, &r);
+		if (st == RX_OK) {
+			double inside = rx_eval_inside(&r.mapping, rx_map_garment_mask(mg));
+			cJSON_AddStringToObject(gj, "garment", o.garments[k]);
+			add_times(gj, pair_stages, ms_, 4);
+			cJSON_AddNumberToObject(gj, "correspondences", (double)r.n_corr);
+			cJSON_AddNumberToObject(gj, "tps_condition", r.tps.cond);
+			cJSON_AddNumberToObject(gj, "register_cost", r.reg.final_cost);
+			cJSON_AddNumberToObject(gj, "mapped_inside_garment", inside);
+			cJSON_AddStringToObject(gj, "shading",
+			                        info.shading == RX_RENDER_SHADE_IR ? "ir"
+			                                                           : "lambert");
+			if (info.shading != RX_RENDER_SHADE_IR)
+				cJSON_AddItemToArray(
+				        warn, cJSON_CreateString(
+				                      "no usable IR: shaded from depth normals"));
+			if (inside < 0.95)
+				cJSON_AddItemToArray(
+				        warn, cJSON_CreateString(
+				                      "more than 5% of the garment maps outside "
+				                      "the flat garment"));
+			printf("retex run: %s: %zu correspondences, %s shading, %.1f%% inside -> "
+			       "%s\n",
+			       o.garments[k], r.n_corr,
+			       info.shading == RX_RENDER_SHADE_IR ? "IR" : "Lambert", 100 * inside,
+			       o.n_garments == 1 ? o.out_dir : strrchr(dir, '/') + 1);
+		} else {
+			rx_ctx_prefix_error(ctx, "%s: ", o.garments[k]);
+		}
+		rx_image_free(&out);
+		rx_map_result_free(&r);
+		rx_map_garment_destroy(mg);
+		rx_garment_free(&g);
+		if (st != RX_OK)
+			goto out;
+	}
+	cJSON_AddNumberToObject(report, "total_ms", rx_now_ms() - t_all);
+	text = cJSON_Print(report);
+	if (!text) {
+		st = rx_error(ctx, RX_ERR_NOMEM, "run: out of memory");
+		goto out;
+	}
+	if ((st = rx_fs_join(ctx, path, sizeof(path), stage.tmp, "report.json")) != RX_OK ||
+	    (st = rx_fs_write(ctx, path, text, strlen(text))) != RX_OK ||
+	    (st = rx_fs_stage_commit(ctx, &stage)) != RX_OK)
+		goto out;
+	printf("retex run: report -> %s/report.json\n", o.out_dir);
+out:
+	rx_fs_stage_abort(&stage);
+	free(text);
+	cJSON_Delete(report);
+	rx_render_destroy(rd);
+	rx_map_scene_destroy(ms);
+	rx_scene_free(&s);
+	return st == RX_OK ? 0 : rx_cli_fail(ctx, st);
+}

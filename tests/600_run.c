@@ -1,0 +1,86 @@
+/* retex run as a user meets it: one scene, two garments (the scene's work
+ * done once), every file written, a report of the documented shape, and on
+ * any failure one line, exit code 2 and nothing written. */
+#include <string.h>
+#include <sys/stat.h>
+
+#include <cjson/cJSON.h>
+
+#include "rxtest.h"
+#include "rxtest_cli.h"
+
+static int exists(const char *rel)
+{
+	char p[4096];
+	struct stat sb;
+
+	snprintf(p, sizeof(p), "%s/%s", tmp, rel);
+	return stat(p, &sb) == 0 && sb.st_size > 0;
+}
+
+int main(void)
+{
+	char args[8192];
+	char *out, *err;
+	cJSON *j, *g;
+
+	bin = getenv("RETEX_BIN");
+	if (!bin)
+		RXT_SKIP("RETEX_BIN not set (run through ctest)");
+	RXT_REQUIRE(mkdtemp(tmp) != NULL, "tmpdir");
+	snprintf(args, sizeof(args), "synth --garment tshirt --seed 7 -o '%s/a'", tmp);
+	RXT_REQUIRE(run(args) == 0, "synth a");
+	snprintf(args, sizeof(args), "synth --garment tshirt --seed 8 -o '%s/b'", tmp);
+	RXT_REQUIRE(run(args) == 0, "synth b");
+
+	snprintf(args, sizeof(args),
+	         "run --scene '%s/a/scene' --garment '%s/a/garment' --garment '%s/b/garment' -o "
+	         "'%s/res' --render cpu --debug",
+	         tmp, tmp, tmp, tmp);
+	RXT_CHECK(run(args) == 0, "run: %s", (err = slurp("err", NULL)) ? err : "");
+	RXT_CHECK(exists("res/1-garment/retextured.png") && exists("res/1-garment/mapping.pfm") &&
+	                  exists("res/2-garment/retextured.png") &&
+	                  exists("res/2-garment/correspondences.png") &&
+	                  exists("res/2-garment/preview.png") && exists("res/report.json"),
+	          "every file");
+	out = slurp("res/report.json", NULL);
+	j = out ? cJSON_Parse(out) : NULL;
+	g = cJSON_GetObjectItemCaseSensitive(j, "garments");
+	RXT_CHECK(cJSON_GetArraySize(g) == 2, "two garments in the report");
+	RXT_CHECK(cJSON_IsObject(cJSON_GetObjectItemCaseSensitive(j, "stages_ms")) &&
+	                  cJSON_IsObject(cJSON_GetObjectItemCaseSensitive(j, "devices")) &&
+	                  cJSON_IsObject(cJSON_GetObjectItemCaseSensitive(j, "params")) &&
+	                  cJSON_IsArray(cJSON_GetObjectItemCaseSensitive(j, "warnings")),
+	          "report sections");
+	for (int i = 0; i < cJSON_GetArraySize(g); i++) {
+		cJSON *e = cJSON_GetArrayItem(g, i);
+		cJSON *in = cJSON_GetObjectItemCaseSensitive(e, "mapped_inside_garment");
+		RXT_CHECK(cJSON_IsNumber(in) && in->valuedouble > 0.9, "garment %d mostly inside",
+		          i);
+		RXT_CHECK(cJSON_IsObject(cJSON_GetObjectItemCaseSensitive(e, "stages_ms")),
+		          "garment %d times", i);
+	}
+	cJSON_Delete(j);
+	free(out);
+
+	/* Failures: one line, exit 2, no output folder. */
+	snprintf(args, sizeof(args),
+	         "run --scene '%s/a/scene' --garment '%s/a/garment' --garment '%s/nowhere' -o "
+	         "'%s/bad' --render cpu",
+	         tmp, tmp, tmp, tmp);
+	RXT_CHECK(run(args) == 2, "a missing garment");
+	err = slurp("err", NULL);
+	RXT_CHECK(err && lines(err) == 1 && strstr(err, "nowhere"), "one line: %s", err ? err : "");
+	free(err);
+	RXT_CHECK(!exists("bad/report.json") && !exists("bad/1-garment/retextured.png"),
+	          "nothing written");
+	snprintf(args, sizeof(args),
+	         "run --scene '%s/a/scene' --garment '%s/a/garment' -o '%s/c' "
+	         "--method cpd",
+	         tmp, tmp, tmp);
+	RXT_CHECK(run(args) == 2, "baselines not built yet say so");
+	snprintf(args, sizeof(args), "run --scene '%s/a/scene' -o '%s/c'", tmp, tmp);
+	RXT_CHECK(run(args) == 2, "no garment");
+	rx_fs_remove_tree(NULL, tmp);
+	return rxt_done();
+}
