@@ -63,6 +63,42 @@ int main(void)
 	cJSON_Delete(j);
 	free(out);
 
+	/* The video case: a frame read from a recording gives what the same frame
+	 * captured into a bundle gives. */
+	snprintf(args, sizeof(args),
+	         "synth --garment tshirt --seed 4 --size 256x212 --oni '%s/rec.oni' --frames 2",
+	         tmp);
+	RXT_REQUIRE(run(args) == 0, "synth --oni");
+	snprintf(args, sizeof(args), "capture --oni '%s/rec.oni' --frame 1 -o '%s/cap'", tmp, tmp);
+	RXT_REQUIRE(run(args) == 0, "capture");
+	snprintf(args, sizeof(args),
+	         "run --oni '%s/rec.oni' --frames 1-1 --garment '%s/a/garment' -o '%s/v1' --render "
+	         "cpu",
+	         tmp, tmp, tmp);
+	RXT_CHECK(run(args) == 0, "run --oni: %s", (err = slurp("err", NULL)) ? err : "");
+	snprintf(args, sizeof(args),
+	         "run --scene '%s/cap' --garment '%s/a/garment' -o '%s/v2' --render cpu", tmp, tmp,
+	         tmp);
+	RXT_CHECK(run(args) == 0, "run on the captured frame");
+	{
+		size_t n1 = 0, n2 = 0;
+		char *a = slurp("v1/frame-00001/retextured.png", &n1),
+		     *b = slurp("v2/retextured.png", &n2);
+		RXT_CHECK(a && b && n1 == n2 && memcmp(a, b, n1) == 0, "same result from both");
+		free(a);
+		free(b);
+		a = slurp("v1/frame-00001/mapping.pfm", &n1);
+		b = slurp("v2/mapping.pfm", &n2);
+		RXT_CHECK(a && b && n1 == n2 && memcmp(a, b, n1) == 0, "same mapping from both");
+		free(a);
+		free(b);
+	}
+	snprintf(args, sizeof(args),
+	         "run --oni '%s/rec.oni' --frames 1-5 --garment '%s/a/garment' -o '%s/v3' --render "
+	         "cpu",
+	         tmp, tmp, tmp);
+	RXT_CHECK(run(args) == 2, "frames past the end");
+
 	/* Failures: one line, exit 2, no output folder. */
 	snprintf(args, sizeof(args),
 	         "run --scene '%s/a/scene' --garment '%s/a/garment' --garment '%s/nowhere' -o "

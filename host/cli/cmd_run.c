@@ -4,6 +4,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <cjson/cJSON.h>
 
@@ -13,6 +14,7 @@
 #include "core/vk.h"
 #include "eval/eval.h"
 #include "io/imageio.h"
+#include "io/oni.h"
 #include "render/render.h"
 #include "render/sheet.h"
 #include "tps/map.h"
@@ -22,6 +24,7 @@
 void rx_usage_run(void)
 {
 	printf("usage: retex run --scene DIR --garment DIR [--garment DIR ...] -o OUT [options]\n"
+	       "       retex run --oni FILE [--frames A-B] --garment DIR ... -o OUT [options]\n"
 	       "\n"
 	       "Segments the scene and each garment, registers the contours, builds the depth\n"
 	       "mesh and its geodesic fields (once for all garments), solves the thin-plate\n"
@@ -29,7 +32,9 @@ void rx_usage_run(void)
 	       "OUT/mapping.pfm and OUT/report.json (per-stage times, sizes, devices,\n"
 	       "parameters, warnings); with several garments OUT/report.json and one folder\n"
 	       "OUT/N-NAME per garment (N from 1, NAME the garment folder's name). Nothing is\n"
-	       "written unless every garment succeeds.\n"
+	       "written unless every garment succeeds. With --oni each frame of the recording\n"
+	       "(A to B, 0-based; all by default) is a scene of its own: OUT/frame-NNNNN/ holds\n"
+	       "what OUT holds for one scene, and OUT/report.json lists the frames.\n"
 	       "\n"
 	       "options:\n"
 	       "  --method geodesic|euclidean  the spline's distance (geodesic, the paper)\n"
@@ -42,7 +47,8 @@ void rx_usage_run(void)
 }
 
 struct run_opts {
-	const char *scene_dir, *out_dir;
+	const char *scene_dir, *out_dir, *oni;
+	long first, last; /* --frames A-B of --oni; last -1: to the end */
 	const char *garments[MAX_GARMENTS];
 	int n_garments, debug;
 	enum rx_map_method method;
@@ -54,6 +60,7 @@ static int parse(int argc, char **argv, struct run_opts *o)
 {
 	memset(o, 0, sizeof(*o));
 	o->render = RX_IMPL_VULKAN;
+	o->last = -1;
 	rx_map_defaults(&o->map);
 	for (int i = 1; i < argc; i++) {
 		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -70,7 +77,16 @@ static int parse(int argc, char **argv, struct run_opts *o)
 		i++;
 		if (!strcmp(a, "--scene"))
 			o->scene_dir = v;
-		else if (!strcmp(a, "--garment") && o->n_garments < MAX_GARMENTS)
+		else if (!strcmp(a, "--oni"))
+			o->oni = v;
+		else if (!strcmp(a, "--frames")) {
+			char *end;
+			o->first = strtol(v, &end, 10);
+			o->last = *end == '-' ? strtol(end + 1, &end, 10) : o->first;
+			if (*end || o->first < 0 || o->last < o->first)
+				return rx_cli_usage_error("run",
+				                          "--frames takes A-B (0-based, A <= B)");
+		} else if (!strcmp(a, "--garment") && o->n_garments < MAX_GARMENTS)
 			o->garments[o->n_garments++] = v;
 		else if (!strcmp(a, "-o") || !strcmp(a, "--output"))
 			o->out_dir = v;
@@ -96,9 +112,10 @@ static int parse(int argc, char **argv, struct run_opts *o)
 		else
 			return rx_cli_usage_error("run", "bad option or value: %s %s", a, v);
 	}
-	if (!o->scene_dir || !o->n_garments || !o->out_dir)
+	if (!o->scene_dir == !o->oni || !o->n_garments || !o->out_dir)
 		return rx_cli_usage_error("run",
-		                          "--scene, at least one --garment and -o are required");
+		                          "--scene or --oni, at least one --garment and -o are "
+		                          "required");
 	return 0;
 }
 
@@ -162,18 +179,151 @@ static void add_times(cJSON *o, const char *const *names, const double *ms, int 
 		cJSON_AddNumberToObject(t, names[i], ms[i]);
 }
 
-int rx_cmd_run(struct rx_ctx *ctx, int argc, char **argv)
+/* One scene with every garment: files under dir (made), entries in rep. */
+static enum rx_status run_scene(struct rx_ctx *ctx, const struct run_opts *o,
+                                const struct rx_scene *s, struct rx_render *rd, const char *dir,
+                                cJSON *rep, cJSON *warn)
 {
 	static const char *const scene_stages[] = {"segment", "mesh", "geodesic"};
 	static const char *const pair_stages[] = {"segment_garment", "register", "tps", "render"};
+	struct rx_map_scene *ms = NULL;
+	struct rx_render_params rp;
+	cJSON *garments;
+	char gdir[4096], path[4096];
+	enum rx_status st;
+
+	if ((st = rx_fs_mkdir_p(ctx, dir)) != RX_OK ||
+	    (st = rx_map_scene_create(ctx, s, &o->map, &ms)) != RX_OK)
+		return st;
+	cJSON_AddNumberToObject(rep, "width", s->width);
+	cJSON_AddNumberToObject(rep, "height", s->height);
+	add_times(rep, scene_stages, rx_map_scene_times(ms), 3);
+	cJSON_AddNumberToObject(rep, "mesh_vertices", rx_map_scene_mesh(ms)->n_vertices);
+	cJSON_AddNumberToObject(rep, "mesh_triangles", rx_map_scene_mesh(ms)->n_triangles);
+	garments = cJSON_AddArrayToObject(rep, "garments");
+	rx_render_defaults(&rp);
+	for (int k = 0; k < o->n_garments && st == RX_OK; k++) {
+		struct rx_garment g = {0};
+		struct rx_map_garment *mg = NULL;
+		struct rx_map_result r = {0};
+		struct rx_image out = {0};
+		struct rx_render_info info;
+		double ms_[4] = {0, 0, 0, 0}, t0 = rx_now_ms();
+		cJSON *gj = cJSON_CreateObject();
+
+		cJSON_AddItemToArray(garments, gj);
+		if ((st = rx_garment_read(ctx, o->garments[k], &g)) == RX_OK &&
+		    (st = rx_map_garment_create(ctx, &g, &o->map, &mg)) == RX_OK) {
+			ms_[0] = rx_now_ms() - t0;
+			st = rx_map_pair(ctx, ms, mg, o->method, &o->map, &r);
+		}
+		if (st == RX_OK) {
+			ms_[1] = r.register_ms;
+			ms_[2] = r.tps_ms;
+			t0 = rx_now_ms();
+			if ((st = rx_render_set_garment(rd, &g.image)) == RX_OK)
+				st = rx_render_mapping(rd, s, ms, &r, &rp, &out, &info);
+			ms_[3] = rx_now_ms() - t0;
+		}
+		if (st == RX_OK)
+			st = garment_dir(ctx, o, k, dir, gdir, sizeof(gdir));
+		if (st == RX_OK && (st = write_png(ctx, gdir, "retextured.png", &out)) == RX_OK &&
+		    (st = rx_fs_join(ctx, path, sizeof(path), gdir, "mapping.pfm")) == RX_OK)
+			st = rx_pfm_write(ctx, path, &r.mapping);
+		if (st == RX_OK && o->debug)
+			st = debug_pictures(ctx, gdir, s, &g, ms, mg, &r);
+		if (st == RX_OK) {
+			double inside = rx_eval_inside(&r.mapping, rx_map_garment_mask(mg));
+			cJSON_AddStringToObject(gj, "garment", o->garments[k]);
+			add_times(gj, pair_stages, ms_, 4);
+			cJSON_AddNumberToObject(gj, "correspondences", (double)r.n_corr);
+			cJSON_AddNumberToObject(gj, "tps_condition", r.tps.cond);
+			cJSON_AddNumberToObject(gj, "register_cost", r.reg.final_cost);
+			cJSON_AddNumberToObject(gj, "mapped_inside_garment", inside);
+			cJSON_AddStringToObject(gj, "shading",
+			                        info.shading == RX_RENDER_SHADE_IR ? "ir"
+			                                                           : "lambert");
+			if (info.shading != RX_RENDER_SHADE_IR)
+				cJSON_AddItemToArray(
+				        warn, cJSON_CreateString(
+				                      "no usable IR: shaded from depth normals"));
+			if (inside < 0.95)
+				cJSON_AddItemToArray(
+				        warn, cJSON_CreateString(
+				                      "more than 5% of the garment maps outside "
+				                      "the flat garment"));
+			if (!o->oni)
+				printf("retex run: %s: %zu correspondences, %s shading, %.1f%% "
+				       "inside\n",
+				       o->garments[k], r.n_corr,
+				       info.shading == RX_RENDER_SHADE_IR ? "IR" : "Lambert",
+				       100 * inside);
+		} else {
+			rx_ctx_prefix_error(ctx, "%s: ", o->garments[k]);
+		}
+		rx_image_free(&out);
+		rx_map_result_free(&r);
+		rx_map_garment_destroy(mg);
+		rx_garment_free(&g);
+	}
+	rx_map_scene_destroy(ms);
+	return st;
+}
+
+/* --oni: every frame asked for, each a scene of its own. */
+static enum rx_status run_oni(struct rx_ctx *ctx, const struct run_opts *o, struct rx_render *rd,
+                              const char *stage, cJSON *report, cJSON *warn)
+{
+	struct rx_oni *oni = NULL;
+	cJSON *frames;
+	long n, last;
+	int tty = isatty(fileno(stderr));
+	enum rx_status st;
+
+	if ((st = rx_oni_open(ctx, o->oni, &oni)) != RX_OK)
+		return st;
+	n = rx_oni_frame_count(oni);
+	last = o->last < 0 ? n - 1 : o->last;
+	if (o->first >= n || last >= n) {
+		st = rx_error(ctx, RX_ERR_INVALID_ARG, "%s: frames %ld-%ld asked for, it has %ld",
+		              o->oni, o->first, last, n);
+		goto out;
+	}
+	cJSON_AddStringToObject(report, "oni", o->oni);
+	frames = cJSON_AddArrayToObject(report, "frames");
+	for (long f = o->first; f <= last && st == RX_OK; f++) {
+		struct rx_scene s = {0};
+		char dir[4096], name[32];
+		cJSON *fr = cJSON_CreateObject();
+		cJSON_AddItemToArray(frames, fr);
+		cJSON_AddNumberToObject(fr, "frame", (double)f);
+		snprintf(name, sizeof(name), "frame-%05ld", f);
+		if ((st = rx_oni_scene(ctx, oni, f, NULL, &s)) == RX_OK &&
+		    (st = rx_fs_join(ctx, dir, sizeof(dir), stage, name)) == RX_OK)
+			st = run_scene(ctx, o, &s, rd, dir, fr, warn);
+		if (st != RX_OK)
+			rx_ctx_prefix_error(ctx, "%s: frame %ld: ", o->oni, f);
+		rx_scene_free(&s);
+		if (tty)
+			fprintf(stderr, "\rretex run: frame %ld of %ld-%ld", f, o->first, last);
+	}
+	if (tty)
+		fputc('\n', stderr);
+	if (st == RX_OK)
+		printf("retex run: %ld frames of %s\n", last - o->first + 1, o->oni);
+out:
+	rx_oni_close(oni);
+	return st;
+}
+
+int rx_cmd_run(struct rx_ctx *ctx, int argc, char **argv)
+{
 	struct run_opts o;
 	struct rx_scene s = {0};
-	struct rx_map_scene *ms = NULL;
 	struct rx_render *rd = NULL;
-	struct rx_render_params rp;
 	struct rx_fs_stage stage = {{0}, {0}};
-	cJSON *report = NULL, *garments, *warn;
-	char *text = NULL, dir[4096], path[4096];
+	cJSON *report = NULL, *warn, *p, *d;
+	char *text = NULL, path[4096];
 	enum rx_status st;
 	struct rx_vk *vk;
 	struct rx_cl *cl;
@@ -194,101 +344,32 @@ int rx_cmd_run(struct rx_ctx *ctx, int argc, char **argv)
 		rx_ctx_clear_error(ctx);
 		o.render = RX_IMPL_CPU;
 	}
-	if ((st = rx_scene_read(ctx, o.scene_dir, &s)) != RX_OK ||
-	    (st = rx_map_scene_create(ctx, &s, &o.map, &ms)) != RX_OK ||
+	if ((o.scene_dir && (st = rx_scene_read(ctx, o.scene_dir, &s)) != RX_OK) ||
 	    (st = rx_render_create(ctx, o.render, &rd)) != RX_OK ||
 	    (st = rx_fs_stage_begin(ctx, o.out_dir, &stage)) != RX_OK)
 		goto out;
-	cJSON_AddStringToObject(report, "scene", o.scene_dir);
-	cJSON_AddNumberToObject(report, "width", s.width);
-	cJSON_AddNumberToObject(report, "height", s.height);
-	{
-		cJSON *d = cJSON_AddObjectToObject(report, "devices"), *p;
-		cJSON_AddStringToObject(d, "render", rx_render_name(rd));
-		if (o.map.impl == RX_IMPL_OPENCL && rx_cl_get(ctx, &cl) == RX_OK)
-			cJSON_AddStringToObject(d, "opencl", rx_cl_info(cl)->name);
-		else
-			cJSON_AddStringToObject(d, "compute", "cpu");
-		if (o.render == RX_IMPL_VULKAN && rx_vk_get(ctx, &vk) == RX_OK)
-			cJSON_AddStringToObject(d, "vulkan", rx_vk_info(vk)->name);
-		p = cJSON_AddObjectToObject(report, "params");
-		cJSON_AddStringToObject(p, "method", rx_map_method_name(o.method));
-		cJSON_AddNumberToObject(p, "lambda_rel", o.map.lambda_rel);
-		cJSON_AddNumberToObject(p, "reg_points", o.map.reg_points);
-		cJSON_AddNumberToObject(p, "inner_points", o.map.inner_points);
-		cJSON_AddBoolToObject(p, "use_given_mask", o.map.use_given_mask);
-		add_times(report, scene_stages, rx_map_scene_times(ms), 3);
-		cJSON_AddNumberToObject(report, "mesh_vertices", rx_map_scene_mesh(ms)->n_vertices);
-		cJSON_AddNumberToObject(report, "mesh_triangles",
-		                        rx_map_scene_mesh(ms)->n_triangles);
+	d = cJSON_AddObjectToObject(report, "devices");
+	cJSON_AddStringToObject(d, "render", rx_render_name(rd));
+	if (o.map.impl == RX_IMPL_OPENCL && rx_cl_get(ctx, &cl) == RX_OK)
+		cJSON_AddStringToObject(d, "opencl", rx_cl_info(cl)->name);
+	else
+		cJSON_AddStringToObject(d, "compute", "cpu");
+	if (o.render == RX_IMPL_VULKAN && rx_vk_get(ctx, &vk) == RX_OK)
+		cJSON_AddStringToObject(d, "vulkan", rx_vk_info(vk)->name);
+	p = cJSON_AddObjectToObject(report, "params");
+	cJSON_AddStringToObject(p, "method", rx_map_method_name(o.method));
+	cJSON_AddNumberToObject(p, "lambda_rel", o.map.lambda_rel);
+	cJSON_AddNumberToObject(p, "reg_points", o.map.reg_points);
+	cJSON_AddNumberToObject(p, "inner_points", o.map.inner_points);
+	cJSON_AddBoolToObject(p, "use_given_mask", o.map.use_given_mask);
+	if (o.oni) {
+		st = run_oni(ctx, &o, rd, stage.tmp, report, warn);
+	} else {
+		cJSON_AddStringToObject(report, "scene", o.scene_dir);
+		st = run_scene(ctx, &o, &s, rd, stage.tmp, report, warn);
 	}
-	garments = cJSON_AddArrayToObject(report, "garments");
-	rx_render_defaults(&rp);
-	for (int k = 0; k < o.n_garments; k++) {
-		struct rx_garment g = {0};
-		struct rx_map_garment *mg = NULL;
-		struct rx_map_result r = {0};
-		struct rx_image out = {0};
-		struct rx_render_info info;
-		double ms_[4], t0 = rx_now_ms();
-		cJSON *gj = cJSON_CreateObject();
-
-		cJSON_AddItemToArray(garments, gj);
-		if ((st = rx_garment_read(ctx, o.garments[k], &g)) == RX_OK &&
-		    (st = rx_map_garment_create(ctx, &g, &o.map, &mg)) == RX_OK) {
-			ms_[0] = rx_now_ms() - t0;
-			st = rx_map_pair(ctx, ms, mg, o.method, &o.map, &r);
-		}
-		if (st == RX_OK) {
-			ms_[1] = r.register_ms;
-			ms_[2] = r.tps_ms;
-			t0 = rx_now_ms();
-			if ((st = rx_render_set_garment(rd, &g.image)) == RX_OK)
-				st = rx_render_mapping(rd, &s, ms, &r, &rp, &out, &info);
-			ms_[3] = rx_now_ms() - t0;
-		}
-		if (st == RX_OK)
-			st = garment_dir(ctx, &o, k, stage.tmp, dir, sizeof(dir));
-		if (st == RX_OK && (st = write_png(ctx, dir, "retextured.png", &out)) == RX_OK &&
-		    (st = rx_fs_join(ctx, path, sizeof(path), dir, "mapping.pfm")) == RX_OK)
-			st = rx_pfm_write(ctx, path, &r.mapping);
-		if (st == RX_OK && o.debug)
-			st = debug_pictures(ctx, dir, &s, &g, ms, mg, &r);
-		if (st == RX_OK) {
-			double inside = rx_eval_inside(&r.mapping, rx_map_garment_mask(mg));
-			cJSON_AddStringToObject(gj, "garment", o.garments[k]);
-			add_times(gj, pair_stages, ms_, 4);
-			cJSON_AddNumberToObject(gj, "correspondences", (double)r.n_corr);
-			cJSON_AddNumberToObject(gj, "tps_condition", r.tps.cond);
-			cJSON_AddNumberToObject(gj, "register_cost", r.reg.final_cost);
-			cJSON_AddNumberToObject(gj, "mapped_inside_garment", inside);
-			cJSON_AddStringToObject(gj, "shading",
-			                        info.shading == RX_RENDER_SHADE_IR ? "ir"
-			                                                           : "lambert");
-			if (info.shading != RX_RENDER_SHADE_IR)
-				cJSON_AddItemToArray(
-				        warn, cJSON_CreateString(
-				                      "no usable IR: shaded from depth normals"));
-			if (inside < 0.95)
-				cJSON_AddItemToArray(
-				        warn, cJSON_CreateString(
-				                      "more than 5% of the garment maps outside "
-				                      "the flat garment"));
-			printf("retex run: %s: %zu correspondences, %s shading, %.1f%% inside -> "
-			       "%s\n",
-			       o.garments[k], r.n_corr,
-			       info.shading == RX_RENDER_SHADE_IR ? "IR" : "Lambert", 100 * inside,
-			       o.n_garments == 1 ? o.out_dir : strrchr(dir, '/') + 1);
-		} else {
-			rx_ctx_prefix_error(ctx, "%s: ", o.garments[k]);
-		}
-		rx_image_free(&out);
-		rx_map_result_free(&r);
-		rx_map_garment_destroy(mg);
-		rx_garment_free(&g);
-		if (st != RX_OK)
-			goto out;
-	}
+	if (st != RX_OK)
+		goto out;
 	cJSON_AddNumberToObject(report, "total_ms", rx_now_ms() - t_all);
 	text = cJSON_Print(report);
 	if (!text) {
@@ -299,13 +380,12 @@ int rx_cmd_run(struct rx_ctx *ctx, int argc, char **argv)
 	    (st = rx_fs_write(ctx, path, text, strlen(text))) != RX_OK ||
 	    (st = rx_fs_stage_commit(ctx, &stage)) != RX_OK)
 		goto out;
-	printf("retex run: report -> %s/report.json\n", o.out_dir);
+	printf("retex run: -> %s (report.json)\n", o.out_dir);
 out:
 	rx_fs_stage_abort(&stage);
 	free(text);
 	cJSON_Delete(report);
 	rx_render_destroy(rd);
-	rx_map_scene_destroy(ms);
 	rx_scene_free(&s);
 	return st == RX_OK ? 0 : rx_cli_fail(ctx, st);
 }
