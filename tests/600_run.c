@@ -41,7 +41,8 @@ int main(void)
 	RXT_CHECK(exists("res/1-garment/retextured.png") && exists("res/1-garment/mapping.pfm") &&
 	                  exists("res/2-garment/retextured.png") &&
 	                  exists("res/2-garment/correspondences.png") &&
-	                  exists("res/2-garment/preview.png") && exists("res/report.json"),
+	                  exists("res/2-garment/preview.png") &&
+	                  exists("res/2-garment/geodesic.png") && exists("res/report.json"),
 	          "every file");
 	out = slurp("res/report.json", NULL);
 	j = out ? cJSON_Parse(out) : NULL;

@@ -1,6 +1,7 @@
 /* retex run: the whole pipeline on a scene and one or more garments. The
  * scene's work (segmentation, mesh, geodesic fields) is done once and serves
  * every garment: the catalogue case of a try-on service. */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -42,8 +43,8 @@ void rx_usage_run(void)
 	       "  --render vulkan|cpu          renderer (vulkan; cpu with a warning if none)\n"
 	       "  --lambda X                   spline regulariser, relative (1; docs/tps.md)\n"
 	       "  --segment                    run GrabCut even where a bundle has a mask.png\n"
-	       "  --debug                      also write masks, correspondences.png, "
-	       "preview.png\n");
+	       "  --debug                      also write masks, correspondences.png, preview.png\n"
+	       "                               and geodesic.png (distance from a contour point)\n");
 }
 
 struct run_opts {
@@ -147,6 +148,41 @@ static enum rx_status write_png(struct rx_ctx *ctx, const char *dir, const char 
 	return st == RX_OK ? rx_png_write(ctx, path, img) : st;
 }
 
+/* A heat map of the geodesic distance from the first contour point over the
+ * garment (the scene elsewhere, darkened), iso-lines every 5 cm. */
+static enum rx_status heat_map(struct rx_ctx *ctx, const char *dir, const struct rx_scene *s,
+                               const struct rx_map_scene *ms)
+{
+	const struct rx_mesh *m = rx_map_scene_mesh(ms);
+	struct rx_image img = {0};
+	float *d = rx_alloc_array(m->n_vertices, sizeof(float)), dmax = 0;
+	enum rx_status st;
+
+	if (!d)
+		return rx_error(ctx, RX_ERR_NOMEM, "run: out of memory");
+	if ((st = rx_map_scene_field(ms, 0, d)) != RX_OK ||
+	    (st = rx_image_alloc(ctx, &img, s->width, s->height, 3, RX_PIX_U8)) != RX_OK)
+		goto out;
+	for (uint32_t v = 0; v < m->n_vertices; v++)
+		if (isfinite(d[v]) && d[v] > dmax)
+			dmax = d[v];
+	for (size_t i = 0; i < rx_image_bytes(&img); i++)
+		((uint8_t *)img.data)[i] = ((const uint8_t *)s->color.data)[i] / 3;
+	for (uint32_t v = 0; v < m->n_vertices; v++) {
+		uint8_t *o = (uint8_t *)img.data + 3 * (size_t)m->vertex_pixel[v];
+		double t = isfinite(d[v]) && dmax > 0 ? d[v] / dmax : 1;
+		int iso = isfinite(d[v]) && fmod(d[v], 0.05) < 0.004;
+		o[0] = iso ? 255 : (uint8_t)lround(255 * t);
+		o[1] = iso ? 255 : (uint8_t)lround(255 * (1 - fabs(2 * t - 1)));
+		o[2] = iso ? 255 : (uint8_t)lround(255 * (1 - t));
+	}
+	st = write_png(ctx, dir, "geodesic.png", &img);
+out:
+	rx_image_free(&img);
+	free(d);
+	return st;
+}
+
 /* The debug pictures of one garment. */
 static enum rx_status debug_pictures(struct rx_ctx *ctx, const char *dir, const struct rx_scene *s,
                                      const struct rx_garment *g, const struct rx_map_scene *ms,
@@ -160,6 +196,7 @@ static enum rx_status debug_pictures(struct rx_ctx *ctx, const char *dir, const 
 	sc = rx_map_scene_contour(ms, &ns);
 	gc = rx_map_garment_contour(mg, &ng);
 	if ((st = write_png(ctx, dir, "scene_mask.png", rx_map_scene_mask(ms))) == RX_OK &&
+	    (st = heat_map(ctx, dir, s, ms)) == RX_OK &&
 	    (st = write_png(ctx, dir, "garment_mask.png", rx_map_garment_mask(mg))) == RX_OK &&
 	    (st = rx_sheet_correspondences(ctx, sc, ns, gc, ng, (const double(*)[2])r->scene_pts,
 	                                   (const double(*)[2])r->garment_pts, r->n_corr, 640,

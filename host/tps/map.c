@@ -230,6 +230,18 @@ const double (*rx_map_garment_contour(const struct rx_map_garment *mg, size_t *n
 	return (const double(*)[2])mg->reg.pts;
 }
 
+enum rx_status rx_map_scene_field(const struct rx_map_scene *ms, size_t j, float *dist)
+{
+	const float *f = rx_geodesic_table_field(ms->table, NULL, NULL);
+
+	if (j >= ms->n_src)
+		return rx_error(ms->ctx, RX_ERR_INVALID_ARG, "map: source %zu of %zu", j,
+		                ms->n_src);
+	for (size_t v = 0; v < ms->mesh.n_vertices; v++)
+		dist[v] = f[v * ms->n_src + j];
+	return RX_OK;
+}
+
 const double *rx_map_scene_times(const struct rx_map_scene *ms)
 {
 	return ms->times;

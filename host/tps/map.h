@@ -47,6 +47,9 @@ const struct rx_image *rx_map_scene_mask(const struct rx_map_scene *ms); /* U8, 
 const struct rx_mesh *rx_map_scene_mesh(const struct rx_map_scene *ms);
 /* The contour used for registration (scene pixels), *n points. */
 const double (*rx_map_scene_contour(const struct rx_map_scene *ms, size_t *n))[2];
+/* The geodesic field of contour source j (0 .. n_sources-1) at every mesh
+ * vertex, copied into dist (caller-owned, n_vertices floats). */
+enum rx_status rx_map_scene_field(const struct rx_map_scene *ms, size_t j, float *dist);
 /* Time spent, ms: [0] segmentation and contours, [1] mesh, [2] geodesic fields. */
 const double *rx_map_scene_times(const struct rx_map_scene *ms);
 
