@@ -44,8 +44,8 @@ int rx_valid(__global const src_t *src, __global const uchar *mask, int i)
 }
 
 __kernel void smooth_rows(__global const src_t *src, __global const uchar *mask,
-			  __global const float *weights, __global float *num, __global float *den,
-			  int width, int height, int radius)
+                          __global const float *weights, __global float *num, __global float *den,
+                          int width, int height, int radius)
 {
 	int x = get_global_id(0), y = get_global_id(1);
 	int row, lo, hi;
@@ -70,9 +70,9 @@ __kernel void smooth_rows(__global const src_t *src, __global const uchar *mask,
 }
 
 __kernel void smooth_cols(__global const src_t *src, __global const uchar *mask,
-			  __global const float *weights, __global const float *num,
-			  __global const float *den, __global float *out, int width, int height,
-			  int radius)
+                          __global const float *weights, __global const float *num,
+                          __global const float *den, __global float *out, int width, int height,
+                          int radius)
 {
 	int x = get_global_id(0), y = get_global_id(1);
 	int p, lo, hi;

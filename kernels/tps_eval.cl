@@ -26,8 +26,7 @@ typedef float real;
 #endif
 
 __kernel void tps_eval(__global const float *gamma, __global const real *x,
-		       __global const real *omega, __global real *out, int n, uint n_x,
-		       real inv_l)
+                       __global const real *omega, __global real *out, int n, uint n_x, real inv_l)
 {
 	size_t i = get_global_id(0);
 	__global const float *g;

@@ -192,7 +192,6 @@ static const char *type_name(const struct rx_cl_device_info *i)
 	return i->is_gpu ? "GPU" : i->is_cpu ? "CPU" : "other";
 }
 
-
 /* Picks a device by RETEX_CL_DEVICE or by type preference. */
 static enum rx_status choose(struct rx_ctx *ctx, const struct cl_dev *d, size_t n, size_t *pick)
 {
@@ -205,7 +204,7 @@ static enum rx_status choose(struct rx_ctx *ctx, const struct cl_dev *d, size_t 
 		for (size_t i = 0; i < n; i++) {
 			snprintf(full, sizeof(full), "%s: %s", d[i].info.platform, d[i].info.name);
 			if (rx_str_is_index(env) ? strtoul(env, NULL, 10) == i
-			                    : rx_str_contains_ci(full, env)) {
+			                         : rx_str_contains_ci(full, env)) {
 				*pick = i;
 				return RX_OK;
 			}

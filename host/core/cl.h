@@ -33,8 +33,7 @@ struct rx_cl_device_info {
 /* Lists every device of every platform in the order RETEX_CL_DEVICE indexes.
  * Fills at most max entries of out; *n gets the total count. No platform at
  * all is RX_ERR_NO_DEVICE. */
-enum rx_status rx_cl_list(struct rx_ctx *ctx, struct rx_cl_device_info *out, size_t max,
-			  size_t *n);
+enum rx_status rx_cl_list(struct rx_ctx *ctx, struct rx_cl_device_info *out, size_t max, size_t *n);
 
 /* The context's OpenCL device, opened on first call (choice above). */
 enum rx_status rx_cl_get(struct rx_ctx *ctx, struct rx_cl **out);
@@ -49,22 +48,22 @@ const struct rx_cl_device_info *rx_cl_info(const struct rx_cl *cl);
  * the context. A failed build puts the options and the full build log into the
  * error message and prints them to stderr. */
 enum rx_status rx_cl_program(struct rx_ctx *ctx, const char *name, const char *options,
-			     cl_program *out);
+                             cl_program *out);
 /* Builds src (NUL-terminated OpenCL C) with options, uncached: for sources
  * that are not embedded files and for checking the build-failure path. label
  * names the source in messages. The caller owns *out (clReleaseProgram). */
 enum rx_status rx_cl_program_source(struct rx_ctx *ctx, const char *label, const char *src,
-				    const char *options, cl_program *out);
+                                    const char *options, cl_program *out);
 /* A kernel of a built program; caller releases it with clReleaseKernel. */
 enum rx_status rx_cl_kernel(struct rx_ctx *ctx, cl_program prog, const char *kernel_name,
-			    cl_kernel *out);
+                            cl_kernel *out);
 
 /* "CL_OUT_OF_RESOURCES" for -5, ... */
 const char *rx_cl_errname(cl_int err);
 
 /* For a failed OpenCL call: records "clFoo: CL_ERR_NAME (-N)" at the place. */
-#define rx_cl_error(ctx, call_name, err)                                                          \
-	rx_ctx_set_error((ctx), RX_ERR_OPENCL, __FILE__, __LINE__, "%s: %s (%d)", (call_name),    \
-			 rx_cl_errname(err), (int)(err))
+#define rx_cl_error(ctx, call_name, err)                                                           \
+	rx_ctx_set_error((ctx), RX_ERR_OPENCL, __FILE__, __LINE__, "%s: %s (%d)", (call_name),     \
+	                 rx_cl_errname(err), (int)(err))
 
 #endif

@@ -17,12 +17,12 @@ extern "C" {
  * *out is allocated (caller frees with rx_image_free). what names the input in
  * error messages. */
 enum rx_status rx_cv_decode(struct rx_ctx *ctx, const void *buf, size_t len, const char *what,
-			    struct rx_image *out);
+                            struct rx_image *out);
 
 /* Encodes img as PNG into a malloc'ed buffer (*buf, caller frees). U8 and U16
  * with 1, 3 or 4 channels; RGB(A) order in memory. */
 enum rx_status rx_cv_encode_png(struct rx_ctx *ctx, const struct rx_image *img, void **buf,
-				size_t *len);
+                                size_t *len);
 
 /* ---- segmentation (host/segment/). Masks are U8 × 1, 0 = off, 255 = on. */
 
@@ -39,14 +39,14 @@ enum rx_cv_gc {
  * pixels not labelled RX_CV_GC_BGD, plus margin pixels, is processed: the rest
  * is certain background and costs nothing. RX_ERR_INVALID_ARG when there is
  * no foreground or no background label to learn from. */
-enum rx_status rx_cv_grabcut(struct rx_ctx *ctx, const struct rx_image *rgb, struct rx_image *labels,
-			     int iterations, int margin);
+enum rx_status rx_cv_grabcut(struct rx_ctx *ctx, const struct rx_image *rgb,
+                             struct rx_image *labels, int iterations, int margin);
 
 /* Keeps the 8-connected component of mask with most pixels and, with fill,
  * fills its holes (everything inside its outer boundary); *area gets its
  * pixel count (0 when the mask is empty, which is not an error here). */
 enum rx_status rx_cv_mask_largest(struct rx_ctx *ctx, struct rx_image *mask, int fill,
-				  size_t *area);
+                                  size_t *area);
 
 /* Morphological opening (open = 1) or erosion (open = 0) of mask with an
  * elliptic (disk) kernel of the given diameter in pixels; outside the image
@@ -61,12 +61,12 @@ enum rx_status rx_cv_mask_keep_border_connected(struct rx_ctx *ctx, struct rx_im
  * width × height: nearest neighbour when nearest is set (labels), else area
  * averaging when shrinking and bilinear when growing. */
 enum rx_status rx_cv_resize(struct rx_ctx *ctx, const struct rx_image *src, int width, int height,
-			    int nearest, struct rx_image *dst);
+                            int nearest, struct rx_image *dst);
 
 /* Gaussian blur of a U8 image (1 or 3 channels) with a ksize × ksize kernel
  * (odd) into dst (allocated, caller frees); borders replicate. */
 enum rx_status rx_cv_blur(struct rx_ctx *ctx, const struct rx_image *src, int ksize,
-			  struct rx_image *dst);
+                          struct rx_image *dst);
 
 /* Gradient magnitude (Sobel 3×3, the largest over the channels) of a U8 × 3
  * image into dst (F32 × 1, allocated, caller frees). */
@@ -76,20 +76,21 @@ enum rx_status rx_cv_gradient(struct rx_ctx *ctx, const struct rx_image *rgb, st
  * pixel in OpenCV's order (CHAIN_APPROX_NONE), as x, y pixel centres in
  * *pts (malloc'ed, caller frees), *n points. *n = 0 for an empty mask. */
 enum rx_status rx_cv_outer_contour(struct rx_ctx *ctx, const struct rx_image *mask,
-				   double (**pts)[2], size_t *n);
+                                   double (**pts)[2], size_t *n);
 
 /* Drawing into U8 images of 1 or 3 channels; value[c] per channel, clipped to
  * the image. A polygon is filled (it may be non-convex); thickness is a line's
  * full width in pixels. */
 enum rx_status rx_cv_fill_poly(struct rx_ctx *ctx, struct rx_image *img, const double (*pts)[2],
-			       size_t n, const uint8_t *value);
+                               size_t n, const uint8_t *value);
 enum rx_status rx_cv_line(struct rx_ctx *ctx, struct rx_image *img, const double a[2],
-			  const double b[2], int thickness, const uint8_t *value);
+                          const double b[2], int thickness, const uint8_t *value);
 enum rx_status rx_cv_circle(struct rx_ctx *ctx, struct rx_image *img, const double c[2], double r,
-			    int filled, const uint8_t *value);
+                            int filled, const uint8_t *value);
 /* Draws the outer boundaries of mask (every external contour) onto img. */
 enum rx_status rx_cv_draw_mask_edge(struct rx_ctx *ctx, struct rx_image *img,
-				    const struct rx_image *mask, int thickness, const uint8_t *value);
+                                    const struct rx_image *mask, int thickness,
+                                    const uint8_t *value);
 
 #ifdef __cplusplus
 }

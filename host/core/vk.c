@@ -179,7 +179,6 @@ static const char *type_name(VkPhysicalDeviceType t)
 	}
 }
 
-
 /* RETEX_VK_DEVICE, else the first GPU, else the first device. */
 static enum rx_status choose(struct rx_ctx *ctx, const struct rx_vk_device_info *d, uint32_t n,
                              uint32_t *pick)
@@ -192,7 +191,7 @@ static enum rx_status choose(struct rx_ctx *ctx, const struct rx_vk_device_info 
 	if (env && *env) {
 		for (uint32_t i = 0; i < n; i++)
 			if (rx_str_is_index(env) ? strtoul(env, NULL, 10) == i
-			                    : rx_str_contains_ci(d[i].name, env)) {
+			                         : rx_str_contains_ci(d[i].name, env)) {
 				*pick = i;
 				return RX_OK;
 			}

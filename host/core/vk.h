@@ -28,8 +28,7 @@ struct rx_vk_device_info {
 	VkPhysicalDeviceType type;
 };
 
-enum rx_status rx_vk_list(struct rx_ctx *ctx, struct rx_vk_device_info *out, size_t max,
-			  size_t *n);
+enum rx_status rx_vk_list(struct rx_ctx *ctx, struct rx_vk_device_info *out, size_t max, size_t *n);
 enum rx_status rx_vk_get(struct rx_ctx *ctx, struct rx_vk **out);
 
 VkInstance rx_vk_instance(const struct rx_vk *vk);
@@ -58,19 +57,19 @@ struct rx_vk_buffer {
 	void *map; /* persistently mapped */
 };
 enum rx_status rx_vk_buffer_alloc(struct rx_ctx *ctx, VkDeviceSize size, VkBufferUsageFlags usage,
-				  struct rx_vk_buffer *out);
+                                  struct rx_vk_buffer *out);
 void rx_vk_buffer_free(struct rx_vk *vk, struct rx_vk_buffer *b);
 
 /* Records commands with record(cmd, arg) into a fresh command buffer, submits
  * it and waits for completion. */
 enum rx_status rx_vk_submit(struct rx_ctx *ctx, void (*record)(VkCommandBuffer cmd, void *arg),
-			    void *arg);
+                            void *arg);
 
 /* A compute program: n storage buffers at bindings 0..n-1 of one descriptor
  * set, one push-constant range, and a pipeline per shader, all sharing the
  * layout (vk_compute.c). Made once per stage and kept; destroy before the
  * context. */
-#define RX_VK_COMPUTE_MAX_PIPES 4
+#define RX_VK_COMPUTE_MAX_PIPES    4
 #define RX_VK_COMPUTE_MAX_BINDINGS 16
 struct rx_vk_compute {
 	struct rx_vk *vk; /* the context's; borrowed */
@@ -91,8 +90,8 @@ void rx_vk_compute_destroy(struct rx_vk_compute *c); /* a zeroed one is fine */
 /* "VK_ERROR_OUT_OF_DEVICE_MEMORY" for -2, ... */
 const char *rx_vk_resultname(VkResult r);
 
-#define rx_vk_error(ctx, call_name, res)                                                          \
-	rx_ctx_set_error((ctx), RX_ERR_VULKAN, __FILE__, __LINE__, "%s: %s (%d)", (call_name),    \
-			 rx_vk_resultname(res), (int)(res))
+#define rx_vk_error(ctx, call_name, res)                                                           \
+	rx_ctx_set_error((ctx), RX_ERR_VULKAN, __FILE__, __LINE__, "%s: %s (%d)", (call_name),     \
+	                 rx_vk_resultname(res), (int)(res))
 
 #endif

@@ -54,44 +54,44 @@ struct rx_intrinsics {
 };
 
 /* The nominal Kinect v2 depth camera (scene.json example values). */
-#define RX_KINECT2_WIDTH 512
+#define RX_KINECT2_WIDTH  512
 #define RX_KINECT2_HEIGHT 424
-#define RX_KINECT2_FX 365.456
-#define RX_KINECT2_FY 365.456
-#define RX_KINECT2_CX 254.878
-#define RX_KINECT2_CY 205.395
+#define RX_KINECT2_FX     365.456
+#define RX_KINECT2_FY     365.456
+#define RX_KINECT2_CX     254.878
+#define RX_KINECT2_CY     205.395
 
 struct rx_scene {
 	int width, height;
 	struct rx_intrinsics intrinsics;
-	double depth_unit_m;  /* metres per depth step (0.001 for millimetres) */
-	struct rx_image color; /* RGB, U8 × 3, registered to depth */
-	struct rx_image depth; /* U16 × 1, 0 = no reading */
-	struct rx_image ir;    /* U16 × 1; data NULL when the scene has none */
-	struct rx_image mask;  /* U8 × 1, non-zero = garment; data NULL when none */
-	double joints[RX_JOINT_COUNT][2]; /* depth-pixel x, y */
-	uint32_t joints_present;          /* bit j set when joint j is given */
+	double depth_unit_m;               /* metres per depth step (0.001 for millimetres) */
+	struct rx_image color;             /* RGB, U8 × 3, registered to depth */
+	struct rx_image depth;             /* U16 × 1, 0 = no reading */
+	struct rx_image ir;                /* U16 × 1; data NULL when the scene has none */
+	struct rx_image mask;              /* U8 × 1, non-zero = garment; data NULL when none */
+	double joints[RX_JOINT_COUNT][2];  /* depth-pixel x, y */
+	uint32_t joints_present;           /* bit j set when joint j is given */
 	enum rx_garment_type garment_type; /* RX_GARMENT_NONE when not given */
 };
 
 struct rx_garment {
 	enum rx_garment_type type;
-	struct rx_image image; /* RGB, U8 × 3: the flat garment photo */
-	struct rx_image mask;  /* U8 × 1; data NULL when none */
+	struct rx_image image;  /* RGB, U8 × 3: the flat garment photo */
+	struct rx_image mask;   /* U8 × 1; data NULL when none */
 	double (*landmarks)[2]; /* n_landmarks image-pixel x, y; owned, may be NULL */
 	size_t n_landmarks;
 };
 
 struct rx_truth {
-	struct rx_image uv;     /* F32 × 3, the scene's size: garment x, y, 1 (0,0,0 off garment) */
+	struct rx_image uv; /* F32 × 3, the scene's size: garment x, y, 1 (0,0,0 off garment) */
 	double (*landmarks)[3]; /* n_landmarks scene x, y, visible (0/1); owned */
 	size_t n_landmarks;
 };
 
 /* Limits enforced by the readers before allocating (docs/formats.md). */
-#define RX_JSON_MAX_BYTES (1u << 20)        /* a bundle's JSON file */
+#define RX_JSON_MAX_BYTES       (1u << 20)   /* a bundle's JSON file */
 #define RX_IMAGE_FILE_MAX_BYTES (256u << 20) /* one image file */
-#define RX_LANDMARKS_MAX 1024
+#define RX_LANDMARKS_MAX        1024
 
 /* Readers: dir is the bundle folder. On error *out is left empty (freed).
  * rx_garment_read accepts an 8-bit gray, RGB or RGBA photo and converts it
@@ -100,7 +100,7 @@ enum rx_status rx_scene_read(struct rx_ctx *ctx, const char *dir, struct rx_scen
 enum rx_status rx_garment_read(struct rx_ctx *ctx, const char *dir, struct rx_garment *out);
 /* The truth's uv must be the scene's size: pass the scene's width and height. */
 enum rx_status rx_truth_read(struct rx_ctx *ctx, const char *dir, int width, int height,
-			     struct rx_truth *out);
+                             struct rx_truth *out);
 
 /* Writers: create dir (replacing an existing bundle folder of that name) with
  * the JSON and image files, atomically. Optional parts with data NULL are

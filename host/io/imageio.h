@@ -25,6 +25,6 @@ enum rx_status rx_pfm_write(struct rx_ctx *ctx, const char *path, const struct r
  * RX_IMAGE_MAX_SIDE) and the data must be exactly w*h*c*4 bytes, checked
  * before allocating. Sample values are not checked (may be inf/NaN). */
 enum rx_status rx_pfm_decode(struct rx_ctx *ctx, const void *buf, size_t len, const char *what,
-			     struct rx_image *out);
+                             struct rx_image *out);
 
 #endif

@@ -129,7 +129,7 @@ enum rx_status rx_render_mapping(struct rx_render *r, const struct rx_scene *sce
                                  const struct rx_map_scene *ms, const struct rx_map_result *res,
                                  const struct rx_render_params *params, struct rx_image *out,
                                  struct rx_render_info *info);
-void rx_render_destroy(struct rx_render *r);           /* NULL is fine */
+void rx_render_destroy(struct rx_render *r); /* NULL is fine */
 
 /*
  * The renderer's input builder, until the mesh stage (issue 5) supplies its

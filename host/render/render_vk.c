@@ -66,8 +66,8 @@ static void barrier(VkCommandBuffer cmd, VkPipelineStageFlags src, VkAccessFlags
 static void push(VkCommandBuffer cmd, struct render_rec *rec, uint32_t pass)
 {
 	rec->push.pass = pass;
-	vkCmdPushConstants(cmd, rec->p->prog.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(rec->push),
-	                   &rec->push);
+	vkCmdPushConstants(cmd, rec->p->prog.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0,
+	                   sizeof(rec->push), &rec->push);
 }
 
 static void record(VkCommandBuffer cmd, void *arg)
