@@ -8,14 +8,22 @@
 
 #include "register/register_impl.h"
 
+#if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
+#define RX_GMM_X86 1
+#include <immintrin.h>
+#else
+#define RX_GMM_X86 0
+#endif
+
 /* Pairs with |a − b|²/σ² beyond this contribute exp(−40) ≈ 4e-18 of a
  * self term (≥ 1): skipped, which changes no sum by more than its last bits
  * but saves half the exps at small sigma. kernels/gmm.cl skips the same. */
 #define RX_GMM_CUTOFF 40.0
 
-/* Σ_j G(a, b_j) and Σ_j (a − b_j) G(a, b_j) for one point a. */
-static void one_point(double ax, double ay, const double *b, size_t n, double inv_s2, double *s,
-                      double *gx, double *gy)
+/* Σ_j G(a, b_j) and Σ_j (a − b_j) G(a, b_j) for one point a: the portable
+ * path, libm's exp, pairs in index order. */
+static void one_point_scalar(double ax, double ay, const double *b, size_t n, double inv_s2,
+                             double *s, double *gx, double *gy)
 {
 	double sum = 0, sx = 0, sy = 0;
 
@@ -32,6 +40,127 @@ static void one_point(double ax, double ay, const double *b, size_t n, double in
 	*s = sum;
 	*gx = sx;
 	*gy = sy;
+}
+
+#if RX_GMM_X86
+/*
+ * The same sums four pairs at a time (AVX2 + FMA), with exp inlined: libm's
+ * scalar exp was ~2/3 of an evaluation. exp(x) for x in [−40, 0]:
+ * n = round(x / ln 2), r = x − n ln 2 (ln 2 in two parts, so r is exact to
+ * ~1e-19), |r| <= ln2 / 2; e^r by its Taylor series to r^13 (truncation
+ * below (ln2/2)^14 / 14! ≈ 4e-18 relative), times 2^n built in the exponent
+ * bits (n >= −58: no subnormals). Relative error ≈ 2 ulp against the exact
+ * exp, so every sum agrees with the scalar path to ~1e-15 relative.
+ * Lanes keep partial sums over j ≡ lane (mod 4), added in a fixed order at
+ * the end: the result depends on the data only, not on threads.
+ */
+__attribute__((target("avx2,fma"))) static inline __m256d exp_neg_avx2(__m256d x)
+{
+	const __m256d log2e = _mm256_set1_pd(1.4426950408889634);
+	const __m256d ln2_hi = _mm256_set1_pd(6.93147180369123816490e-01);
+	const __m256d ln2_lo = _mm256_set1_pd(1.90821492927058770002e-10);
+	__m256d n = _mm256_round_pd(_mm256_mul_pd(x, log2e),
+	                            _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+	__m256d r = _mm256_fnmadd_pd(n, ln2_hi, x);
+	__m256d p;
+	__m128i ni;
+	__m256i bits;
+
+	r = _mm256_fnmadd_pd(n, ln2_lo, r);
+	/* Horner on 1/k! from k = 13 down. */
+	p = _mm256_set1_pd(1.0 / 6227020800.0);
+	p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(1.0 / 479001600.0));
+	p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(1.0 / 39916800.0));
+	p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(1.0 / 3628800.0));
+	p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(1.0 / 362880.0));
+	p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(1.0 / 40320.0));
+	p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(1.0 / 5040.0));
+	p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(1.0 / 720.0));
+	p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(1.0 / 120.0));
+	p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(1.0 / 24.0));
+	p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(1.0 / 6.0));
+	p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(0.5));
+	p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(1.0));
+	p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(1.0));
+	ni = _mm256_cvtpd_epi32(n);
+	bits = _mm256_slli_epi64(
+	        _mm256_add_epi64(_mm256_cvtepi32_epi64(ni), _mm256_set1_epi64x(1023)), 52);
+	return _mm256_mul_pd(p, _mm256_castsi256_pd(bits));
+}
+
+__attribute__((target("avx2,fma"))) static void one_point_avx2(double ax, double ay,
+                                                               const double *b, size_t n,
+                                                               double inv_s2, double *s, double *gx,
+                                                               double *gy)
+{
+	const __m256d vax = _mm256_set1_pd(ax), vay = _mm256_set1_pd(ay);
+	const __m256d vinv = _mm256_set1_pd(inv_s2), cut = _mm256_set1_pd(RX_GMM_CUTOFF);
+	const __m256d mcut = _mm256_set1_pd(-RX_GMM_CUTOFF);
+	__m256d vs = _mm256_setzero_pd(), vx = vs, vy = vs;
+	double ls[4], lx[4], ly[4], sum, sx, sy;
+	size_t j = 0;
+
+	for (; j + 4 <= n; j += 4) {
+		/* b is (x, y) interleaved: split four points into x and y vectors. */
+		__m256d p0 = _mm256_loadu_pd(b + 2 * j), p1 = _mm256_loadu_pd(b + 2 * j + 4);
+		__m256d bx = _mm256_permute4x64_pd(_mm256_unpacklo_pd(p0, p1), 0xd8);
+		__m256d by = _mm256_permute4x64_pd(_mm256_unpackhi_pd(p0, p1), 0xd8);
+		__m256d dx = _mm256_sub_pd(vax, bx), dy = _mm256_sub_pd(vay, by);
+		__m256d e = _mm256_mul_pd(
+		        _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), vinv);
+		/* max(−40, −e) keeps a NaN (the second operand) so that a diverged
+		 * point still poisons the cost, as exp(NaN) does in the scalar path;
+		 * pairs beyond the cut-off are masked to 0 (NaN kept: "not >"). */
+		__m256d g =
+		        exp_neg_avx2(_mm256_max_pd(mcut, _mm256_sub_pd(_mm256_setzero_pd(), e)));
+		g = _mm256_and_pd(g, _mm256_cmp_pd(e, cut, _CMP_NGT_UQ));
+		vs = _mm256_add_pd(vs, g);
+		vx = _mm256_fmadd_pd(dx, g, vx);
+		vy = _mm256_fmadd_pd(dy, g, vy);
+	}
+	_mm256_storeu_pd(ls, vs);
+	_mm256_storeu_pd(lx, vx);
+	_mm256_storeu_pd(ly, vy);
+	sum = (ls[0] + ls[1]) + (ls[2] + ls[3]);
+	sx = (lx[0] + lx[1]) + (lx[2] + lx[3]);
+	sy = (ly[0] + ly[1]) + (ly[2] + ly[3]);
+	if (j < n) {
+		double ts, tx, ty;
+		one_point_scalar(ax, ay, b + 2 * j, n - j, inv_s2, &ts, &tx, &ty);
+		sum += ts;
+		sx += tx;
+		sy += ty;
+	}
+	*s = sum;
+	*gx = sx;
+	*gy = sy;
+}
+#endif
+
+/* The CPU decides once whether the AVX2 path runs; both paths give the same
+ * sums to ~1e-15 relative. */
+static int use_avx2(void)
+{
+#if RX_GMM_X86
+	static int have = -1;
+	if (have < 0)
+		have = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+	return have;
+#else
+	return 0;
+#endif
+}
+
+static void one_point(double ax, double ay, const double *b, size_t n, double inv_s2, double *s,
+                      double *gx, double *gy)
+{
+#if RX_GMM_X86
+	if (use_avx2()) {
+		one_point_avx2(ax, ay, b, n, inv_s2, s, gx, gy);
+		return;
+	}
+#endif
+	one_point_scalar(ax, ay, b, n, inv_s2, s, gx, gy);
 }
 
 struct sums_job {
