@@ -4,6 +4,7 @@
 #include <math.h>
 #include <pthread.h>
 #include <stdlib.h>
+#include <string.h>
 #include <unistd.h>
 
 #include "register/register_impl.h"
@@ -135,31 +136,110 @@ __attribute__((target("avx2,fma"))) static void one_point_avx2(double ax, double
 	*gx = sx;
 	*gy = sy;
 }
+/* The same with eight pairs per step (AVX-512F), for CPUs that have it: the
+ * same exp (2^n by scalef), the same cut-off; lanes j ≡ lane (mod 8). */
+__attribute__((target("avx512f"))) static void one_point_avx512(double ax, double ay,
+                                                                const double *b, size_t n,
+                                                                double inv_s2, double *s,
+                                                                double *gx, double *gy)
+{
+	const __m512d vax = _mm512_set1_pd(ax), vay = _mm512_set1_pd(ay);
+	const __m512d vinv = _mm512_set1_pd(inv_s2), cut = _mm512_set1_pd(RX_GMM_CUTOFF);
+	const __m512d mcut = _mm512_set1_pd(-RX_GMM_CUTOFF);
+	const __m512d log2e = _mm512_set1_pd(1.4426950408889634);
+	const __m512d ln2_hi = _mm512_set1_pd(6.93147180369123816490e-01);
+	const __m512d ln2_lo = _mm512_set1_pd(1.90821492927058770002e-10);
+	const __m512i even = _mm512_set_epi64(14, 12, 10, 8, 6, 4, 2, 0);
+	const __m512i odd = _mm512_set_epi64(15, 13, 11, 9, 7, 5, 3, 1);
+	__m512d vs = _mm512_setzero_pd(), vx = vs, vy = vs;
+	double ls[8], lx[8], ly[8], sum, sx, sy;
+	size_t j = 0;
+
+	for (; j + 8 <= n; j += 8) {
+		__m512d p0 = _mm512_loadu_pd(b + 2 * j), p1 = _mm512_loadu_pd(b + 2 * j + 8);
+		__m512d bx = _mm512_permutex2var_pd(p0, even, p1);
+		__m512d by = _mm512_permutex2var_pd(p0, odd, p1);
+		__m512d dx = _mm512_sub_pd(vax, bx), dy = _mm512_sub_pd(vay, by);
+		__m512d e = _mm512_mul_pd(_mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy)), vinv);
+		__m512d x = _mm512_max_pd(mcut, _mm512_sub_pd(_mm512_setzero_pd(), e));
+		__m512d nn = _mm512_roundscale_pd(_mm512_mul_pd(x, log2e),
+		                                  _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+		__m512d r = _mm512_fnmadd_pd(nn, ln2_lo, _mm512_fnmadd_pd(nn, ln2_hi, x));
+		__m512d p = _mm512_set1_pd(1.0 / 6227020800.0), g;
+		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(1.0 / 479001600.0));
+		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(1.0 / 39916800.0));
+		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(1.0 / 3628800.0));
+		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(1.0 / 362880.0));
+		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(1.0 / 40320.0));
+		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(1.0 / 5040.0));
+		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(1.0 / 720.0));
+		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(1.0 / 120.0));
+		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(1.0 / 24.0));
+		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(1.0 / 6.0));
+		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(0.5));
+		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(1.0));
+		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(1.0));
+		g = _mm512_maskz_mov_pd(_mm512_cmp_pd_mask(e, cut, _CMP_NGT_UQ),
+		                        _mm512_scalef_pd(p, nn));
+		vs = _mm512_add_pd(vs, g);
+		vx = _mm512_fmadd_pd(dx, g, vx);
+		vy = _mm512_fmadd_pd(dy, g, vy);
+	}
+	_mm512_storeu_pd(ls, vs);
+	_mm512_storeu_pd(lx, vx);
+	_mm512_storeu_pd(ly, vy);
+	sum = ((ls[0] + ls[1]) + (ls[2] + ls[3])) + ((ls[4] + ls[5]) + (ls[6] + ls[7]));
+	sx = ((lx[0] + lx[1]) + (lx[2] + lx[3])) + ((lx[4] + lx[5]) + (lx[6] + lx[7]));
+	sy = ((ly[0] + ly[1]) + (ly[2] + ly[3])) + ((ly[4] + ly[5]) + (ly[6] + ly[7]));
+	if (j < n) {
+		double ts, tx, ty;
+		one_point_avx2(ax, ay, b + 2 * j, n - j, inv_s2, &ts, &tx, &ty);
+		sum += ts;
+		sx += tx;
+		sy += ty;
+	}
+	*s = sum;
+	*gx = sx;
+	*gy = sy;
+}
 #endif
 
-/* The CPU decides once whether the AVX2 path runs; both paths give the same
- * sums to ~1e-15 relative. */
-static int use_avx2(void)
+/* Which vector path runs: decided once per call of rx_register_cpu_sums,
+ * before any thread starts; every path gives the same sums to ~1e-15
+ * relative. RETEX_REGISTER_SIMD=avx2|scalar caps it (for measurements). */
+enum simd { SIMD_SCALAR, SIMD_AVX2, SIMD_AVX512 };
+
+static enum simd pick_simd(void)
 {
 #if RX_GMM_X86
-	static int have = -1;
-	if (have < 0)
-		have = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-	return have;
+	const char *cap = getenv("RETEX_REGISTER_SIMD");
+	int avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+	int avx512 = avx2 && __builtin_cpu_supports("avx512f");
+
+	if (cap && !strcmp(cap, "scalar"))
+		return SIMD_SCALAR;
+	if (cap && !strcmp(cap, "avx2"))
+		avx512 = 0;
+	return avx512 ? SIMD_AVX512 : avx2 ? SIMD_AVX2 : SIMD_SCALAR;
 #else
-	return 0;
+	return SIMD_SCALAR;
 #endif
 }
 
-static void one_point(double ax, double ay, const double *b, size_t n, double inv_s2, double *s,
-                      double *gx, double *gy)
+static void one_point(enum simd v, double ax, double ay, const double *b, size_t n, double inv_s2,
+                      double *s, double *gx, double *gy)
 {
 #if RX_GMM_X86
-	if (use_avx2()) {
+	if (v == SIMD_AVX512) {
+		one_point_avx512(ax, ay, b, n, inv_s2, s, gx, gy);
+		return;
+	}
+	if (v == SIMD_AVX2) {
 		one_point_avx2(ax, ay, b, n, inv_s2, s, gx, gy);
 		return;
 	}
 #endif
+	(void)v;
 	one_point_scalar(ax, ay, b, n, inv_s2, s, gx, gy);
 }
 
@@ -168,6 +248,7 @@ struct sums_job {
 	size_t m, n, lo, hi; /* moving points lo..hi-1 */
 	double inv_s2;
 	double *out;
+	enum simd simd;
 };
 
 static void *sums_range(void *arg)
@@ -176,10 +257,10 @@ static void *sums_range(void *arg)
 
 	for (size_t i = j->lo; i < j->hi; i++) {
 		double *o = j->out + i * RX_GSUM_N;
-		one_point(j->t[2 * i], j->t[2 * i + 1], j->t, j->m, j->inv_s2, &o[RX_GSUM_SELF],
-		          &o[RX_GSUM_SELF_X], &o[RX_GSUM_SELF_Y]);
-		one_point(j->t[2 * i], j->t[2 * i + 1], j->y, j->n, j->inv_s2, &o[RX_GSUM_CROSS],
-		          &o[RX_GSUM_CROSS_X], &o[RX_GSUM_CROSS_Y]);
+		one_point(j->simd, j->t[2 * i], j->t[2 * i + 1], j->t, j->m, j->inv_s2,
+		          &o[RX_GSUM_SELF], &o[RX_GSUM_SELF_X], &o[RX_GSUM_SELF_Y]);
+		one_point(j->simd, j->t[2 * i], j->t[2 * i + 1], j->y, j->n, j->inv_s2,
+		          &o[RX_GSUM_CROSS], &o[RX_GSUM_CROSS_X], &o[RX_GSUM_CROSS_Y]);
 	}
 	return NULL;
 }
@@ -195,6 +276,7 @@ void rx_register_cpu_sums(const double *t, size_t m, const double *y, size_t n, 
 	int started[RX_REGISTER_MAX_THREADS] = {0};
 	long cpus = sysconf(_SC_NPROCESSORS_ONLN);
 	size_t nt = cpus > 1 ? (size_t)cpus : 1;
+	const enum simd simd = pick_simd();
 
 	if (nt > RX_REGISTER_MAX_THREADS)
 		nt = RX_REGISTER_MAX_THREADS;
@@ -202,7 +284,7 @@ void rx_register_cpu_sums(const double *t, size_t m, const double *y, size_t n, 
 		nt = 1;
 	for (size_t k = 0; k < nt; k++) {
 		jobs[k] = (struct sums_job){
-		        t, y, m, n, m * k / nt, m * (k + 1) / nt, 1.0 / (sigma * sigma), out};
+		        t, y, m, n, m * k / nt, m * (k + 1) / nt, 1.0 / (sigma * sigma), out, simd};
 		/* A thread that cannot start leaves its share to this one. */
 		if (k > 0)
 			started[k] = pthread_create(&tid[k], NULL, sums_range, &jobs[k]) == 0;

@@ -74,11 +74,56 @@ void rx_register_apply_q(const struct rx_register *r, int transpose, double *x)
 		reflect(r, transpose ? s : 2 - s, x);
 }
 
+#if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+/* K v four columns of K at a time (AVX2 + FMA): the two products were a
+ * quarter of an evaluation once the Gaussian sums were vectorised. Lanes hold
+ * partial sums over k ≡ lane (mod 4), added in a fixed order: the result
+ * depends on the data only. */
+__attribute__((target("avx2,fma"))) static void
+kmul_avx2(const double *kmat, size_t m, const double *vx, const double *vy, double *ox, double *oy)
+{
+	for (size_t i = 0; i < m; i++) {
+		const double *row = kmat + i * m;
+		__m256d ax = _mm256_setzero_pd(), ay = ax;
+		double lx[4], ly[4], x, y;
+		size_t k = 0;
+		for (; k + 4 <= m; k += 4) {
+			__m256d kr = _mm256_loadu_pd(row + k);
+			ax = _mm256_fmadd_pd(kr, _mm256_loadu_pd(vx + k), ax);
+			ay = _mm256_fmadd_pd(kr, _mm256_loadu_pd(vy + k), ay);
+		}
+		_mm256_storeu_pd(lx, ax);
+		_mm256_storeu_pd(ly, ay);
+		x = (lx[0] + lx[1]) + (lx[2] + lx[3]);
+		y = (ly[0] + ly[1]) + (ly[2] + ly[3]);
+		for (; k < m; k++) {
+			x += row[k] * vx[k];
+			y += row[k] * vy[k];
+		}
+		ox[i] = x;
+		oy[i] = y;
+	}
+}
+#define RX_KMUL_X86 1
+#else
+#define RX_KMUL_X86 0
+#endif
+
 void rx_register_kmul(const struct rx_register *r, const double *vx, const double *vy, double *ox,
                       double *oy)
 {
 	const size_t m = r->m;
 
+#if RX_KMUL_X86
+	static int have = -1;
+	if (have < 0)
+		have = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+	if (have) {
+		kmul_avx2(r->kmat, m, vx, vy, ox, oy);
+		return;
+	}
+#endif
 	for (size_t i = 0; i < m; i++) {
 		const double *row = r->kmat + i * m;
 		double x = 0, y = 0;
