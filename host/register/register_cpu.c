@@ -139,8 +139,8 @@ __attribute__((target("avx2,fma"))) static void one_point_avx2(double ax, double
 /* The same with eight pairs per step (AVX-512F), for CPUs that have it: the
  * same exp (2^n by scalef), the same cut-off; lanes j ≡ lane (mod 8). */
 __attribute__((target("avx512f"))) static void one_point_avx512(double ax, double ay,
-                                                                const double *b, size_t n,
-                                                                double inv_s2, double *s,
+                                                                const double *b, const double *box,
+                                                                size_t n, double inv_s2, double *s,
                                                                 double *gx, double *gy)
 {
 	const __m512d vax = _mm512_set1_pd(ax), vay = _mm512_set1_pd(ay);
@@ -156,6 +156,16 @@ __attribute__((target("avx512f"))) static void one_point_avx512(double ax, doubl
 	size_t j = 0;
 
 	for (; j + 8 <= n; j += 8) {
+		/* A block whose bounding box lies beyond the cut-off has all eight
+		 * lanes masked to 0: skipping it gives the same bits. The margin
+		 * covers the box test's rounding against the lanes' (fma). */
+		const double *bb = box + 4 * (j / 8);
+		/* Plain compares, not fmax: a libm call here would spill the
+		 * accumulators (all vector registers are caller-saved). */
+		double ex = bb[0] - ax > 0 ? bb[0] - ax : ax - bb[1] > 0 ? ax - bb[1] : 0.0;
+		double ey = bb[2] - ay > 0 ? bb[2] - ay : ay - bb[3] > 0 ? ay - bb[3] : 0.0;
+		if ((ex * ex + ey * ey) * inv_s2 > RX_GMM_CUTOFF * (1 + 1e-9))
+			continue;
 		__m512d p0 = _mm512_loadu_pd(b + 2 * j), p1 = _mm512_loadu_pd(b + 2 * j + 8);
 		__m512d bx = _mm512_permutex2var_pd(p0, even, p1);
 		__m512d by = _mm512_permutex2var_pd(p0, odd, p1);
@@ -226,12 +236,12 @@ static enum simd pick_simd(void)
 #endif
 }
 
-static void one_point(enum simd v, double ax, double ay, const double *b, size_t n, double inv_s2,
-                      double *s, double *gx, double *gy)
+static void one_point(enum simd v, double ax, double ay, const double *b, const double *box,
+                      size_t n, double inv_s2, double *s, double *gx, double *gy)
 {
 #if RX_GMM_X86
 	if (v == SIMD_AVX512) {
-		one_point_avx512(ax, ay, b, n, inv_s2, s, gx, gy);
+		one_point_avx512(ax, ay, b, box, n, inv_s2, s, gx, gy);
 		return;
 	}
 	if (v == SIMD_AVX2) {
@@ -239,7 +249,7 @@ static void one_point(enum simd v, double ax, double ay, const double *b, size_t
 		return;
 	}
 #endif
-	(void)v;
+	(void)v, (void)box;
 	one_point_scalar(ax, ay, b, n, inv_s2, s, gx, gy);
 }
 
@@ -249,6 +259,7 @@ struct sums_job {
 	double inv_s2;
 	double *out;
 	enum simd simd;
+	const double *tbox, *ybox; /* per 8 consecutive points: x min, max, y min, max */
 };
 
 static void *sums_range(void *arg)
@@ -257,12 +268,30 @@ static void *sums_range(void *arg)
 
 	for (size_t i = j->lo; i < j->hi; i++) {
 		double *o = j->out + i * RX_GSUM_N;
-		one_point(j->simd, j->t[2 * i], j->t[2 * i + 1], j->t, j->m, j->inv_s2,
+		one_point(j->simd, j->t[2 * i], j->t[2 * i + 1], j->t, j->tbox, j->m, j->inv_s2,
 		          &o[RX_GSUM_SELF], &o[RX_GSUM_SELF_X], &o[RX_GSUM_SELF_Y]);
-		one_point(j->simd, j->t[2 * i], j->t[2 * i + 1], j->y, j->n, j->inv_s2,
+		one_point(j->simd, j->t[2 * i], j->t[2 * i + 1], j->y, j->ybox, j->n, j->inv_s2,
 		          &o[RX_GSUM_CROSS], &o[RX_GSUM_CROSS_X], &o[RX_GSUM_CROSS_Y]);
 	}
 	return NULL;
+}
+
+/* Bounding boxes of the points in blocks of 8 (the vector width of the
+ * AVX-512 path): contour points come in contour order, so a block is a short
+ * arc and at small sigma most blocks are beyond the cut-off of a given point. */
+static void block_boxes(const double *p, size_t n, double *box)
+{
+	for (size_t b = 0; b < n / 8; b++) {
+		double *o = box + 4 * b;
+		o[0] = o[1] = p[16 * b];
+		o[2] = o[3] = p[16 * b + 1];
+		for (size_t k = 1; k < 8; k++) {
+			o[0] = fmin(o[0], p[16 * b + 2 * k]);
+			o[1] = fmax(o[1], p[16 * b + 2 * k]);
+			o[2] = fmin(o[2], p[16 * b + 2 * k + 1]);
+			o[3] = fmax(o[3], p[16 * b + 2 * k + 1]);
+		}
+	}
 }
 
 /* Each point's sums are one thread's, in index order: the result does not
@@ -276,15 +305,21 @@ void rx_register_cpu_sums(const double *t, size_t m, const double *y, size_t n, 
 	int started[RX_REGISTER_MAX_THREADS] = {0};
 	long cpus = sysconf(_SC_NPROCESSORS_ONLN);
 	size_t nt = cpus > 1 ? (size_t)cpus : 1;
-	const enum simd simd = pick_simd();
+	enum simd simd = pick_simd();
+	double tbox[4 * (RX_REGISTER_MAX_POINTS / 8)], ybox[4 * (RX_REGISTER_MAX_POINTS / 8)];
 
 	if (nt > RX_REGISTER_MAX_THREADS)
 		nt = RX_REGISTER_MAX_THREADS;
 	if (m * (m + n) < 20000 || nt > m)
 		nt = 1;
+	if (m > RX_REGISTER_MAX_POINTS || n > RX_REGISTER_MAX_POINTS)
+		simd = SIMD_SCALAR; /* no room for the boxes; the callers never ask */
+	block_boxes(t, simd == SIMD_AVX512 ? m : 0, tbox);
+	block_boxes(y, simd == SIMD_AVX512 ? n : 0, ybox);
 	for (size_t k = 0; k < nt; k++) {
 		jobs[k] = (struct sums_job){
-		        t, y, m, n, m * k / nt, m * (k + 1) / nt, 1.0 / (sigma * sigma), out, simd};
+		        t,   y,    m,    n,   m * k / nt, m * (k + 1) / nt, 1.0 / (sigma * sigma),
+		        out, simd, tbox, ybox};
 		/* A thread that cannot start leaves its share to this one. */
 		if (k > 0)
 			started[k] = pthread_create(&tid[k], NULL, sums_range, &jobs[k]) == 0;
