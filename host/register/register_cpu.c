@@ -212,6 +212,114 @@ __attribute__((target("avx512f"))) static void one_point_avx512(double ax, doubl
 	*gx = sx;
 	*gy = sy;
 }
+
+/*
+ * The self term once per pair (AVX-512 path): G(t_i, t_k) = G(t_k, t_i), so
+ * row point a (in block I of 8) takes blocks K > I as lanes, adds them to its
+ * own sums and subtracts/adds them into K's column sums; block I itself is
+ * taken whole (both directions, and the i = k pair). Half the exps of the
+ * m × m part. The points are padded to whole blocks with far points (masked
+ * like any pair beyond the cut-off). Column sums go to the buffer of the
+ * row's slab, one of a fixed number of slabs, whatever the thread count; the
+ * buffers are added in slab order at the end: the result does not depend on
+ * the threads.
+ */
+#define RX_GMM_SLABS 8
+
+__attribute__((target("avx512f"))) static void self_row_avx512(double ax, double ay,
+                                                               const double *tp, const double *box,
+                                                               size_t bi, size_t nb, double inv_s2,
+                                                               double *col, double row[3])
+{
+	const __m512d vax = _mm512_set1_pd(ax), vay = _mm512_set1_pd(ay);
+	const __m512d vinv = _mm512_set1_pd(inv_s2), cut = _mm512_set1_pd(RX_GMM_CUTOFF);
+	const __m512d mcut = _mm512_set1_pd(-RX_GMM_CUTOFF);
+	const __m512d log2e = _mm512_set1_pd(1.4426950408889634);
+	const __m512d ln2_hi = _mm512_set1_pd(6.93147180369123816490e-01);
+	const __m512d ln2_lo = _mm512_set1_pd(1.90821492927058770002e-10);
+	const __m512i even = _mm512_set_epi64(14, 12, 10, 8, 6, 4, 2, 0);
+	const __m512i odd = _mm512_set_epi64(15, 13, 11, 9, 7, 5, 3, 1);
+	__m512d vs = _mm512_setzero_pd(), vx = vs, vy = vs;
+	double ls[8], lx[8], ly[8];
+
+	for (size_t k = bi; k < nb; k++) {
+		const double *bb = box + 4 * k;
+		double ex = bb[0] - ax > 0 ? bb[0] - ax : ax - bb[1] > 0 ? ax - bb[1] : 0.0;
+		double ey = bb[2] - ay > 0 ? bb[2] - ay : ay - bb[3] > 0 ? ay - bb[3] : 0.0;
+		if ((ex * ex + ey * ey) * inv_s2 > RX_GMM_CUTOFF * (1 + 1e-9))
+			continue;
+		__m512d p0 = _mm512_loadu_pd(tp + 16 * k), p1 = _mm512_loadu_pd(tp + 16 * k + 8);
+		__m512d bx = _mm512_permutex2var_pd(p0, even, p1);
+		__m512d by = _mm512_permutex2var_pd(p0, odd, p1);
+		__m512d dx = _mm512_sub_pd(vax, bx), dy = _mm512_sub_pd(vay, by);
+		__m512d e = _mm512_mul_pd(_mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy)), vinv);
+		__m512d x = _mm512_max_pd(mcut, _mm512_sub_pd(_mm512_setzero_pd(), e));
+		__m512d nn = _mm512_roundscale_pd(_mm512_mul_pd(x, log2e),
+		                                  _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+		__m512d r = _mm512_fnmadd_pd(nn, ln2_lo, _mm512_fnmadd_pd(nn, ln2_hi, x));
+		__m512d p = _mm512_set1_pd(1.0 / 6227020800.0), g;
+		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(1.0 / 479001600.0));
+		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(1.0 / 39916800.0));
+		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(1.0 / 3628800.0));
+		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(1.0 / 362880.0));
+		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(1.0 / 40320.0));
+		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(1.0 / 5040.0));
+		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(1.0 / 720.0));
+		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(1.0 / 120.0));
+		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(1.0 / 24.0));
+		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(1.0 / 6.0));
+		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(0.5));
+		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(1.0));
+		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(1.0));
+		g = _mm512_maskz_mov_pd(_mm512_cmp_pd_mask(e, cut, _CMP_NGT_UQ),
+		                        _mm512_scalef_pd(p, nn));
+		vs = _mm512_add_pd(vs, g);
+		vx = _mm512_fmadd_pd(dx, g, vx);
+		vy = _mm512_fmadd_pd(dy, g, vy);
+		if (k > bi) {
+			/* K's points see a at −(dx, dy). */
+			double *c = col + 24 * k;
+			_mm512_storeu_pd(c, _mm512_add_pd(_mm512_loadu_pd(c), g));
+			_mm512_storeu_pd(c + 8, _mm512_fnmadd_pd(dx, g, _mm512_loadu_pd(c + 8)));
+			_mm512_storeu_pd(c + 16, _mm512_fnmadd_pd(dy, g, _mm512_loadu_pd(c + 16)));
+		}
+	}
+	_mm512_storeu_pd(ls, vs);
+	_mm512_storeu_pd(lx, vx);
+	_mm512_storeu_pd(ly, vy);
+	row[0] = ((ls[0] + ls[1]) + (ls[2] + ls[3])) + ((ls[4] + ls[5]) + (ls[6] + ls[7]));
+	row[1] = ((lx[0] + lx[1]) + (lx[2] + lx[3])) + ((lx[4] + lx[5]) + (lx[6] + lx[7]));
+	row[2] = ((ly[0] + ly[1]) + (ly[2] + ly[3])) + ((ly[4] + ly[5]) + (ly[6] + ly[7]));
+}
+
+struct sym_job {
+	const double *tp, *tbox, *y, *ybox;
+	size_t m, n, nb;
+	const size_t *slab_lo; /* RX_GMM_SLABS + 1 block boundaries */
+	size_t s0, s1;         /* this job's slabs */
+	double inv_s2;
+	double *col; /* RX_GMM_SLABS × nb × 24 */
+	double *out;
+};
+
+static void *sym_range(void *arg)
+{
+	const struct sym_job *j = arg;
+
+	for (size_t s = j->s0; s < j->s1; s++) {
+		double *col = j->col + s * j->nb * 24;
+		for (size_t bi = j->slab_lo[s]; bi < j->slab_lo[s + 1]; bi++)
+			for (size_t i = 8 * bi; i < 8 * bi + 8 && i < j->m; i++) {
+				double *o = j->out + i * RX_GSUM_N;
+				self_row_avx512(j->tp[2 * i], j->tp[2 * i + 1], j->tp, j->tbox, bi,
+				                j->nb, j->inv_s2, col, &o[RX_GSUM_SELF]);
+				one_point_avx512(j->tp[2 * i], j->tp[2 * i + 1], j->y, j->ybox,
+				                 j->n, j->inv_s2, &o[RX_GSUM_CROSS],
+				                 &o[RX_GSUM_CROSS_X], &o[RX_GSUM_CROSS_Y]);
+			}
+	}
+	return NULL;
+}
 #endif
 
 /* Which vector path runs: decided once per call of rx_register_cpu_sums,
@@ -294,6 +402,86 @@ static void block_boxes(const double *p, size_t n, double *box)
 	}
 }
 
+#if RX_GMM_X86
+/* The AVX-512 sums with the self term once per pair (self_row_avx512), on nt
+ * threads; 0 when done, −1 when out of memory (the caller then takes the
+ * plain path, same sums to rounding). */
+static int sums_sym(const double *t, size_t m, const double *y, size_t n, double inv_s2,
+                    double *out, size_t nt)
+{
+	const size_t nb = (m + 7) / 8;
+	struct sym_job jobs[RX_REGISTER_MAX_THREADS];
+	pthread_t tid[RX_REGISTER_MAX_THREADS];
+	int started[RX_REGISTER_MAX_THREADS] = {0};
+	size_t slab_lo[RX_GMM_SLABS + 1], total = 0, acc = 0, s = 1;
+	double *buf = malloc((16 * nb + 4 * nb + 4 * (n / 8 + 1) + RX_GMM_SLABS * nb * 24) *
+	                     sizeof(double));
+	double *tp, *tbox, *ybox, *col;
+
+	if (!buf)
+		return -1;
+	tp = buf;
+	tbox = tp + 16 * nb;
+	ybox = tbox + 4 * nb;
+	col = ybox + 4 * (n / 8 + 1);
+	memcpy(tp, t, 2 * m * sizeof(double));
+	for (size_t i = m; i < 8 * nb; i++) /* padding: far beyond any cut-off */
+		tp[2 * i] = tp[2 * i + 1] = 1e6;
+	block_boxes(tp, 8 * nb, tbox);
+	block_boxes(y, n, ybox);
+	memset(col, 0, RX_GMM_SLABS * nb * 24 * sizeof(double));
+	/* Slabs of equal work: block I has 8 rows of n cross pairs and
+	 * 8 (nb − I) self pairs. */
+	for (size_t b = 0; b < nb; b++)
+		total += n + 8 * (nb - b);
+	slab_lo[0] = 0;
+	for (size_t b = 0; b < nb && s < RX_GMM_SLABS; b++) {
+		acc += n + 8 * (nb - b);
+		while (s < RX_GMM_SLABS && acc * RX_GMM_SLABS >= total * s)
+			slab_lo[s++] = b + 1;
+	}
+	while (s <= RX_GMM_SLABS)
+		slab_lo[s++] = nb;
+	if (nt > RX_GMM_SLABS)
+		nt = RX_GMM_SLABS;
+	for (size_t k = 0; k < nt; k++) {
+		jobs[k] = (struct sym_job){tp,
+		                           tbox,
+		                           y,
+		                           ybox,
+		                           m,
+		                           n,
+		                           nb,
+		                           slab_lo,
+		                           RX_GMM_SLABS * k / nt,
+		                           RX_GMM_SLABS * (k + 1) / nt,
+		                           inv_s2,
+		                           col,
+		                           out};
+		if (k > 0)
+			started[k] = pthread_create(&tid[k], NULL, sym_range, &jobs[k]) == 0;
+	}
+	sym_range(&jobs[0]);
+	for (size_t k = 1; k < nt; k++) {
+		if (started[k])
+			pthread_join(tid[k], NULL);
+		else
+			sym_range(&jobs[k]);
+	}
+	for (size_t i = 0; i < m; i++) {
+		double *o = out + i * RX_GSUM_N;
+		for (size_t sl = 0; sl < RX_GMM_SLABS; sl++) {
+			const double *c = col + (sl * nb + i / 8) * 24 + i % 8;
+			o[RX_GSUM_SELF] += c[0];
+			o[RX_GSUM_SELF_X] += c[8];
+			o[RX_GSUM_SELF_Y] += c[16];
+		}
+	}
+	free(buf);
+	return 0;
+}
+#endif
+
 /* Each point's sums are one thread's, in index order: the result does not
  * depend on the thread count. Threads are started per call (tens of µs
  * against milliseconds of exps) and only for enough work. */
@@ -312,6 +500,10 @@ void rx_register_cpu_sums(const double *t, size_t m, const double *y, size_t n, 
 		nt = RX_REGISTER_MAX_THREADS;
 	if (m * (m + n) < 20000 || nt > m)
 		nt = 1;
+#if RX_GMM_X86
+	if (simd == SIMD_AVX512 && sums_sym(t, m, y, n, 1.0 / (sigma * sigma), out, nt) == 0)
+		return;
+#endif
 	if (m > RX_REGISTER_MAX_POINTS || n > RX_REGISTER_MAX_POINTS)
 		simd = SIMD_SCALAR; /* no room for the boxes; the callers never ask */
 	block_boxes(t, simd == SIMD_AVX512 ? m : 0, tbox);
