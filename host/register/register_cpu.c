@@ -138,10 +138,9 @@ __attribute__((target("avx2,fma"))) static void one_point_avx2(double ax, double
 }
 /* The same with eight pairs per step (AVX-512F), for CPUs that have it: the
  * same exp (2^n by scalef), the same cut-off; lanes j ≡ lane (mod 8). */
-__attribute__((target("avx512f"))) static void one_point_avx512(double ax, double ay,
-                                                                const double *b, const double *box,
-                                                                size_t n, double inv_s2, double *s,
-                                                                double *gx, double *gy)
+__attribute__((target("avx512f"))) static void
+one_point_avx512(double ax, double ay, const double *b, const double *box, size_t n, unsigned last,
+                 double inv_s2, double *s, double *gx, double *gy)
 {
 	const __m512d vax = _mm512_set1_pd(ax), vay = _mm512_set1_pd(ay);
 	const __m512d vinv = _mm512_set1_pd(inv_s2), cut = _mm512_set1_pd(RX_GMM_CUTOFF);
@@ -189,7 +188,10 @@ __attribute__((target("avx512f"))) static void one_point_avx512(double ax, doubl
 		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(0.5));
 		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(1.0));
 		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(1.0));
-		g = _mm512_maskz_mov_pd(_mm512_cmp_pd_mask(e, cut, _CMP_NGT_UQ),
+		/* last: the lanes that hold points in the final block (the rest is
+		 * padding); 0xff when the caller has whole blocks. */
+		g = _mm512_maskz_mov_pd(_mm512_cmp_pd_mask(e, cut, _CMP_NGT_UQ) &
+		                                (__mmask8)(j + 8 >= n ? last : 0xffu),
 		                        _mm512_scalef_pd(p, nn));
 		vs = _mm512_add_pd(vs, g);
 		vx = _mm512_fmadd_pd(dx, g, vx);
@@ -226,10 +228,9 @@ __attribute__((target("avx512f"))) static void one_point_avx512(double ax, doubl
  */
 #define RX_GMM_SLABS 8
 
-__attribute__((target("avx512f"))) static void self_row_avx512(double ax, double ay,
-                                                               const double *tp, const double *box,
-                                                               size_t bi, size_t nb, double inv_s2,
-                                                               double *col, double row[3])
+__attribute__((target("avx512f"))) static void
+self_row_avx512(double ax, double ay, const double *tp, const double *box, size_t bi, size_t nb,
+                unsigned last, double inv_s2, double *col, double row[3])
 {
 	const __m512d vax = _mm512_set1_pd(ax), vay = _mm512_set1_pd(ay);
 	const __m512d vinv = _mm512_set1_pd(inv_s2), cut = _mm512_set1_pd(RX_GMM_CUTOFF);
@@ -271,7 +272,8 @@ __attribute__((target("avx512f"))) static void self_row_avx512(double ax, double
 		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(0.5));
 		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(1.0));
 		p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(1.0));
-		g = _mm512_maskz_mov_pd(_mm512_cmp_pd_mask(e, cut, _CMP_NGT_UQ),
+		g = _mm512_maskz_mov_pd(_mm512_cmp_pd_mask(e, cut, _CMP_NGT_UQ) &
+		                                (__mmask8)(k + 1 == nb ? last : 0xffu),
 		                        _mm512_scalef_pd(p, nn));
 		vs = _mm512_add_pd(vs, g);
 		vx = _mm512_fmadd_pd(dx, g, vx);
@@ -297,6 +299,7 @@ struct sym_job {
 	size_t m, n, nb;
 	const size_t *slab_lo; /* RX_GMM_SLABS + 1 block boundaries */
 	size_t s0, s1;         /* this job's slabs */
+	unsigned tlast, ylast; /* valid lanes of the last block of tp, y */
 	double inv_s2;
 	double *col; /* RX_GMM_SLABS × nb × 24 */
 	double *out;
@@ -312,9 +315,9 @@ static void *sym_range(void *arg)
 			for (size_t i = 8 * bi; i < 8 * bi + 8 && i < j->m; i++) {
 				double *o = j->out + i * RX_GSUM_N;
 				self_row_avx512(j->tp[2 * i], j->tp[2 * i + 1], j->tp, j->tbox, bi,
-				                j->nb, j->inv_s2, col, &o[RX_GSUM_SELF]);
+				                j->nb, j->tlast, j->inv_s2, col, &o[RX_GSUM_SELF]);
 				one_point_avx512(j->tp[2 * i], j->tp[2 * i + 1], j->y, j->ybox,
-				                 j->n, j->inv_s2, &o[RX_GSUM_CROSS],
+				                 j->n, j->ylast, j->inv_s2, &o[RX_GSUM_CROSS],
 				                 &o[RX_GSUM_CROSS_X], &o[RX_GSUM_CROSS_Y]);
 			}
 	}
@@ -349,7 +352,7 @@ static void one_point(enum simd v, double ax, double ay, const double *b, const 
 {
 #if RX_GMM_X86
 	if (v == SIMD_AVX512) {
-		one_point_avx512(ax, ay, b, box, n, inv_s2, s, gx, gy);
+		one_point_avx512(ax, ay, b, box, n, 0xffu, inv_s2, s, gx, gy);
 		return;
 	}
 	if (v == SIMD_AVX2) {
@@ -389,11 +392,11 @@ static void *sums_range(void *arg)
  * arc and at small sigma most blocks are beyond the cut-off of a given point. */
 static void block_boxes(const double *p, size_t n, double *box)
 {
-	for (size_t b = 0; b < n / 8; b++) {
+	for (size_t b = 0; 8 * b < n; b++) {
 		double *o = box + 4 * b;
 		o[0] = o[1] = p[16 * b];
 		o[2] = o[3] = p[16 * b + 1];
-		for (size_t k = 1; k < 8; k++) {
+		for (size_t k = 1; k < 8 && 8 * b + k < n; k++) {
 			o[0] = fmin(o[0], p[16 * b + 2 * k]);
 			o[1] = fmax(o[1], p[16 * b + 2 * k]);
 			o[2] = fmin(o[2], p[16 * b + 2 * k + 1]);
@@ -414,21 +417,26 @@ static int sums_sym(const double *t, size_t m, const double *y, size_t n, double
 	pthread_t tid[RX_REGISTER_MAX_THREADS];
 	int started[RX_REGISTER_MAX_THREADS] = {0};
 	size_t slab_lo[RX_GMM_SLABS + 1], total = 0, acc = 0, s = 1;
-	double *buf = malloc((16 * nb + 4 * nb + 4 * (n / 8 + 1) + RX_GMM_SLABS * nb * 24) *
-	                     sizeof(double));
-	double *tp, *tbox, *ybox, *col;
+	const size_t nyb = (n + 7) / 8;
+	double *buf = malloc((20 * nb + 20 * nyb + RX_GMM_SLABS * nb * 24) * sizeof(double));
+	double *tp, *tbox, *yp, *ybox, *col;
 
 	if (!buf)
 		return -1;
 	tp = buf;
 	tbox = tp + 16 * nb;
-	ybox = tbox + 4 * nb;
-	col = ybox + 4 * (n / 8 + 1);
+	yp = tbox + 4 * nb;
+	ybox = yp + 16 * nyb;
+	col = ybox + 4 * nyb;
+	/* Both sets padded to whole blocks (zeros; the lanes are masked off by
+	 * tlast, ylast and the boxes cover the real points only), so no loop has
+	 * a scalar tail. */
+	memset(tp, 0, 16 * nb * sizeof(double));
 	memcpy(tp, t, 2 * m * sizeof(double));
-	for (size_t i = m; i < 8 * nb; i++) /* padding: far beyond any cut-off */
-		tp[2 * i] = tp[2 * i + 1] = 1e6;
-	block_boxes(tp, 8 * nb, tbox);
-	block_boxes(y, n, ybox);
+	memset(yp, 0, 16 * nyb * sizeof(double));
+	memcpy(yp, y, 2 * n * sizeof(double));
+	block_boxes(tp, m, tbox);
+	block_boxes(yp, n, ybox);
 	memset(col, 0, RX_GMM_SLABS * nb * 24 * sizeof(double));
 	/* Slabs of equal work: block I has 8 rows of n cross pairs and
 	 * 8 (nb − I) self pairs. */
@@ -447,14 +455,16 @@ static int sums_sym(const double *t, size_t m, const double *y, size_t n, double
 	for (size_t k = 0; k < nt; k++) {
 		jobs[k] = (struct sym_job){tp,
 		                           tbox,
-		                           y,
+		                           yp,
 		                           ybox,
 		                           m,
-		                           n,
+		                           8 * nyb,
 		                           nb,
 		                           slab_lo,
 		                           RX_GMM_SLABS * k / nt,
 		                           RX_GMM_SLABS * (k + 1) / nt,
+		                           0xffu >> (8 * nb - m),
+		                           0xffu >> (8 * nyb - n),
 		                           inv_s2,
 		                           col,
 		                           out};
