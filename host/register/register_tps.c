@@ -105,6 +105,33 @@ kmul_avx2(const double *kmat, size_t m, const double *vx, const double *vy, doub
 		oy[i] = y;
 	}
 }
+/* The same eight columns at a time (AVX-512F). */
+__attribute__((target("avx512f"))) static void kmul_avx512(const double *kmat, size_t m,
+                                                           const double *vx, const double *vy,
+                                                           double *ox, double *oy)
+{
+	for (size_t i = 0; i < m; i++) {
+		const double *row = kmat + i * m;
+		__m512d ax = _mm512_setzero_pd(), ay = ax;
+		double lx[8], ly[8], x, y;
+		size_t k = 0;
+		for (; k + 8 <= m; k += 8) {
+			__m512d kr = _mm512_loadu_pd(row + k);
+			ax = _mm512_fmadd_pd(kr, _mm512_loadu_pd(vx + k), ax);
+			ay = _mm512_fmadd_pd(kr, _mm512_loadu_pd(vy + k), ay);
+		}
+		_mm512_storeu_pd(lx, ax);
+		_mm512_storeu_pd(ly, ay);
+		x = ((lx[0] + lx[1]) + (lx[2] + lx[3])) + ((lx[4] + lx[5]) + (lx[6] + lx[7]));
+		y = ((ly[0] + ly[1]) + (ly[2] + ly[3])) + ((ly[4] + ly[5]) + (ly[6] + ly[7]));
+		for (; k < m; k++) {
+			x += row[k] * vx[k];
+			y += row[k] * vy[k];
+		}
+		ox[i] = x;
+		oy[i] = y;
+	}
+}
 #define RX_KMUL_X86 1
 #else
 #define RX_KMUL_X86 0
@@ -116,10 +143,17 @@ void rx_register_kmul(const struct rx_register *r, const double *vx, const doubl
 	const size_t m = r->m;
 
 #if RX_KMUL_X86
+	/* Called from one thread (the cost's); the CPU's answer never changes. */
 	static int have = -1;
 	if (have < 0)
-		have = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-	if (have) {
+		have = !__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma") ? 0
+		       : __builtin_cpu_supports("avx512f")                               ? 2
+		                                                                         : 1;
+	if (have == 2) {
+		kmul_avx512(r->kmat, m, vx, vy, ox, oy);
+		return;
+	}
+	if (have == 1) {
 		kmul_avx2(r->kmat, m, vx, vy, ox, oy);
 		return;
 	}
