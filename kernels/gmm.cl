@@ -16,8 +16,9 @@
  *	        Σ_j G(t_i,y_j), Σ_j (t_i−y_j) G (x, y),   G(a,b) = exp(−|a−b|²·inv_s2)
  * NDRange: global ≥ m (one work-item per moving point), any local size.
  *
- * Each work-item sums over k and j in index order, exactly as the C reference
- * (host/register/register_cpu.c), so the two differ only by exp's rounding.
+ * Each work-item sums over k and j in index order, exactly as the C reference's
+ * plain path (host/register/register_cpu.c); its vector paths sum in another
+ * fixed order with an inlined exp, so the two differ by rounding only (~1e-15).
  *
  * gmm_kmul arguments (out = K v, two columns):
  *	kmat    m × m doubles, row-major: K_ik = U(|c_i − c_k|), written once per
@@ -26,7 +27,7 @@
  *	m       int
  *	out     2m doubles, the same layout
  * NDRange: global ≥ m, any local size; sums over k in index order as
- * rx_register_kmul (host/register/register_tps.c).
+ * rx_register_kmul's plain path (host/register/register_tps.c).
  */
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
 #pragma OPENCL FP_CONTRACT OFF

@@ -35,9 +35,10 @@
  *
  * Implementations of the O(m·n) Gaussian sums: "cpu" (the reference, on all
  * online CPUs) and "opencl" (double precision; the device needs
- * cl_khr_fp64). Both sum in double in the same order per point and skip the
- * same pairs (|a − b|²/σ² > 40, terms below 4e-18), so costs and gradients
- * agree to ~1e-14 relative.
+ * cl_khr_fp64). Both sum in double and skip the same pairs (|a − b|²/σ² >
+ * 40, terms below 4e-18); the CPU's vector paths sum in another fixed order
+ * with an inlined exp (register_cpu.c), so costs and gradients agree to
+ * ~1e-14 relative.
  */
 #ifndef RX_REGISTER_REGISTER_H
 #define RX_REGISTER_REGISTER_H

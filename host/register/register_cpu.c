@@ -1,6 +1,12 @@
 /* The CPU reference of the registration's Gaussian sums
- * (register_impl.h): double loops in index order, which the OpenCL kernel
- * (kernels/gmm.cl) mirrors term for term, split over the CPUs by point. */
+ * (register_impl.h), in double, split over the CPUs by point. Three paths,
+ * picked per call by what the CPU has: plain loops in index order with libm's
+ * exp (what kernels/gmm.cl mirrors term for term); AVX2 + FMA, four pairs at a
+ * time with an inlined exp; AVX-512F, eight at a time, the self term once per
+ * pair and whole blocks of 8 points skipped when beyond the cut-off. The
+ * vector paths sum in another (fixed) order and round exp within ~2 ulp, so
+ * they differ from the plain path by ~1e-15 relative (tests/205 checks 1e-9
+ * against an exact sum); each is deterministic whatever the thread count. */
 #include <math.h>
 #include <pthread.h>
 #include <stdlib.h>

@@ -8,8 +8,8 @@
 /* Per moving point i, the sums an implementation writes (RX_GSUM_N doubles):
  *	self  = Σ_k G(t_i, t_k),  self_g  = Σ_k (t_i − t_k) G(t_i, t_k)
  *	cross = Σ_j G(t_i, y_j),  cross_g = Σ_j (t_i − y_j) G(t_i, y_j)
- * each summed in double over k (j) in index order, so that any two
- * implementations differ only by the rounding of exp. */
+ * each summed in double, in an order fixed by the implementation (not by
+ * the thread count), so that any two differ only by rounding (~1e-15). */
 enum {
 	RX_GSUM_SELF,
 	RX_GSUM_SELF_X,
