@@ -1,8 +1,10 @@
 /* The geodesic interface: argument checks, the choice of implementation, the
  * CPU implementation over fast marching, and the per-scene table. */
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "geodesic/geodesic_impl.h"
 
@@ -12,28 +14,81 @@ static enum rx_status cpu_init(struct rx_geodesic *g)
 	return RX_OK;
 }
 
-/* One source after another (1 thread), each into a double field scattered
- * into the vertex-major table. */
+/* One thread's share of the sources: sources[j0..j1) one after another, each
+ * into a double field scattered into the vertex-major table. */
+struct cpu_job {
+	const struct rx_mesh *m;
+	const struct rx_geo_topo *t;
+	const uint32_t *sources;
+	size_t n, j0, j1;
+	float *dist;
+	enum rx_status st;
+};
+
+static void *cpu_range(void *arg)
+{
+	struct cpu_job *job = arg;
+	const struct rx_mesh *m = job->m;
+	struct rx_geo_fmm *f = NULL;
+	double *u = rx_alloc_array((size_t)m->n_vertices + 1, sizeof(*u));
+
+	/* No rx_error here: the context is not the thread's; the caller reports. */
+	if (!u)
+		job->st = RX_ERR_NOMEM;
+	else if ((job->st = rx_geo_fmm_create(NULL, m->n_vertices, &f)) == RX_OK)
+		for (size_t j = job->j0; j < job->j1; j++) {
+			rx_geo_fmm_run(f, m, job->t, job->sources[j], 0, RX_GEODESIC_INIT_RINGS, u);
+			for (uint32_t v = 0; v < m->n_vertices; v++)
+				job->dist[(size_t)v * job->n + j] = (float)u[v];
+		}
+	rx_geo_fmm_destroy(f);
+	free(u);
+	return NULL;
+}
+
+/* Sources are independent, so contiguous ranges of them run on up to
+ * RX_GEODESIC_MAX_THREADS threads (the online CPUs); each field is computed
+ * by the same code whatever the thread count, so the table does not depend
+ * on it. The corner table pays for itself from a few sources on. */
 static enum rx_status cpu_fields(struct rx_geodesic *g, const struct rx_mesh *m,
                                  const struct rx_geo_topo *t, const uint32_t *sources, size_t n,
                                  float *dist)
 {
-	struct rx_geo_fmm *f = NULL;
-	double *u = rx_alloc_array((size_t)m->n_vertices + 1, sizeof(*u));
-	enum rx_status st;
+	struct cpu_job jobs[RX_GEODESIC_MAX_THREADS];
+	pthread_t tid[RX_GEODESIC_MAX_THREADS];
+	int started[RX_GEODESIC_MAX_THREADS] = {0};
+	long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+	size_t nt = cpus > 1 ? (size_t)cpus : 1;
+	struct rx_geo_topo tg = *t; /* t's lists, with this call's corner table */
+	enum rx_status st = RX_OK;
 
-	if (!u)
-		return rx_error(g->ctx, RX_ERR_NOMEM, "geodesic: out of memory");
-	if ((st = rx_geo_fmm_create(g->ctx, m->n_vertices, &f)) == RX_OK) {
-		for (size_t j = 0; j < n; j++) {
-			rx_geo_fmm_run(f, m, t, sources[j], 0, RX_GEODESIC_INIT_RINGS, u);
-			for (uint32_t v = 0; v < m->n_vertices; v++)
-				dist[(size_t)v * n + j] = (float)u[v];
-		}
+	tg.geo = NULL;
+	if (n >= 4 && (st = rx_geo_topo_geometry(g->ctx, m, &tg)) != RX_OK)
+		return st;
+	if (nt > RX_GEODESIC_MAX_THREADS)
+		nt = RX_GEODESIC_MAX_THREADS;
+	if (nt > n)
+		nt = n;
+	for (size_t k = 0; k < nt; k++) {
+		jobs[k] = (struct cpu_job){m,    &tg,  sources, n, n * k / nt, n * (k + 1) / nt,
+		                           dist, RX_OK};
+		/* A thread that cannot start leaves its share to this one. */
+		if (k > 0)
+			started[k] = pthread_create(&tid[k], NULL, cpu_range, &jobs[k]) == 0;
 	}
-	rx_geo_fmm_destroy(f);
-	free(u);
-	return st;
+	cpu_range(&jobs[0]);
+	for (size_t k = 1; k < nt; k++) {
+		if (started[k])
+			pthread_join(tid[k], NULL);
+		else
+			cpu_range(&jobs[k]);
+	}
+	free(tg.geo);
+	for (size_t k = 0; k < nt; k++)
+		if (jobs[k].st != RX_OK)
+			return rx_error(g->ctx, jobs[k].st,
+			                "geodesic: out of memory for fast marching");
+	return RX_OK;
 }
 
 static void cpu_fini(struct rx_geodesic *g)

@@ -50,6 +50,7 @@ void rx_geo_topo_free(struct rx_geo_topo *t)
 {
 	free(t->off);
 	free(t->opp);
+	free(t->geo);
 	memset(t, 0, sizeof(*t));
 }
 
@@ -65,20 +66,18 @@ static double dist3(const float *a, const float *b)
  * comes through the triangle when −g = λ1 e1 + λ2 e2 with λ ≥ 0, i.e.
  * −G⁻¹(t − u) ≥ 0. Values are shifted by min(ua, ub) so large distances do
  * not cancel. */
-double rx_geo_update(const float *C, const float *A, const float *B, double ua, double ub)
+/* The solve from the corner's Gram matrix (g11 = |e1|², g12 = e1·e2,
+ * g22 = |e2|²) and its edge lengths l1 = |e1|, l2 = |e2|: shared by the update
+ * from positions and the one from rx_geo_topo_geometry's table, so both give
+ * the same bits. */
+static double update_gram(double g11, double g12, double g22, double l1, double l2, double ua,
+                          double ub)
 {
-	double e1[3], e2[3], g11 = 0, g12 = 0, g22 = 0, det, m, w1, w2, a, b, c, disc, u;
-	double edge = fmin(ua + dist3(A, C), ub + dist3(B, C));
+	double det, m, w1, w2, a, b, c, disc, u;
+	double edge = fmin(ua + l1, ub + l2);
 
 	if (!isfinite(ua) || !isfinite(ub))
 		return edge;
-	for (int k = 0; k < 3; k++) {
-		e1[k] = (double)A[k] - C[k];
-		e2[k] = (double)B[k] - C[k];
-		g11 += e1[k] * e1[k];
-		g12 += e1[k] * e2[k];
-		g22 += e2[k] * e2[k];
-	}
 	det = g11 * g22 - g12 * g12;
 	if (!(det > 1e-12 * g11 * g22)) /* degenerate (or zero-length edges) */
 		return edge;
@@ -98,6 +97,67 @@ double rx_geo_update(const float *C, const float *A, const float *B, double ua, 
 	if (-(g22 * w1 - g12 * w2) < 0 || -(g11 * w2 - g12 * w1) < 0)
 		return edge;
 	return fmin(edge, m + u);
+}
+
+/* With e1 = A − C, e2 = B − C, G = EᵀE and t = (ua, ub), a planar front
+ * u(C + x) = u + g·x with |g| = 1 through A and B needs
+ * (t − u)ᵀ G⁻¹ (t − u) = 1; its larger root is the arrival time. The front
+ * comes through the triangle when −g = λ1 e1 + λ2 e2 with λ ≥ 0, i.e.
+ * −G⁻¹(t − u) ≥ 0. Values are shifted by min(ua, ub) so large distances do
+ * not cancel. */
+double rx_geo_update(const float *C, const float *A, const float *B, double ua, double ub)
+{
+	double e1[3], e2[3], g11 = 0, g12 = 0, g22 = 0;
+
+	for (int k = 0; k < 3; k++) {
+		e1[k] = (double)A[k] - C[k];
+		e2[k] = (double)B[k] - C[k];
+		g11 += e1[k] * e1[k];
+		g12 += e1[k] * e2[k];
+		g22 += e2[k] * e2[k];
+	}
+	return update_gram(g11, g12, g22, sqrt(g11), sqrt(g22), ua, ub);
+}
+
+/* Per corner entry e (vertex v, others a, b): the squared lengths |v−a|²,
+ * |v−b|², |a−b|², the lengths, and the corner products (v−a)·(b−a),
+ * (v−b)·(a−b), summed in the order rx_geo_update sums them so a run over the
+ * table is bit-identical to one over positions. */
+enum { GEO_VA2, GEO_VB2, GEO_AB2, GEO_VA, GEO_VB, GEO_AB, GEO_DA, GEO_DB, GEO_N };
+
+static double dot3(const float *p, const float *c, const float *q, const float *d)
+{
+	double s = 0;
+	for (int k = 0; k < 3; k++)
+		s += ((double)p[k] - c[k]) * ((double)q[k] - d[k]);
+	return s;
+}
+
+enum rx_status rx_geo_topo_geometry(struct rx_ctx *ctx, const struct rx_mesh *m,
+                                    struct rx_geo_topo *t)
+{
+	const float *P = m->xyz;
+	uint32_t n_e = t->off[t->n_vertices];
+
+	if (t->geo)
+		return RX_OK;
+	if (!(t->geo = rx_alloc_array((size_t)n_e * GEO_N + 1, sizeof(*t->geo))))
+		return rx_error(ctx, RX_ERR_NOMEM, "geodesic: out of memory for the corner table");
+	for (uint32_t v = 0; v < t->n_vertices; v++)
+		for (uint32_t e = t->off[v]; e < t->off[v + 1]; e++) {
+			const float *V = P + 3 * (size_t)v, *A = P + 3 * (size_t)t->opp[2 * e],
+			            *B = P + 3 * (size_t)t->opp[2 * e + 1];
+			double *g = t->geo + (size_t)e * GEO_N;
+			g[GEO_VA2] = dot3(V, A, V, A);
+			g[GEO_VB2] = dot3(V, B, V, B);
+			g[GEO_AB2] = dot3(B, A, B, A);
+			g[GEO_VA] = sqrt(g[GEO_VA2]);
+			g[GEO_VB] = sqrt(g[GEO_VB2]);
+			g[GEO_AB] = sqrt(g[GEO_AB2]);
+			g[GEO_DA] = dot3(V, A, B, A);
+			g[GEO_DB] = dot3(V, B, A, B);
+		}
+	return RX_OK;
 }
 
 enum { ACCEPTED = 1, FIXED = 2 }; /* rx_geo_fmm.done bits */
@@ -260,13 +320,21 @@ void rx_geo_fmm_run(struct rx_geo_fmm *f, const struct rx_mesh *m, const struct 
 		f->done[v] |= ACCEPTED;
 		for (uint32_t e = t->off[v]; e < t->off[v + 1]; e++) {
 			uint32_t a = t->opp[2 * e], b = t->opp[2 * e + 1];
+			const double *g = t->geo ? t->geo + (size_t)e * GEO_N : NULL;
 			for (int side = 0; side < 2; side++) {
 				uint32_t c = side ? b : a, o = side ? a : b;
 				const float *Pc = P + 3 * (size_t)c;
 				double val;
 				if (f->done[c])
 					continue;
-				if (!dijkstra && (f->done[o] & ACCEPTED))
+				if (g && !dijkstra && (f->done[o] & ACCEPTED))
+					val = update_gram(g[side ? GEO_VB2 : GEO_VA2],
+					                  g[side ? GEO_DB : GEO_DA], g[GEO_AB2],
+					                  g[side ? GEO_VB : GEO_VA], g[GEO_AB],
+					                  u[v], u[o]);
+				else if (g)
+					val = u[v] + g[side ? GEO_VB : GEO_VA];
+				else if (!dijkstra && (f->done[o] & ACCEPTED))
 					val = rx_geo_update(Pc, P + 3 * (size_t)v,
 					                    P + 3 * (size_t)o, u[v], u[o]);
 				else

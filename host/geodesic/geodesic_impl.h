@@ -12,11 +12,16 @@ struct rx_geo_topo {
 	uint32_t n_vertices;
 	uint32_t *off; /* n_vertices + 1 */
 	uint32_t *opp; /* 2 × off[n_vertices] */
+	double *geo;   /* NULL, or rx_geo_topo_geometry's 8 doubles an entry */
 };
 
 enum rx_status rx_geo_topo_build(struct rx_ctx *ctx, const struct rx_mesh *m,
                                  struct rx_geo_topo *t);
 void rx_geo_topo_free(struct rx_geo_topo *t);
+/* Adds each corner entry's edge lengths and products, so fast marching from
+ * many sources does not recompute them per update (same results). */
+enum rx_status rx_geo_topo_geometry(struct rx_ctx *ctx, const struct rx_mesh *m,
+                                    struct rx_geo_topo *t);
 
 /* The local update at C from A, B with values ua, ub (double precision):
  * the planar-front solve when the front comes through the triangle, else the
@@ -35,6 +40,10 @@ void rx_geo_fmm_run(struct rx_geo_fmm *f, const struct rx_mesh *m, const struct 
  * count, the list is rx_geo_ball_list's (valid until the next call). */
 uint32_t rx_geo_ball(struct rx_geo_fmm *f, const struct rx_geo_topo *t, uint32_t source, int rings);
 const uint32_t *rx_geo_ball_list(const struct rx_geo_fmm *f);
+
+/* The CPU implementation's thread cap (it uses the online CPUs, at most this
+ * many). */
+#define RX_GEODESIC_MAX_THREADS 16
 
 struct rx_geodesic_ops {
 	const char *name;
