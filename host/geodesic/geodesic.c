@@ -63,6 +63,7 @@ static enum rx_status cpu_fields(struct rx_geodesic *g, const struct rx_mesh *m,
 	enum rx_status st = RX_OK;
 
 	tg.geo = NULL;
+	tg.corner = NULL;
 	if (n >= 4 && (st = rx_geo_topo_geometry(g->ctx, m, &tg)) != RX_OK)
 		return st;
 	if (nt > RX_GEODESIC_MAX_THREADS)
@@ -84,6 +85,7 @@ static enum rx_status cpu_fields(struct rx_geodesic *g, const struct rx_mesh *m,
 			cpu_range(&jobs[k]);
 	}
 	free(tg.geo);
+	free(tg.corner);
 	for (size_t k = 0; k < nt; k++)
 		if (jobs[k].st != RX_OK)
 			return rx_error(g->ctx, jobs[k].st,

@@ -51,6 +51,7 @@ void rx_geo_topo_free(struct rx_geo_topo *t)
 	free(t->off);
 	free(t->opp);
 	free(t->geo);
+	free(t->corner);
 	memset(t, 0, sizeof(*t));
 }
 
@@ -84,9 +85,11 @@ static double update_gram(double g11, double g12, double g22, double l1, double 
 	m = fmin(ua, ub);
 	w1 = ua - m;
 	w2 = ub - m;
-	a = (g11 + g22 - 2 * g12) / det;
-	b = ((g22 - g12) * w1 + (g11 - g12) * w2) / det;
-	c = (g22 * w1 * w1 - 2 * g12 * w1 * w2 + g11 * w2 * w2) / det - 1;
+	/* The quadratic a u² − 2 b u + c = 0 times det (> 0): the same root with
+	 * one division instead of three, which were most of the update's time. */
+	a = g11 + g22 - 2 * g12;
+	b = (g22 - g12) * w1 + (g11 - g12) * w2;
+	c = g22 * w1 * w1 - 2 * g12 * w1 * w2 + g11 * w2 * w2 - det;
 	disc = b * b - a * c;
 	if (!(a > 0) || disc < 0)
 		return edge;
@@ -119,11 +122,13 @@ double rx_geo_update(const float *C, const float *A, const float *B, double ua, 
 	return update_gram(g11, g12, g22, sqrt(g11), sqrt(g22), ua, ub);
 }
 
-/* Per corner entry e (vertex v, others a, b): the squared lengths |v−a|²,
- * |v−b|², |a−b|², the lengths, and the corner products (v−a)·(b−a),
- * (v−b)·(a−b), summed in the order rx_geo_update sums them so a run over the
- * table is bit-identical to one over positions. */
-enum { GEO_VA2, GEO_VB2, GEO_AB2, GEO_VA, GEO_VB, GEO_AB, GEO_DA, GEO_DB, GEO_N };
+/* Per triangle k with corners P0, P1, P2, 9 doubles from geo + 9k: the
+ * squared length of the edge opposite each corner i, Σ(P[i+1] − P[i+2])²,
+ * the lengths, and the product at each corner, (P[i+2] − P[i])·(P[i+1] − P[i]),
+ * summed in the order rx_geo_update sums them so a run over the table is
+ * bit-identical to one over positions. Per triangle rather than per corner
+ * entry: a third of the bytes, which is what fast marching waits on. */
+enum { GEO_E2 = 0, GEO_E = 3, GEO_D = 6, GEO_N = 9 };
 
 static double dot3(const float *p, const float *c, const float *q, const float *d)
 {
@@ -137,26 +142,43 @@ enum rx_status rx_geo_topo_geometry(struct rx_ctx *ctx, const struct rx_mesh *m,
                                     struct rx_geo_topo *t)
 {
 	const float *P = m->xyz;
-	uint32_t n_e = t->off[t->n_vertices];
+	uint32_t n_e = t->off[t->n_vertices], *fill;
 
 	if (t->geo)
 		return RX_OK;
-	if (!(t->geo = rx_alloc_array((size_t)n_e * GEO_N + 1, sizeof(*t->geo))))
+	t->geo = rx_alloc_array(m->n_triangles * (size_t)GEO_N + 1, sizeof(*t->geo));
+	t->corner = rx_alloc_array((size_t)n_e + 1, sizeof(*t->corner));
+	fill = rx_alloc_array((size_t)t->n_vertices + 1, sizeof(*fill));
+	if (!t->geo || !t->corner || !fill || m->n_triangles > UINT32_MAX / 4) {
+		free(fill);
+		free(t->geo);
+		free(t->corner);
+		t->geo = NULL;
+		t->corner = NULL;
 		return rx_error(ctx, RX_ERR_NOMEM, "geodesic: out of memory for the corner table");
-	for (uint32_t v = 0; v < t->n_vertices; v++)
-		for (uint32_t e = t->off[v]; e < t->off[v + 1]; e++) {
-			const float *V = P + 3 * (size_t)v, *A = P + 3 * (size_t)t->opp[2 * e],
-			            *B = P + 3 * (size_t)t->opp[2 * e + 1];
-			double *g = t->geo + (size_t)e * GEO_N;
-			g[GEO_VA2] = dot3(V, A, V, A);
-			g[GEO_VB2] = dot3(V, B, V, B);
-			g[GEO_AB2] = dot3(B, A, B, A);
-			g[GEO_VA] = sqrt(g[GEO_VA2]);
-			g[GEO_VB] = sqrt(g[GEO_VB2]);
-			g[GEO_AB] = sqrt(g[GEO_AB2]);
-			g[GEO_DA] = dot3(V, A, B, A);
-			g[GEO_DB] = dot3(V, B, A, B);
+	}
+	for (size_t k = 0; k < m->n_triangles; k++) {
+		const uint32_t *v = m->tri + 3 * k;
+		double *g = t->geo + GEO_N * k;
+		for (int i = 0; i < 3; i++) {
+			const float *p0 = P + 3 * (size_t)v[i],
+			            *p1 = P + 3 * (size_t)v[(i + 1) % 3],
+			            *p2 = P + 3 * (size_t)v[(i + 2) % 3];
+			g[GEO_E2 + i] = dot3(p1, p2, p1, p2);
+			g[GEO_E + i] = sqrt(g[GEO_E2 + i]);
+			g[GEO_D + i] = dot3(p2, p0, p1, p0);
 		}
+	}
+	/* The entries in rx_geo_topo_build's order. */
+	memcpy(fill, t->off, (size_t)t->n_vertices * sizeof(*fill));
+	for (size_t k = 0; k < m->n_triangles; k++) {
+		const uint32_t *v = m->tri + 3 * k;
+		if (v[0] == v[1] || v[1] == v[2] || v[0] == v[2])
+			continue;
+		for (uint32_t c = 0; c < 3; c++)
+			t->corner[fill[v[c]]++] = 4 * (uint32_t)k + c;
+	}
+	free(fill);
 	return RX_OK;
 }
 
@@ -320,20 +342,28 @@ void rx_geo_fmm_run(struct rx_geo_fmm *f, const struct rx_mesh *m, const struct 
 		f->done[v] |= ACCEPTED;
 		for (uint32_t e = t->off[v]; e < t->off[v + 1]; e++) {
 			uint32_t a = t->opp[2 * e], b = t->opp[2 * e + 1];
-			const double *g = t->geo ? t->geo + (size_t)e * GEO_N : NULL;
+			static const uint8_t next[5] = {1, 2, 0, 1, 2};
+			const double *g = NULL;
+			uint32_t c0 = 0;
+			if (t->geo) {
+				g = t->geo + (size_t)GEO_N * (t->corner[e] >> 2);
+				c0 = t->corner[e] & 3;
+			}
 			for (int side = 0; side < 2; side++) {
 				uint32_t c = side ? b : a, o = side ? a : b;
 				const float *Pc = P + 3 * (size_t)c;
 				double val;
 				if (f->done[c])
 					continue;
+				/* c at corner c0 + 1 + side; its edge to v is
+				 * opposite the third corner, o's edge opposite v's. */
+				uint32_t cc = next[c0 + side], co = next[c0 + 1 - side];
 				if (g && !dijkstra && (f->done[o] & ACCEPTED))
-					val = update_gram(g[side ? GEO_VB2 : GEO_VA2],
-					                  g[side ? GEO_DB : GEO_DA], g[GEO_AB2],
-					                  g[side ? GEO_VB : GEO_VA], g[GEO_AB],
-					                  u[v], u[o]);
+					val = update_gram(g[GEO_E2 + co], g[GEO_D + cc],
+					                  g[GEO_E2 + c0], g[GEO_E + co],
+					                  g[GEO_E + c0], u[v], u[o]);
 				else if (g)
-					val = u[v] + g[side ? GEO_VB : GEO_VA];
+					val = u[v] + g[GEO_E + co];
 				else if (!dijkstra && (f->done[o] & ACCEPTED))
 					val = rx_geo_update(Pc, P + 3 * (size_t)v,
 					                    P + 3 * (size_t)o, u[v], u[o]);

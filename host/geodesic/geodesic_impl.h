@@ -10,9 +10,10 @@
  * repeat a vertex are left out (they add no edge a triangle does not). */
 struct rx_geo_topo {
 	uint32_t n_vertices;
-	uint32_t *off; /* n_vertices + 1 */
-	uint32_t *opp; /* 2 × off[n_vertices] */
-	double *geo;   /* NULL, or rx_geo_topo_geometry's 8 doubles an entry */
+	uint32_t *off;    /* n_vertices + 1 */
+	uint32_t *opp;    /* 2 × off[n_vertices] */
+	double *geo;      /* NULL, or rx_geo_topo_geometry's 9 doubles a triangle */
+	uint32_t *corner; /* with geo: entry → 4 × triangle + the vertex's corner */
 };
 
 enum rx_status rx_geo_topo_build(struct rx_ctx *ctx, const struct rx_mesh *m,
