@@ -184,14 +184,19 @@ enum rx_status rx_geo_topo_geometry(struct rx_ctx *ctx, const struct rx_mesh *m,
 
 enum { ACCEPTED = 1, FIXED = 2 }; /* rx_geo_fmm.done bits */
 
+struct heap_slot {
+	double k; /* u[v] */
+	uint32_t v;
+};
+
 struct rx_geo_fmm {
 	uint32_t n;
 	uint32_t *ball; /* rx_geo_ball's list */
 	int32_t *ring;  /* ring number, -1: not reached; all -1 between calls */
-	uint32_t *heap; /* vertex ids */
-	uint32_t *pos;  /* heap slot of a vertex; UINT32_MAX: not in the heap */
-	uint8_t *done;  /* accepted */
-	double *key;    /* borrowed from the run: u */
+	struct heap_slot *heap;
+	uint32_t *pos; /* heap slot of a vertex; UINT32_MAX: not in the heap */
+	uint8_t *done; /* accepted */
+	double *key;   /* borrowed from the run: u */
 	uint32_t size;
 };
 
@@ -260,60 +265,62 @@ const uint32_t *rx_geo_ball_list(const struct rx_geo_fmm *f)
 	return f->ball;
 }
 
-static void sift_up(struct rx_geo_fmm *f, uint32_t i)
+/* The heap holds each vertex's key beside its id, so comparisons read the
+ * heap's own contiguous slots instead of u at scattered vertices; the
+ * comparisons are the same as over u, and so is the order of acceptance. */
+static void sift_up(struct rx_geo_fmm *f, uint32_t i, struct heap_slot s)
 {
-	uint32_t v = f->heap[i];
-	double k = f->key[v];
+	struct heap_slot *h = f->heap;
 
 	while (i > 0) {
 		uint32_t p = (i - 1) / 2;
-		if (f->key[f->heap[p]] <= k)
+		if (h[p].k <= s.k)
 			break;
-		f->heap[i] = f->heap[p];
-		f->pos[f->heap[i]] = i;
+		h[i] = h[p];
+		f->pos[h[i].v] = i;
 		i = p;
 	}
-	f->heap[i] = v;
-	f->pos[v] = i;
+	h[i] = s;
+	f->pos[s.v] = i;
 }
 
 static uint32_t pop(struct rx_geo_fmm *f)
 {
-	uint32_t top = f->heap[0], i = 0, v;
-	double k;
+	struct heap_slot *h = f->heap, s;
+	uint32_t top = h[0].v, i = 0, n;
 
 	f->pos[top] = UINT32_MAX;
 	if (--f->size == 0)
 		return top;
-	v = f->heap[f->size];
-	k = f->key[v];
+	n = f->size;
+	s = h[n];
 	for (;;) {
 		uint32_t c = 2 * i + 1;
-		if (c >= f->size)
+		if (c >= n)
 			break;
-		if (c + 1 < f->size && f->key[f->heap[c + 1]] < f->key[f->heap[c]])
+		if (c + 1 < n && h[c + 1].k < h[c].k)
 			c++;
-		if (f->key[f->heap[c]] >= k)
+		if (h[c].k >= s.k)
 			break;
-		f->heap[i] = f->heap[c];
-		f->pos[f->heap[i]] = i;
+		h[i] = h[c];
+		f->pos[h[i].v] = i;
 		i = c;
 	}
-	f->heap[i] = v;
-	f->pos[v] = i;
+	h[i] = s;
+	f->pos[s.v] = i;
 	return top;
 }
 
-static void relax(struct rx_geo_fmm *f, uint32_t v, double value)
+static inline void relax(struct rx_geo_fmm *f, uint32_t v, double value)
 {
+	uint32_t i;
+
 	if (!(value < f->key[v]))
 		return;
 	f->key[v] = value;
-	if (f->pos[v] == UINT32_MAX) {
-		f->heap[f->size] = v;
-		f->pos[v] = f->size++;
-	}
-	sift_up(f, f->pos[v]);
+	if ((i = f->pos[v]) == UINT32_MAX)
+		i = f->size++;
+	sift_up(f, i, (struct heap_slot){value, v});
 }
 
 void rx_geo_fmm_run(struct rx_geo_fmm *f, const struct rx_mesh *m, const struct rx_geo_topo *t,
