@@ -25,23 +25,42 @@ struct cpu_job {
 	enum rx_status st;
 };
 
+/* Fields are kept as floats for CPU_BLOCK sources and then written a row
+ * (vertex) at a time: written one source at a time, each float of the
+ * vertex-major table touched its own cache line, one line per vertex per
+ * source, over a table larger than the caches. */
+enum { CPU_BLOCK = 16 };
+
 static void *cpu_range(void *arg)
 {
 	struct cpu_job *job = arg;
 	const struct rx_mesh *m = job->m;
+	uint32_t nv = m->n_vertices;
+	size_t nb = job->j1 - job->j0 < CPU_BLOCK ? job->j1 - job->j0 : CPU_BLOCK;
 	struct rx_geo_fmm *f = NULL;
-	double *u = rx_alloc_array((size_t)m->n_vertices + 1, sizeof(*u));
+	double *u = rx_alloc_array((size_t)nv + 1, sizeof(*u));
+	float *blk = rx_alloc_array(nb * nv + 1, sizeof(*blk));
 
 	/* No rx_error here: the context is not the thread's; the caller reports. */
-	if (!u)
+	if (!u || !blk)
 		job->st = RX_ERR_NOMEM;
-	else if ((job->st = rx_geo_fmm_create(NULL, m->n_vertices, &f)) == RX_OK)
-		for (size_t j = job->j0; j < job->j1; j++) {
-			rx_geo_fmm_run(f, m, job->t, job->sources[j], 0, RX_GEODESIC_INIT_RINGS, u);
-			for (uint32_t v = 0; v < m->n_vertices; v++)
-				job->dist[(size_t)v * job->n + j] = (float)u[v];
+	else if ((job->st = rx_geo_fmm_create(NULL, nv, &f)) == RX_OK)
+		for (size_t j0 = job->j0; j0 < job->j1; j0 += nb) {
+			size_t jn = job->j1 - j0 < nb ? job->j1 - j0 : nb;
+			for (size_t j = 0; j < jn; j++) {
+				rx_geo_fmm_run(f, m, job->t, job->sources[j0 + j], 0,
+				               RX_GEODESIC_INIT_RINGS, u);
+				for (uint32_t v = 0; v < nv; v++)
+					blk[j * nv + v] = (float)u[v];
+			}
+			for (uint32_t v = 0; v < nv; v++) {
+				float *row = job->dist + (size_t)v * job->n + j0;
+				for (size_t j = 0; j < jn; j++)
+					row[j] = blk[j * nv + v];
+			}
 		}
 	rx_geo_fmm_destroy(f);
+	free(blk);
 	free(u);
 	return NULL;
 }
