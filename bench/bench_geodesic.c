@@ -1,8 +1,8 @@
 /* retex bench geodesic: accuracy on the analytic shapes (mean relative error
  * against the exact geodesic, beyond 4 edge lengths of the source), the 120
  * contour sources of a synth tshirt scene (CPU fast marching one source after
- * another on 1 thread, and the batched OpenCL solver), and one source on a
- * 631K-vertex torus. */
+ * another, the sources split over the online CPUs, and the batched OpenCL
+ * solver), and one source on a 631K-vertex torus. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>

@@ -68,7 +68,9 @@ static void *cpu_range(void *arg)
 /* Sources are independent, so contiguous ranges of them run on up to
  * RX_GEODESIC_MAX_THREADS threads (the online CPUs); each field is computed
  * by the same code whatever the thread count, so the table does not depend
- * on it. The corner table pays for itself from a few sources on. */
+ * on it. The corner table pays for itself from a few sources on; it gives the
+ * same bits as the per-update path, which matters: a batch's column must
+ * equal the single-source field (test 301), and one source builds no table. */
 static enum rx_status cpu_fields(struct rx_geodesic *g, const struct rx_mesh *m,
                                  const struct rx_geo_topo *t, const uint32_t *sources, size_t n,
                                  float *dist)

@@ -4,12 +4,14 @@
  * with u = 0 at the source), for the TPS of the inner contour matching.
  *
  * Implementations (rx_geodesic_create):
- *  - "cpu": fast marching (Kimmel–Sethian), one source at a time, heap-based,
- *    the reference. The local update solves for a planar front over a triangle
- *    with two known vertices; where the front's direction falls outside the
- *    triangle (obtuse corners, mostly) or the triangle is degenerate, it falls
- *    back to the two edge updates u(A) + |AC|, u(B) + |BC|: an upper bound
- *    that keeps the march monotone, at first-order cost in accuracy there.
+ *  - "cpu": fast marching (Kimmel–Sethian), one source at a time per thread
+ *    (the sources split over the online CPUs; results do not depend on it),
+ *    heap-based, the reference. The local update solves for a planar front
+ *    over a triangle with two known vertices; where the front's direction
+ *    falls outside the triangle (obtuse corners, mostly) or the triangle is
+ *    degenerate, it falls back to the two edge updates u(A) + |AC|,
+ *    u(B) + |BC|: an upper bound that keeps the march monotone, at
+ *    first-order cost in accuracy there.
  *  - "opencl": a parallel iterative solver (Jacobi relaxation of the same
  *    local update over the active (vertex, source) pairs of all sources of
  *    the batch at once, in a band of distance that moves on as it settles;
