@@ -1,8 +1,10 @@
 /* The geodesic interface: argument checks, the choice of implementation, the
  * CPU implementation over fast marching, and the per-scene table. */
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "geodesic/geodesic_impl.h"
 
@@ -12,28 +14,104 @@ static enum rx_status cpu_init(struct rx_geodesic *g)
 	return RX_OK;
 }
 
-/* One source after another (1 thread), each into a double field scattered
- * into the vertex-major table. */
+/* One thread's share of the sources: sources[j0..j1) one after another, each
+ * into a double field scattered into the vertex-major table. */
+struct cpu_job {
+	const struct rx_mesh *m;
+	const struct rx_geo_topo *t;
+	const uint32_t *sources;
+	size_t n, j0, j1;
+	float *dist;
+	enum rx_status st;
+};
+
+/* Fields are kept as floats for CPU_BLOCK sources and then written a row
+ * (vertex) at a time: written one source at a time, each float of the
+ * vertex-major table touched its own cache line, one line per vertex per
+ * source, over a table larger than the caches. */
+enum { CPU_BLOCK = 16 };
+
+static void *cpu_range(void *arg)
+{
+	struct cpu_job *job = arg;
+	const struct rx_mesh *m = job->m;
+	uint32_t nv = m->n_vertices;
+	size_t nb = job->j1 - job->j0 < CPU_BLOCK ? job->j1 - job->j0 : CPU_BLOCK;
+	struct rx_geo_fmm *f = NULL;
+	double *u = rx_alloc_array((size_t)nv + 1, sizeof(*u));
+	float *blk = rx_alloc_array(nb * nv + 1, sizeof(*blk));
+
+	/* No rx_error here: the context is not the thread's; the caller reports. */
+	if (!u || !blk)
+		job->st = RX_ERR_NOMEM;
+	else if ((job->st = rx_geo_fmm_create(NULL, nv, &f)) == RX_OK)
+		for (size_t j0 = job->j0; j0 < job->j1; j0 += nb) {
+			size_t jn = job->j1 - j0 < nb ? job->j1 - j0 : nb;
+			for (size_t j = 0; j < jn; j++) {
+				rx_geo_fmm_run(f, m, job->t, job->sources[j0 + j], 0,
+				               RX_GEODESIC_INIT_RINGS, u);
+				for (uint32_t v = 0; v < nv; v++)
+					blk[j * nv + v] = (float)u[v];
+			}
+			for (uint32_t v = 0; v < nv; v++) {
+				float *row = job->dist + (size_t)v * job->n + j0;
+				for (size_t j = 0; j < jn; j++)
+					row[j] = blk[j * nv + v];
+			}
+		}
+	rx_geo_fmm_destroy(f);
+	free(blk);
+	free(u);
+	return NULL;
+}
+
+/* Sources are independent, so contiguous ranges of them run on up to
+ * RX_GEODESIC_MAX_THREADS threads (the online CPUs); each field is computed
+ * by the same code whatever the thread count, so the table does not depend
+ * on it. The corner table pays for itself from a few sources on; it gives the
+ * same bits as the per-update path, which matters: a batch's column must
+ * equal the single-source field (test 301), and one source builds no table. */
 static enum rx_status cpu_fields(struct rx_geodesic *g, const struct rx_mesh *m,
                                  const struct rx_geo_topo *t, const uint32_t *sources, size_t n,
                                  float *dist)
 {
-	struct rx_geo_fmm *f = NULL;
-	double *u = rx_alloc_array((size_t)m->n_vertices + 1, sizeof(*u));
-	enum rx_status st;
+	struct cpu_job jobs[RX_GEODESIC_MAX_THREADS];
+	pthread_t tid[RX_GEODESIC_MAX_THREADS];
+	int started[RX_GEODESIC_MAX_THREADS] = {0};
+	long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+	size_t nt = cpus > 1 ? (size_t)cpus : 1;
+	struct rx_geo_topo tg = *t; /* t's lists, with this call's corner table */
+	enum rx_status st = RX_OK;
 
-	if (!u)
-		return rx_error(g->ctx, RX_ERR_NOMEM, "geodesic: out of memory");
-	if ((st = rx_geo_fmm_create(g->ctx, m->n_vertices, &f)) == RX_OK) {
-		for (size_t j = 0; j < n; j++) {
-			rx_geo_fmm_run(f, m, t, sources[j], 0, RX_GEODESIC_INIT_RINGS, u);
-			for (uint32_t v = 0; v < m->n_vertices; v++)
-				dist[(size_t)v * n + j] = (float)u[v];
-		}
+	tg.geo = NULL;
+	tg.corner = NULL;
+	if (n >= 4 && (st = rx_geo_topo_geometry(g->ctx, m, &tg)) != RX_OK)
+		return st;
+	if (nt > RX_GEODESIC_MAX_THREADS)
+		nt = RX_GEODESIC_MAX_THREADS;
+	if (nt > n)
+		nt = n;
+	for (size_t k = 0; k < nt; k++) {
+		jobs[k] = (struct cpu_job){m,    &tg,  sources, n, n * k / nt, n * (k + 1) / nt,
+		                           dist, RX_OK};
+		/* A thread that cannot start leaves its share to this one. */
+		if (k > 0)
+			started[k] = pthread_create(&tid[k], NULL, cpu_range, &jobs[k]) == 0;
 	}
-	rx_geo_fmm_destroy(f);
-	free(u);
-	return st;
+	cpu_range(&jobs[0]);
+	for (size_t k = 1; k < nt; k++) {
+		if (started[k])
+			pthread_join(tid[k], NULL);
+		else
+			cpu_range(&jobs[k]);
+	}
+	free(tg.geo);
+	free(tg.corner);
+	for (size_t k = 0; k < nt; k++)
+		if (jobs[k].st != RX_OK)
+			return rx_error(g->ctx, jobs[k].st,
+			                "geodesic: out of memory for fast marching");
+	return RX_OK;
 }
 
 static void cpu_fini(struct rx_geodesic *g)
