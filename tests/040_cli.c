@@ -15,7 +15,7 @@
 
 static void same_file(const char *a, const char *b)
 {
-	size_t na, nb;
+	size_t na = 0, nb = 0;
 	char *x = slurp(a, &na), *y = slurp(b, &nb);
 	RXT_CHECK(x && y && na == nb && memcmp(x, y, na) == 0, "%s and %s identical", a, b);
 	free(x);

@@ -388,7 +388,7 @@ enum rx_status rx_oni_writer_add(struct rx_ctx *ctx, struct rx_oni_writer *w,
 	}
 	for (int k = 0; k < w->n; k++) {
 		struct wstream *s = &w->s[w->order[k]];
-		uint64_t pos,
+		uint64_t pos = 0,
 		        ts = (uint64_t)(w->frames + 1) * w->period_us - ts_offset(s->d.sensor);
 		struct rec r;
 		if ((st = tell(ctx, w, &pos)) != RX_OK)
@@ -462,7 +462,7 @@ enum rx_status rx_oni_writer_finish(struct rx_ctx *ctx, struct rx_oni_writer *w)
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "%s: a recording needs a frame", w->path);
 	for (int i = 0; i < w->n; i++) {
 		struct wstream *s = &w->s[i];
-		uint64_t table;
+		uint64_t table = 0;
 		if ((st = seek_table(ctx, w, s, &table)) != RX_OK)
 			return st;
 		node_added(&r, s, (uint32_t)w->frames, s->last_ts, table);
