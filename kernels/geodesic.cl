@@ -75,10 +75,10 @@ float3 geo_vertex(__global const float *xyz, uint v)
 }
 
 __kernel void geo_update(__global const float *xyz, __global const uint *off,
-			 __global const uint *opp, __global const float *u, __global float *u_new,
-			 __global uint *flag, __global const uint *active, uint n_active,
-			 __global uint *changed, __global uint *counts, uint n, float rel_tol,
-			 float band, __global uint *wait)
+                         __global const uint *opp, __global const float *u, __global float *u_new,
+                         __global uint *flag, __global const uint *active, uint n_active,
+                         __global uint *changed, __global uint *counts, uint n, float rel_tol,
+                         float band, __global uint *wait)
 {
 	uint i = get_global_id(0), vj, v, j;
 	float old, best;
@@ -112,9 +112,9 @@ __kernel void geo_update(__global const float *xyz, __global const uint *off,
 }
 
 __kernel void geo_commit(__global const uint *off, __global const uint *opp, __global float *u,
-			 __global const float *u_new, __global uint *flag,
-			 __global const uint *changed, __global uint *counts, __global uint *next,
-			 uint n)
+                         __global const float *u_new, __global uint *flag,
+                         __global const uint *changed, __global uint *counts, __global uint *next,
+                         uint n)
 {
 	uint i = get_global_id(0), vj, v, j;
 

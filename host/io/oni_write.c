@@ -389,7 +389,7 @@ enum rx_status rx_oni_writer_add(struct rx_ctx *ctx, struct rx_oni_writer *w,
 	for (int k = 0; k < w->n; k++) {
 		struct wstream *s = &w->s[w->order[k]];
 		uint64_t pos = 0,
-		        ts = (uint64_t)(w->frames + 1) * w->period_us - ts_offset(s->d.sensor);
+		         ts = (uint64_t)(w->frames + 1) * w->period_us - ts_offset(s->d.sensor);
 		struct rec r;
 		if ((st = tell(ctx, w, &pos)) != RX_OK)
 			return st;
