@@ -249,6 +249,43 @@ static enum rx_status paint_far(struct rx_ctx *ctx, const struct rx_image *rgb,
 	return RX_OK;
 }
 
+/* What both entry points do first: defaults for a NULL o and info, the image
+ * checked, and the bundle's own mask (when there is one and o allows it)
+ * checked and returned in *given. */
+static enum rx_status begin(struct rx_ctx *ctx, const struct rx_image *img,
+                            const struct rx_image *bundle_mask, const char *img_what,
+                            const char *mask_what, const struct rx_segment_opts **o,
+                            struct rx_segment_opts *def, struct rx_segment_info **info,
+                            struct rx_segment_info *tmp, const struct rx_image **given,
+                            struct rx_image *mask)
+{
+	enum rx_status st;
+
+	memset(mask, 0, sizeof(*mask));
+	*given = NULL;
+	if (!*o) {
+		rx_segment_defaults(def);
+		*o = def;
+	}
+	if (!*info)
+		*info = tmp;
+	memset(*info, 0, sizeof(**info));
+	if ((st = check_rgb(ctx, img, img_what)) != RX_OK)
+		return st;
+	if (!(*o)->use_given_mask || !bundle_mask->data)
+		return RX_OK;
+	if (bundle_mask->width != img->width || bundle_mask->height != img->height ||
+	    bundle_mask->type != RX_PIX_U8 || bundle_mask->channels != 1)
+		return rx_error(ctx, RX_ERR_INVALID_ARG,
+		                "%s: must be 8-bit, 1 channel, the size of the %s", mask_what,
+		                img_what);
+	*given = bundle_mask;
+	(*info)->seed = RX_SEGMENT_SEED_GIVEN;
+	(*info)->work_width = img->width;
+	(*info)->work_height = img->height;
+	return RX_OK;
+}
+
 enum rx_status rx_segment_scene(struct rx_ctx *ctx, const struct rx_scene *s,
                                 const struct rx_segment_opts *o, struct rx_image *mask,
                                 struct rx_segment_info *info)
@@ -259,28 +296,10 @@ enum rx_status rx_segment_scene(struct rx_ctx *ctx, const struct rx_scene *s,
 	const struct rx_image *given = NULL;
 	enum rx_status st;
 
-	memset(mask, 0, sizeof(*mask));
-	if (!o) {
-		rx_segment_defaults(&def);
-		o = &def;
-	}
-	if (!info)
-		info = &tmp;
-	memset(info, 0, sizeof(*info));
-	st = check_rgb(ctx, &s->color, "scene colour");
-	if (st != RX_OK)
+	if ((st = begin(ctx, &s->color, &s->mask, "scene colour", "scene mask", &o, &def, &info,
+	                &tmp, &given, mask)) != RX_OK)
 		return st;
-	if (o->use_given_mask && s->mask.data) {
-		if (s->mask.width != s->color.width || s->mask.height != s->color.height ||
-		    s->mask.type != RX_PIX_U8 || s->mask.channels != 1)
-			return rx_error(
-			        ctx, RX_ERR_INVALID_ARG,
-			        "scene mask: must be 8-bit, 1 channel, the colour image's size");
-		given = &s->mask;
-		info->seed = RX_SEGMENT_SEED_GIVEN;
-		info->work_width = s->color.width;
-		info->work_height = s->color.height;
-	} else {
+	if (!given) { /* no bundle mask to use: seed GrabCut */
 		if (!s->depth.data || s->depth.width != s->color.width ||
 		    s->depth.height != s->color.height)
 			return rx_error(
@@ -313,27 +332,10 @@ enum rx_status rx_segment_garment(struct rx_ctx *ctx, const struct rx_garment *g
 	const struct rx_image *given = NULL;
 	enum rx_status st;
 
-	memset(mask, 0, sizeof(*mask));
-	if (!o) {
-		rx_segment_defaults(&def);
-		o = &def;
-	}
-	if (!info)
-		info = &tmp;
-	memset(info, 0, sizeof(*info));
-	st = check_rgb(ctx, &g->image, "garment photo");
-	if (st != RX_OK)
+	if ((st = begin(ctx, &g->image, &g->mask, "garment photo", "garment mask", &o, &def, &info,
+	                &tmp, &given, mask)) != RX_OK)
 		return st;
-	if (o->use_given_mask && g->mask.data) {
-		if (g->mask.width != g->image.width || g->mask.height != g->image.height ||
-		    g->mask.type != RX_PIX_U8 || g->mask.channels != 1)
-			return rx_error(ctx, RX_ERR_INVALID_ARG,
-			                "garment mask: must be 8-bit, 1 channel, the photo's size");
-		given = &g->mask;
-		info->seed = RX_SEGMENT_SEED_GIVEN;
-		info->work_width = g->image.width;
-		info->work_height = g->image.height;
-	} else {
+	if (!given) { /* no bundle mask to use: seed GrabCut */
 		info->seed = RX_SEGMENT_SEED_BORDER;
 		st = rx_image_alloc(ctx, &labels, g->image.width, g->image.height, 1, RX_PIX_U8);
 		if (st == RX_OK)
