@@ -3,6 +3,7 @@
 #include <string.h>
 
 #include "io/bundle_impl.h"
+#include "io/json.h"
 #include "io/imageio.h"
 
 const char *rx_bundle_pixdesc(char *buf, size_t n, enum rx_pixtype type, int channels)
@@ -94,4 +95,30 @@ void rx_truth_free(struct rx_truth *t)
 	rx_image_free(&t->uv);
 	free(t->landmarks);
 	memset(t, 0, sizeof(*t));
+}
+
+enum rx_status rx_bundle_stage_image(struct rx_ctx *ctx, const struct rx_fs_stage *stage,
+                                     const char *name, const struct rx_image *img)
+{
+	char path[RX_PATH_MAX];
+	enum rx_status st = rx_fs_join(ctx, path, sizeof(path), stage->tmp, name);
+
+	if (st != RX_OK)
+		return st;
+	return img->type == RX_PIX_F32 ? rx_pfm_write(ctx, path, img)
+	                               : rx_png_write(ctx, path, img);
+}
+
+enum rx_status rx_bundle_stage_finish(struct rx_ctx *ctx, struct rx_fs_stage *stage,
+                                      const char *name, cJSON *root, enum rx_status st)
+{
+	char path[RX_PATH_MAX];
+
+	if (st == RX_OK && (st = rx_fs_join(ctx, path, sizeof(path), stage->tmp, name)) == RX_OK &&
+	    (st = rx_json_save(ctx, path, root)) == RX_OK)
+		st = rx_fs_stage_commit(ctx, stage);
+	if (st != RX_OK)
+		rx_fs_stage_abort(stage);
+	cJSON_Delete(root);
+	return st;
 }

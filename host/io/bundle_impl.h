@@ -3,6 +3,9 @@
 #ifndef RX_IO_BUNDLE_IMPL_H
 #define RX_IO_BUNDLE_IMPL_H
 
+#include <cjson/cJSON.h>
+
+#include "core/fs.h"
 #include "io/bundle.h"
 
 #define RX_PATH_MAX 4096
@@ -23,5 +26,15 @@ enum rx_status rx_bundle_read_image(struct rx_ctx *ctx, const char *json_file, c
 enum rx_status rx_bundle_check_image(struct rx_ctx *ctx, const char *what,
                                      const struct rx_image *img, enum rx_pixtype type, int channels,
                                      int w, int h);
+
+/* Writers' common steps. Writes img into the staging folder as name (PFM for
+ * float images, PNG otherwise). */
+enum rx_status rx_bundle_stage_image(struct rx_ctx *ctx, const struct rx_fs_stage *stage,
+                                     const char *name, const struct rx_image *img);
+/* Ends a writer: when st is RX_OK, saves root as the bundle's JSON file name
+ * and commits the staging folder; otherwise (or if that fails) removes the
+ * staging folder. Deletes root in every case; returns the final status. */
+enum rx_status rx_bundle_stage_finish(struct rx_ctx *ctx, struct rx_fs_stage *stage,
+                                      const char *name, cJSON *root, enum rx_status st);
 
 #endif

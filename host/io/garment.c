@@ -91,7 +91,6 @@ fail:
 enum rx_status rx_garment_write(struct rx_ctx *ctx, const char *dir, const struct rx_garment *g)
 {
 	struct rx_fs_stage stage;
-	char path[RX_PATH_MAX];
 	cJSON *root = NULL;
 	enum rx_status st;
 	int ok;
@@ -118,26 +117,11 @@ enum rx_status rx_garment_write(struct rx_ctx *ctx, const char *dir, const struc
 	     (!g->mask.data || rx_json_add(root, "mask", cJSON_CreateString("mask.png"))) &&
 	     (!g->n_landmarks ||
 	      rx_landmarks_add(root, (const double *)g->landmarks, g->n_landmarks, 2));
-	if (!ok) {
+	if (!ok)
 		st = rx_error(ctx, RX_ERR_NOMEM, "%s: out of memory building garment.json", dir);
-		goto fail;
-	}
-	if ((st = rx_fs_stage_begin(ctx, dir, &stage)) != RX_OK ||
-	    (st = rx_fs_join(ctx, path, sizeof(path), stage.tmp, "image.png")) != RX_OK ||
-	    (st = rx_png_write(ctx, path, &g->image)) != RX_OK)
-		goto fail;
-	if (g->mask.data &&
-	    ((st = rx_fs_join(ctx, path, sizeof(path), stage.tmp, "mask.png")) != RX_OK ||
-	     (st = rx_png_write(ctx, path, &g->mask)) != RX_OK))
-		goto fail;
-	if ((st = rx_fs_join(ctx, path, sizeof(path), stage.tmp, "garment.json")) != RX_OK ||
-	    (st = rx_json_save(ctx, path, root)) != RX_OK ||
-	    (st = rx_fs_stage_commit(ctx, &stage)) != RX_OK)
-		goto fail;
-	cJSON_Delete(root);
-	return RX_OK;
-fail:
-	rx_fs_stage_abort(&stage);
-	cJSON_Delete(root);
-	return st;
+	else if ((st = rx_fs_stage_begin(ctx, dir, &stage)) == RX_OK &&
+	         (st = rx_bundle_stage_image(ctx, &stage, "image.png", &g->image)) == RX_OK &&
+	         g->mask.data)
+		st = rx_bundle_stage_image(ctx, &stage, "mask.png", &g->mask);
+	return rx_bundle_stage_finish(ctx, &stage, "garment.json", root, st);
 }

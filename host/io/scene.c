@@ -233,7 +233,6 @@ static cJSON *scene_json(const struct rx_scene *s)
 enum rx_status rx_scene_write(struct rx_ctx *ctx, const char *dir, const struct rx_scene *s)
 {
 	struct rx_fs_stage stage;
-	char path[RX_PATH_MAX];
 	cJSON *root = NULL;
 	enum rx_status st;
 
@@ -245,26 +244,14 @@ enum rx_status rx_scene_write(struct rx_ctx *ctx, const char *dir, const struct 
 	root = scene_json(s);
 	if (!root)
 		return rx_error(ctx, RX_ERR_NOMEM, "%s: out of memory building scene.json", dir);
-	if ((st = rx_fs_stage_begin(ctx, dir, &stage)) != RX_OK)
-		goto fail;
-	for (int i = 0; i < 4; i++) {
+	st = rx_fs_stage_begin(ctx, dir, &stage);
+	for (int i = 0; i < 4 && st == RX_OK; i++) {
 		const struct rx_image *img = scene_image((struct rx_scene *)s, i);
 		char name[32];
 		if (!img->data)
 			continue;
 		snprintf(name, sizeof(name), "%s.png", scene_files[i].key);
-		if ((st = rx_fs_join(ctx, path, sizeof(path), stage.tmp, name)) != RX_OK ||
-		    (st = rx_png_write(ctx, path, img)) != RX_OK)
-			goto fail;
+		st = rx_bundle_stage_image(ctx, &stage, name, img);
 	}
-	if ((st = rx_fs_join(ctx, path, sizeof(path), stage.tmp, "scene.json")) != RX_OK ||
-	    (st = rx_json_save(ctx, path, root)) != RX_OK ||
-	    (st = rx_fs_stage_commit(ctx, &stage)) != RX_OK)
-		goto fail;
-	cJSON_Delete(root);
-	return RX_OK;
-fail:
-	rx_fs_stage_abort(&stage);
-	cJSON_Delete(root);
-	return st;
+	return rx_bundle_stage_finish(ctx, &stage, "scene.json", root, st);
 }

@@ -84,7 +84,6 @@ fail:
 enum rx_status rx_truth_write(struct rx_ctx *ctx, const char *dir, const struct rx_truth *t)
 {
 	struct rx_fs_stage stage;
-	char path[RX_PATH_MAX];
 	cJSON *root = NULL;
 	enum rx_status st;
 	int ok;
@@ -102,21 +101,9 @@ enum rx_status rx_truth_write(struct rx_ctx *ctx, const char *dir, const struct 
 	     rx_json_add(root, "version", cJSON_CreateNumber(1)) &&
 	     rx_json_add(root, "uv", cJSON_CreateString("uv.pfm")) &&
 	     rx_landmarks_add(root, (const double *)t->landmarks, t->n_landmarks, 3);
-	if (!ok) {
+	if (!ok)
 		st = rx_error(ctx, RX_ERR_NOMEM, "%s: out of memory building truth.json", dir);
-		goto fail;
-	}
-	if ((st = rx_fs_stage_begin(ctx, dir, &stage)) != RX_OK ||
-	    (st = rx_fs_join(ctx, path, sizeof(path), stage.tmp, "uv.pfm")) != RX_OK ||
-	    (st = rx_pfm_write(ctx, path, &t->uv)) != RX_OK ||
-	    (st = rx_fs_join(ctx, path, sizeof(path), stage.tmp, "truth.json")) != RX_OK ||
-	    (st = rx_json_save(ctx, path, root)) != RX_OK ||
-	    (st = rx_fs_stage_commit(ctx, &stage)) != RX_OK)
-		goto fail;
-	cJSON_Delete(root);
-	return RX_OK;
-fail:
-	rx_fs_stage_abort(&stage);
-	cJSON_Delete(root);
-	return st;
+	else if ((st = rx_fs_stage_begin(ctx, dir, &stage)) == RX_OK)
+		st = rx_bundle_stage_image(ctx, &stage, "uv.pfm", &t->uv);
+	return rx_bundle_stage_finish(ctx, &stage, "truth.json", root, st);
 }
