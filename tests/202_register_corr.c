@@ -4,6 +4,7 @@
 
 #include "bench/reg_shapes.h"
 #include "register/register.h"
+#include "segment/contour.h"
 #include "rxtest.h"
 
 #define NM 400
@@ -140,11 +141,11 @@ static void check_resample(struct rx_ctx *ctx)
 	static const double dot[3][2] = {{2, 3}, {2, 3}, {2, 3}};
 	double out[8][2], worst = 0;
 
-	RXT_OK(ctx, rx_register_resample(ctx, square, 4, 8, out));
+	RXT_OK(ctx, rx_segment_resample_points(ctx, square, 4, 8, out));
 	for (int j = 0; j < 8; j++)
 		worst = fmax(worst, hypot(out[j][0] - want[j][0], out[j][1] - want[j][1]));
 	RXT_CHECK(worst < 1e-12, "square resampled to 8: off by %g", worst);
-	RXT_CHECK(rx_register_resample(ctx, dot, 3, 8, out) == RX_ERR_INVALID_ARG &&
+	RXT_CHECK(rx_segment_resample_points(ctx, dot, 3, 8, out) == RX_ERR_INVALID_ARG &&
 	                  strstr(rx_ctx_errmsg(ctx), "length 0"),
 	          "zero length: %s", rx_ctx_errmsg(ctx));
 }

@@ -125,8 +125,8 @@ int rx_cmd_register(struct rx_ctx *ctx, int argc, char **argv)
 		} else if ((!strcmp(a, "-o") || !strcmp(a, "--output")) && v && *v) {
 			dir = v;
 		} else if (!strcmp(a, "--points")) {
-			if (rx_cli_parse_long(v, 2, 10000, &k))
-				return rx_cli_usage_error("register", "--points takes 2..10000");
+			if (rx_cli_parse_long(v, 3, 10000, &k))
+				return rx_cli_usage_error("register", "--points takes 3..10000");
 		} else if (!strcmp(a, "--reg-points")) {
 			if (rx_cli_parse_long(v, RX_REGISTER_MIN_POINTS, 2000, &nreg))
 				return rx_cli_usage_error("register", "--reg-points takes %d..2000",
@@ -168,12 +168,14 @@ int rx_cmd_register(struct rx_ctx *ctx, int argc, char **argv)
 	if (st != RX_OK)
 		goto fail;
 	/* The paper registers 400-point contours and matches 120 scene points. */
-	if ((st = rx_register_resample(ctx, (const double(*)[2])scene, ns, (size_t)nreg, sr)) ||
-	    (st = rx_register_resample(ctx, (const double(*)[2])scene, ns, (size_t)k, pts))) {
+	if ((st = rx_segment_resample_points(ctx, (const double(*)[2])scene, ns, (size_t)nreg,
+	                                     sr)) ||
+	    (st = rx_segment_resample_points(ctx, (const double(*)[2])scene, ns, (size_t)k, pts))) {
 		rx_ctx_prefix_error(ctx, "%s: ", scene_path);
 		goto fail;
 	}
-	if ((st = rx_register_resample(ctx, (const double(*)[2])garment, ng, (size_t)nreg, gr))) {
+	if ((st = rx_segment_resample_points(ctx, (const double(*)[2])garment, ng, (size_t)nreg,
+	                                     gr))) {
 		rx_ctx_prefix_error(ctx, "%s: ", garment_path);
 		goto fail;
 	}

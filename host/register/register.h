@@ -169,9 +169,5 @@ enum rx_status rx_register_load_contour(struct rx_ctx *ctx, const char *path, do
 enum rx_status rx_register_save_correspondences(struct rx_ctx *ctx, const char *path,
                                                 const double (*scene)[2],
                                                 const double (*garment)[2], size_t k);
-/* k points uniformly by arc length along the closed polygon poly (n >= 2
- * vertices), the first at vertex 0, into out (caller-owned, k entries). */
-enum rx_status rx_register_resample(struct rx_ctx *ctx, const double (*poly)[2], size_t n, size_t k,
-                                    double (*out)[2]);
 
 #endif

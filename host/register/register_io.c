@@ -84,39 +84,3 @@ enum rx_status rx_register_save_correspondences(struct rx_ctx *ctx, const char *
 	cJSON_Delete(root);
 	return st;
 }
-
-enum rx_status rx_register_resample(struct rx_ctx *ctx, const double (*poly)[2], size_t n, size_t k,
-                                    double (*out)[2])
-{
-	double len = 0, s = 0, at;
-	size_t e = 0;
-
-	if (!poly || !out || n < 2 || k < 1)
-		return rx_error(ctx, RX_ERR_INVALID_ARG,
-		                "resample: need >= 2 vertices, >= 1 output");
-	for (size_t i = 0; i < n; i++) {
-		if (!isfinite(poly[i][0]) || !isfinite(poly[i][1]))
-			return rx_error(ctx, RX_ERR_INVALID_ARG,
-			                "resample: vertex %zu is not finite", i);
-		len += hypot(poly[(i + 1) % n][0] - poly[i][0], poly[(i + 1) % n][1] - poly[i][1]);
-	}
-	if (!(len > 0) || !isfinite(len))
-		return rx_error(ctx, RX_ERR_INVALID_ARG, "resample: the contour has length 0");
-	/* Walk the edges once; s is the arc length at the start of edge e. */
-	for (size_t j = 0; j < k; j++) {
-		at = len * (double)j / (double)k;
-		for (;;) {
-			const double *a = poly[e], *b = poly[(e + 1) % n];
-			double el = hypot(b[0] - a[0], b[1] - a[1]);
-			if (at <= s + el || e == n - 1) {
-				double u = el > 0 ? fmin(fmax((at - s) / el, 0.0), 1.0) : 0.0;
-				out[j][0] = a[0] + u * (b[0] - a[0]);
-				out[j][1] = a[1] + u * (b[1] - a[1]);
-				break;
-			}
-			s += el;
-			e++;
-		}
-	}
-	return RX_OK;
-}

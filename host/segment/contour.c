@@ -126,54 +126,68 @@ out:
 	return st;
 }
 
-enum rx_status rx_segment_resample(struct rx_ctx *ctx, const struct rx_segment_contour *in,
-                                   size_t k, struct rx_segment_contour *out)
+enum rx_status rx_segment_resample_points(struct rx_ctx *ctx, const double (*pts)[2], size_t n,
+                                          size_t k, double (*out)[2])
 {
 	double *cum = NULL, total, step;
 	size_t seg = 0;
 	enum rx_status st = RX_OK;
 
-	memset(out, 0, sizeof(*out));
 	if (k < 3 || k > RX_SEGMENT_POINTS_MAX)
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "resample: %zu points: must be 3..%d", k,
 		                RX_SEGMENT_POINTS_MAX);
-	if (!in->pts || in->n < 3)
+	if (!pts || !out || n < 3)
 		return rx_error(ctx, RX_ERR_INVALID_ARG,
 		                "resample: need a polygon of 3 points or more");
-	cum = rx_alloc_array(in->n + 1, sizeof(*cum));
-	out->pts = rx_alloc_array(k, sizeof(*out->pts));
-	if (!cum || !out->pts) {
-		st = rx_error(ctx, RX_ERR_NOMEM, "resample: out of memory");
-		goto out;
-	}
+	cum = rx_alloc_array(n + 1, sizeof(*cum));
+	if (!cum)
+		return rx_error(ctx, RX_ERR_NOMEM, "resample: out of memory");
 	/* cum[i]: arc length from point 0 to point i; cum[n] closes the loop. */
 	cum[0] = 0;
-	for (size_t i = 0; i < in->n; i++) {
-		const double *q = in->pts[i], *r = in->pts[(i + 1) % in->n];
+	for (size_t i = 0; i < n; i++) {
+		const double *q = pts[i], *r = pts[(i + 1) % n];
 		cum[i + 1] = cum[i] + hypot(r[0] - q[0], r[1] - q[1]);
 	}
-	total = cum[in->n];
-	if (!(total > 0)) {
-		st = rx_error(ctx, RX_ERR_INVALID_ARG, "resample: polygon has no length");
+	total = cum[n];
+	if (!(total > 0) || !isfinite(total)) {
+		st = rx_error(ctx, RX_ERR_INVALID_ARG,
+		              "resample: polygon has no length (length 0, or not finite)");
 		goto out;
 	}
 	step = total / (double)k;
 	for (size_t j = 0; j < k; j++) {
 		double s = step * (double)j, t;
 		const double *q, *r;
-		while (seg + 1 < in->n && cum[seg + 1] <= s)
+		while (seg + 1 < n && cum[seg + 1] <= s)
 			seg++;
-		q = in->pts[seg];
-		r = in->pts[(seg + 1) % in->n];
+		q = pts[seg];
+		r = pts[(seg + 1) % n];
 		t = cum[seg + 1] > cum[seg] ? (s - cum[seg]) / (cum[seg + 1] - cum[seg]) : 0;
-		out->pts[j][0] = q[0] + t * (r[0] - q[0]);
-		out->pts[j][1] = q[1] + t * (r[1] - q[1]);
+		out[j][0] = q[0] + t * (r[0] - q[0]);
+		out[j][1] = q[1] + t * (r[1] - q[1]);
 	}
-	out->n = k;
 out:
 	free(cum);
+	return st;
+}
+
+enum rx_status rx_segment_resample(struct rx_ctx *ctx, const struct rx_segment_contour *in,
+                                   size_t k, struct rx_segment_contour *out)
+{
+	enum rx_status st;
+
+	memset(out, 0, sizeof(*out));
+	if (k < 3 || k > RX_SEGMENT_POINTS_MAX)
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "resample: %zu points: must be 3..%d", k,
+		                RX_SEGMENT_POINTS_MAX);
+	out->pts = rx_alloc_array(k, sizeof(*out->pts));
+	if (!out->pts)
+		return rx_error(ctx, RX_ERR_NOMEM, "resample: out of memory");
+	st = rx_segment_resample_points(ctx, (const double(*)[2])in->pts, in->n, k, out->pts);
 	if (st != RX_OK)
 		rx_segment_contour_free(out);
+	else
+		out->n = k;
 	return st;
 }
 

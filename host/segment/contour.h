@@ -44,6 +44,12 @@ enum rx_status rx_segment_contour(struct rx_ctx *ctx, const struct rx_image *mas
 enum rx_status rx_segment_resample(struct rx_ctx *ctx, const struct rx_segment_contour *in,
                                    size_t k, struct rx_segment_contour *out);
 
+/* The same on plain arrays: k points of the closed polygon pts (n >= 3) into
+ * out (caller-owned, k entries). Non-finite vertices or no length:
+ * RX_ERR_INVALID_ARG. */
+enum rx_status rx_segment_resample_points(struct rx_ctx *ctx, const double (*pts)[2], size_t n,
+                                          size_t k, double (*out)[2]);
+
 /* The map to [0, 1]: normalised = (pixel - offset) * scale, with offset the
  * bounding box's top-left corner and scale 1 / its longer side, so the shape
  * keeps its aspect ratio: the longer side spans [0, 1], the other starts at 0. */
