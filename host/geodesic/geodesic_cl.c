@@ -83,6 +83,20 @@ static size_t round_up(size_t x)
 /* Sweeps until no item is active or waiting, or the cap is hit. counts[0]:
  * changed this sweep, [1]: next list, [2]: waiting (kept across sweeps until
  * the band moves, then appended to the next list). */
+/* The commit kernel's buffers (arguments 0-6) and its vertex count (8);
+ * argument 7, the list it reads, changes per launch. */
+static enum rx_status bind_commit(struct rx_ctx *ctx, cl_kernel k, const cl_mem *b,
+                                  const cl_uint *n)
+{
+	static const int buf[7] = {B_OFF, B_OPP, B_U, B_UNEW, B_FLAG, B_CHANGED, B_COUNTS};
+	enum rx_status st;
+
+	for (cl_uint i = 0; i < 7; i++)
+		if ((st = set_arg(ctx, k, i, sizeof(cl_mem), &b[buf[i]])) != RX_OK)
+			return st;
+	return set_arg(ctx, k, 8, sizeof(cl_uint), n);
+}
+
 static enum rx_status sweep(struct rx_geodesic *g, struct geo_cl *p, cl_mem *b, size_t n_first,
                             cl_uint n, size_t max_iter, double band0, double step)
 {
@@ -106,14 +120,7 @@ static enum rx_status sweep(struct rx_geodesic *g, struct geo_cl *p, cl_mem *b, 
 	    (st = set_arg(g->ctx, p->update, 10, sizeof(cl_uint), &n)) ||
 	    (st = set_arg(g->ctx, p->update, 11, sizeof(cl_float), &tol)) ||
 	    (st = set_arg(g->ctx, p->update, 13, sizeof(cl_mem), &b[B_WAIT])) ||
-	    (st = set_arg(g->ctx, p->commit, 0, sizeof(cl_mem), &b[B_OFF])) ||
-	    (st = set_arg(g->ctx, p->commit, 1, sizeof(cl_mem), &b[B_OPP])) ||
-	    (st = set_arg(g->ctx, p->commit, 2, sizeof(cl_mem), &b[B_U])) ||
-	    (st = set_arg(g->ctx, p->commit, 3, sizeof(cl_mem), &b[B_UNEW])) ||
-	    (st = set_arg(g->ctx, p->commit, 4, sizeof(cl_mem), &b[B_FLAG])) ||
-	    (st = set_arg(g->ctx, p->commit, 5, sizeof(cl_mem), &b[B_CHANGED])) ||
-	    (st = set_arg(g->ctx, p->commit, 6, sizeof(cl_mem), &b[B_COUNTS])) ||
-	    (st = set_arg(g->ctx, p->commit, 8, sizeof(cl_uint), &n)))
+	    (st = bind_commit(g->ctx, p->commit, b, &n)))
 		return st;
 	counts[2] = 0;
 	while (n_active > 0 || counts[2] > 0) {
@@ -302,15 +309,8 @@ static enum rx_status cl_fields(struct rx_geodesic *g, const struct rx_mesh *m,
 			st = rx_cl_error(g->ctx, "clEnqueueWriteBuffer", err);
 			goto done;
 		}
-		if ((st = set_arg(g->ctx, p->commit, 0, sizeof(cl_mem), &b[B_OFF])) ||
-		    (st = set_arg(g->ctx, p->commit, 1, sizeof(cl_mem), &b[B_OPP])) ||
-		    (st = set_arg(g->ctx, p->commit, 2, sizeof(cl_mem), &b[B_U])) ||
-		    (st = set_arg(g->ctx, p->commit, 3, sizeof(cl_mem), &b[B_UNEW])) ||
-		    (st = set_arg(g->ctx, p->commit, 4, sizeof(cl_mem), &b[B_FLAG])) ||
-		    (st = set_arg(g->ctx, p->commit, 5, sizeof(cl_mem), &b[B_CHANGED])) ||
-		    (st = set_arg(g->ctx, p->commit, 6, sizeof(cl_mem), &b[B_COUNTS])) ||
-		    (st = set_arg(g->ctx, p->commit, 7, sizeof(cl_mem), &b[B_LIST0])) ||
-		    (st = set_arg(g->ctx, p->commit, 8, sizeof(cl_uint), &nn)))
+		if ((st = bind_commit(g->ctx, p->commit, b, &nn)) ||
+		    (st = set_arg(g->ctx, p->commit, 7, sizeof(cl_mem), &b[B_LIST0])))
 			goto done;
 		err = clEnqueueNDRangeKernel(q, p->commit, 1, NULL, &global, &local_size, 0, NULL,
 		                             NULL);
