@@ -27,19 +27,6 @@ static enum rx_status run_fields(void *arg)
 	return rx_geodesic_fields(c->g, c->m, c->src, c->n, c->dist);
 }
 
-static double mean_edge(const struct rx_mesh *m)
-{
-	double s = 0;
-
-	for (size_t t = 0; t < m->n_triangles; t++)
-		for (int k = 0; k < 3; k++) {
-			const float *a = m->xyz + 3 * (size_t)m->tri[3 * t + k];
-			const float *b = m->xyz + 3 * (size_t)m->tri[3 * t + (k + 1) % 3];
-			s += sqrt(pow(a[0] - b[0], 2) + pow(a[1] - b[1], 2) + pow(a[2] - b[2], 2));
-		}
-	return m->n_triangles ? s / (3.0 * m->n_triangles) : 0;
-}
-
 /* Times the fields of src on m with every implementation; metrics common to
  * all, and the accuracy when shape >= 0. */
 static enum rx_status time_impls(struct rx_bench *b, struct rx_geodesic **impls, const char *name,
@@ -47,7 +34,7 @@ static enum rx_status time_impls(struct rx_bench *b, struct rx_geodesic **impls,
 {
 	static const char *impl_names[2] = {"cpu-fmm", "opencl"};
 	struct rx_ctx *ctx = rx_bench_ctx(b);
-	double edge = shape >= 0 ? mean_edge(m) : 0;
+	double edge = shape >= 0 ? rx_mesh_mean_edge(m) : 0;
 	float *dist = rx_alloc_array((size_t)m->n_vertices * n, sizeof(*dist));
 	enum rx_status st = RX_OK;
 

@@ -16,19 +16,6 @@ struct shape_mesh {
 	double edge; /* mean edge length */
 };
 
-static double mean_edge(const struct rx_mesh *m)
-{
-	double s = 0;
-
-	for (size_t t = 0; t < m->n_triangles; t++)
-		for (int k = 0; k < 3; k++) {
-			const float *a = m->xyz + 3 * (size_t)m->tri[3 * t + k];
-			const float *b = m->xyz + 3 * (size_t)m->tri[3 * t + (k + 1) % 3];
-			s += sqrt(pow(a[0] - b[0], 2) + pow(a[1] - b[1], 2) + pow(a[2] - b[2], 2));
-		}
-	return s / (3.0 * m->n_triangles);
-}
-
 /* The shape's depth mesh and a source at the mask's centroid. */
 static enum rx_status make(struct rx_ctx *ctx, enum rx_geodesic_shape s, int scale,
                            struct shape_mesh *out)
@@ -55,7 +42,7 @@ static enum rx_status make(struct rx_ctx *ctx, enum rx_geodesic_shape s, int sca
 	    (st = rx_mesh_from_depth(ctx, sm, &sc, NULL, &p, &out->mesh)) == RX_OK)
 		st = rx_mesh_pixel_to_vertex(ctx, &out->mesh, sx / n, sy / n, 4, &out->source);
 	if (st == RX_OK)
-		out->edge = mean_edge(&out->mesh);
+		out->edge = rx_mesh_mean_edge(&out->mesh);
 	rx_smooth_destroy(sm);
 	rx_scene_free(&sc);
 	return st;

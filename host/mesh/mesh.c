@@ -232,3 +232,16 @@ enum rx_status rx_mesh_pixel_to_vertex(struct rx_ctx *ctx, const struct rx_mesh 
 	*v = (uint32_t)best;
 	return RX_OK;
 }
+
+double rx_mesh_mean_edge(const struct rx_mesh *m)
+{
+	double s = 0;
+
+	for (size_t t = 0; t < m->n_triangles; t++)
+		for (int k = 0; k < 3; k++) {
+			const float *a = m->xyz + 3 * (size_t)m->tri[3 * t + k];
+			const float *b = m->xyz + 3 * (size_t)m->tri[3 * t + (k + 1) % 3];
+			s += sqrt(pow(a[0] - b[0], 2) + pow(a[1] - b[1], 2) + pow(a[2] - b[2], 2));
+		}
+	return m->n_triangles ? s / (3.0 * m->n_triangles) : 0;
+}

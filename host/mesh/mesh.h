@@ -97,4 +97,8 @@ enum rx_status rx_mesh_validate(struct rx_ctx *ctx, const struct rx_mesh *m);
 enum rx_status rx_mesh_alloc(struct rx_ctx *ctx, struct rx_mesh *m, uint32_t n_v, uint32_t n_t);
 void rx_mesh_free(struct rx_mesh *m); /* frees every array, zeroes the struct */
 
+/* Mean length of the triangles' edges (each edge once per triangle side);
+ * 0 for a mesh without triangles. */
+double rx_mesh_mean_edge(const struct rx_mesh *m);
+
 #endif
