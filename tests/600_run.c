@@ -113,9 +113,9 @@ int main(void)
 	          "nothing written");
 	snprintf(args, sizeof(args),
 	         "run --scene '%s/a/scene' --garment '%s/a/garment' -o '%s/c' "
-	         "--method cpd",
+	         "--method bogus",
 	         tmp, tmp, tmp);
-	RXT_CHECK(run(args) == 2, "baselines not built yet say so");
+	RXT_CHECK(run(args) == 2, "an unknown method is a usage error");
 	snprintf(args, sizeof(args), "run --scene '%s/a/scene' -o '%s/c'", tmp, tmp);
 	RXT_CHECK(run(args) == 2, "no garment");
 	rx_fs_remove_tree(NULL, tmp);

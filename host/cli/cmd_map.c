@@ -55,10 +55,8 @@ int rx_cmd_map(struct rx_ctx *ctx, int argc, char **argv)
 			garment_dir = v;
 		else if (!strcmp(a, "-o") || !strcmp(a, "--output"))
 			out_dir = v;
-		else if (!strcmp(a, "--method") && !strcmp(v, "geodesic"))
-			method = RX_MAP_GEODESIC;
-		else if (!strcmp(a, "--method") && !strcmp(v, "euclidean"))
-			method = RX_MAP_EUCLIDEAN;
+		else if (!strcmp(a, "--method") && !rx_map_method_parse(v, &method))
+			;
 		else if (!strcmp(a, "--lambda") && !rx_cli_parse_double(v, &o.lambda_rel))
 			;
 		else if (!strcmp(a, "--device") && !strcmp(v, "cpu"))

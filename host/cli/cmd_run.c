@@ -91,15 +91,8 @@ static int parse(int argc, char **argv, struct run_opts *o)
 			o->garments[o->n_garments++] = v;
 		else if (!strcmp(a, "-o") || !strcmp(a, "--output"))
 			o->out_dir = v;
-		else if (!strcmp(a, "--method") && !strcmp(v, "geodesic"))
-			o->method = RX_MAP_GEODESIC;
-		else if (!strcmp(a, "--method") && !strcmp(v, "euclidean"))
-			o->method = RX_MAP_EUCLIDEAN;
-		else if (!strcmp(a, "--method") && (!strcmp(v, "cpd") || !strcmp(v, "nricp")))
-			return rx_cli_usage_error("run",
-			                          "--method %s: the baselines are not built yet "
-			                          "(issue 8)",
-			                          v);
+		else if (!strcmp(a, "--method") && !rx_map_method_parse(v, &o->method))
+			;
 		else if (!strcmp(a, "--device") && !strcmp(v, "cpu"))
 			o->map.impl = RX_IMPL_CPU;
 		else if (!strcmp(a, "--device") && !strcmp(v, "opencl"))

@@ -29,9 +29,26 @@ struct rx_map_garment {
 	struct rx_segment_contour reg;  /* reg_points */
 };
 
+static const char *const method_names[RX_MAP_N_METHODS] = {
+        [RX_MAP_GEODESIC] = "geodesic",
+        [RX_MAP_EUCLIDEAN] = "euclidean",
+        [RX_MAP_CPD] = "cpd",
+        [RX_MAP_NRICP] = "nricp",
+};
+
 const char *rx_map_method_name(enum rx_map_method m)
 {
-	return m == RX_MAP_EUCLIDEAN ? "euclidean" : "geodesic";
+	return (unsigned)m < RX_MAP_N_METHODS ? method_names[m] : "unknown";
+}
+
+int rx_map_method_parse(const char *name, enum rx_map_method *m)
+{
+	for (int i = 0; i < RX_MAP_N_METHODS; i++)
+		if (name && !strcmp(name, method_names[i])) {
+			*m = (enum rx_map_method)i;
+			return 0;
+		}
+	return -1;
 }
 
 void rx_map_defaults(struct rx_map_opts *o)
@@ -334,6 +351,10 @@ enum rx_status rx_map_pair(struct rx_ctx *ctx, struct rx_map_scene *ms,
 	double t0 = rx_now_ms();
 
 	memset(out, 0, sizeof(*out));
+	if (method != RX_MAP_GEODESIC && method != RX_MAP_EUCLIDEAN)
+		return rx_error(ctx, RX_ERR_NOT_IMPLEMENTED,
+		                "map: method %s is not built yet (issue 8)",
+		                rx_map_method_name(method));
 	out->n_corr = ms->n_src;
 	out->n_vertices = m->n_vertices;
 	out->scene_pts = rx_alloc_array(ms->n_src, sizeof(*out->scene_pts));

@@ -22,8 +22,14 @@
 enum rx_map_method {
 	RX_MAP_GEODESIC = 0, /* the paper: kernel of geodesic distances on the mesh */
 	RX_MAP_EUCLIDEAN,    /* the same spline with straight 3D distances */
+	RX_MAP_CPD,          /* baseline: non-rigid Coherent Point Drift of the masks */
+	RX_MAP_NRICP,        /* baseline: optimal-step non-rigid ICP of a template mesh */
+	RX_MAP_N_METHODS,
 };
-const char *rx_map_method_name(enum rx_map_method m); /* "geodesic", "euclidean" */
+/* "geodesic", "euclidean", "cpd", "nricp". */
+const char *rx_map_method_name(enum rx_map_method m);
+/* The method of that name into *m; -1 (and *m untouched) for an unknown one. */
+int rx_map_method_parse(const char *name, enum rx_map_method *m);
 
 struct rx_map_opts {
 	enum rx_impl impl;     /* geodesic fields and spline: cpu (default) or opencl */
