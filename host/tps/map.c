@@ -7,6 +7,7 @@
 #include "segment/contour.h"
 #include "segment/segment.h"
 #include "tps/map.h"
+#include "tps/map_baseline.h"
 
 struct rx_map_scene {
 	struct rx_ctx *ctx;
@@ -351,10 +352,8 @@ enum rx_status rx_map_pair(struct rx_ctx *ctx, struct rx_map_scene *ms,
 	double t0 = rx_now_ms();
 
 	memset(out, 0, sizeof(*out));
-	if (method != RX_MAP_GEODESIC && method != RX_MAP_EUCLIDEAN)
-		return rx_error(ctx, RX_ERR_NOT_IMPLEMENTED,
-		                "map: method %s is not built yet (issue 8)",
-		                rx_map_method_name(method));
+	if (method == RX_MAP_CPD || method == RX_MAP_NRICP)
+		return rx_map_baseline(ctx, ms, mg, method, out);
 	out->n_corr = ms->n_src;
 	out->n_vertices = m->n_vertices;
 	out->scene_pts = rx_alloc_array(ms->n_src, sizeof(*out->scene_pts));

@@ -1,0 +1,350 @@
+/* Non-rigid CPD, low-rank M-step (see cpd.h; the update formulas are those of
+ * Myronenko & Song 2010, section 5 and the low-rank variant of their code). */
+#include <float.h>
+#include <lapacke.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "register/cpd.h"
+
+#define D 2 /* dimension */
+
+void rx_cpd_defaults(struct rx_cpd_opts *o)
+{
+	o->beta = 2;
+	o->lambda = 3;
+	o->w = 0.1;
+	o->max_iter = 150;
+	o->tol = 1e-5;
+	o->rank = 60;
+}
+
+struct em {
+	size_t n, m;
+	int k;                   /* eigenpairs kept */
+	double (*x)[2], (*y)[2]; /* normalised copies */
+	double *q, *lam;         /* m × k eigenvectors (row-major), k eigenvalues */
+	double (*t)[2], (*w)[2], (*px)[2], (*b)[2];
+	double *p1, *kb; /* m each */
+	double *a, *z;   /* k × k, k × 2 */
+	double sigma2, lambda, wout, l;
+};
+
+/* (p - mean) / scale into out, scale the root-mean-square radius; -1 when a
+ * coordinate is not finite or the set has no extent. */
+static int normalise(const double (*p)[2], size_t n, double (*out)[2], double mean[2],
+                     double *scale)
+{
+	double ss = 0;
+
+	mean[0] = mean[1] = 0;
+	for (size_t i = 0; i < n; i++) {
+		if (!isfinite(p[i][0]) || !isfinite(p[i][1]))
+			return -1;
+		mean[0] += p[i][0];
+		mean[1] += p[i][1];
+	}
+	mean[0] /= (double)n;
+	mean[1] /= (double)n;
+	for (size_t i = 0; i < n; i++) {
+		out[i][0] = p[i][0] - mean[0];
+		out[i][1] = p[i][1] - mean[1];
+		ss += out[i][0] * out[i][0] + out[i][1] * out[i][1];
+	}
+	*scale = sqrt(ss / (double)n);
+	if (!(*scale > 1e-9 * (1 + fabs(mean[0]) + fabs(mean[1]))))
+		return -1;
+	for (size_t i = 0; i < n; i++) {
+		out[i][0] /= *scale;
+		out[i][1] /= *scale;
+	}
+	return 0;
+}
+
+/* The k largest eigenpairs of G (those above 1e-12 of the largest). */
+static enum rx_status eigen(struct rx_ctx *ctx, struct em *e, double beta, int rank)
+{
+	size_t m = e->m;
+	int k = rank < (int)m ? rank : (int)m, found = 0, j0 = 0;
+	double *g = rx_alloc_array(m * m, sizeof(double));
+	double *z = rx_alloc_array(m * (size_t)k, sizeof(double));
+	double *ev = rx_alloc_array(m, sizeof(double));
+	lapack_int *sup = rx_alloc_array(2 * m, sizeof(lapack_int));
+	enum rx_status st = RX_OK;
+	lapack_int info;
+
+	if (!g || !z || !ev || !sup) {
+		st = rx_error(ctx, RX_ERR_NOMEM, "cpd: out of memory (%zu points)", m);
+		goto out;
+	}
+	for (size_t i = 0; i < m; i++)
+		for (size_t j = 0; j <= i; j++) {
+			double dx = e->y[i][0] - e->y[j][0], dy = e->y[i][1] - e->y[j][1];
+			g[j * m + i] = exp(-(dx * dx + dy * dy) / (2 * beta * beta));
+		}
+	info = LAPACKE_dsyevr(LAPACK_ROW_MAJOR, 'V', 'I', 'U', (lapack_int)m, g, (lapack_int)m, 0,
+	                      0, (lapack_int)m - k + 1, (lapack_int)m, 0, &found, ev, z, k, sup);
+	if (info != 0 || found != k || !(ev[k - 1] > 0)) {
+		st = rx_error(ctx, RX_ERR_SINGULAR, "cpd: eigen-decomposition of G failed (%d)",
+		              (int)info);
+		goto out;
+	}
+	while (j0 < k - 1 && !(ev[j0] > 1e-12 * ev[k - 1]))
+		j0++;
+	e->k = k - j0;
+	e->q = rx_alloc_array(m * (size_t)e->k, sizeof(double));
+	e->lam = rx_alloc_array((size_t)e->k, sizeof(double));
+	if (!e->q || !e->lam) {
+		st = rx_error(ctx, RX_ERR_NOMEM, "cpd: out of memory");
+		goto out;
+	}
+	for (int j = 0; j < e->k; j++)
+		e->lam[j] = ev[j0 + j];
+	for (size_t i = 0; i < m; i++)
+		for (int j = 0; j < e->k; j++)
+			e->q[i * (size_t)e->k + (size_t)j] = z[i * (size_t)k + (size_t)(j0 + j)];
+out:
+	free(g);
+	free(z);
+	free(ev);
+	free(sup);
+	return st;
+}
+
+/* E-step: P1, PX and the terms of sigma^2 and the likelihood; returns
+ * sum_n Pt1_n |x_n|^2 in *sxx and sum P1 in *np. Each fixed point's column of
+ * P is made and used at once, so nothing of size m × n is kept. */
+static void estep(struct em *e, double *sxx, double *np)
+{
+	size_t m = e->m;
+	double c = 2 * M_PI * e->sigma2 * e->wout / (1 - e->wout) * (double)m / (double)e->n;
+	double inv2s = 1 / (2 * e->sigma2), l = 0;
+
+	memset(e->p1, 0, m * sizeof(double));
+	memset(e->px, 0, m * sizeof(*e->px));
+	*sxx = 0;
+	for (size_t i = 0; i < e->n; i++) {
+		double den = c, inv, x0 = e->x[i][0], x1 = e->x[i][1];
+		for (size_t j = 0; j < m; j++) {
+			double dx = x0 - e->t[j][0], dy = x1 - e->t[j][1];
+			double a = (dx * dx + dy * dy) * inv2s;
+			e->kb[j] = a < 60 ? exp(-a) : 0; /* below 1e-26: no weight */
+			den += e->kb[j];
+		}
+		if (den < DBL_MIN)
+			den = DBL_MIN; /* w = 0 and no centroid near: the point is ignored */
+		inv = 1 / den;
+		for (size_t j = 0; j < m; j++) {
+			double p = e->kb[j] * inv;
+			e->p1[j] += p;
+			e->px[j][0] += p * x0;
+			e->px[j][1] += p * x1;
+		}
+		*sxx += (den - c) * inv * (x0 * x0 + x1 * x1);
+		l -= log(den);
+	}
+	*np = 0;
+	for (size_t j = 0; j < m; j++)
+		*np += e->p1[j];
+	e->l = l + D * *np / 2 * log(e->sigma2);
+}
+
+/* M-step: W from (d(P1) G + s I) W = PX - d(P1) Y with G = Q L Q^T through
+ * Woodbury, W = (B - d(P1) Q (s L^-1 + Q^T d(P1) Q)^-1 Q^T B) / s; then
+ * T = Y + G W and sigma^2. Returns the regulariser tr(W^T G W). */
+static enum rx_status mstep(struct rx_ctx *ctx, struct em *e, double sxx, double np, double *reg)
+{
+	size_t m = e->m, k = (size_t)e->k;
+	double s = e->lambda * e->sigma2, num = sxx;
+	lapack_int info;
+
+	memset(e->a, 0, k * k * sizeof(double));
+	memset(e->z, 0, k * 2 * sizeof(double));
+	for (size_t j = 0; j < m; j++) {
+		const double *qj = e->q + j * k;
+		e->b[j][0] = e->px[j][0] - e->p1[j] * e->y[j][0];
+		e->b[j][1] = e->px[j][1] - e->p1[j] * e->y[j][1];
+		for (size_t r = 0; r < k; r++) {
+			double pq = e->p1[j] * qj[r];
+			for (size_t c = r; c < k; c++)
+				e->a[r * k + c] += pq * qj[c];
+			e->z[2 * r] += qj[r] * e->b[j][0];
+			e->z[2 * r + 1] += qj[r] * e->b[j][1];
+		}
+	}
+	for (size_t r = 0; r < k; r++)
+		e->a[r * k + r] += s / e->lam[r];
+	info = LAPACKE_dposv(LAPACK_ROW_MAJOR, 'U', (lapack_int)k, 2, e->a, (lapack_int)k, e->z, 2);
+	if (info != 0)
+		return rx_error(ctx, RX_ERR_SINGULAR,
+		                "cpd: M-step system not positive definite (%d)", (int)info);
+	/* W, then Q^T W (reusing z) for T and the regulariser. */
+	for (size_t j = 0; j < m; j++) {
+		const double *qj = e->q + j * k;
+		double u0 = 0, u1 = 0;
+		for (size_t r = 0; r < k; r++) {
+			u0 += qj[r] * e->z[2 * r];
+			u1 += qj[r] * e->z[2 * r + 1];
+		}
+		e->w[j][0] = (e->b[j][0] - e->p1[j] * u0) / s;
+		e->w[j][1] = (e->b[j][1] - e->p1[j] * u1) / s;
+	}
+	memset(e->z, 0, k * 2 * sizeof(double));
+	for (size_t j = 0; j < m; j++)
+		for (size_t r = 0; r < k; r++) {
+			e->z[2 * r] += e->q[j * k + r] * e->w[j][0];
+			e->z[2 * r + 1] += e->q[j * k + r] * e->w[j][1];
+		}
+	*reg = 0;
+	for (size_t r = 0; r < k; r++) {
+		*reg += e->lam[r] * (e->z[2 * r] * e->z[2 * r] + e->z[2 * r + 1] * e->z[2 * r + 1]);
+		e->z[2 * r] *= e->lam[r];
+		e->z[2 * r + 1] *= e->lam[r];
+	}
+	for (size_t j = 0; j < m; j++) {
+		const double *qj = e->q + j * k;
+		double g0 = 0, g1 = 0;
+		for (size_t r = 0; r < k; r++) {
+			g0 += qj[r] * e->z[2 * r];
+			g1 += qj[r] * e->z[2 * r + 1];
+		}
+		e->t[j][0] = e->y[j][0] + g0;
+		e->t[j][1] = e->y[j][1] + g1;
+		num += e->p1[j] * (e->t[j][0] * e->t[j][0] + e->t[j][1] * e->t[j][1]) -
+		       2 * (e->px[j][0] * e->t[j][0] + e->px[j][1] * e->t[j][1]);
+	}
+	e->sigma2 = fabs(num) / (np * D);
+	if (!isfinite(e->sigma2) || !isfinite(*reg))
+		return rx_error(ctx, RX_ERR_SINGULAR, "cpd: EM diverged (sigma^2 %g)", e->sigma2);
+	if (e->sigma2 < 1e-10)
+		e->sigma2 = 1e-10; /* every point on a centroid: done, keep the logs finite */
+	return RX_OK;
+}
+
+static enum rx_status check(struct rx_ctx *ctx, size_t n, size_t m, const struct rx_cpd_opts *o)
+{
+	if (n < RX_CPD_MIN_POINTS || m < RX_CPD_MIN_POINTS || n > RX_CPD_MAX_POINTS ||
+	    m > RX_CPD_MAX_POINTS)
+		return rx_error(ctx, RX_ERR_INVALID_ARG,
+		                "cpd: %zu fixed and %zu moving points (%d to %d each)", n, m,
+		                RX_CPD_MIN_POINTS, RX_CPD_MAX_POINTS);
+	if (!(o->beta > 0) || !(o->lambda > 0) || !(o->w >= 0 && o->w < 1) || o->max_iter < 1 ||
+	    !(o->tol >= 0) || o->rank < 1 || !isfinite(o->beta) || !isfinite(o->lambda))
+		return rx_error(
+		        ctx, RX_ERR_INVALID_ARG,
+		        "cpd: options out of range (beta %g, lambda %g, w %g, %d iterations, "
+		        "tol %g, rank %d)",
+		        o->beta, o->lambda, o->w, o->max_iter, o->tol, o->rank);
+	return RX_OK;
+}
+
+enum rx_status rx_cpd_run(struct rx_ctx *ctx, const double (*x)[2], size_t n, const double (*y)[2],
+                          size_t m, const struct rx_cpd_opts *o, double (*t)[2],
+                          struct rx_cpd_stats *stats)
+{
+	struct em e = {0};
+	struct rx_cpd_stats sd = {0};
+	double mx[2], sx, my[2], sy, l_old = 0, reg = 0, t0 = rx_now_ms();
+	enum rx_status st;
+
+	if (!stats)
+		stats = &sd;
+	memset(stats, 0, sizeof(*stats));
+	if ((st = check(ctx, n, m, o)) != RX_OK)
+		return st;
+	e.n = n;
+	e.m = m;
+	e.x = rx_alloc_array(n, sizeof(*e.x));
+	e.y = rx_alloc_array(m, sizeof(*e.y));
+	e.t = rx_alloc_array(m, sizeof(*e.t));
+	e.w = rx_alloc_array(m, sizeof(*e.w));
+	e.px = rx_alloc_array(m, sizeof(*e.px));
+	e.b = rx_alloc_array(m, sizeof(*e.b));
+	e.p1 = rx_alloc_array(m, sizeof(double));
+	e.kb = rx_alloc_array(m, sizeof(double));
+	if (!e.x || !e.y || !e.t || !e.w || !e.px || !e.b || !e.p1 || !e.kb) {
+		st = rx_error(ctx, RX_ERR_NOMEM, "cpd: out of memory");
+		goto out;
+	}
+	if (normalise(x, n, e.x, mx, &sx) || normalise(y, m, e.y, my, &sy)) {
+		st = rx_error(ctx, RX_ERR_INVALID_ARG,
+		              "cpd: a point set has non-finite coordinates or no extent");
+		goto out;
+	}
+	if ((st = eigen(ctx, &e, o->beta, o->rank)) != RX_OK)
+		goto out;
+	e.a = rx_alloc_array((size_t)e.k * (size_t)e.k, sizeof(double));
+	e.z = rx_alloc_array((size_t)e.k * 2, sizeof(double));
+	if (!e.a || !e.z) {
+		st = rx_error(ctx, RX_ERR_NOMEM, "cpd: out of memory");
+		goto out;
+	}
+	memcpy(e.t, e.y, m * sizeof(*e.t));
+	/* sigma^2 = sum |x_i - y_j|^2 / (D m n), from the moments of the sets. */
+	{
+		double sxx = 0, syy = 0, cx[2] = {0, 0}, cy[2] = {0, 0};
+		for (size_t i = 0; i < n; i++) {
+			sxx += e.x[i][0] * e.x[i][0] + e.x[i][1] * e.x[i][1];
+			cx[0] += e.x[i][0];
+			cx[1] += e.x[i][1];
+		}
+		for (size_t j = 0; j < m; j++) {
+			syy += e.y[j][0] * e.y[j][0] + e.y[j][1] * e.y[j][1];
+			cy[0] += e.y[j][0];
+			cy[1] += e.y[j][1];
+		}
+		e.sigma2 =
+		        ((double)m * sxx + (double)n * syy - 2 * (cx[0] * cy[0] + cx[1] * cy[1])) /
+		        (D * (double)m * (double)n);
+	}
+	e.lambda = o->lambda;
+	e.wout = o->w;
+	for (int it = 0; it < o->max_iter; it++) {
+		double sxx, np;
+		estep(&e, &sxx, &np);
+		if (!(np > 1e-9 * (double)m) || !isfinite(e.l)) {
+			st = rx_error(ctx, RX_ERR_SINGULAR,
+			              "cpd: no moving point near the fixed set (all outliers)");
+			goto out;
+		}
+		e.l += o->lambda / 2 * reg;
+		if (it > 0 && fabs(e.l - l_old) <= o->tol * fabs(e.l)) {
+			stats->converged = 1;
+			break;
+		}
+		l_old = e.l;
+		if ((st = mstep(ctx, &e, sxx, np, &reg)) != RX_OK)
+			goto out;
+		stats->iterations = it + 1;
+		if (e.sigma2 <= 1e-8) {
+			stats->converged = 1;
+			break;
+		}
+	}
+	for (size_t j = 0; j < m; j++) {
+		t[j][0] = e.t[j][0] * sx + mx[0];
+		t[j][1] = e.t[j][1] * sx + mx[1];
+		if (!isfinite(t[j][0]) || !isfinite(t[j][1])) {
+			st = rx_error(ctx, RX_ERR_SINGULAR, "cpd: the result is not finite");
+			goto out;
+		}
+	}
+	stats->rank = e.k;
+	stats->sigma2 = e.sigma2;
+out:
+	stats->ms = rx_now_ms() - t0;
+	free(e.x);
+	free(e.y);
+	free(e.t);
+	free(e.w);
+	free(e.px);
+	free(e.b);
+	free(e.p1);
+	free(e.kb);
+	free(e.q);
+	free(e.lam);
+	free(e.a);
+	free(e.z);
+	return st;
+}

@@ -1,0 +1,123 @@
+/* Non-rigid CPD: a t-shirt-shaped point set (outline and inside) and its
+ * image under a known smooth warp, shuffled, thinned and with noise; CPD must
+ * move every point to within 1 px (mean) and 3 px (worst) of its warped
+ * position, on a shape of about 360 px, where the points start 30 px (mean)
+ * away. The same with the exact (full-rank) M-step. Bad input: too few
+ * points, NaN, no extent, options out of range. */
+#include <string.h>
+
+#include "baseline_fixtures.h"
+#include "register/cpd.h"
+#include "rxtest.h"
+
+#define CAP 2000
+
+static double urand(unsigned *s)
+{
+	*s = *s * 1103515245u + 12345u;
+	return ((*s >> 8) & 0xffff) / 65536.0;
+}
+
+/* Outline every 6 px and a 12 px grid inside. */
+static size_t shape(double (*p)[2])
+{
+	size_t n = fx_outline(fx_tshirt, FX_TSHIRT_N, 6, p, CAP);
+	for (double y = 6; y < 320; y += 12)
+		for (double x = 6; x < 400; x += 12)
+			if (n < CAP && fx_inside(fx_tshirt, FX_TSHIRT_N, x, y)) {
+				p[n][0] = x;
+				p[n][1] = y;
+				n++;
+			}
+	return n;
+}
+
+static void recover(struct rx_ctx *ctx, int rank)
+{
+	static double y[CAP][2], x[CAP][2], t[CAP][2];
+	struct rx_cpd_opts o;
+	struct rx_cpd_stats s;
+	size_t m = shape(y), n = 0;
+	double start = 0, mean = 0, worst = 0;
+	unsigned seed = 7;
+
+	/* Fixed set: every warped point but one in ten, with 0.5 px noise, in a
+	 * shuffled order (CPD knows no order). */
+	for (size_t j = 0; j < m; j++) {
+		double w[2];
+		if (j % 10 == 3)
+			continue;
+		fx_warp(y[j], w);
+		x[n][0] = w[0] + (urand(&seed) - 0.5);
+		x[n][1] = w[1] + (urand(&seed) - 0.5);
+		n++;
+	}
+	for (size_t i = n - 1; i > 0; i--) {
+		size_t k = (size_t)(urand(&seed) * (double)(i + 1)) % (i + 1);
+		double tmp[2] = {x[i][0], x[i][1]};
+		memcpy(x[i], x[k], sizeof(x[i]));
+		memcpy(x[k], tmp, sizeof(tmp));
+	}
+	rx_cpd_defaults(&o);
+	o.rank = rank;
+	RXT_OK(ctx, rx_cpd_run(ctx, (const double(*)[2])x, n, (const double(*)[2])y, m, &o, t, &s));
+	for (size_t j = 0; j < m; j++) {
+		double w[2], e;
+		fx_warp(y[j], w);
+		start += hypot(y[j][0] - w[0], y[j][1] - w[1]) / (double)m;
+		e = hypot(t[j][0] - w[0], t[j][1] - w[1]);
+		mean += e / (double)m;
+		worst = e > worst ? e : worst;
+	}
+	fprintf(stderr,
+	        "cpd rank %d (used %d): %zu moving, %zu fixed, %d iterations%s, sigma2 %.3g, "
+	        "%.0f ms: error mean %.2f px, worst %.2f px (start %.1f px)\n",
+	        rank, s.rank, m, n, s.iterations, s.converged ? " (converged)" : " (cap)", s.sigma2,
+	        s.ms, mean, worst, start);
+	RXT_CHECK(start > 20, "the warp moves points by %.1f px on average", start);
+	RXT_CHECK(mean < 1 && worst < 3, "error mean %.2f px, worst %.2f px", mean, worst);
+	RXT_CHECK(s.iterations >= 1 && isfinite(s.sigma2) && s.sigma2 > 0, "stats");
+}
+
+static void bad(struct rx_ctx *ctx)
+{
+	static double y[64][2], t[64][2];
+	struct rx_cpd_opts o;
+	enum rx_status st;
+
+	rx_cpd_defaults(&o);
+	for (int i = 0; i < 64; i++) {
+		y[i][0] = 10 * cos(i * 0.1) + i;
+		y[i][1] = 10 * sin(i * 0.3);
+	}
+	st = rx_cpd_run(ctx, (const double(*)[2])y, 5, (const double(*)[2])y, 64, &o, t, NULL);
+	RXT_CHECK(st == RX_ERR_INVALID_ARG && strstr(rx_ctx_errmsg(ctx), "points"), "5 points: %s",
+	          rx_ctx_errmsg(ctx));
+	y[17][1] = NAN;
+	st = rx_cpd_run(ctx, (const double(*)[2])y, 64, (const double(*)[2])y, 64, &o, t, NULL);
+	RXT_CHECK(st == RX_ERR_INVALID_ARG && strstr(rx_ctx_errmsg(ctx), "non-finite"), "NaN: %s",
+	          rx_ctx_errmsg(ctx));
+	for (int i = 0; i < 64; i++)
+		y[i][0] = y[i][1] = 3; /* one point 64 times */
+	st = rx_cpd_run(ctx, (const double(*)[2])y, 64, (const double(*)[2])y, 64, &o, t, NULL);
+	RXT_CHECK(st == RX_ERR_INVALID_ARG && strstr(rx_ctx_errmsg(ctx), "extent"), "no extent: %s",
+	          rx_ctx_errmsg(ctx));
+	for (int i = 0; i < 64; i++)
+		y[i][0] = i, y[i][1] = i % 7;
+	o.w = 1;
+	st = rx_cpd_run(ctx, (const double(*)[2])y, 64, (const double(*)[2])y, 64, &o, t, NULL);
+	RXT_CHECK(st == RX_ERR_INVALID_ARG && strstr(rx_ctx_errmsg(ctx), "options"), "w = 1: %s",
+	          rx_ctx_errmsg(ctx));
+}
+
+int main(void)
+{
+	struct rx_ctx *ctx = NULL;
+
+	RXT_REQUIRE(rx_ctx_create(&ctx) == RX_OK, "context");
+	recover(ctx, 60);
+	recover(ctx, CAP); /* exact: every eigenpair */
+	bad(ctx);
+	rx_ctx_destroy(ctx);
+	return rxt_done();
+}

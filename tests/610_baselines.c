@@ -1,0 +1,96 @@
+/* The baselines through the mapping pipeline on synthetic scenes: the
+ * landmark and dense errors of cpd and nricp printed next to the geodesic
+ * spline's, each required finite, reaching most landmarks and under a sane
+ * bound (BOUND_PX mean landmark error); no order between the methods is
+ * asserted (docs/baselines.md has the measured figures). RX610_SEEDS (1 by
+ * default) and RX610_TYPES=tshirt,longsleeve explore outside CI; the means
+ * over all scenes are printed last. */
+#include <string.h>
+
+#include "eval/eval.h"
+#include "rxtest.h"
+#include "synth/synth.h"
+#include "tps/map.h"
+
+#define BOUND_PX 40.0
+
+static const enum rx_map_method methods[] = {RX_MAP_GEODESIC, RX_MAP_EUCLIDEAN, RX_MAP_CPD,
+                                             RX_MAP_NRICP};
+#define N_METHODS (sizeof(methods) / sizeof(methods[0]))
+
+int main(void)
+{
+	static const enum rx_garment_type types[] = {RX_GARMENT_TSHIRT, RX_GARMENT_LONGSLEEVE};
+	struct rx_ctx *ctx = NULL;
+	int seeds = getenv("RX610_SEEDS") ? atoi(getenv("RX610_SEEDS")) : 1;
+	const char *only = getenv("RX610_TYPES");
+
+	RXT_REQUIRE(rx_ctx_create(&ctx) == RX_OK, "context");
+	for (size_t ti = 0; ti < 2; ti++) {
+		double lm[N_METHODS] = {0}, mse[N_METHODS] = {0}, dn[N_METHODS] = {0},
+		       ms_sum[N_METHODS] = {0};
+		int count = 0;
+		if (only && !strstr(only, rx_garment_type_name(types[ti])))
+			continue;
+		for (int seed = 1; seed <= seeds; seed++) {
+			struct rx_synth_params sp;
+			struct rx_synth_out so;
+			struct rx_map_opts o;
+			struct rx_map_scene *ms = NULL;
+			struct rx_map_garment *mg = NULL;
+			rx_synth_defaults(&sp, types[ti], (uint64_t)seed);
+			RXT_OK(ctx, rx_synth_generate(ctx, &sp, &so));
+			rx_map_defaults(&o);
+			RXT_OK(ctx, rx_map_scene_create(ctx, &so.scene, &o, &ms));
+			RXT_OK(ctx, rx_map_garment_create(ctx, &so.garment, &o, &mg));
+			for (size_t k = 0; ms && mg && k < N_METHODS; k++) {
+				struct rx_map_result r;
+				struct rx_eval_landmarks e = {0};
+				double dense = 0;
+				size_t nd = 0;
+				RXT_OK(ctx, rx_map_pair(ctx, ms, mg, methods[k], &o, &r));
+				if (!r.uv)
+					continue;
+				RXT_OK(ctx, rx_eval_landmarks(ctx, &r.mapping, &so.garment,
+				                              &so.truth, 20, &e));
+				RXT_OK(ctx, rx_eval_dense(ctx, &r.mapping, &so.truth, &dense, &nd));
+				fprintf(stderr,
+				        "%s seed %d %-9s: landmarks %2zu mean %6.2f px (mse "
+				        "%7.1f), "
+				        "dense %6.2f px, inside %.3f, %4.0f + %3.0f ms\n",
+				        rx_garment_type_name(types[ti]), seed,
+				        rx_map_method_name(methods[k]), e.n, e.mean_px, e.mse_px2,
+				        dense, rx_eval_inside(&r.mapping, rx_map_garment_mask(mg)),
+				        r.register_ms, r.tps_ms);
+				RXT_CHECK(e.n >= 8 && isfinite(e.mean_px) && e.mean_px < BOUND_PX &&
+				                  isfinite(dense) && nd > 0,
+				          "%s: %zu landmarks, mean %.2f px, dense %.2f px over %zu",
+				          rx_map_method_name(methods[k]), e.n, e.mean_px, dense,
+				          nd);
+				if (methods[k] == RX_MAP_CPD || methods[k] == RX_MAP_NRICP)
+					RXT_CHECK(r.n_corr == 0 &&
+					                  r.n_vertices ==
+					                          rx_map_scene_mesh(ms)->n_vertices,
+					          "baseline result shape");
+				lm[k] += e.mean_px;
+				mse[k] += e.mse_px2;
+				dn[k] += dense;
+				ms_sum[k] += r.register_ms + r.tps_ms;
+				rx_map_result_free(&r);
+			}
+			count += ms && mg;
+			rx_map_scene_destroy(ms);
+			rx_map_garment_destroy(mg);
+			rx_synth_free(&so);
+		}
+		for (size_t k = 0; count && k < N_METHODS; k++)
+			fprintf(stderr,
+			        "%s over %d scenes, %-9s: landmark mean %6.2f px, mse %7.1f px^2, "
+			        "dense %6.2f px, %4.0f ms a pair\n",
+			        rx_garment_type_name(types[ti]), count,
+			        rx_map_method_name(methods[k]), lm[k] / count, mse[k] / count,
+			        dn[k] / count, ms_sum[k] / count);
+	}
+	rx_ctx_destroy(ctx);
+	return rxt_done();
+}
