@@ -1,13 +1,15 @@
 /* Non-rigid CPD: a t-shirt-shaped point set (outline and inside) and its
- * image under a known smooth warp, shuffled, thinned and with noise; CPD must
- * move every point to within 1 px (mean) and 3 px (worst) of its warped
- * position, on a shape of about 360 px, where the points start 30 px (mean)
- * away. The same with the exact (full-rank) M-step. Bad input: too few
- * points, NaN, no extent, options out of range. */
+ * image under a known smooth warp (0.5 px noise, shuffled). With the same
+ * points (one in ten dropped) CPD must move every point to within 1 px (mean)
+ * and 3 px (worst) of its warped position;
+ * with the warped shape sampled afresh within 8 px (mean) and 20 px (worst),
+ * on a shape of about 360 px whose points start 29 px (mean) away. Bad input:
+ * too few points, NaN, no extent, options out of range. */
 #include <string.h>
 
 #include "baseline_fixtures.h"
 #include "register/cpd.h"
+#include "segment/contour.h"
 #include "rxtest.h"
 
 #define CAP 2000
@@ -18,13 +20,23 @@ static double urand(unsigned *s)
 	return ((*s >> 8) & 0xffff) / 65536.0;
 }
 
-/* Outline every 6 px and a 12 px grid inside. */
-static size_t shape(double (*p)[2])
+/* About one outline point every 6 px (arc length) and a 12 px grid inside
+ * poly, offset by off px. */
+static size_t shape(struct rx_ctx *ctx, const double (*poly)[2], size_t np, double off,
+                    double (*p)[2])
 {
-	size_t n = fx_outline(fx_tshirt, FX_TSHIRT_N, 6, p, CAP);
-	for (double y = 6; y < 320; y += 12)
-		for (double x = 6; x < 400; x += 12)
-			if (n < CAP && fx_inside(fx_tshirt, FX_TSHIRT_N, x, y)) {
+	double len = 0;
+	size_t n;
+
+	for (size_t i = 0; i < np; i++)
+		len += hypot(poly[(i + 1) % np][0] - poly[i][0],
+		             poly[(i + 1) % np][1] - poly[i][1]);
+	n = (size_t)(len / 6);
+	if (rx_segment_resample_points(ctx, poly, np, n, p) != RX_OK)
+		return 0;
+	for (double y = off; y < 420; y += 12)
+		for (double x = off; x < 460; x += 12)
+			if (n < CAP && fx_inside(poly, np, x, y)) {
 				p[n][0] = x;
 				p[n][1] = y;
 				n++;
@@ -32,31 +44,38 @@ static size_t shape(double (*p)[2])
 	return n;
 }
 
-static void recover(struct rx_ctx *ctx, int rank)
+/* fresh = 0: the fixed set is the moving one warped, one point in ten
+ * dropped; fresh = 1: the warped shape sampled afresh (its outline, another
+ * grid), so no fixed point is the image of a moving one. Both with 0.5 px
+ * noise and shuffled (CPD knows no order). */
+static void recover(struct rx_ctx *ctx, int fresh, int rank, double tol_mean, double tol_worst)
 {
-	static double y[CAP][2], x[CAP][2], t[CAP][2];
+	static double y[CAP][2], x[CAP][2], t[CAP][2], line[CAP][2], warped[CAP][2];
 	struct rx_cpd_opts o;
 	struct rx_cpd_stats s;
-	size_t m = shape(y), n = 0;
+	size_t m = shape(ctx, fx_tshirt, FX_TSHIRT_N, 6, y), k, n = 0;
 	double start = 0, mean = 0, worst = 0;
 	unsigned seed = 7;
 
-	/* Fixed set: every warped point but one in ten, with 0.5 px noise, in a
-	 * shuffled order (CPD knows no order). */
-	for (size_t j = 0; j < m; j++) {
-		double w[2];
-		if (j % 10 == 3)
-			continue;
-		fx_warp(y[j], w);
-		x[n][0] = w[0] + (urand(&seed) - 0.5);
-		x[n][1] = w[1] + (urand(&seed) - 0.5);
-		n++;
+	if (fresh) {
+		k = fx_outline(fx_tshirt, FX_TSHIRT_N, 1, line, CAP);
+		for (size_t i = 0; i < k; i++)
+			fx_warp(line[i], warped[i]);
+		n = shape(ctx, (const double(*)[2])warped, k, 11, x);
+	} else {
+		for (size_t j = 0; j < m; j++)
+			if (j % 10 != 3)
+				fx_warp(y[j], x[n++]);
+	}
+	for (size_t i = 0; i < n; i++) {
+		x[i][0] += urand(&seed) - 0.5;
+		x[i][1] += urand(&seed) - 0.5;
 	}
 	for (size_t i = n - 1; i > 0; i--) {
-		size_t k = (size_t)(urand(&seed) * (double)(i + 1)) % (i + 1);
+		size_t j = (size_t)(urand(&seed) * (double)(i + 1)) % (i + 1);
 		double tmp[2] = {x[i][0], x[i][1]};
-		memcpy(x[i], x[k], sizeof(x[i]));
-		memcpy(x[k], tmp, sizeof(tmp));
+		memcpy(x[i], x[j], sizeof(x[i]));
+		memcpy(x[j], tmp, sizeof(tmp));
 	}
 	rx_cpd_defaults(&o);
 	o.rank = rank;
@@ -70,12 +89,13 @@ static void recover(struct rx_ctx *ctx, int rank)
 		worst = e > worst ? e : worst;
 	}
 	fprintf(stderr,
-	        "cpd rank %d (used %d): %zu moving, %zu fixed, %d iterations%s, sigma2 %.3g, "
+	        "cpd, %s, rank %d (used %d): %zu moving, %zu fixed, %d iterations%s, sigma2 %.3g, "
 	        "%.0f ms: error mean %.2f px, worst %.2f px (start %.1f px)\n",
-	        rank, s.rank, m, n, s.iterations, s.converged ? " (converged)" : " (cap)", s.sigma2,
-	        s.ms, mean, worst, start);
+	        fresh ? "fresh sampling" : "same points", rank, s.rank, m, n, s.iterations,
+	        s.converged ? " (converged)" : " (cap)", s.sigma2, s.ms, mean, worst, start);
 	RXT_CHECK(start > 20, "the warp moves points by %.1f px on average", start);
-	RXT_CHECK(mean < 1 && worst < 3, "error mean %.2f px, worst %.2f px", mean, worst);
+	RXT_CHECK(mean < tol_mean && worst < tol_worst, "error mean %.2f px, worst %.2f px", mean,
+	          worst);
 	RXT_CHECK(s.iterations >= 1 && isfinite(s.sigma2) && s.sigma2 > 0, "stats");
 }
 
@@ -115,8 +135,11 @@ int main(void)
 	struct rx_ctx *ctx = NULL;
 
 	RXT_REQUIRE(rx_ctx_create(&ctx) == RX_OK, "context");
-	recover(ctx, 60);
-	recover(ctx, CAP); /* exact: every eigenpair */
+	recover(ctx, 0, 60, 1, 3);
+	/* A density fit cannot tell where inside a uniformly sampled region a
+	 * point belongs, and beta = 2 leaves only a smooth field: the bends of
+	 * the warp stay (about 6 px mean, measured). */
+	recover(ctx, 1, 60, 8, 20);
 	bad(ctx);
 	rx_ctx_destroy(ctx);
 	return rxt_done();

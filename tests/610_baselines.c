@@ -3,8 +3,8 @@
  * spline's, each required finite, reaching most landmarks and under a sane
  * bound (BOUND_PX mean landmark error); no order between the methods is
  * asserted (docs/baselines.md has the measured figures). RX610_SEEDS (1 by
- * default) and RX610_TYPES=tshirt,longsleeve explore outside CI; the means
- * over all scenes are printed last. */
+ * default), RX610_FIRST (the first seed, 1) and RX610_TYPES=tshirt,longsleeve and
+ * RX610_METHODS=cpd,nricp explore outside CI; the means over all scenes are printed last. */
 #include <string.h>
 
 #include "eval/eval.h"
@@ -23,16 +23,17 @@ int main(void)
 	static const enum rx_garment_type types[] = {RX_GARMENT_TSHIRT, RX_GARMENT_LONGSLEEVE};
 	struct rx_ctx *ctx = NULL;
 	int seeds = getenv("RX610_SEEDS") ? atoi(getenv("RX610_SEEDS")) : 1;
-	const char *only = getenv("RX610_TYPES");
+	int first = getenv("RX610_FIRST") ? atoi(getenv("RX610_FIRST")) : 1;
+	const char *only = getenv("RX610_TYPES"), *which = getenv("RX610_METHODS");
 
 	RXT_REQUIRE(rx_ctx_create(&ctx) == RX_OK, "context");
 	for (size_t ti = 0; ti < 2; ti++) {
 		double lm[N_METHODS] = {0}, mse[N_METHODS] = {0}, dn[N_METHODS] = {0},
 		       ms_sum[N_METHODS] = {0};
-		int count = 0;
+		int runs[N_METHODS] = {0};
 		if (only && !strstr(only, rx_garment_type_name(types[ti])))
 			continue;
-		for (int seed = 1; seed <= seeds; seed++) {
+		for (int seed = first; seed < first + seeds; seed++) {
 			struct rx_synth_params sp;
 			struct rx_synth_out so;
 			struct rx_map_opts o;
@@ -48,6 +49,8 @@ int main(void)
 				struct rx_eval_landmarks e = {0};
 				double dense = 0;
 				size_t nd = 0;
+				if (which && !strstr(which, rx_map_method_name(methods[k])))
+					continue;
 				RXT_OK(ctx, rx_map_pair(ctx, ms, mg, methods[k], &o, &r));
 				if (!r.uv)
 					continue;
@@ -76,20 +79,22 @@ int main(void)
 				mse[k] += e.mse_px2;
 				dn[k] += dense;
 				ms_sum[k] += r.register_ms + r.tps_ms;
+				runs[k]++;
 				rx_map_result_free(&r);
 			}
-			count += ms && mg;
 			rx_map_scene_destroy(ms);
 			rx_map_garment_destroy(mg);
 			rx_synth_free(&so);
 		}
-		for (size_t k = 0; count && k < N_METHODS; k++)
-			fprintf(stderr,
-			        "%s over %d scenes, %-9s: landmark mean %6.2f px, mse %7.1f px^2, "
-			        "dense %6.2f px, %4.0f ms a pair\n",
-			        rx_garment_type_name(types[ti]), count,
-			        rx_map_method_name(methods[k]), lm[k] / count, mse[k] / count,
-			        dn[k] / count, ms_sum[k] / count);
+		for (size_t k = 0; k < N_METHODS; k++)
+			if (runs[k])
+				fprintf(stderr,
+				        "%s over %d scenes, %-9s: landmark mean %6.2f px, mse "
+				        "%7.1f px^2, "
+				        "dense %6.2f px, %4.0f ms a pair\n",
+				        rx_garment_type_name(types[ti]), runs[k],
+				        rx_map_method_name(methods[k]), lm[k] / runs[k],
+				        mse[k] / runs[k], dn[k] / runs[k], ms_sum[k] / runs[k]);
 	}
 	rx_ctx_destroy(ctx);
 	return rxt_done();

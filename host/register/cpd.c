@@ -90,7 +90,7 @@ static enum rx_status eigen(struct rx_ctx *ctx, struct em *e, double beta, int r
 		              (int)info);
 		goto out;
 	}
-	while (j0 < k - 1 && !(ev[j0] > 1e-12 * ev[k - 1]))
+	while (j0 < k - 1 && !(ev[j0] > 1e-8 * ev[k - 1]))
 		j0++;
 	e->k = k - j0;
 	e->q = rx_alloc_array(m * (size_t)e->k, sizeof(double));

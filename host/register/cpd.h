@@ -30,7 +30,8 @@ struct rx_cpd_opts {
 	int max_iter;  /* EM iterations at most (150, the authors' default) */
 	double tol;    /* stop when the relative change of the negative
 	                  log-likelihood is below this (1e-5) */
-	int rank;      /* eigenpairs of G kept (60; m or more: exact) */
+	int rank;      /* eigenpairs of G kept at most (60; those under 1e-8 of
+	                  the largest are dropped: beta = 2 leaves about 25) */
 };
 void rx_cpd_defaults(struct rx_cpd_opts *o);
 

@@ -11,8 +11,8 @@ void rx_nricp_defaults(struct rx_nricp_opts *o)
 {
 	o->nodes = 400;
 	o->alpha_max = 50;
-	o->alpha_min = 1;
-	o->n_alpha = 8;
+	o->alpha_min = 0.5;
+	o->n_alpha = 10;
 	o->max_inner = 15;
 	o->eps_px = 0.1;
 	o->gamma = 1;

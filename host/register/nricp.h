@@ -52,8 +52,8 @@ void rx_nricp_template_free(struct rx_nricp_template *t); /* NULL is fine */
 struct rx_nricp_opts {
 	int nodes;        /* template nodes asked for (400) */
 	double alpha_max; /* first stiffness (50) */
-	double alpha_min; /* last stiffness (1) */
-	int n_alpha;      /* steps, geometric from alpha_max to alpha_min (8) */
+	double alpha_min; /* last stiffness (0.5) */
+	int n_alpha;      /* steps, geometric from alpha_max to alpha_min (10) */
 	int max_inner;    /* solves per step at most (15) */
 	double eps_px;    /* a step ends when no node moves more (0.1 px) */
 	double gamma;     /* weight of the translation in G (1) */

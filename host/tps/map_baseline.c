@@ -16,11 +16,12 @@
 #include "segment/contour.h"
 #include "tps/map_baseline.h"
 
-/* Points per set for CPD: a quarter on the outline, as the mask's own
- * outline-to-area share is far smaller but the outline is what the method
- * must get right; 600 keeps a pair well under a second. */
-#define CPD_OUTLINE 150
-#define CPD_INNER   450
+/* Points per set for CPD: a quarter on the outline (the mask's own share is
+ * far smaller, but the outline is what a mapping must get right). 400 a set
+ * measured as accurate as 600 on synth scenes at half the time (about 0.3 s
+ * a pair; docs/baselines.md). */
+#define CPD_OUTLINE 100
+#define CPD_INNER   300
 #define K_NEAR      4
 
 /* n_out outline points resampled from contour, then about n_in on a square
