@@ -6,9 +6,13 @@
  * default), RX610_FIRST (the first seed, 1) and RX610_TYPES=tshirt,longsleeve and
  * RX610_METHODS=cpd,nricp explore outside CI; the means over all scenes are printed last. */
 #include <string.h>
+#include <sys/stat.h>
+
+#include <cjson/cJSON.h>
 
 #include "eval/eval.h"
 #include "rxtest.h"
+#include "rxtest_cli.h"
 #include "synth/synth.h"
 #include "tps/map.h"
 
@@ -17,6 +21,73 @@
 static const enum rx_map_method methods[] = {RX_MAP_GEODESIC, RX_MAP_EUCLIDEAN, RX_MAP_CPD,
                                              RX_MAP_NRICP};
 #define N_METHODS (sizeof(methods) / sizeof(methods[0]))
+
+static int exists(const char *rel)
+{
+	char p[4096];
+	struct stat sb;
+
+	snprintf(p, sizeof(p), "%s/%s", tmp, rel);
+	return stat(p, &sb) == 0 && sb.st_size > 0;
+}
+
+static void cli(void)
+{
+	char args[8192], *out, *err;
+	cJSON *j, *g, *m;
+	int rc;
+
+	bin = getenv("RETEX_BIN");
+	if (!bin || !mkdtemp(tmp)) {
+		fprintf(stderr, "SKIP (command part): RETEX_BIN not set or no tmpdir\n");
+		return;
+	}
+	snprintf(args, sizeof(args), "synth --garment longsleeve --seed 3 -o '%s/a'", tmp);
+	RXT_CHECK(run(args) == 0, "synth");
+	snprintf(args, sizeof(args),
+	         "run --scene '%s/a/scene' --garment '%s/a/garment' -o '%s/res' --method cpd "
+	         "--render cpu --debug",
+	         tmp, tmp, tmp);
+	rc = run(args);
+	err = slurp("err", NULL);
+	RXT_CHECK(rc == 0, "run --method cpd: %s", err ? err : "");
+	free(err);
+	RXT_CHECK(exists("res/retextured.png") && exists("res/mapping.pfm") &&
+	                  exists("res/correspondences.png") && exists("res/preview.png") &&
+	                  exists("res/report.json"),
+	          "every file of run --method cpd --debug");
+	out = slurp("res/report.json", NULL);
+	j = out ? cJSON_Parse(out) : NULL;
+	m = cJSON_GetObjectItemCaseSensitive(cJSON_GetObjectItemCaseSensitive(j, "params"),
+	                                     "method");
+	g = cJSON_GetArrayItem(cJSON_GetObjectItemCaseSensitive(j, "garments"), 0);
+	RXT_CHECK(cJSON_IsString(m) && !strcmp(m->valuestring, "cpd"), "method in the report");
+	RXT_CHECK(cJSON_IsNumber(cJSON_GetObjectItemCaseSensitive(g, "correspondences")) &&
+	                  cJSON_GetObjectItemCaseSensitive(g, "correspondences")->valuedouble ==
+	                          0 &&
+	                  !cJSON_GetObjectItemCaseSensitive(g, "tps_condition"),
+	          "no correspondences, no spline fields");
+	cJSON_Delete(j);
+	free(out);
+	snprintf(args, sizeof(args),
+	         "map --scene '%s/a/scene' --garment '%s/a/garment' -o '%s/map' --method nricp",
+	         tmp, tmp, tmp);
+	rc = run(args);
+	err = slurp("err", NULL);
+	RXT_CHECK(rc == 0, "map --method nricp: %s", err ? err : "");
+	free(err);
+	RXT_CHECK(exists("map/mapping.pfm") && exists("map/preview.png"), "map's files");
+	snprintf(args, sizeof(args),
+	         "map --scene '%s/a/scene' --garment '%s/a/garment' -o '%s/x' --method icp", tmp,
+	         tmp, tmp);
+	rc = run(args);
+	err = slurp("err", NULL);
+	RXT_CHECK(rc == 2 && lines(err) == 1 && !exists("x"),
+	          "an unknown method: one line, exit 2");
+	free(err);
+	snprintf(args, sizeof(args), "rm -rf '%s'", tmp);
+	RXT_CHECK(system(args) == 0, "cleanup");
+}
 
 int main(void)
 {
@@ -97,5 +168,6 @@ int main(void)
 				        mse[k] / runs[k], dn[k] / runs[k], ms_sum[k] / runs[k]);
 	}
 	rx_ctx_destroy(ctx);
+	cli();
 	return rxt_done();
 }

@@ -18,6 +18,8 @@ void rx_usage_map(void)
 	       "\n"
 	       "options:\n"
 	       "  --method geodesic|euclidean  the spline's distance (geodesic, the paper)\n"
+	       "  --method cpd|nricp           a baseline instead of the spline "
+	       "(docs/baselines.md)\n"
 	       "  --lambda X                   regulariser, relative to the kernel (1; "
 	       "docs/tps.md)\n"
 	       "  --device cpu|opencl          geodesic fields and spline (cpu)\n"

@@ -39,6 +39,9 @@ void rx_usage_run(void)
 	       "\n"
 	       "options:\n"
 	       "  --method geodesic|euclidean  the spline's distance (geodesic, the paper)\n"
+	       "  --method cpd|nricp           a baseline instead of the spline: non-rigid CPD of\n"
+	       "                               the masks' points or non-rigid ICP of a template\n"
+	       "                               mesh (docs/baselines.md; no correspondences)\n"
 	       "  --device cpu|opencl          geodesic fields and spline (cpu)\n"
 	       "  --render vulkan|cpu          renderer (vulkan; cpu with a warning if none)\n"
 	       "  --lambda X                   spline regulariser, relative (1; docs/tps.md)\n"
@@ -267,8 +270,10 @@ static enum rx_status run_scene(struct rx_ctx *ctx, const struct run_opts *o,
 			cJSON_AddStringToObject(gj, "garment", o->garments[k]);
 			add_times(gj, pair_stages, ms_, 4);
 			cJSON_AddNumberToObject(gj, "correspondences", (double)r.n_corr);
-			cJSON_AddNumberToObject(gj, "tps_condition", r.tps.cond);
-			cJSON_AddNumberToObject(gj, "register_cost", r.reg.final_cost);
+			if (r.n_corr) { /* the spline's; a baseline has neither */
+				cJSON_AddNumberToObject(gj, "tps_condition", r.tps.cond);
+				cJSON_AddNumberToObject(gj, "register_cost", r.reg.final_cost);
+			}
 			cJSON_AddNumberToObject(gj, "mapped_inside_garment", inside);
 			cJSON_AddStringToObject(gj, "shading",
 			                        info.shading == RX_RENDER_SHADE_IR ? "ir"
@@ -283,9 +288,9 @@ static enum rx_status run_scene(struct rx_ctx *ctx, const struct run_opts *o,
 				                      "more than 5% of the garment maps outside "
 				                      "the flat garment"));
 			if (!o->oni)
-				printf("retex run: %s: %zu correspondences, %s shading, %.1f%% "
+				printf("retex run: %s: %s, %zu correspondences, %s shading, %.1f%% "
 				       "inside\n",
-				       o->garments[k], r.n_corr,
+				       o->garments[k], rx_map_method_name(o->method), r.n_corr,
 				       info.shading == RX_RENDER_SHADE_IR ? "IR" : "Lambert",
 				       100 * inside);
 		} else {
