@@ -1,10 +1,13 @@
 /* The baselines through the mapping pipeline on synthetic scenes: the
  * landmark and dense errors of cpd and nricp printed next to the geodesic
- * spline's, each required finite, reaching most landmarks and under a sane
- * bound (BOUND_PX mean landmark error); no order between the methods is
- * asserted (docs/baselines.md has the measured figures). RX610_SEEDS (1 by
- * default), RX610_FIRST (the first seed, 1) and RX610_TYPES=tshirt,longsleeve and
- * RX610_METHODS=cpd,nricp explore outside CI; the means over all scenes are printed last. */
+ * and Euclidean splines', each required finite and reaching most landmarks,
+ * the baselines' under a sane bound (BOUND_PX mean landmark error); no order
+ * between the methods is asserted (docs/baselines.md has the measured
+ * figures). RX610_SEEDS (1 by default), RX610_FIRST (the first seed, 1),
+ * RX610_TYPES=tshirt,longsleeve and RX610_METHODS=cpd,nricp explore outside
+ * CI; the means over the scenes are printed last. Then `retex run --method
+ * cpd --debug` and `retex map --method nricp` as a user runs them: every
+ * file, a report without spline fields, an unknown method refused. */
 #include <string.h>
 #include <sys/stat.h>
 
@@ -136,8 +139,11 @@ int main(void)
 				        rx_map_method_name(methods[k]), e.n, e.mean_px, e.mse_px2,
 				        dense, rx_eval_inside(&r.mapping, rx_map_garment_mask(mg)),
 				        r.register_ms, r.tps_ms);
-				RXT_CHECK(e.n >= 8 && isfinite(e.mean_px) && e.mean_px < BOUND_PX &&
-				                  isfinite(dense) && nd > 0,
+				/* The bound is the baselines'; the splines are 410's business
+				 * (printed here for the comparison only). */
+				RXT_CHECK(e.n >= 8 && isfinite(e.mean_px) && isfinite(dense) &&
+				                  nd > 0 &&
+				                  (methods[k] < RX_MAP_CPD || e.mean_px < BOUND_PX),
 				          "%s: %zu landmarks, mean %.2f px, dense %.2f px over %zu",
 				          rx_map_method_name(methods[k]), e.n, e.mean_px, dense,
 				          nd);
