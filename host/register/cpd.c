@@ -1,5 +1,6 @@
 /* Non-rigid CPD, low-rank M-step (see cpd.h; the update formulas are those of
- * Myronenko & Song 2010, section 5 and the low-rank variant of their code). */
+ * Myronenko & Song 2010 for the Gaussian-RBF case and of the low-rank variant
+ * of their code). */
 #include <float.h>
 #include <lapacke.h>
 #include <math.h>
@@ -224,11 +225,11 @@ static enum rx_status mstep(struct rx_ctx *ctx, struct em *e, double sxx, double
 
 static enum rx_status check(struct rx_ctx *ctx, size_t n, size_t m, const struct rx_cpd_opts *o)
 {
-	if (n < RX_CPD_MIN_POINTS || m < RX_CPD_MIN_POINTS || n > RX_CPD_MAX_POINTS ||
-	    m > RX_CPD_MAX_POINTS)
+	if (n < RX_CPD_MIN_POINTS || m < RX_CPD_MIN_POINTS || n > RX_CPD_MAX_FIXED ||
+	    m > RX_CPD_MAX_MOVING)
 		return rx_error(ctx, RX_ERR_INVALID_ARG,
-		                "cpd: %zu fixed and %zu moving points (%d to %d each)", n, m,
-		                RX_CPD_MIN_POINTS, RX_CPD_MAX_POINTS);
+		                "cpd: %zu fixed and %zu moving points (%d to %d and %d each)", n, m,
+		                RX_CPD_MIN_POINTS, RX_CPD_MAX_FIXED, RX_CPD_MAX_MOVING);
 	if (!(o->beta > 0) || !(o->lambda > 0) || !(o->w >= 0 && o->w < 1) || o->max_iter < 1 ||
 	    !(o->tol >= 0) || o->rank < 1 || !isfinite(o->beta) || !isfinite(o->lambda))
 		return rx_error(

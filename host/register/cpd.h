@@ -21,7 +21,8 @@
 #include "core/rx.h"
 
 #define RX_CPD_MIN_POINTS 8
-#define RX_CPD_MAX_POINTS 20000
+#define RX_CPD_MAX_MOVING 5000 /* G is m × m doubles */
+#define RX_CPD_MAX_FIXED  200000
 
 struct rx_cpd_opts {
 	double beta;   /* kernel width, normalised units (2, the authors' default) */
@@ -45,8 +46,8 @@ struct rx_cpd_stats {
 
 /* Registers y (m points, moving) onto x (n points, fixed), both in any common
  * units (pixels): t (caller-owned, m entries) gets the moved y in x's units.
- * RX_ERR_INVALID_ARG for fewer than RX_CPD_MIN_POINTS or more than
- * RX_CPD_MAX_POINTS points, non-finite coordinates, a set without extent or
+ * RX_ERR_INVALID_ARG for fewer than RX_CPD_MIN_POINTS points in a set, more
+ * than RX_CPD_MAX_MOVING / RX_CPD_MAX_FIXED, non-finite coordinates, a set without extent or
  * options out of range; RX_ERR_SINGULAR when EM degenerates (sigma^2 or the
  * solution not finite). stats may be NULL. */
 enum rx_status rx_cpd_run(struct rx_ctx *ctx, const double (*x)[2], size_t n, const double (*y)[2],
