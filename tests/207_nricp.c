@@ -137,6 +137,7 @@ static int bad(struct rx_ctx *ctx)
 	st = rx_nricp_run(ctx, &t, &flat, &o, moved, NULL);
 	RXT_CHECK(st == RX_ERR_INVALID_ARG && strstr(rx_ctx_errmsg(ctx), "options"),
 	          "NaN alpha: %s", rx_ctx_errmsg(ctx));
+	rx_nricp_template_free(&t);
 	st = rx_nricp_template(ctx, &flat, 3, &t);
 	RXT_CHECK(st == RX_ERR_INVALID_ARG, "3 nodes: %s", rx_ctx_errmsg(ctx));
 	rx_nricp_template_free(&t);
