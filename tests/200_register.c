@@ -57,7 +57,10 @@ static void check_gradient(struct rx_ctx *ctx, struct rx_register *r, double sig
 	free(g);
 }
 
-static void check_recovery(struct rx_ctx *ctx, struct rx_register *r, enum rx_register_norm norm)
+/* stop_delta: the default (cost-flat test) and 0 (only the caps: level 2
+ * then uses all its 500 evaluations); both must recover the warp. */
+static void check_recovery(struct rx_ctx *ctx, struct rx_register *r, enum rx_register_norm norm,
+                           double stop_delta)
 {
 	struct rx_register_opts o;
 	struct rx_register_stats s;
@@ -66,6 +69,7 @@ static void check_recovery(struct rx_ctx *ctx, struct rx_register *r, enum rx_re
 
 	rx_register_defaults(&o);
 	o.norm = norm;
+	o.stop_delta = stop_delta;
 	RXT_OK(ctx, rx_register_run(r, (const double(*)[2])model, NM, (const double(*)[2])target,
 	                            NT, &o, &s));
 	t1 = rx_now_ms();
@@ -80,9 +84,12 @@ static void check_recovery(struct rx_ctx *ctx, struct rx_register *r, enum rx_re
 	for (int l = 0; l < s.n_levels; l++)
 		fprintf(stderr, "level %d: %d evals, lbfgs %d, cost %.6g\n", l, s.evals[l],
 		        s.lbfgs_code[l], s.cost[l]);
-	fprintf(stderr, "known warp (%s): mean err %.5f, max err %.5f, %.0f ms\n",
-	        norm == RX_REGISTER_NORM_PER_AXIS ? "per-axis" : "isotropic", mean, worst, t1 - t0);
+	fprintf(stderr, "known warp (%s, stop_delta %g): mean err %.5f, max err %.5f, %.0f ms\n",
+	        norm == RX_REGISTER_NORM_PER_AXIS ? "per-axis" : "isotropic", stop_delta, mean,
+	        worst, t1 - t0);
 	RXT_CHECK(s.n_levels == 2 && s.evals[1] > 0, "both levels ran");
+	RXT_CHECK(stop_delta > 0 || s.evals[1] >= 500,
+	          "without stop_delta level 2 uses its cap: %d", s.evals[1]);
 	RXT_CHECK(mean <= 0.001, "mean error %.5f (<= 0.001)", mean);
 	RXT_CHECK(worst <= 0.005, "max error %.5f (<= 0.005)", worst);
 }
@@ -214,8 +221,9 @@ int main(void)
 	check_gradient(ctx, r, 0.05);
 	check_bad(ctx, r);
 	check_translation(ctx, r);
-	check_recovery(ctx, r, RX_REGISTER_NORM_PER_AXIS);
-	check_recovery(ctx, r, RX_REGISTER_NORM_ISOTROPIC);
+	check_recovery(ctx, r, RX_REGISTER_NORM_PER_AXIS, 1e-4);
+	check_recovery(ctx, r, RX_REGISTER_NORM_ISOTROPIC, 1e-4);
+	check_recovery(ctx, r, RX_REGISTER_NORM_PER_AXIS, 0);
 	rx_register_destroy(r);
 	rx_ctx_destroy(ctx);
 	return rxt_done();

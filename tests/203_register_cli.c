@@ -193,6 +193,19 @@ int main(void)
 	         "--reg-points 5",
 	         tmp, tmp, tmp);
 	check_bad("too few registration points", args, "--reg-points");
+	snprintf(args, sizeof(args),
+	         "--scene-contour '%s/scene.json' --garment-contour '%s/garment.json' -o '%s/o2' "
+	         "--stop-delta -1",
+	         tmp, tmp, tmp);
+	check_bad("negative --stop-delta", args, "--stop-delta");
+	/* Only the evaluation caps (the paper's schedule as written): the same
+	 * checks hold. */
+	snprintf(args, sizeof(args),
+	         "--scene-contour '%s/scene.json' --garment-contour '%s/garment.json' -o '%s/res' "
+	         "--stop-delta 0",
+	         tmp, tmp, tmp);
+	RXT_CHECK(run(args) == 0, "register --stop-delta 0");
+	check_output();
 	snprintf(args, sizeof(args), "--scene-contour '%s/scene.json' -o '%s/o2'", tmp, tmp);
 	check_bad("no garment", args, "required");
 	check_bad("unknown option", "--frobnicate", "unknown");

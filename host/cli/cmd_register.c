@@ -37,6 +37,8 @@ void rx_usage_register(void)
 	       "  --reg-points N       points of each contour in the registration (400)\n"
 	       "  --impl cpu|opencl    where the Gaussian sums run (cpu)\n"
 	       "  --isotropic          normalise with one scale per contour, not x and y apart\n"
+	       "  --stop-delta D       end a level once its cost falls by less than D over 5\n"
+	       "                       iterations; 0: only the evaluation caps (1e-4)\n"
 	       "  --segment            run GrabCut even where a bundle has a mask.png\n");
 }
 
@@ -138,6 +140,10 @@ int rx_cmd_register(struct rx_ctx *ctx, int argc, char **argv)
 				impl = RX_IMPL_OPENCL;
 			else
 				return rx_cli_usage_error("register", "--impl takes cpu or opencl");
+		} else if (!strcmp(a, "--stop-delta")) {
+			if (rx_cli_parse_double(v, &o.stop_delta) || !(o.stop_delta >= 0) ||
+			    !(o.stop_delta < 1))
+				return rx_cli_usage_error("register", "--stop-delta takes [0, 1)");
 		} else if (!strcmp(a, "--isotropic")) {
 			o.norm = RX_REGISTER_NORM_ISOTROPIC;
 			used = 0;

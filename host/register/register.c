@@ -15,6 +15,7 @@ void rx_register_defaults(struct rx_register_opts *o)
 	o->level[0] = (struct rx_register_level){0.2, 0.01, 50};
 	o->level[1] = (struct rx_register_level){0.1, 0.001, 500};
 	o->norm = RX_REGISTER_NORM_PER_AXIS;
+	o->stop_delta = 1e-4;
 }
 
 enum rx_status rx_register_create(struct rx_ctx *ctx, enum rx_impl impl, struct rx_register **out)
@@ -362,7 +363,10 @@ enum rx_status rx_register_run(struct rx_register *r, const double (*model)[2], 
 	}
 	rx_register_identity(r, x);
 	lbfgs_parameter_init(&lp);
-	lp.m = 10;
+	/* 30 pairs: on the benchmark's warp the delta test ends level 2 after
+	 * ~180 evaluations (10 pairs: ~270) at the same accuracy; the two-loop
+	 * recursion's 4·30·2m flops are little beside one cost evaluation. */
+	lp.m = 30;
 	/* Stop on the evaluation budget or on a flat cost, not on the gradient
 	 * norm: the cost's scale changes with sigma. */
 	lp.epsilon = 1e-12;

@@ -29,8 +29,9 @@
  * K_ik = U(|c_i − c_k|) is the bending kernel.
  *
  * Levels: a list of (sigma, lambda, max evaluations), each minimised by
- * L-BFGS (liblbfgs) from where the previous one stopped. A level stops at its
- * first iteration end with at least max evaluations used, or when L-BFGS
+ * L-BFGS (liblbfgs, history of 30 pairs) from where the previous one stopped.
+ * A level stops at its first iteration end with at least max evaluations
+ * used, when the cost has stopped falling (stop_delta), or when L-BFGS
  * converges or can make no more progress.
  *
  * Implementations of the O(m·n) Gaussian sums: "cpu" (the reference, on all
@@ -67,13 +68,18 @@ struct rx_register_opts {
 	struct rx_register_level level[RX_REGISTER_MAX_LEVELS];
 	enum rx_register_norm norm;
 	/* A level also ends when its cost fell by less than this fraction over
-	 * the last 5 iterations (liblbfgs's delta test); 0 = only max_evals. */
+	 * the last 5 iterations (liblbfgs's delta test); 0 = only max_evals.
+	 * The default, 1e-4, ends the paper's level 2 after ~180 of its 500
+	 * evaluations on the benchmark's warp at the same accuracy (docs/register.md:
+	 * the remaining evaluations lower the cost by ~0.2% and move no point by
+	 * more than the warp's error). */
 	double stop_delta;
 };
 
 /* The default schedule: the paper's sigma 0.2 then 0.1 with 50 and 500
- * evaluations; the paper gives no lambda, ours are 0.01 then 0.001 (small
- * enough to recover a known warp, large enough to keep the warp fold-free). */
+ * evaluations (caps); the paper gives no lambda, ours are 0.01 then 0.001
+ * (small enough to recover a known warp, large enough to keep the warp
+ * fold-free); stop_delta 1e-4. */
 void rx_register_defaults(struct rx_register_opts *o);
 
 /* Per-level outcome of the last run. */
