@@ -63,11 +63,11 @@ int main(void)
 	for (size_t j = 0; j < NT; j++)
 		known_warp(target[j], target[j]);
 	for (size_t s = 0; s < sizeof(sigmas) / sizeof(sigmas[0]); s++) {
-		rx_register_cpu_sums(&model[0][0], NM, &target[0][0], NT, sigmas[s], got);
+		rx_register_cpu_sums(NULL, &model[0][0], NM, &target[0][0], NT, sigmas[s], got);
 		exact_sums(&model[0][0], NM, &target[0][0], NT, sigmas[s], want);
 		compare("shirt", sigmas[s]);
 		/* The same inputs give the same bits (threads only split the points). */
-		rx_register_cpu_sums(&model[0][0], NM, &target[0][0], NT, sigmas[s], again);
+		rx_register_cpu_sums(NULL, &model[0][0], NM, &target[0][0], NT, sigmas[s], again);
 		RXT_CHECK(!memcmp(got, again, sizeof(got)), "sigma %.3f: not deterministic",
 		          sigmas[s]);
 	}
@@ -77,7 +77,7 @@ int main(void)
 		model[i][1] = 0.01 * model[i][1] + 0.5;
 	}
 	for (size_t s = 0; s < sizeof(sigmas) / sizeof(sigmas[0]); s++) {
-		rx_register_cpu_sums(&model[0][0], NM, &target[0][0], NT, sigmas[s], got);
+		rx_register_cpu_sums(NULL, &model[0][0], NM, &target[0][0], NT, sigmas[s], got);
 		exact_sums(&model[0][0], NM, &target[0][0], NT, sigmas[s], want);
 		compare("stretched", sigmas[s]);
 	}

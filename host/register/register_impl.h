@@ -67,18 +67,68 @@ extern const struct rx_register_ops rx_register_cl_ops;
 
 #define RX_REGISTER_MAX_THREADS 16
 
-/* The CPU reference sums, also used for the constant target term; on up to
- * RX_REGISTER_MAX_THREADS threads (the online CPUs). */
-void rx_register_cpu_sums(const double *t, size_t m, const double *y, size_t n, double sigma,
-                          double *out);
+/* register_pool.c: persistent worker threads. rx_register_pool_create gives
+ * nthreads − 1 workers (the caller is the other thread), or NULL when
+ * nthreads < 2 or none can start; rx_register_pool_run calls fn(arg, task)
+ * for task 0..ntasks−1 on the caller and the workers and returns when all
+ * are done (p NULL: all on the caller, in order). fn must give the same
+ * result whichever thread runs a task. One caller at a time. */
+struct rx_register_pool;
+struct rx_register_pool *rx_register_pool_create(size_t nthreads);
+void rx_register_pool_run(struct rx_register_pool *p, void (*fn)(void *, size_t), void *arg,
+                          size_t ntasks);
+size_t rx_register_pool_threads(const struct rx_register_pool *p); /* 1 for NULL */
+void rx_register_pool_destroy(struct rx_register_pool *p);         /* NULL is fine */
+
+/* The CPU reference sums (register_cpu.c), also used for the constant
+ * target term; on pool's threads (NULL: the caller's only). The result does
+ * not depend on the pool or its thread count, bit for bit. */
+void rx_register_cpu_sums(struct rx_register_pool *pool, const double *t, size_t m, const double *y,
+                          size_t n, double sigma, double *out);
+
+/* Pairs with |a − b|²/σ² beyond this contribute exp(−40) ≈ 4e-18 of a self
+ * term (>= 1): skipped, by every implementation alike (kernels/gmm.cl too). */
+#define RX_GMM_CUTOFF 40.0
+
+#if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
+#define RX_GMM_X86 1
+#else
+#define RX_GMM_X86 0
+#endif
+
+/* One point's sums against n interleaved points b (register_cpu.c: libm's
+ * exp, index order; register_simd.c: AVX2): out = Σ G, Σ (a − b) G (x, y). */
+void rx_gmm_point_scalar(double ax, double ay, const double *b, size_t n, double inv_s2,
+                         double out[3]);
+void rx_gmm_point_avx2(double ax, double ay, const double *b, size_t n, double inv_s2,
+                       double out[3]);
+/* A point set for the AVX-512 kernels: x and y apart, padded to nb blocks
+ * of 8 (padding lanes masked by last, the valid lanes of the final block);
+ * per block the box of its real points, x min, x max, y min, y max, each
+ * array padded to a multiple of 8 blocks with empty boxes (+inf, −inf). */
+struct rx_gmm_set {
+	const double *x, *y, *bx0, *bx1, *by0, *by1;
+	size_t nb;
+	unsigned last;
+};
+/* tbl: 16 doubles 2^(i/16). cross: one point against all of y; self: row
+ * point a of block bi against t's blocks bi.., adding the pairs of blocks
+ * > bi to col (24 doubles per block). */
+void rx_gmm_cross_avx512(double ax, double ay, const struct rx_gmm_set *y, double inv_s2,
+                         const double *tbl, double out[3]);
+void rx_gmm_self_avx512(double ax, double ay, const struct rx_gmm_set *t, size_t bi, double inv_s2,
+                        const double *tbl, double *col, double row[3]);
 
 /* register_tps.c: builds K and the QR of [1 c] from r->ctrl (r->m points). */
 enum rx_status rx_register_build_basis(struct rx_register *r);
 /* x (m values) ← Q x, or Qᵀ x with transpose. */
 void rx_register_apply_q(const struct rx_register *r, int transpose, double *x);
-/* (ox, oy) = K (vx, vy), each m values. */
+/* (ox, oy) = K (vx, vy), each m values; _rows: only rows lo..hi−1 of the
+ * result (each row summed the same way, so a split changes no bit). */
 void rx_register_kmul(const struct rx_register *r, const double *vx, const double *vy, double *ox,
                       double *oy);
+void rx_register_kmul_rows(const struct rx_register *r, size_t lo, size_t hi, const double *vx,
+                           const double *vy, double *ox, double *oy);
 /* w = Q2 t for param (m × 2 interleaved) into r->w (uses r->wq). */
 enum rx_status rx_register_make_w(struct rx_register *r, const double *param);
 /* U(r) = r² log r from a squared distance, U(0) = 0. */

@@ -80,10 +80,11 @@ void rx_register_apply_q(const struct rx_register *r, int transpose, double *x)
  * quarter of an evaluation once the Gaussian sums were vectorised. Lanes hold
  * partial sums over k ≡ lane (mod 4), added in a fixed order: the result
  * depends on the data only. */
-__attribute__((target("avx2,fma"))) static void
-kmul_avx2(const double *kmat, size_t m, const double *vx, const double *vy, double *ox, double *oy)
+__attribute__((target("avx2,fma"))) static void kmul_avx2(const double *kmat, size_t m, size_t lo,
+                                                          size_t hi, const double *vx,
+                                                          const double *vy, double *ox, double *oy)
 {
-	for (size_t i = 0; i < m; i++) {
+	for (size_t i = lo; i < hi; i++) {
 		const double *row = kmat + i * m;
 		__m256d ax = _mm256_setzero_pd(), ay = ax;
 		double lx[4], ly[4], x, y;
@@ -106,11 +107,11 @@ kmul_avx2(const double *kmat, size_t m, const double *vx, const double *vy, doub
 	}
 }
 /* The same eight columns at a time (AVX-512F). */
-__attribute__((target("avx512f"))) static void kmul_avx512(const double *kmat, size_t m,
-                                                           const double *vx, const double *vy,
-                                                           double *ox, double *oy)
+__attribute__((target("avx512f"))) static void kmul_avx512(const double *kmat, size_t m, size_t lo,
+                                                           size_t hi, const double *vx,
+                                                           const double *vy, double *ox, double *oy)
 {
-	for (size_t i = 0; i < m; i++) {
+	for (size_t i = lo; i < hi; i++) {
 		const double *row = kmat + i * m;
 		__m512d ax = _mm512_setzero_pd(), ay = ax;
 		double lx[8], ly[8], x, y;
@@ -137,28 +138,29 @@ __attribute__((target("avx512f"))) static void kmul_avx512(const double *kmat, s
 #define RX_KMUL_X86 0
 #endif
 
-void rx_register_kmul(const struct rx_register *r, const double *vx, const double *vy, double *ox,
-                      double *oy)
+void rx_register_kmul_rows(const struct rx_register *r, size_t lo, size_t hi, const double *vx,
+                           const double *vy, double *ox, double *oy)
 {
 	const size_t m = r->m;
 
 #if RX_KMUL_X86
-	/* Called from one thread (the cost's); the CPU's answer never changes. */
-	static int have = -1;
+	/* The CPU's answer never changes; a race between threads on the first
+	 * call writes the same value. */
+	static _Atomic int have = -1;
 	if (have < 0)
 		have = !__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma") ? 0
 		       : __builtin_cpu_supports("avx512f")                               ? 2
 		                                                                         : 1;
 	if (have == 2) {
-		kmul_avx512(r->kmat, m, vx, vy, ox, oy);
+		kmul_avx512(r->kmat, m, lo, hi, vx, vy, ox, oy);
 		return;
 	}
 	if (have == 1) {
-		kmul_avx2(r->kmat, m, vx, vy, ox, oy);
+		kmul_avx2(r->kmat, m, lo, hi, vx, vy, ox, oy);
 		return;
 	}
 #endif
-	for (size_t i = 0; i < m; i++) {
+	for (size_t i = lo; i < hi; i++) {
 		const double *row = r->kmat + i * m;
 		double x = 0, y = 0;
 		for (size_t k = 0; k < m; k++) {
@@ -168,6 +170,12 @@ void rx_register_kmul(const struct rx_register *r, const double *vx, const doubl
 		ox[i] = x;
 		oy[i] = y;
 	}
+}
+
+void rx_register_kmul(const struct rx_register *r, const double *vx, const double *vy, double *ox,
+                      double *oy)
+{
+	rx_register_kmul_rows(r, 0, r->m, vx, vy, ox, oy);
 }
 
 enum rx_status rx_register_make_w(struct rx_register *r, const double *param)

@@ -1,0 +1,166 @@
+/* A small persistent thread pool for the CPU registration: one evaluation
+ * runs three parallel phases (two K products, the Gaussian sums), ~550 times
+ * a run, and starting threads per phase cost more than a product. The
+ * caller takes tasks too, and tasks are handed out one at a time under the
+ * lock, so a worker that the scheduler has not woken yet (two cores shared
+ * with other jobs) only means the caller does more of them; which thread
+ * runs a task never changes its result. Workers spin briefly after a job
+ * (the next phase usually follows within microseconds), then sleep. */
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdlib.h>
+
+#include "register/register_impl.h"
+
+#if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define RX_POOL_PAUSE() _mm_pause()
+#else
+#define RX_POOL_PAUSE() ((void)0)
+#endif
+
+/* Pause iterations before sleeping: ~50-100 µs, longer than the host work
+ * between two phases, far shorter than a scheduler tick. */
+#define RX_POOL_SPIN 2000
+
+struct rx_register_pool {
+	pthread_mutex_t mu;
+	pthread_cond_t wake, done;
+	pthread_t tid[RX_REGISTER_MAX_THREADS];
+	size_t nworkers;
+	/* The job, under mu; gen and pending are also read without it while
+	 * spinning. */
+	atomic_uint gen;
+	atomic_size_t pending; /* tasks not finished */
+	void (*fn)(void *, size_t);
+	void *arg;
+	size_t ntasks, next;
+	int stop, sleepers;
+};
+
+/* Runs the current job's tasks until none is left; mu held on entry and
+ * exit. */
+static void take_tasks(struct rx_register_pool *p)
+{
+	while (p->next < p->ntasks) {
+		void (*fn)(void *, size_t) = p->fn;
+		void *arg = p->arg;
+		size_t t = p->next++;
+		pthread_mutex_unlock(&p->mu);
+		fn(arg, t);
+		pthread_mutex_lock(&p->mu);
+		if (atomic_fetch_sub(&p->pending, 1) == 1)
+			pthread_cond_signal(&p->done);
+	}
+}
+
+static void *worker(void *arg)
+{
+	struct rx_register_pool *p = arg;
+	unsigned seen = 0;
+
+	for (;;) {
+		for (int i = 0; i < RX_POOL_SPIN && atomic_load(&p->gen) == seen; i++)
+			RX_POOL_PAUSE();
+		pthread_mutex_lock(&p->mu);
+		while (!p->stop && atomic_load(&p->gen) == seen) {
+			p->sleepers++;
+			pthread_cond_wait(&p->wake, &p->mu);
+			p->sleepers--;
+		}
+		if (p->stop) {
+			pthread_mutex_unlock(&p->mu);
+			return NULL;
+		}
+		seen = atomic_load(&p->gen);
+		take_tasks(p);
+		pthread_mutex_unlock(&p->mu);
+	}
+}
+
+struct rx_register_pool *rx_register_pool_create(size_t nthreads)
+{
+	struct rx_register_pool *p;
+
+	if (nthreads > RX_REGISTER_MAX_THREADS)
+		nthreads = RX_REGISTER_MAX_THREADS;
+	if (nthreads < 2 || !(p = calloc(1, sizeof(*p))))
+		return NULL;
+	if (pthread_mutex_init(&p->mu, NULL)) {
+		free(p);
+		return NULL;
+	}
+	if (pthread_cond_init(&p->wake, NULL)) {
+		pthread_mutex_destroy(&p->mu);
+		free(p);
+		return NULL;
+	}
+	if (pthread_cond_init(&p->done, NULL)) {
+		pthread_cond_destroy(&p->wake);
+		pthread_mutex_destroy(&p->mu);
+		free(p);
+		return NULL;
+	}
+	atomic_init(&p->gen, 0);
+	atomic_init(&p->pending, 0);
+	/* The caller is the first thread; a worker that cannot start leaves
+	 * its share to the others. */
+	while (p->nworkers + 1 < nthreads &&
+	       pthread_create(&p->tid[p->nworkers], NULL, worker, p) == 0)
+		p->nworkers++;
+	if (!p->nworkers) {
+		rx_register_pool_destroy(p);
+		return NULL;
+	}
+	return p;
+}
+
+size_t rx_register_pool_threads(const struct rx_register_pool *p)
+{
+	return p ? p->nworkers + 1 : 1;
+}
+
+void rx_register_pool_run(struct rx_register_pool *p, void (*fn)(void *, size_t), void *arg,
+                          size_t ntasks)
+{
+	if (!p || ntasks < 2) {
+		for (size_t t = 0; t < ntasks; t++)
+			fn(arg, t);
+		return;
+	}
+	pthread_mutex_lock(&p->mu);
+	p->fn = fn;
+	p->arg = arg;
+	p->ntasks = ntasks;
+	p->next = 0;
+	atomic_store(&p->pending, ntasks);
+	atomic_fetch_add(&p->gen, 1);
+	if (p->sleepers)
+		pthread_cond_broadcast(&p->wake);
+	take_tasks(p);
+	/* The tasks still running are the workers'; they finish in about the
+	 * time this thread took for its own. */
+	pthread_mutex_unlock(&p->mu);
+	for (int i = 0; i < RX_POOL_SPIN && atomic_load(&p->pending); i++)
+		RX_POOL_PAUSE();
+	pthread_mutex_lock(&p->mu);
+	while (atomic_load(&p->pending))
+		pthread_cond_wait(&p->done, &p->mu);
+	pthread_mutex_unlock(&p->mu);
+}
+
+void rx_register_pool_destroy(struct rx_register_pool *p)
+{
+	if (!p)
+		return;
+	pthread_mutex_lock(&p->mu);
+	p->stop = 1;
+	pthread_cond_broadcast(&p->wake);
+	pthread_mutex_unlock(&p->mu);
+	for (size_t k = 0; k < p->nworkers; k++)
+		pthread_join(p->tid[k], NULL);
+	pthread_cond_destroy(&p->done);
+	pthread_cond_destroy(&p->wake);
+	pthread_mutex_destroy(&p->mu);
+	free(p);
+}
