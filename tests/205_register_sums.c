@@ -2,7 +2,8 @@
  * pair, libm's exp, long double accumulation, no cut-off. The fast paths
  * (vector exp, skipped far pairs) must agree to 1e-9 relative per sum,
  * scaled by that sum's largest magnitude over the points, as the issue asks
- * of any two implementations. */
+ * of any two implementations; and bit for bit the same on a thread pool of
+ * any size. */
 #include <string.h>
 
 #include "bench/reg_shapes.h"
@@ -66,10 +67,19 @@ int main(void)
 		rx_register_cpu_sums(NULL, &model[0][0], NM, &target[0][0], NT, sigmas[s], got);
 		exact_sums(&model[0][0], NM, &target[0][0], NT, sigmas[s], want);
 		compare("shirt", sigmas[s]);
-		/* The same inputs give the same bits (threads only split the points). */
-		rx_register_cpu_sums(NULL, &model[0][0], NM, &target[0][0], NT, sigmas[s], again);
-		RXT_CHECK(!memcmp(got, again, sizeof(got)), "sigma %.3f: not deterministic",
-		          sigmas[s]);
+		/* The same inputs give the same bits, on one thread or a pool of
+		 * any size (threads only take whole tasks). */
+		for (size_t nt = 1; nt <= 3; nt++) {
+			struct rx_register_pool *pool = rx_register_pool_create(nt);
+			RXT_CHECK(nt == 1 ? !pool : pool && rx_register_pool_threads(pool) == nt,
+			          "a pool of %zu threads", nt);
+			memset(again, 0, sizeof(again));
+			rx_register_cpu_sums(pool, &model[0][0], NM, &target[0][0], NT, sigmas[s],
+			                     again);
+			RXT_CHECK(!memcmp(got, again, sizeof(got)),
+			          "sigma %.3f, %zu threads: not the same bits", sigmas[s], nt);
+			rx_register_pool_destroy(pool);
+		}
 	}
 	/* Points off [0,1] and clumped (a diverging line search sees such). */
 	for (size_t i = 0; i < NM; i++) {

@@ -3,7 +3,9 @@
  * are uploaded once per prepare and stay on the device across evaluations
  * and levels; per evaluation only m-sized vectors travel (w and the gradient
  * up for the two K products, the warped points up for the sums, results
- * back). Buffers are kept for the next prepare of the same or smaller size. */
+ * back). Point sets travel as x values then y values, each padded to a
+ * multiple of 8 (the kernel's vector width). Buffers are kept for the next
+ * prepare of the same or smaller size. */
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -18,7 +20,35 @@ struct reg_cl {
 	size_t cap_m, cap_n; /* sums buffer capacities in points; 0: none */
 	size_t cap_k;        /* K buffers' capacity in points */
 	int n, m;            /* target points resident in y; K's order */
+	double *split;       /* host staging of the split, padded points */
+	size_t cap_split;    /* its capacity in doubles */
 };
+
+/* Rounds a point count up to the kernel's vector width. */
+static size_t padded(size_t n)
+{
+	return (n + 7) / 8 * 8;
+}
+
+/* p's n interleaved points as np x values then np y values (zeros beyond
+ * n) in the staging buffer; NULL when out of memory. */
+static double *split_points(struct reg_cl *c, const double *p, size_t n)
+{
+	const size_t np = padded(n);
+
+	if (2 * np > c->cap_split) {
+		free(c->split);
+		c->cap_split = 0;
+		if (!(c->split = malloc(2 * np * sizeof(double))))
+			return NULL;
+		c->cap_split = 2 * np;
+	}
+	for (size_t i = 0; i < np; i++) {
+		c->split[i] = i < n ? p[2 * i] : 0.0;
+		c->split[np + i] = i < n ? p[2 * i + 1] : 0.0;
+	}
+	return c->split;
+}
 
 static void release(cl_mem *b)
 {
@@ -65,19 +95,22 @@ static enum rx_status cl_init(struct rx_register *r)
 static enum rx_status cl_set_target(struct rx_register *r, const double *y, size_t n)
 {
 	struct reg_cl *p = r->priv;
+	const double *sp = split_points(p, y, n);
 	enum rx_status st;
 	cl_int err;
 
-	if (n > p->cap_n) {
+	if (!sp)
+		return rx_error(r->ctx, RX_ERR_NOMEM, "register opencl: out of memory");
+	if (padded(n) > p->cap_n) {
 		release(&p->y);
 		p->cap_n = 0;
-		if ((st = make_buffer(r, p, 2 * n * sizeof(double), CL_MEM_READ_ONLY, &p->y)) !=
-		    RX_OK)
+		if ((st = make_buffer(r, p, 2 * padded(n) * sizeof(double), CL_MEM_READ_ONLY,
+		                      &p->y)) != RX_OK)
 			return st;
-		p->cap_n = n;
+		p->cap_n = padded(n);
 	}
-	err = clEnqueueWriteBuffer(rx_cl_queue(p->cl), p->y, CL_TRUE, 0, 2 * n * sizeof(double), y,
-	                           0, NULL, NULL);
+	err = clEnqueueWriteBuffer(rx_cl_queue(p->cl), p->y, CL_TRUE, 0,
+	                           2 * padded(n) * sizeof(double), sp, 0, NULL, NULL);
 	if (err != CL_SUCCESS)
 		return rx_cl_error(r->ctx, "clEnqueueWriteBuffer(target)", err);
 	p->n = (int)n;
@@ -160,30 +193,37 @@ static enum rx_status cl_sums(struct rx_register *r, const double *t, size_t m, 
 	struct reg_cl *p = r->priv;
 	cl_command_queue q = rx_cl_queue(p->cl);
 	const double inv_s2 = 1.0 / (sigma * sigma); /* as the C reference rounds it */
-	const int mi = (int)m;
+	const int mi = (int)m, mp = (int)padded(m), np = (int)padded((size_t)p->n);
 	const size_t global = m; /* the runtime picks the work-group size */
+	const double *sp = split_points(p, t, m);
 	enum rx_status st;
 	cl_int err;
 
-	if (m > p->cap_m) {
+	if (!sp)
+		return rx_error(r->ctx, RX_ERR_NOMEM, "register opencl: out of memory");
+	if (padded(m) > p->cap_m) {
 		release(&p->t);
 		release(&p->out);
 		p->cap_m = 0;
-		if ((st = make_buffer(r, p, 2 * m * sizeof(double), CL_MEM_READ_ONLY, &p->t)) ||
-		    (st = make_buffer(r, p, RX_GSUM_N * m * sizeof(double), CL_MEM_WRITE_ONLY,
-		                      &p->out)))
+		if ((st = make_buffer(r, p, 2 * padded(m) * sizeof(double), CL_MEM_READ_ONLY,
+		                      &p->t)) ||
+		    (st = make_buffer(r, p, RX_GSUM_N * padded(m) * sizeof(double),
+		                      CL_MEM_WRITE_ONLY, &p->out)))
 			return st;
-		p->cap_m = m;
+		p->cap_m = padded(m);
 	}
-	/* Blocking write: t is rewritten by the caller for the next evaluation. */
-	err = clEnqueueWriteBuffer(q, p->t, CL_TRUE, 0, 2 * m * sizeof(double), t, 0, NULL, NULL);
+	/* Blocking write: the staging buffer is rewritten for the next
+	 * evaluation. */
+	err = clEnqueueWriteBuffer(q, p->t, CL_TRUE, 0, 2 * (size_t)mp * sizeof(double), sp, 0,
+	                           NULL, NULL);
 	if (err != CL_SUCCESS)
 		return rx_cl_error(r->ctx, "clEnqueueWriteBuffer(model)", err);
 	{
 		const size_t size[] = {sizeof(cl_mem), sizeof(cl_mem), sizeof(int),
-		                       sizeof(int),    sizeof(double), sizeof(cl_mem)};
-		const void *const value[] = {&p->t, &p->y, &mi, &p->n, &inv_s2, &p->out};
-		if ((st = set_args(r, p->k, "gmm_sums", size, value, 6)) != RX_OK)
+		                       sizeof(int),    sizeof(int),    sizeof(int),
+		                       sizeof(double), sizeof(cl_mem)};
+		const void *const value[] = {&p->t, &p->y, &mi, &mp, &p->n, &np, &inv_s2, &p->out};
+		if ((st = set_args(r, p->k, "gmm_sums", size, value, 8)) != RX_OK)
 			return st;
 	}
 	err = clEnqueueNDRangeKernel(q, p->k, 1, NULL, &global, NULL, 0, NULL, NULL);
@@ -212,6 +252,7 @@ static void cl_fini(struct rx_register *r)
 	release(&p->t);
 	release(&p->y);
 	release(&p->out);
+	free(p->split);
 	free(p);
 	r->priv = NULL;
 }
