@@ -4,7 +4,9 @@
  * caller takes tasks too, and tasks are handed out one at a time under the
  * lock, so a worker that the scheduler has not woken yet (two cores shared
  * with other jobs) only means the caller does more of them; which thread
- * runs a task never changes its result. Workers spin briefly after a job
+ * runs a task never changes its result. The caller takes tasks from the
+ * front, workers from the back: with the same split each time, each core
+ * keeps its part of K in its own cache. Workers spin briefly after a job
  * (the next phase usually follows within microseconds), then sleep. */
 #include <pthread.h>
 #include <stdatomic.h>
@@ -34,18 +36,18 @@ struct rx_register_pool {
 	atomic_size_t pending; /* tasks not finished */
 	void (*fn)(void *, size_t);
 	void *arg;
-	size_t ntasks, next;
+	size_t lo, hi; /* tasks lo..hi−1 are not taken yet */
 	int stop, sleepers;
 };
 
-/* Runs the current job's tasks until none is left; mu held on entry and
- * exit. */
-static void take_tasks(struct rx_register_pool *p)
+/* Runs the current job's tasks until none is left, from the front or the
+ * back; mu held on entry and exit. */
+static void take_tasks(struct rx_register_pool *p, int front)
 {
-	while (p->next < p->ntasks) {
+	while (p->lo < p->hi) {
 		void (*fn)(void *, size_t) = p->fn;
 		void *arg = p->arg;
-		size_t t = p->next++;
+		size_t t = front ? p->lo++ : --p->hi;
 		pthread_mutex_unlock(&p->mu);
 		fn(arg, t);
 		pthread_mutex_lock(&p->mu);
@@ -73,7 +75,7 @@ static void *worker(void *arg)
 			return NULL;
 		}
 		seen = atomic_load(&p->gen);
-		take_tasks(p);
+		take_tasks(p, 0);
 		pthread_mutex_unlock(&p->mu);
 	}
 }
@@ -131,13 +133,13 @@ void rx_register_pool_run(struct rx_register_pool *p, void (*fn)(void *, size_t)
 	pthread_mutex_lock(&p->mu);
 	p->fn = fn;
 	p->arg = arg;
-	p->ntasks = ntasks;
-	p->next = 0;
+	p->lo = 0;
+	p->hi = ntasks;
 	atomic_store(&p->pending, ntasks);
 	atomic_fetch_add(&p->gen, 1);
 	if (p->sleepers)
 		pthread_cond_broadcast(&p->wake);
-	take_tasks(p);
+	take_tasks(p, 1);
 	/* The tasks still running are the workers'; they finish in about the
 	 * time this thread took for its own. */
 	pthread_mutex_unlock(&p->mu);
