@@ -21,9 +21,13 @@
 #define RX_POOL_PAUSE() ((void)0)
 #endif
 
-/* Pause iterations before sleeping: ~50-100 µs, longer than the host work
- * between two phases, far shorter than a scheduler tick. */
-#define RX_POOL_SPIN 2000
+/* Pause iterations before sleeping: ~20 µs on the 2-core Xeon (a pause
+ * ~43 ns), longer than the host work between two phases of an evaluation.
+ * 2000 (~90 µs, also covering the L-BFGS step between evaluations) used
+ * ~8% more CPU time per run on the shared machine, where a spinning worker
+ * spends time slices the other thread needs; wall times under that load
+ * could not be told apart. */
+#define RX_POOL_SPIN 500
 
 struct rx_register_pool {
 	pthread_mutex_t mu;
