@@ -4,8 +4,11 @@
  * and levels; per evaluation only m-sized vectors travel (w and the gradient
  * up for the two K products, the warped points up for the sums, results
  * back). Point sets travel as x values then y values, each padded to a
- * multiple of 8 (the kernel's vector width). Buffers are kept for the next
- * prepare of the same or smaller size. */
+ * multiple of 8 (the kernel's vector width), then the box of each block of
+ * 8 (x min, x max, y min, y max: the kernel skips blocks beyond the
+ * cut-off). Buffers are kept for the next prepare of the same or smaller
+ * size. */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -30,22 +33,42 @@ static size_t padded(size_t n)
 	return (n + 7) / 8 * 8;
 }
 
+/* Doubles of a point set on the device: x, y, block boxes. */
+static size_t set_doubles(size_t n)
+{
+	return 2 * padded(n) + padded(n) / 2;
+}
+
 /* p's n interleaved points as np x values then np y values (zeros beyond
- * n) in the staging buffer; NULL when out of memory. */
+ * n), then the boxes of their blocks of 8, in the staging buffer; NULL when
+ * out of memory. */
 static double *split_points(struct reg_cl *c, const double *p, size_t n)
 {
 	const size_t np = padded(n);
+	double *box;
 
-	if (2 * np > c->cap_split) {
+	if (set_doubles(n) > c->cap_split) {
 		free(c->split);
 		c->cap_split = 0;
-		if (!(c->split = malloc(2 * np * sizeof(double))))
+		if (!(c->split = malloc(set_doubles(n) * sizeof(double))))
 			return NULL;
-		c->cap_split = 2 * np;
+		c->cap_split = set_doubles(n);
 	}
+	box = c->split + 2 * np;
 	for (size_t i = 0; i < np; i++) {
 		c->split[i] = i < n ? p[2 * i] : 0.0;
 		c->split[np + i] = i < n ? p[2 * i + 1] : 0.0;
+	}
+	for (size_t b = 0; b < np / 8; b++) {
+		double *o = box + 4 * b;
+		o[0] = o[2] = INFINITY;
+		o[1] = o[3] = -INFINITY;
+		for (size_t i = 8 * b; i < 8 * b + 8 && i < n; i++) {
+			o[0] = fmin(o[0], p[2 * i]);
+			o[1] = fmax(o[1], p[2 * i]);
+			o[2] = fmin(o[2], p[2 * i + 1]);
+			o[3] = fmax(o[3], p[2 * i + 1]);
+		}
 	}
 	return c->split;
 }
@@ -104,13 +127,13 @@ static enum rx_status cl_set_target(struct rx_register *r, const double *y, size
 	if (padded(n) > p->cap_n) {
 		release(&p->y);
 		p->cap_n = 0;
-		if ((st = make_buffer(r, p, 2 * padded(n) * sizeof(double), CL_MEM_READ_ONLY,
+		if ((st = make_buffer(r, p, set_doubles(n) * sizeof(double), CL_MEM_READ_ONLY,
 		                      &p->y)) != RX_OK)
 			return st;
 		p->cap_n = padded(n);
 	}
 	err = clEnqueueWriteBuffer(rx_cl_queue(p->cl), p->y, CL_TRUE, 0,
-	                           2 * padded(n) * sizeof(double), sp, 0, NULL, NULL);
+	                           set_doubles(n) * sizeof(double), sp, 0, NULL, NULL);
 	if (err != CL_SUCCESS)
 		return rx_cl_error(r->ctx, "clEnqueueWriteBuffer(target)", err);
 	p->n = (int)n;
@@ -205,7 +228,7 @@ static enum rx_status cl_sums(struct rx_register *r, const double *t, size_t m, 
 		release(&p->t);
 		release(&p->out);
 		p->cap_m = 0;
-		if ((st = make_buffer(r, p, 2 * padded(m) * sizeof(double), CL_MEM_READ_ONLY,
+		if ((st = make_buffer(r, p, set_doubles(m) * sizeof(double), CL_MEM_READ_ONLY,
 		                      &p->t)) ||
 		    (st = make_buffer(r, p, RX_GSUM_N * padded(m) * sizeof(double),
 		                      CL_MEM_WRITE_ONLY, &p->out)))
@@ -214,7 +237,7 @@ static enum rx_status cl_sums(struct rx_register *r, const double *t, size_t m, 
 	}
 	/* Blocking write: the staging buffer is rewritten for the next
 	 * evaluation. */
-	err = clEnqueueWriteBuffer(q, p->t, CL_TRUE, 0, 2 * (size_t)mp * sizeof(double), sp, 0,
+	err = clEnqueueWriteBuffer(q, p->t, CL_TRUE, 0, set_doubles(m) * sizeof(double), sp, 0,
 	                           NULL, NULL);
 	if (err != CL_SUCCESS)
 		return rx_cl_error(r->ctx, "clEnqueueWriteBuffer(model)", err);
