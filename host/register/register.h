@@ -34,12 +34,13 @@
  * used, when the cost has stopped falling (stop_delta), or when L-BFGS
  * converges or can make no more progress.
  *
- * Implementations of the O(m·n) Gaussian sums: "cpu" (the reference, on all
- * online CPUs) and "opencl" (double precision; the device needs
+ * Implementations of the O(m·n) Gaussian sums: "cpu" (the reference, on a
+ * pool of the online CPUs) and "opencl" (double precision; the device needs
  * cl_khr_fp64). Both sum in double and skip the same pairs (|a − b|²/σ² >
- * 40, terms below 4e-18); the CPU's vector paths sum in another fixed order
- * with an inlined exp (register_cpu.c), so costs and gradients agree to
- * ~1e-14 relative.
+ * 40, terms below 4e-18), each in its own fixed order (the CPU's vector
+ * paths with an inlined exp, register_simd.c; kernels/gmm.cl in double8),
+ * so costs and gradients agree to ~1e-14 relative. docs/register.md: the
+ * stopping rule's measurements and where the time goes.
  */
 #ifndef RX_REGISTER_REGISTER_H
 #define RX_REGISTER_REGISTER_H
