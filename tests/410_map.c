@@ -61,12 +61,13 @@ int main(void)
 				inside = rx_eval_inside(&r.mapping, rx_map_garment_mask(mg));
 				fprintf(stderr,
 				        "%s seed %d %s: landmarks %zu mean %.2f px, dense %.2f px, "
-				        "inside "
-				        "%.4f, cond %.3g, reg %.0f ms (cost %.3g), tps %.0f ms\n",
+				        "inside %.4f (spline alone %.4f), cond %.3g, reg %.0f ms "
+				        "(cost "
+				        "%.3g), tps %.0f ms\n",
 				        rx_garment_type_name(types[t]), seed,
 				        rx_map_method_name((enum rx_map_method)m), lm.n, lm.mean_px,
-				        dense, inside, r.tps.cond, r.register_ms, r.reg.final_cost,
-				        r.tps_ms);
+				        dense, inside, r.inside_raw, r.tps.cond, r.register_ms,
+				        r.reg.final_cost, r.tps_ms);
 				RXT_CHECK(inside >= 0.70, "inside the flat garment: %.4f", inside);
 				RXT_CHECK(lm.n >= 10 && lm.mean_px < 16,
 				          "landmarks: %zu, mean %.2f px", lm.n, lm.mean_px);

@@ -6,7 +6,7 @@
 #include "geodesic/geodesic.h"
 #include "segment/contour.h"
 #include "segment/segment.h"
-#include "tps/map.h"
+#include "tps/map_impl.h"
 
 struct rx_map_scene {
 	struct rx_ctx *ctx;
@@ -27,6 +27,7 @@ struct rx_map_garment {
 	struct rx_image mask;
 	struct rx_segment_contour full; /* every boundary pixel: the partners' polyline */
 	struct rx_segment_contour reg;  /* reg_points */
+	int32_t *nearest;               /* nearest mask pixel of each pixel (projection) */
 };
 
 static const char *const method_names[RX_MAP_N_METHODS] = {
@@ -61,6 +62,7 @@ void rx_map_defaults(struct rx_map_opts *o)
 	o->lambda_rel = 1.0; /* measured on synth scenes: docs/tps.md */
 	o->use_given_mask = 1;
 	o->snap_radius = 8;
+	o->project_inside = 1;
 	rx_mesh_params_default(&o->mesh);
 	rx_register_defaults(&o->reg);
 }
@@ -241,6 +243,12 @@ const double (*rx_map_scene_contour(const struct rx_map_scene *ms, size_t *n))[2
 	return (const double(*)[2])ms->reg.pts;
 }
 
+const double (*rx_map_scene_sources(const struct rx_map_scene *ms, size_t *n))[2]
+{
+	*n = ms->n_src;
+	return (const double(*)[2])ms->src_px;
+}
+
 const double (*rx_map_garment_contour(const struct rx_map_garment *mg, size_t *n))[2]
 {
 	*n = mg->reg.n;
@@ -281,7 +289,8 @@ enum rx_status rx_map_garment_create(struct rx_ctx *ctx, const struct rx_garment
 	so.use_given_mask = o->use_given_mask;
 	if ((st = rx_segment_garment(ctx, g, &so, &mg->mask, NULL)) != RX_OK ||
 	    (st = rx_segment_contour(ctx, &mg->mask, &mg->full)) != RX_OK ||
-	    (st = rx_segment_resample(ctx, &mg->full, (size_t)o->reg_points, &mg->reg)) != RX_OK) {
+	    (st = rx_segment_resample(ctx, &mg->full, (size_t)o->reg_points, &mg->reg)) != RX_OK ||
+	    (st = rx_map_nearest_inside(ctx, &mg->mask, &mg->nearest)) != RX_OK) {
 		rx_map_garment_destroy(mg);
 		return st;
 	}
@@ -296,6 +305,7 @@ void rx_map_garment_destroy(struct rx_map_garment *mg)
 	rx_image_free(&mg->mask);
 	rx_segment_contour_free(&mg->full);
 	rx_segment_contour_free(&mg->reg);
+	free(mg->nearest);
 	free(mg);
 }
 
@@ -339,32 +349,82 @@ static enum rx_status tables(struct rx_map_scene *ms, enum rx_map_method method,
 	return RX_OK;
 }
 
-enum rx_status rx_map_pair(struct rx_ctx *ctx, struct rx_map_scene *ms,
-                           const struct rx_map_garment *mg, enum rx_map_method method,
-                           const struct rx_map_opts *o, struct rx_map_result *out)
+/* Allocates out's arrays for ms and copies the scene points. */
+static enum rx_status result_alloc(struct rx_ctx *ctx, const struct rx_map_scene *ms,
+                                   struct rx_map_result *out)
 {
-	struct rx_register *reg = NULL;
-	struct rx_tps *tps = NULL;
-	const float *nn = NULL, *nx = NULL;
-	enum rx_status st;
 	const struct rx_mesh *m = &ms->mesh;
-	double t0 = rx_now_ms();
 
 	memset(out, 0, sizeof(*out));
-	if (method != RX_MAP_GEODESIC && method != RX_MAP_EUCLIDEAN)
-		return rx_error(ctx, RX_ERR_NOT_IMPLEMENTED,
-		                "map: method %s is not built yet (issue 8)",
-		                rx_map_method_name(method));
 	out->n_corr = ms->n_src;
 	out->n_vertices = m->n_vertices;
 	out->scene_pts = rx_alloc_array(ms->n_src, sizeof(*out->scene_pts));
 	out->garment_pts = rx_alloc_array(ms->n_src, sizeof(*out->garment_pts));
 	out->uv = rx_alloc_array((size_t)m->n_vertices * 2, sizeof(double));
 	if (!out->scene_pts || !out->garment_pts || !out->uv) {
-		st = rx_error(ctx, RX_ERR_NOMEM, "map: out of memory");
-		goto fail;
+		rx_map_result_free(out);
+		return rx_error(ctx, RX_ERR_NOMEM, "map: out of memory");
 	}
 	memcpy(out->scene_pts, ms->src_px, ms->n_src * sizeof(*out->scene_pts));
+	return RX_OK;
+}
+
+/* The spline through out->garment_pts, evaluated into out->uv, the share
+ * inside the flat mask measured, the optional projection, the mapping image. */
+static enum rx_status spline(struct rx_ctx *ctx, struct rx_map_scene *ms,
+                             const struct rx_map_garment *mg, enum rx_map_method method,
+                             const struct rx_map_opts *o, struct rx_map_result *out)
+{
+	struct rx_tps *tps = NULL;
+	const float *nn = NULL, *nx = NULL;
+	const struct rx_mesh *m = &ms->mesh;
+	enum rx_status st;
+	double t0 = rx_now_ms();
+
+	if ((st = tables(ms, method, &nn, &nx)) != RX_OK ||
+	    (st = rx_tps_create(ctx, o->impl, &tps)) != RX_OK ||
+	    (st = rx_tps_solve(tps, (int)ms->n_src, ms->c_r, &out->garment_pts[0][0], nn,
+	                       o->lambda_rel, &out->tps)) != RX_OK ||
+	    (st = rx_tps_eval(tps, m->n_vertices, ms->x, nx, out->uv)) != RX_OK)
+		goto done;
+	rx_map_project_inside(&mg->mask, mg->nearest, m->n_vertices, out->uv, o->project_inside,
+	                      &out->n_outside);
+	out->inside_raw =
+	        1.0 - (double)out->n_outside / (double)(m->n_vertices ? m->n_vertices : 1);
+	if ((st = rx_image_alloc(ctx, &out->mapping, m->width, m->height, 3, RX_PIX_F32)) != RX_OK)
+		goto done;
+	for (uint32_t v = 0; v < m->n_vertices; v++) {
+		float *p = (float *)out->mapping.data + 3 * (size_t)m->vertex_pixel[v];
+		p[0] = (float)out->uv[2 * v];
+		p[1] = (float)out->uv[2 * v + 1];
+		p[2] = 1;
+	}
+	out->tps_ms = rx_now_ms() - t0;
+done:
+	rx_tps_destroy(tps);
+	return st;
+}
+
+static enum rx_status check_method(struct rx_ctx *ctx, enum rx_map_method method)
+{
+	if (method != RX_MAP_GEODESIC && method != RX_MAP_EUCLIDEAN)
+		return rx_error(ctx, RX_ERR_NOT_IMPLEMENTED,
+		                "map: method %s is not built yet (issue 8)",
+		                rx_map_method_name(method));
+	return RX_OK;
+}
+
+enum rx_status rx_map_pair(struct rx_ctx *ctx, struct rx_map_scene *ms,
+                           const struct rx_map_garment *mg, enum rx_map_method method,
+                           const struct rx_map_opts *o, struct rx_map_result *out)
+{
+	struct rx_register *reg = NULL;
+	enum rx_status st;
+	double t0 = rx_now_ms();
+
+	memset(out, 0, sizeof(*out));
+	if ((st = check_method(ctx, method)) != RX_OK || (st = result_alloc(ctx, ms, out)) != RX_OK)
+		return st;
 	/* The scene contour (model) is warped onto the flat one (target). */
 	if ((st = rx_register_create(ctx, o->reg_impl, &reg)) != RX_OK ||
 	    (st = rx_register_run(reg, (const double(*)[2])ms->reg.pts, ms->reg.n,
@@ -375,28 +435,31 @@ enum rx_status rx_map_pair(struct rx_ctx *ctx, struct rx_map_scene *ms,
 	                                 out->garment_pts, NULL)) != RX_OK)
 		goto fail;
 	out->register_ms = rx_now_ms() - t0;
-	t0 = rx_now_ms();
-	if ((st = tables(ms, method, &nn, &nx)) != RX_OK ||
-	    (st = rx_tps_create(ctx, o->impl, &tps)) != RX_OK ||
-	    (st = rx_tps_solve(tps, (int)ms->n_src, ms->c_r, &out->garment_pts[0][0], nn,
-	                       o->lambda_rel, &out->tps)) != RX_OK ||
-	    (st = rx_tps_eval(tps, m->n_vertices, ms->x, nx, out->uv)) != RX_OK)
+	if ((st = spline(ctx, ms, mg, method, o, out)) != RX_OK)
 		goto fail;
-	if ((st = rx_image_alloc(ctx, &out->mapping, m->width, m->height, 3, RX_PIX_F32)) != RX_OK)
-		goto fail;
-	for (uint32_t v = 0; v < m->n_vertices; v++) {
-		float *p = (float *)out->mapping.data + 3 * (size_t)m->vertex_pixel[v];
-		p[0] = (float)out->uv[2 * v];
-		p[1] = (float)out->uv[2 * v + 1];
-		p[2] = 1;
-	}
-	out->tps_ms = rx_now_ms() - t0;
 	goto done;
 fail:
 	rx_map_result_free(out);
 done:
 	rx_register_destroy(reg);
-	rx_tps_destroy(tps);
+	return st;
+}
+
+enum rx_status rx_map_spline(struct rx_ctx *ctx, struct rx_map_scene *ms,
+                             const struct rx_map_garment *mg, enum rx_map_method method,
+                             const struct rx_map_opts *o, const double (*garment_pts)[2],
+                             struct rx_map_result *out)
+{
+	enum rx_status st;
+
+	memset(out, 0, sizeof(*out));
+	if (!garment_pts)
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "map spline: NULL partners");
+	if ((st = check_method(ctx, method)) != RX_OK || (st = result_alloc(ctx, ms, out)) != RX_OK)
+		return st;
+	memcpy(out->garment_pts, garment_pts, ms->n_src * sizeof(*out->garment_pts));
+	if ((st = spline(ctx, ms, mg, method, o, out)) != RX_OK)
+		rx_map_result_free(out);
 	return st;
 }
 

@@ -39,6 +39,11 @@ struct rx_map_opts {
 	double lambda_rel;     /* spline regulariser, relative (docs/tps.md) */
 	int use_given_mask;    /* 1: a mask.png in a bundle replaces GrabCut (1) */
 	int snap_radius;       /* contour pixel to mesh vertex, at most this far (8 px) */
+	/* 1 (default): an explicit last step moves every mapped coordinate that
+	 * falls outside the flat garment mask onto the mask's nearest pixel; the
+	 * share inside before it is rx_map_result.inside_raw (docs/tps.md: the
+	 * spline alone keeps 93-98 % inside on synth scenes). 0: raw spline. */
+	int project_inside;
 	struct rx_mesh_params mesh;
 	struct rx_register_opts reg;
 };
@@ -53,6 +58,9 @@ const struct rx_image *rx_map_scene_mask(const struct rx_map_scene *ms); /* U8, 
 const struct rx_mesh *rx_map_scene_mesh(const struct rx_map_scene *ms);
 /* The contour used for registration (scene pixels), *n points. */
 const double (*rx_map_scene_contour(const struct rx_map_scene *ms, size_t *n))[2];
+/* The inner contour points that reached the mesh (the spline's control
+ * points, scene pixels, contour order), *n of them. */
+const double (*rx_map_scene_sources(const struct rx_map_scene *ms, size_t *n))[2];
 /* The geodesic field of contour source j (0 .. n_sources-1) at every mesh
  * vertex, copied into dist (caller-owned, n_vertices floats). */
 enum rx_status rx_map_scene_field(const struct rx_map_scene *ms, size_t j, float *dist);
@@ -74,6 +82,10 @@ struct rx_map_result {
 	size_t n_vertices;
 	double *uv;              /* n_vertices × 2: photo pixel of each mesh vertex */
 	struct rx_image mapping; /* F32 × 3, scene size: photo x, y, 1 (0,0,0 elsewhere) */
+	/* Vertices whose spline value fell outside the flat garment mask, and
+	 * the share inside before any projection (rx_eval_inside's test). */
+	size_t n_outside;
+	double inside_raw;
 	struct rx_register_stats reg;
 	struct rx_tps_info tps;
 	double register_ms, tps_ms;
@@ -83,6 +95,14 @@ struct rx_map_result {
 enum rx_status rx_map_pair(struct rx_ctx *ctx, struct rx_map_scene *ms,
                            const struct rx_map_garment *mg, enum rx_map_method method,
                            const struct rx_map_opts *o, struct rx_map_result *out);
+/* The spline part of rx_map_pair alone: garment_pts gives the partners
+ * (photo pixels) of the scene's inner contour points (rx_map_scene_sources,
+ * same order), e.g. from another registration or the ground truth; out->reg
+ * stays zero. */
+enum rx_status rx_map_spline(struct rx_ctx *ctx, struct rx_map_scene *ms,
+                             const struct rx_map_garment *mg, enum rx_map_method method,
+                             const struct rx_map_opts *o, const double (*garment_pts)[2],
+                             struct rx_map_result *out);
 void rx_map_result_free(struct rx_map_result *r);
 
 /* The garment photo pulled through a mapping (bilinear, no shading) over the

@@ -1,0 +1,20 @@
+/* Shared inside the mapping pipeline (host/tps/map*.c only). */
+#ifndef RX_TPS_MAP_IMPL_H
+#define RX_TPS_MAP_IMPL_H
+
+#include "tps/map.h"
+
+/* For every pixel of mask (U8 × 1), the index y·w + x of its nearest set
+ * pixel (itself when set). *out malloc'd, caller frees. An empty mask is
+ * RX_ERR_INVALID_ARG. */
+enum rx_status rx_map_nearest_inside(struct rx_ctx *ctx, const struct rx_image *mask,
+                                     int32_t **out);
+
+/* Counts the n coordinates in uv (n × 2, photo pixels) that fall outside
+ * mask (rounded pixel unset or off the image) into *n_outside and, when
+ * move != 0, moves each onto the nearest set pixel (nearest from
+ * rx_map_nearest_inside). */
+void rx_map_project_inside(const struct rx_image *mask, const int32_t *nearest, size_t n,
+                           double *uv, int move, size_t *n_outside);
+
+#endif

@@ -1,0 +1,84 @@
+/* The mapping's explicit last step (map.h, rx_map_opts.project_inside):
+ * mapped coordinates outside the flat garment mask moved onto its nearest
+ * pixel. docs/tps.md says why it exists and what it hides. */
+#include <math.h>
+#include <stdlib.h>
+
+#include "tps/map_impl.h"
+
+/* Nearest mask pixel of every pixel: two raster passes propagating the
+ * nearest known inside pixel from the 8 neighbours (Danielsson-style;
+ * within a pixel or so of the exact Euclidean answer, enough to land
+ * inside). */
+enum rx_status rx_map_nearest_inside(struct rx_ctx *ctx, const struct rx_image *mask, int32_t **out)
+{
+	const int w = mask->width, h = mask->height;
+	int32_t *nr;
+	int any = 0;
+
+	*out = NULL;
+	nr = rx_alloc_array((size_t)w * h, sizeof(*nr));
+	if (!nr)
+		return rx_error(ctx, RX_ERR_NOMEM, "map: out of memory");
+	for (int i = 0; i < w * h; i++) {
+		nr[i] = ((const uint8_t *)mask->data)[i] ? i : -1;
+		any |= nr[i] >= 0;
+	}
+	if (!any) {
+		free(nr);
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "map: the flat garment mask is empty");
+	}
+	for (int pass = 0; pass < 2; pass++)
+		for (int k = 0; k < w * h; k++) {
+			int i = pass ? w * h - 1 - k : k, x = i % w, y = i / w;
+			double best = INFINITY;
+			if (nr[i] >= 0)
+				best = hypot(nr[i] % w - x, nr[i] / w - y);
+			for (int dy = -1; dy <= 1; dy++)
+				for (int dx = -1; dx <= 1; dx++) {
+					int X = x + dx, Y = y + dy, c;
+					double d;
+					if (X < 0 || Y < 0 || X >= w || Y >= h || nr[Y * w + X] < 0)
+						continue;
+					c = nr[Y * w + X];
+					d = hypot(c % w - x, c / w - y);
+					if (d < best) {
+						best = d;
+						nr[i] = c;
+					}
+				}
+		}
+	*out = nr;
+	return RX_OK;
+}
+
+/* Inside exactly as rx_eval_inside counts it: the rounded pixel is set. */
+static int inside(const struct rx_image *mask, double u, double v)
+{
+	long x = lround(u), y = lround(v);
+	return x >= 0 && y >= 0 && x < mask->width && y < mask->height &&
+	       ((const uint8_t *)mask->data)[(size_t)y * mask->width + x];
+}
+
+void rx_map_project_inside(const struct rx_image *mask, const int32_t *nearest, size_t n,
+                           double *uv, int move, size_t *n_outside)
+{
+	const int w = mask->width, h = mask->height;
+
+	*n_outside = 0;
+	for (size_t i = 0; i < n; i++) {
+		double *p = uv + 2 * i;
+		long x, y;
+		int32_t c;
+		if (inside(mask, p[0], p[1]))
+			continue;
+		(*n_outside)++;
+		if (!move)
+			continue;
+		x = lround(fmin(fmax(p[0], 0), w - 1));
+		y = lround(fmin(fmax(p[1], 0), h - 1));
+		c = nearest[(size_t)y * w + x];
+		p[0] = c % w;
+		p[1] = c / w;
+	}
+}
