@@ -56,6 +56,87 @@ static enum rx_status check_inputs(struct rx_ctx *ctx, const struct rx_scene *s,
 	return RX_OK;
 }
 
+/* Local-linear masked smoothing. The masked Gaussian is a weighted mean of
+ * the valid neighbours; where they lie on one side of the pixel (the mask's
+ * edge, a hole) and the surface slopes, that mean is biased toward the
+ * inside: at a garment's sides, which turn away from the camera, the depth
+ * came out up to 9 mm too near and the surface a few percent short
+ * (docs/tps.md). So a plane is fitted instead, z(q) ≈ z̄ + g·(q − q̄) by
+ * weighted least squares over the same neighbourhood, and evaluated at the
+ * pixel: z(p) = z̄ − g·(q̄ − p). With valid neighbours all round, q̄ = p and
+ * this is the plain mean; on a plane it is exact at any edge. The moments
+ * come from the same smoother (any backend), coordinates taken about the
+ * image centre and depths about their mean against cancellation.
+ * Moments: 0 z, 1 x, 2 y, 3 xx, 4 xy, 5 yy, 6 xz, 7 yz. */
+#define N_MOM 8
+static enum rx_status smooth_linear(struct rx_ctx *ctx, struct rx_smooth *smoother,
+                                    const struct rx_scene *s, const struct rx_image *mask,
+                                    float sigma, double *zs)
+{
+	const int w = s->depth.width, h = s->depth.height;
+	const size_t n = (size_t)w * (size_t)h;
+	const uint16_t *d = s->depth.data;
+	const uint8_t *m = mask->data;
+	struct rx_image valid = {0}, src = {0}, mom[N_MOM] = {{0}};
+	double z0 = 0;
+	size_t nv = 0;
+	enum rx_status st;
+
+	if ((st = rx_image_alloc(ctx, &valid, w, h, 1, RX_PIX_U8)) != RX_OK ||
+	    (st = rx_image_alloc(ctx, &src, w, h, 1, RX_PIX_F32)) != RX_OK)
+		goto done;
+	for (size_t i = 0; i < n; i++) {
+		((uint8_t *)valid.data)[i] = m[i] && d[i];
+		if (m[i] && d[i]) {
+			z0 += d[i];
+			nv++;
+		}
+	}
+	z0 = nv ? z0 / (double)nv : 0;
+	for (int k = 0; k < N_MOM; k++) {
+		float *f = src.data;
+		for (size_t i = 0; i < n; i++) {
+			double x = (double)(i % (size_t)w) - 0.5 * w,
+			       y = (double)(i / (size_t)w) - 0.5 * h, z = (double)d[i] - z0;
+			const double v[N_MOM] = {z, x, y, x * x, x * y, y * y, x * z, y * z};
+			f[i] = (float)v[k];
+		}
+		if ((st = rx_smooth_masked(smoother, &src, &valid, sigma, &mom[k])) != RX_OK)
+			goto done;
+	}
+	for (size_t i = 0; i < n; i++) {
+		double e[N_MOM], mx, my, cxx, cxy, cyy, det;
+		if (!((const uint8_t *)valid.data)[i]) {
+			zs[i] = 0;
+			continue;
+		}
+		for (int k = 0; k < N_MOM; k++)
+			e[k] = ((const float *)mom[k].data)[i];
+		zs[i] = e[0] + z0;
+		cxx = e[3] - e[1] * e[1];
+		cxy = e[4] - e[1] * e[2];
+		cyy = e[5] - e[2] * e[2];
+		det = cxx * cyy - cxy * cxy;
+		/* Neighbours (nearly) on a line fix no plane: keep the mean. */
+		if (!(det > 1e-3 * (cxx + cyy) * (cxx + cyy)))
+			continue;
+		mx = e[1] - ((double)(i % (size_t)w) - 0.5 * w);
+		my = e[2] - ((double)(i / (size_t)w) - 0.5 * h);
+		{
+			double sxz = e[6] - e[1] * e[0], syz = e[7] - e[2] * e[0];
+			double gx = (cyy * sxz - cxy * syz) / det,
+			       gy = (cxx * syz - cxy * sxz) / det;
+			zs[i] -= gx * mx + gy * my;
+		}
+	}
+done:
+	for (int k = 0; k < N_MOM; k++)
+		rx_image_free(&mom[k]);
+	rx_image_free(&src);
+	rx_image_free(&valid);
+	return st;
+}
+
 /* Depth in metres per pixel, 0 where invalid: smoothed, or the raw readings. */
 static enum rx_status depth_metres(struct rx_ctx *ctx, struct rx_smooth *smoother,
                                    const struct rx_scene *s, const struct rx_image *mask,
@@ -64,22 +145,26 @@ static enum rx_status depth_metres(struct rx_ctx *ctx, struct rx_smooth *smoothe
 	const size_t n = (size_t)s->depth.width * (size_t)s->depth.height;
 	const uint16_t *d = s->depth.data;
 	const uint8_t *m = mask->data;
-	struct rx_image sm = {0};
-	enum rx_status st;
+	double *zs = NULL;
+	enum rx_status st = RX_OK;
 
 	if (sigma > 0) {
 		if (!smoother)
 			return rx_error(ctx, RX_ERR_INVALID_ARG,
 			                "mesh: sigma > 0 needs a smoother");
-		if ((st = rx_smooth_masked(smoother, &s->depth, mask, sigma, &sm)) != RX_OK)
-			return st;
+		zs = rx_alloc_array(n, sizeof(*zs));
+		if (!zs)
+			return rx_error(ctx, RX_ERR_NOMEM, "mesh: out of memory");
+		if ((st = smooth_linear(ctx, smoother, s, mask, sigma, zs)) != RX_OK)
+			goto done;
 	}
 	for (size_t i = 0; i < n; i++) {
-		double v = sm.data ? (double)((const float *)sm.data)[i] : (double)d[i];
-		z[i] = (m[i] && d[i]) ? (float)(v * s->depth_unit_m) : 0.0f;
+		double v = zs ? zs[i] : (double)d[i];
+		z[i] = (m[i] && d[i] && v > 0) ? (float)(v * s->depth_unit_m) : 0.0f;
 	}
-	rx_image_free(&sm);
-	return RX_OK;
+done:
+	free(zs);
+	return st;
 }
 
 enum rx_status rx_mesh_from_depth(struct rx_ctx *ctx, struct rx_smooth *smoother,

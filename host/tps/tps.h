@@ -51,6 +51,10 @@
 #define RX_TPS_MAX_POINTS 4096 /* the dense (n+4)² solve stays small */
 #define RX_TPS_COND_MAX   1e12 /* 1/rcond beyond this is singular */
 #define RX_TPS_PLANE_TOL  1e-7 /* spread along an axis below this × the largest: flat */
+/* λ > 0 on an indefinite kernel: min |eigenvalue + λ| ≥ this × λ is kept,
+ * else λ moves within a factor RX_TPS_LAMBDA_SPAN to where it is largest. */
+#define RX_TPS_LAMBDA_MARGIN 0.5
+#define RX_TPS_LAMBDA_SPAN   2.0
 
 struct rx_tps; /* opaque: the solved spline and the device buffers */
 
@@ -60,7 +64,10 @@ struct rx_tps_info {
 	int affine_rank;    /* 3, or 2 for a planar contour */
 	double length_unit; /* L: mean Γ over i ≠ j, in the caller's unit */
 	double kernel_mean; /* mean |K̇_ij| over i ≠ j, lengths in units of L */
-	double lambda_abs;  /* λ = lambda_rel · kernel_mean, added to K̇'s diagonal */
+	double lambda_abs;  /* λ added to K̇'s diagonal: lambda_rel · kernel_mean, or
+	                       within a factor 2 of it off the kernel's crossings */
+	double eig_min;     /* smallest eigenvalue of K̇ on the null space of Pᵀ (units
+	                       of L; NAN when lambda_rel <= 0, where it is not needed) */
 	double rcond;       /* LAPACK's reciprocal condition estimate (1-norm) */
 	double cond;        /* 1 / rcond */
 	double fit_max_px;  /* max |W(C_R_i) − C_F_i|: 0 up to rounding when λ = 0 */

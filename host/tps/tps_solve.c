@@ -99,6 +99,86 @@ static int affine_basis(int n, const double *c_r, double centre[3], double basis
 	return rank;
 }
 
+/* The eigenvalues (ascending, into ev, n − p of them) of the kernel on the
+ * null space of Pᵀ, M = Q2ᵀ K Q2 (Q2 from the QR of P, n×p; k: n×n with row
+ * stride ldk). A conditionally positive definite kernel (Euclidean κ) makes
+ * M positive definite; a geodesic table need not (docs/tps.md). */
+static enum rx_status null_space_eigs(struct rx_ctx *ctx, int n, int p, const double *k, int ldk,
+                                      const double *pm, double *ev)
+{
+	const int q = n - p;
+	double *qf = rx_alloc_array((size_t)n * n, sizeof(*qf));
+	double *kq = rx_alloc_array((size_t)n * q, sizeof(*kq));
+	double *mq = rx_alloc_array((size_t)q * q, sizeof(*mq));
+	double tau[4];
+	enum rx_status st = RX_OK;
+
+	if (!qf || !kq || !mq) {
+		st = rx_error(ctx, RX_ERR_NOMEM, "tps: out of memory");
+		goto done;
+	}
+	memset(qf, 0, (size_t)n * n * sizeof(*qf));
+	for (int i = 0; i < n; i++)
+		memcpy(qf + (size_t)i * n, pm + (size_t)i * p, (size_t)p * sizeof(*qf));
+	if (LAPACKE_dgeqrf(LAPACK_ROW_MAJOR, n, p, qf, n, tau) != 0 ||
+	    LAPACKE_dorgqr(LAPACK_ROW_MAJOR, n, n, p, qf, n, tau) != 0) {
+		st = rx_error(ctx, RX_ERR_INTERNAL, "tps: QR of the affine part failed");
+		goto done;
+	}
+	for (int i = 0; i < n; i++)
+		for (int c = 0; c < q; c++) {
+			double s = 0;
+			for (int j = 0; j < n; j++)
+				s += k[(size_t)i * ldk + j] * qf[(size_t)j * n + p + c];
+			kq[(size_t)i * q + c] = s;
+		}
+	for (int a = 0; a < q; a++)
+		for (int b = a; b < q; b++) {
+			double s = 0;
+			for (int i = 0; i < n; i++)
+				s += qf[(size_t)i * n + p + a] * kq[(size_t)i * q + b];
+			mq[(size_t)a * q + b] = mq[(size_t)b * q + a] = s;
+		}
+	if (LAPACKE_dsyev(LAPACK_ROW_MAJOR, 'N', 'U', q, mq, q, ev) != 0)
+		st = rx_error(ctx, RX_ERR_INTERNAL, "tps: eigenvalues of the kernel failed");
+done:
+	free(qf);
+	free(kq);
+	free(mq);
+	return st;
+}
+
+/* min_i |ev_i + λ| / λ: how far K + λI stays from singular on the null
+ * space, relative to the regulariser (≥ 1 for a positive definite M). */
+static double margin(const double *ev, int q, double lambda)
+{
+	double m = INFINITY;
+
+	for (int i = 0; i < q; i++)
+		m = fmin(m, fabs(ev[i] + lambda));
+	return m / lambda;
+}
+
+/* λ near lambda0 (within a factor RX_TPS_LAMBDA_SPAN either way, on a
+ * log grid) whose margin is largest, lambda0 itself when its margin is
+ * already ≥ RX_TPS_LAMBDA_MARGIN (always so for a positive definite M). */
+static double safe_lambda(const double *ev, int q, double lambda0)
+{
+	double best = lambda0, best_m = margin(ev, q, lambda0);
+
+	if (best_m >= RX_TPS_LAMBDA_MARGIN)
+		return lambda0;
+	for (int s = -32; s <= 32; s++) {
+		double l = lambda0 * pow(RX_TPS_LAMBDA_SPAN, s / 32.0), m = margin(ev, q, l);
+		if (m > best_m + 1e-12 || (fabs(m - best_m) <= 1e-12 &&
+		                           fabs(log(l / lambda0)) < fabs(log(best / lambda0)))) {
+			best = l;
+			best_m = m;
+		}
+	}
+	return best;
+}
+
 /* A factorised, checked solve of the (m × m) symmetric system in a, with
  * two right-hand sides in rhs (m×2, overwritten by the solution). */
 static enum rx_status solve_sym(struct rx_ctx *ctx, int m, double *a, double *rhs, double *rcond)
@@ -169,7 +249,8 @@ enum rx_status rx_tps_solve_model(struct rx_tps *t, int n, const double *c_r, co
 {
 	struct rx_ctx *ctx = t->ctx;
 	struct rx_tps_model *mo = &t->m;
-	double *sym = NULL, *a = NULL, *rhs = NULL, *w = NULL, *tmp = NULL;
+	double *sym = NULL, *a = NULL, *rhs = NULL, *w = NULL, *tmp = NULL, *pm = NULL, *ev = NULL;
+	double lambda_abs, eig_min = NAN;
 	double basis[3][3], kmean = 0.0, len = 0.0, rcond = 0.0, t0 = rx_now_ms();
 	float *gf = NULL;
 	enum rx_status st;
@@ -209,7 +290,9 @@ enum rx_status rx_tps_solve_model(struct rx_tps *t, int n, const double *c_r, co
 	w = rx_alloc_array((size_t)n * 2, sizeof(*w));
 	tmp = rx_alloc_array((size_t)n * 2, sizeof(*tmp));
 	gf = rx_alloc_array((size_t)n * n, sizeof(*gf));
-	if (!a || !rhs || !w || !tmp || !gf) {
+	pm = rx_alloc_array((size_t)n * (1 + rank), sizeof(*pm));
+	ev = rx_alloc_array((size_t)n, sizeof(*ev));
+	if (!a || !rhs || !w || !tmp || !gf || !pm || !ev) {
 		st = rx_error(ctx, RX_ERR_NOMEM, "tps: out of memory");
 		goto done;
 	}
@@ -222,14 +305,30 @@ enum rx_status rx_tps_solve_model(struct rx_tps *t, int n, const double *c_r, co
 		}
 	kmean /= (double)n * (n - 1);
 	for (int i = 0; i < n; i++) {
-		a[(size_t)i * m + i] += lambda_rel * kmean;
-		a[(size_t)i * m + n] = a[(size_t)n * m + i] = 1.0;
+		pm[(size_t)i * (1 + rank)] = 1.0;
 		for (int k = 0; k < rank; k++) {
 			double q = 0.0;
 			for (int c = 0; c < 3; c++)
 				q += basis[k][c] * (c_r[3 * i + c] - mo->centre[c]);
-			a[(size_t)i * m + n + 1 + k] = a[(size_t)(n + 1 + k) * m + i] = q;
+			pm[(size_t)i * (1 + rank) + 1 + k] = q;
 		}
+	}
+	/* Smoothing on an indefinite kernel: K + λI is singular where λ meets
+	 * minus a negative eigenvalue, so λ is moved (within a factor 2) off
+	 * those crossings; docs/tps.md, "Indefinite kernels". */
+	lambda_abs = lambda_rel * kmean;
+	if (lambda_rel > 0) {
+		if ((st = null_space_eigs(ctx, n, 1 + rank, a, m, pm, ev)) != RX_OK)
+			goto done;
+		eig_min = ev[0];
+		lambda_abs = safe_lambda(ev, n - 1 - rank, lambda_abs);
+	}
+	for (int i = 0; i < n; i++) {
+		a[(size_t)i * m + i] += lambda_abs;
+		a[(size_t)i * m + n] = a[(size_t)n * m + i] = 1.0;
+		for (int k = 0; k < rank; k++)
+			a[(size_t)i * m + n + 1 + k] = a[(size_t)(n + 1 + k) * m + i] =
+			        pm[(size_t)i * (1 + rank) + 1 + k];
 		rhs[2 * i] = c_f[2 * i];
 		rhs[2 * i + 1] = c_f[2 * i + 1];
 	}
@@ -255,7 +354,8 @@ enum rx_status rx_tps_solve_model(struct rx_tps *t, int n, const double *c_r, co
 		info->affine_rank = rank;
 		info->length_unit = len;
 		info->kernel_mean = kmean;
-		info->lambda_abs = lambda_rel * kmean;
+		info->lambda_abs = lambda_abs;
+		info->eig_min = eig_min;
 		info->rcond = rcond;
 		info->cond = 1.0 / rcond;
 		info->fit_max_px = fit_residual(mo, n, c_r, c_f, sym, gf, tmp);
@@ -268,5 +368,7 @@ done:
 	free(w);
 	free(tmp);
 	free(gf);
+	free(pm);
+	free(ev);
 	return st;
 }
