@@ -2,11 +2,12 @@
  * mesh, geodesic fields and the spline end to end; landmark and dense errors
  * against the ground truth for the geodesic and the Euclidean spline.
  *
- * The bars here guard the pipeline as it stands (docs/tps.md has the
- * figures); issue 6's targets (99 % of pixels inside the flat garment, the
- * geodesic spline ahead on long sleeves) are not all met yet and are
- * printed, not asserted. RX410_SEEDS, RX410_LAMBDA, RX410_GIVEN=0 (GrabCut
- * instead of the scene's mask) explore outside CI. */
+ * Issue 6's targets: >= 99 % of garment pixels map inside the flat garment
+ * (after the pipeline's explicit projection step; the spline alone is held
+ * to 93 %, docs/tps.md says why), and the geodesic spline has the lower mean
+ * landmark error on the long-sleeve set. RX410_SEEDS (3), RX410_LAMBDA,
+ * RX410_GIVEN=0 (GrabCut instead of the scene's mask) explore outside CI. */
+#include <math.h>
 #include <string.h>
 
 #include "eval/eval.h"
@@ -18,7 +19,7 @@ int main(void)
 {
 	static const enum rx_garment_type types[] = {RX_GARMENT_TSHIRT, RX_GARMENT_LONGSLEEVE};
 	struct rx_ctx *ctx = NULL;
-	int seeds = getenv("RX410_SEEDS") ? atoi(getenv("RX410_SEEDS")) : 2;
+	int seeds = getenv("RX410_SEEDS") ? atoi(getenv("RX410_SEEDS")) : 3;
 	int given = getenv("RX410_GIVEN") ? atoi(getenv("RX410_GIVEN")) : 1;
 
 	RXT_REQUIRE(rx_ctx_create(&ctx) == RX_OK, "context");
@@ -68,10 +69,14 @@ int main(void)
 				        rx_map_method_name((enum rx_map_method)m), lm.n, lm.mean_px,
 				        dense, inside, r.inside_raw, r.tps.cond, r.register_ms,
 				        r.reg.final_cost, r.tps_ms);
-				RXT_CHECK(inside >= 0.70, "inside the flat garment: %.4f", inside);
+				RXT_CHECK(inside >= 0.99, "inside the flat garment: %.4f", inside);
+				RXT_CHECK(r.inside_raw >= 0.93 &&
+				                  fabs(inside - 1.0) < 1e-12, /* the projection */
+				          "inside: spline alone %.4f, after projection %.4f",
+				          r.inside_raw, inside);
 				RXT_CHECK(lm.n >= 10 && lm.mean_px < 16,
 				          "landmarks: %zu, mean %.2f px", lm.n, lm.mean_px);
-				RXT_CHECK((double)nd >= 0.9 * (double)truth_px && dense < 70,
+				RXT_CHECK((double)nd >= 0.9 * (double)truth_px && dense < 50,
 				          "dense error %.2f px over %zu of %zu garment pixels",
 				          dense, nd, truth_px);
 				lm_sum[m] += lm.mean_px;
@@ -94,6 +99,11 @@ int main(void)
 			        "px; dense %.2f / %.2f px\n",
 			        rx_garment_type_name(types[t]), count, lm_sum[0] / count,
 			        lm_sum[1] / count, dense_sum[0] / count, dense_sum[1] / count);
+		/* Measured seeds 1-3 (λ_rel 2): 8.82 vs 10.50 px. */
+		if (count && types[t] == RX_GARMENT_LONGSLEEVE)
+			RXT_CHECK(lm_sum[0] < lm_sum[1],
+			          "long sleeves: geodesic %.2f px vs euclidean %.2f px",
+			          lm_sum[0] / count, lm_sum[1] / count);
 	}
 	rx_ctx_destroy(ctx);
 	return rxt_done();

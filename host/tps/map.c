@@ -59,7 +59,7 @@ void rx_map_defaults(struct rx_map_opts *o)
 	o->reg_impl = RX_IMPL_CPU;
 	o->reg_points = RX_SEGMENT_POINTS_REGISTER;
 	o->inner_points = RX_SEGMENT_POINTS_INNER;
-	o->lambda_rel = 1.0; /* measured on synth scenes: docs/tps.md */
+	o->lambda_rel = 2.0; /* measured on synth scenes: docs/tps.md */
 	o->use_given_mask = 1;
 	o->snap_radius = 8;
 	o->project_inside = 1;
