@@ -22,7 +22,11 @@
  * units). λ_rel = 0 interpolates; λ_rel > 0 smooths toward the affine map
  * (with Euclidean distances κ is conditionally positive definite, so the
  * bending energy ωᵀK̇ω is positive; geodesic tables carry no such
- * guarantee); λ_rel < 0 is accepted because the paper uses λ = −1000, in
+ * guarantee: on garment scenes K̇ has negative eigenvalues on the null space
+ * of Pᵀ, and K̇ + λI turns singular where λ meets one of them, so for
+ * λ_rel > 0 on such a kernel λ moves, within a factor 2, to where the
+ * nearest crossing is farthest: see RX_TPS_LAMBDA_MARGIN and info.lambda_abs);
+ * λ_rel < 0 is accepted because the paper uses λ = −1000, in
  * units it does not give: with millimetres and a garment ~300 mm across,
  * mean |K̇| is ~5·10⁵ mm², so −1000 is roughly λ_rel ≈ −0.002, nearly
  * interpolation (and closer to singular: the condition estimate grows).
