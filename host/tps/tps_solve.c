@@ -125,18 +125,23 @@ static enum rx_status null_space_eigs(struct rx_ctx *ctx, int n, int p, const do
 		st = rx_error(ctx, RX_ERR_INTERNAL, "tps: QR of the affine part failed");
 		goto done;
 	}
+	/* Q2 transposed into kq's rows, then (K Q2)ᵀ into qf's: every
+	 * dot product runs along contiguous rows. */
+	for (int c = 0; c < q; c++)
+		for (int j = 0; j < n; j++)
+			kq[(size_t)c * n + j] = qf[(size_t)j * n + p + c];
 	for (int i = 0; i < n; i++)
 		for (int c = 0; c < q; c++) {
 			double s = 0;
 			for (int j = 0; j < n; j++)
-				s += k[(size_t)i * ldk + j] * qf[(size_t)j * n + p + c];
-			kq[(size_t)i * q + c] = s;
+				s += k[(size_t)i * ldk + j] * kq[(size_t)c * n + j];
+			qf[(size_t)c * n + i] = s; /* Q is no longer needed: reuse as (K Q2)ᵀ */
 		}
 	for (int a = 0; a < q; a++)
 		for (int b = a; b < q; b++) {
 			double s = 0;
 			for (int i = 0; i < n; i++)
-				s += qf[(size_t)i * n + p + a] * kq[(size_t)i * q + b];
+				s += kq[(size_t)a * n + i] * qf[(size_t)b * n + i];
 			mq[(size_t)a * q + b] = mq[(size_t)b * q + a] = s;
 		}
 	if (LAPACKE_dsyev(LAPACK_ROW_MAJOR, 'N', 'U', q, mq, q, ev) != 0)
