@@ -42,7 +42,7 @@ struct rx_map_opts {
 	/* 1 (default): an explicit last step moves every mapped coordinate that
 	 * falls outside the flat garment mask onto the mask's nearest pixel; the
 	 * share inside before it is rx_map_result.inside_raw (docs/tps.md: the
-	 * spline alone keeps 93-98 % inside on synth scenes). 0: raw spline. */
+	 * spline alone keeps 94-98 % inside on synth scenes). 0: raw spline. */
 	int project_inside;
 	struct rx_mesh_params mesh;
 	struct rx_register_opts reg;
