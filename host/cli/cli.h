@@ -39,6 +39,8 @@ int rx_cmd_map(struct rx_ctx *ctx, int argc, char **argv);
 void rx_usage_map(void);
 int rx_cmd_segment(struct rx_ctx *ctx, int argc, char **argv);
 void rx_usage_segment(void);
+int rx_cmd_eval(struct rx_ctx *ctx, int argc, char **argv);
+void rx_usage_eval(void);
 
 /* Prints "retex: error: <message>" for the context's error and returns the exit
  * code for st: 2 for bad usage or input, 3 for devices, 1 otherwise. */

@@ -18,6 +18,7 @@
 #include "io/oni.h"
 #include "render/render.h"
 #include "render/sheet.h"
+#include "render/tryon.h"
 #include "tps/map.h"
 
 #define MAX_GARMENTS 256
@@ -215,7 +216,6 @@ static enum rx_status run_scene(struct rx_ctx *ctx, const struct run_opts *o,
                                 cJSON *rep, cJSON *warn)
 {
 	static const char *const scene_stages[] = {"segment", "mesh", "geodesic"};
-	static const char *const pair_stages[] = {"segment_garment", "register", "tps", "render"};
 	struct rx_map_scene *ms = NULL;
 	struct rx_render_params rp;
 	cJSON *garments;
@@ -234,46 +234,37 @@ static enum rx_status run_scene(struct rx_ctx *ctx, const struct run_opts *o,
 	rx_render_defaults(&rp);
 	for (int k = 0; k < o->n_garments && st == RX_OK; k++) {
 		struct rx_garment g = {0};
-		struct rx_map_garment *mg = NULL;
-		struct rx_map_result r = {0};
-		struct rx_image out = {0};
-		struct rx_render_info info;
-		double ms_[4] = {0, 0, 0, 0}, t0 = rx_now_ms();
+		struct rx_tryon t = {0};
+		double t0 = rx_now_ms();
 		cJSON *gj = cJSON_CreateObject();
 
 		cJSON_AddItemToArray(garments, gj);
-		if ((st = rx_garment_read(ctx, o->garments[k], &g)) == RX_OK &&
-		    (st = rx_map_garment_create(ctx, &g, &o->map, &mg)) == RX_OK) {
-			ms_[0] = rx_now_ms() - t0;
-			st = rx_map_pair(ctx, ms, mg, o->method, &o->map, &r);
-		}
-		if (st == RX_OK) {
-			ms_[1] = r.register_ms;
-			ms_[2] = r.tps_ms;
-			t0 = rx_now_ms();
-			if ((st = rx_render_set_garment(rd, &g.image)) == RX_OK)
-				st = rx_render_mapping(rd, s, ms, &r, &rp, &out, &info);
-			ms_[3] = rx_now_ms() - t0;
+		/* segment_garment includes reading the bundle, as it always has */
+		if ((st = rx_garment_read(ctx, o->garments[k], &g)) == RX_OK) {
+			double read_ms = rx_now_ms() - t0;
+			st = rx_tryon_garment(ctx, ms, s, &g, o->method, &o->map, rd, &rp, &t);
+			t.stages_ms[RX_TRYON_SEGMENT_GARMENT] += read_ms;
 		}
 		if (st == RX_OK)
 			st = garment_dir(ctx, o, k, dir, gdir, sizeof(gdir));
-		if (st == RX_OK && (st = write_png(ctx, gdir, "retextured.png", &out)) == RX_OK &&
+		if (st == RX_OK &&
+		    (st = write_png(ctx, gdir, "retextured.png", &t.image)) == RX_OK &&
 		    (st = rx_fs_join(ctx, path, sizeof(path), gdir, "mapping.pfm")) == RX_OK)
-			st = rx_pfm_write(ctx, path, &r.mapping);
+			st = rx_pfm_write(ctx, path, &t.map.mapping);
 		if (st == RX_OK && o->debug)
-			st = debug_pictures(ctx, gdir, s, &g, ms, mg, &r);
+			st = debug_pictures(ctx, gdir, s, &g, ms, t.mg, &t.map);
 		if (st == RX_OK) {
-			double inside = rx_eval_inside(&r.mapping, rx_map_garment_mask(mg));
+			double inside = rx_eval_inside(&t.map.mapping, rx_map_garment_mask(t.mg));
+			enum rx_render_shading shading = t.info.shading;
 			cJSON_AddStringToObject(gj, "garment", o->garments[k]);
-			add_times(gj, pair_stages, ms_, 4);
-			cJSON_AddNumberToObject(gj, "correspondences", (double)r.n_corr);
-			cJSON_AddNumberToObject(gj, "tps_condition", r.tps.cond);
-			cJSON_AddNumberToObject(gj, "register_cost", r.reg.final_cost);
+			add_times(gj, rx_tryon_stage_names, t.stages_ms, RX_TRYON_N_STAGES);
+			cJSON_AddNumberToObject(gj, "correspondences", (double)t.map.n_corr);
+			cJSON_AddNumberToObject(gj, "tps_condition", t.map.tps.cond);
+			cJSON_AddNumberToObject(gj, "register_cost", t.map.reg.final_cost);
 			cJSON_AddNumberToObject(gj, "mapped_inside_garment", inside);
 			cJSON_AddStringToObject(gj, "shading",
-			                        info.shading == RX_RENDER_SHADE_IR ? "ir"
-			                                                           : "lambert");
-			if (info.shading != RX_RENDER_SHADE_IR)
+			                        shading == RX_RENDER_SHADE_IR ? "ir" : "lambert");
+			if (shading != RX_RENDER_SHADE_IR)
 				cJSON_AddItemToArray(
 				        warn, cJSON_CreateString(
 				                      "no usable IR: shaded from depth normals"));
@@ -285,15 +276,13 @@ static enum rx_status run_scene(struct rx_ctx *ctx, const struct run_opts *o,
 			if (!o->oni)
 				printf("retex run: %s: %zu correspondences, %s shading, %.1f%% "
 				       "inside\n",
-				       o->garments[k], r.n_corr,
-				       info.shading == RX_RENDER_SHADE_IR ? "IR" : "Lambert",
+				       o->garments[k], t.map.n_corr,
+				       shading == RX_RENDER_SHADE_IR ? "IR" : "Lambert",
 				       100 * inside);
 		} else {
 			rx_ctx_prefix_error(ctx, "%s: ", o->garments[k]);
 		}
-		rx_image_free(&out);
-		rx_map_result_free(&r);
-		rx_map_garment_destroy(mg);
+		rx_tryon_free(&t);
 		rx_garment_free(&g);
 	}
 	rx_map_scene_destroy(ms);

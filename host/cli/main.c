@@ -24,6 +24,8 @@ static const struct rx_cli_cmd commands[] = {
          rx_cmd_map, rx_usage_map},
         {"render", "texture, shade and composite a scene's garment", rx_cmd_render,
          rx_usage_render},
+        {"eval", "the paper's evaluation: landmark and dense errors per garment type and method",
+         rx_cmd_eval, rx_usage_eval},
         {"bench", "benchmark a stage, print numbers (JSON with --json)", rx_cmd_bench,
          rx_usage_bench},
         {"devices", "list the OpenCL and Vulkan devices and check each one", rx_cmd_devices,

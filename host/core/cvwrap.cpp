@@ -433,3 +433,34 @@ extern "C" enum rx_status rx_cv_draw_mask_edge(struct rx_ctx *ctx, struct rx_ima
 		return RX_OK;
 	});
 }
+
+extern "C" enum rx_status rx_cv_text(struct rx_ctx *ctx, struct rx_image *img, const char *text,
+                                     const double org[2], double scale, int thickness,
+                                     const uint8_t *value)
+{
+	if (!is_u8(img, 0) || !text || !(scale > 0 && scale <= 100) || thickness < 1)
+		return rx_error(ctx, RX_ERR_INVALID_ARG,
+		                "text: need U8, a text, scale 0..100 and thickness >= 1");
+	return guarded(ctx, "text", [&]() {
+		cv::Mat m = as_mat(img);
+		cv::Point at((int)std::lround(std::min(std::max(org[0], -1e6), 1e6)),
+		             (int)std::lround(std::min(std::max(org[1], -1e6), 1e6)));
+		cv::putText(m, text, at, cv::FONT_HERSHEY_SIMPLEX, scale, scalar_of(img, value),
+		            std::min(thickness, 255), cv::LINE_AA);
+		return RX_OK;
+	});
+}
+
+extern "C" void rx_cv_text_size(const char *text, double scale, int thickness, int *w, int *h)
+{
+	*w = *h = 0;
+	try {
+		int base = 0;
+		cv::Size sz = cv::getTextSize(text ? text : "", cv::FONT_HERSHEY_SIMPLEX, scale,
+		                              thickness, &base);
+		*w = sz.width;
+		*h = sz.height;
+	} catch (...) {
+		// a size of 0 draws nothing wrong
+	}
+}

@@ -1,0 +1,509 @@
+/* retex eval: the paper's evaluation on our data. Scenes of each garment type
+ * and seed are generated in memory (or read from --set folders), every
+ * method maps the same scene part (made once per scene), and the errors
+ * against the ground truth are pooled per garment type and method: Table 2
+ * and the per-landmark chart of Figure 9 c/d. */
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cjson/cJSON.h>
+
+#include "cli/cli.h"
+#include "core/fs.h"
+#include "eval/table.h"
+#include "io/imageio.h"
+#include "synth/synth.h"
+#include "tps/map.h"
+
+#define MAX_SEEDS     10000
+#define MAX_SETS      1024
+#define MAX_TYPES     8
+#define MAX_ROWS      (MAX_TYPES * RX_MAP_N_METHODS)
+#define MAX_MISS      20.0 /* a landmark no mapped pixel comes this near to is not reached */
+#define DEFAULT_CHART "out/eval/landmarks.png"
+
+void rx_usage_eval(void)
+{
+	printf("usage: retex eval [--garment-types T,T] [--seeds A-B] [--methods M,M] [options]\n"
+	       "       retex eval --set DIR [--set DIR ...] [--methods M,M] [options]\n"
+	       "\n"
+	       "The paper's evaluation (Table 2, Figure 9 c/d) on synthetic scenes: for every\n"
+	       "garment type and seed a scene, its flat garment and the ground truth are made in\n"
+	       "memory as 'retex synth' makes them (or read from DIR/scene, DIR/garment,\n"
+	       "DIR/truth with --set), the scene's part of the mapping is made once and every\n"
+	       "method maps the garment onto it. Prints per garment type and method: scenes\n"
+	       "measured and failed, landmarks reached of those visible, the mean and the mean\n"
+	       "squared landmark distance (scene px), the dense error (mean distance of the\n"
+	       "garment coordinates, garment px) and the share of mapped pixels inside the flat\n"
+	       "garment. A landmark counts as reached when a mapped pixel lands within 20 garment\n"
+	       "px of it. A scene where a method fails is counted and reported (stderr, JSON\n"
+	       "\"failures\"); a method that is not built is skipped with a warning. Writes the\n"
+	       "per-landmark mean error chart (one panel per garment type, 960 x 400 px each).\n"
+	       "\n"
+	       "options:\n"
+	       "  --garment-types T,T    tshirt, longsleeve, pants (tshirt,longsleeve)\n"
+	       "  --seeds LIST           seeds: A-B, N or a comma list of them (1-20)\n"
+	       "  --methods M,M          geodesic, euclidean, cpd, nricp (all four)\n"
+	       "  --set DIR              an existing scene/garment/truth triple (repeatable;\n"
+	       "                         replaces --garment-types and --seeds)\n"
+	       "  --json                 print {\"results\": [{\"garment_type\", \"method\", "
+	       "\"scenes\",\n"
+	       "                         \"landmark_mean_px\", \"landmark_mse_px2\", "
+	       "\"dense_err_px\",\n"
+	       "                         ...}], \"skipped\", \"failures\", \"chart\"} instead of "
+	       "the table\n"
+	       "  --chart FILE           the chart's PNG (" DEFAULT_CHART ")\n"
+	       "  --device cpu|opencl    geodesic fields and spline (cpu)\n"
+	       "  --segment              GrabCut masks instead of the bundles' given masks\n"
+	       "\n"
+	       "exit codes: 0 done (even with failed scenes: they are in the table), 1 no method\n"
+	       "gave a result, 2 bad usage or unreadable --set input.\n");
+}
+
+struct eval_opts {
+	enum rx_garment_type types[MAX_TYPES];
+	int n_types, json, types_given, seeds_given;
+	long *seeds;
+	size_t n_seeds;
+	enum rx_map_method methods[RX_MAP_N_METHODS];
+	int n_methods;
+	const char *sets[MAX_SETS];
+	int n_sets;
+	const char *chart;
+	struct rx_map_opts map;
+};
+
+/* "A-B", "N" or a comma list of them. */
+static int parse_seeds(const char *v, struct eval_opts *o)
+{
+	char buf[4096], *save = NULL;
+
+	if (strlen(v) >= sizeof(buf))
+		return -1;
+	snprintf(buf, sizeof(buf), "%s", v);
+	o->n_seeds = 0;
+	for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+		char *dash = strchr(tok + 1, '-');
+		long a, b;
+		if (dash)
+			*dash = 0;
+		if (rx_cli_parse_long(tok, 0, 2147483647L, &a) ||
+		    rx_cli_parse_long(dash ? dash + 1 : tok, 0, 2147483647L, &b) || b < a ||
+		    (size_t)(b - a) >= MAX_SEEDS - o->n_seeds)
+			return -1;
+		for (long s = a; s <= b; s++)
+			o->seeds[o->n_seeds++] = s;
+	}
+	return o->n_seeds ? 0 : -1;
+}
+
+static int parse_types(struct rx_ctx *ctx, const char *v, struct eval_opts *o)
+{
+	char buf[1024], *save = NULL;
+
+	snprintf(buf, sizeof(buf), "%s", v);
+	o->n_types = 0;
+	for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+		enum rx_garment_type t;
+		if (rx_garment_type_parse(ctx, tok, &t) != RX_OK || t == RX_GARMENT_NONE ||
+		    o->n_types == MAX_TYPES) {
+			rx_ctx_clear_error(ctx);
+			return -1;
+		}
+		o->types[o->n_types++] = t;
+	}
+	return o->n_types ? 0 : -1;
+}
+
+static int parse_methods(const char *v, struct eval_opts *o)
+{
+	char buf[1024], *save = NULL;
+
+	snprintf(buf, sizeof(buf), "%s", v);
+	o->n_methods = 0;
+	for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+		enum rx_map_method m;
+		int dup = 0;
+		if (rx_map_method_parse(tok, &m))
+			return -1;
+		for (int k = 0; k < o->n_methods; k++)
+			dup |= o->methods[k] == m;
+		if (!dup)
+			o->methods[o->n_methods++] = m;
+	}
+	return o->n_methods ? 0 : -1;
+}
+
+static int is_dir(const char *dir, const char *sub)
+{
+	char p[4096];
+	struct stat sb;
+
+	snprintf(p, sizeof(p), "%s/%s", dir, sub);
+	return stat(p, &sb) == 0 && S_ISDIR(sb.st_mode);
+}
+
+static int parse(struct rx_ctx *ctx, int argc, char **argv, struct eval_opts *o)
+{
+	o->types[0] = RX_GARMENT_TSHIRT;
+	o->types[1] = RX_GARMENT_LONGSLEEVE;
+	o->n_types = 2;
+	for (int m = 0; m < RX_MAP_N_METHODS; m++)
+		o->methods[o->n_methods++] = (enum rx_map_method)m;
+	o->chart = DEFAULT_CHART;
+	rx_map_defaults(&o->map);
+	parse_seeds("1-20", o);
+	for (int i = 1; i < argc; i++) {
+		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+		if (!strcmp(a, "--json")) {
+			o->json = 1;
+			continue;
+		}
+		if (!strcmp(a, "--segment")) {
+			o->map.use_given_mask = 0;
+			continue;
+		}
+		if (!v)
+			return rx_cli_usage_error("eval", "%s needs a value", a);
+		i++;
+		if (!strcmp(a, "--garment-types")) {
+			o->types_given = 1;
+			if (parse_types(ctx, v, o))
+				return rx_cli_usage_error(
+				        "eval",
+				        "--garment-types takes a comma list of tshirt, "
+				        "longsleeve, pants, not '%s'",
+				        v);
+		} else if (!strcmp(a, "--seeds")) {
+			o->seeds_given = 1;
+			if (parse_seeds(v, o))
+				return rx_cli_usage_error(
+				        "eval",
+				        "--seeds takes A-B, N or a comma list of "
+				        "them (0 <= A <= B, %d at most), not '%s'",
+				        MAX_SEEDS, v);
+		} else if (!strcmp(a, "--methods")) {
+			if (parse_methods(v, o))
+				return rx_cli_usage_error(
+				        "eval",
+				        "--methods takes a comma list of geodesic, "
+				        "euclidean, cpd, nricp, not '%s'",
+				        v);
+		} else if (!strcmp(a, "--set")) {
+			if (o->n_sets == MAX_SETS)
+				return rx_cli_usage_error("eval", "at most %d --set", MAX_SETS);
+			if (!is_dir(v, "scene") || !is_dir(v, "garment") || !is_dir(v, "truth"))
+				return rx_cli_usage_error(
+				        "eval",
+				        "--set %s: needs the folders scene, garment "
+				        "and truth inside (as 'retex synth' writes)",
+				        v);
+			o->sets[o->n_sets++] = v;
+		} else if (!strcmp(a, "--chart")) {
+			o->chart = v;
+		} else if (!strcmp(a, "--device") && !strcmp(v, "cpu")) {
+			o->map.impl = RX_IMPL_CPU;
+		} else if (!strcmp(a, "--device") && !strcmp(v, "opencl")) {
+			o->map.impl = RX_IMPL_OPENCL;
+		} else {
+			return rx_cli_usage_error("eval", "bad option or value: %s %s", a, v);
+		}
+	}
+	if (o->n_sets && (o->types_given || o->seeds_given))
+		return rx_cli_usage_error("eval",
+		                          "--set replaces --garment-types and --seeds: give one or "
+		                          "the other");
+	return 0;
+}
+
+/* One scene with its garment and truth, generated or read. */
+struct eval_case {
+	struct rx_synth_out syn; /* generated: owns all three */
+	struct rx_scene scene;   /* read (--set) */
+	struct rx_garment garment;
+	struct rx_truth truth;
+	const struct rx_scene *s;
+	const struct rx_garment *g;
+	const struct rx_truth *t;
+	char label[4200];
+	const char *type;
+};
+
+static enum rx_status case_load(struct rx_ctx *ctx, const struct eval_opts *o, size_t k,
+                                struct eval_case *c)
+{
+	enum rx_status st;
+	char p[4096];
+
+	memset(c, 0, sizeof(*c));
+	if (o->n_sets) {
+		const char *dir = o->sets[k];
+		snprintf(c->label, sizeof(c->label), "%s", dir);
+		if ((st = rx_fs_join(ctx, p, sizeof(p), dir, "scene")) != RX_OK ||
+		    (st = rx_scene_read(ctx, p, &c->scene)) != RX_OK ||
+		    (st = rx_fs_join(ctx, p, sizeof(p), dir, "garment")) != RX_OK ||
+		    (st = rx_garment_read(ctx, p, &c->garment)) != RX_OK ||
+		    (st = rx_fs_join(ctx, p, sizeof(p), dir, "truth")) != RX_OK ||
+		    (st = rx_truth_read(ctx, p, c->scene.width, c->scene.height, &c->truth)) !=
+		            RX_OK)
+			return st;
+		c->s = &c->scene;
+		c->g = &c->garment;
+		c->t = &c->truth;
+		c->type = rx_garment_type_name(c->garment.type != RX_GARMENT_NONE
+		                                       ? c->garment.type
+		                                       : c->scene.garment_type);
+		if (!c->type[0])
+			c->type = "untyped";
+	} else {
+		struct rx_synth_params sp;
+		enum rx_garment_type type = o->types[k / o->n_seeds];
+		long seed = o->seeds[k % o->n_seeds];
+		c->type = rx_garment_type_name(type);
+		snprintf(c->label, sizeof(c->label), "%s seed %ld", c->type, seed);
+		rx_synth_defaults(&sp, type, (uint64_t)seed);
+		if ((st = rx_synth_generate(ctx, &sp, &c->syn)) != RX_OK)
+			return st;
+		c->s = &c->syn.scene;
+		c->g = &c->syn.garment;
+		c->t = &c->syn.truth;
+	}
+	return RX_OK;
+}
+
+static void case_free(struct eval_case *c)
+{
+	rx_synth_free(&c->syn);
+	rx_scene_free(&c->scene);
+	rx_garment_free(&c->garment);
+	rx_truth_free(&c->truth);
+}
+
+struct eval_state {
+	struct rx_eval_row rows[MAX_ROWS];
+	size_t n_rows;
+	char unavailable[RX_MAP_N_METHODS][256];
+	cJSON *failures;
+	int tty, progress_shown;
+};
+
+static struct rx_eval_row *row_of(struct eval_state *e, const char *type, enum rx_map_method m)
+{
+	const char *name = rx_map_method_name(m);
+
+	for (size_t i = 0; i < e->n_rows; i++)
+		if (!strcmp(e->rows[i].garment_type, type) && !strcmp(e->rows[i].method, name))
+			return &e->rows[i];
+	if (e->n_rows == MAX_ROWS)
+		return NULL;
+	rx_eval_row_init(&e->rows[e->n_rows], type, name);
+	return &e->rows[e->n_rows++];
+}
+
+/* A line on stderr, after ending a progress line if one is showing. */
+__attribute__((format(printf, 2, 3))) static void note(struct eval_state *e, const char *fmt, ...)
+{
+	va_list ap;
+
+	if (e->progress_shown)
+		fputc('\n', stderr);
+	e->progress_shown = 0;
+	va_start(ap, fmt);
+	vfprintf(stderr, fmt, ap);
+	va_end(ap);
+}
+
+/* Records method m failing on case c with message msg. */
+static void fail(struct eval_state *e, struct rx_eval_row *row, const struct eval_case *c,
+                 enum rx_map_method m, const char *msg)
+{
+	cJSON *f = cJSON_CreateObject();
+
+	row->failed++;
+	note(e, "retex eval: warning: %s: %s failed: %s\n", c->label, rx_map_method_name(m), msg);
+	if (f) {
+		cJSON_AddStringToObject(f, "garment_type", row->garment_type);
+		cJSON_AddStringToObject(f, "method", row->method);
+		cJSON_AddStringToObject(f, "scene", c->label);
+		cJSON_AddStringToObject(f, "error", msg);
+		cJSON_AddItemToArray(e->failures, f);
+	}
+}
+
+/* Every method on one case; the scene's part made once. */
+static void eval_case(struct rx_ctx *ctx, const struct eval_opts *o, struct eval_state *e,
+                      const struct eval_case *c)
+{
+	struct rx_map_scene *ms = NULL;
+	struct rx_map_garment *mg = NULL;
+	char scene_msg[1024] = "";
+	enum rx_status st;
+
+	st = rx_map_scene_create(ctx, c->s, &o->map, &ms);
+	if (st == RX_OK)
+		st = rx_map_garment_create(ctx, c->g, &o->map, &mg);
+	if (st != RX_OK) /* every method fails on this scene, for this reason */
+		snprintf(scene_msg, sizeof(scene_msg), "%s", rx_ctx_errmsg(ctx));
+	for (int k = 0; k < o->n_methods; k++) {
+		enum rx_map_method m = o->methods[k];
+		struct rx_eval_row *row = row_of(e, c->type, m);
+		struct rx_map_result r = {0};
+		struct rx_eval_landmarks lm;
+		double dense;
+		size_t nd;
+		enum rx_status sm = st;
+		if (!row || e->unavailable[m][0])
+			continue;
+		if (sm == RX_OK)
+			sm = rx_map_pair(ctx, ms, mg, m, &o->map, &r);
+		if (sm == RX_ERR_NOT_IMPLEMENTED) {
+			snprintf(e->unavailable[m], sizeof(e->unavailable[m]), "%s",
+			         rx_ctx_errmsg(ctx));
+			note(e, "retex eval: warning: method %s skipped: %s\n",
+			     rx_map_method_name(m), e->unavailable[m]);
+			rx_ctx_clear_error(ctx);
+			continue;
+		}
+		if (sm == RX_OK &&
+		    (sm = rx_eval_landmarks(ctx, &r.mapping, c->g, c->t, MAX_MISS, &lm)) == RX_OK)
+			sm = rx_eval_dense(ctx, &r.mapping, c->t, &dense, &nd);
+		if (sm == RX_OK)
+			rx_eval_row_add(row, &lm, rx_eval_visible(c->g, c->t), dense, nd,
+			                rx_eval_inside(&r.mapping, rx_map_garment_mask(mg)));
+		else
+			fail(e, row, c, m, st != RX_OK ? scene_msg : rx_ctx_errmsg(ctx));
+		if (st == RX_OK)
+			rx_ctx_clear_error(ctx);
+		rx_map_result_free(&r);
+	}
+	rx_map_garment_destroy(mg);
+	rx_map_scene_destroy(ms);
+	rx_ctx_clear_error(ctx);
+}
+
+static enum rx_status write_chart(struct rx_ctx *ctx, const char *path,
+                                  const struct rx_eval_row *rows, size_t n)
+{
+	struct rx_image img = {0};
+	char dir[4096];
+	char *slash;
+	enum rx_status st;
+
+	snprintf(dir, sizeof(dir), "%s", path);
+	slash = strrchr(dir, '/');
+	if (slash && slash != dir) {
+		*slash = 0;
+		if ((st = rx_fs_mkdir_p(ctx, dir)) != RX_OK)
+			return st;
+	}
+	if ((st = rx_eval_chart(ctx, rows, n, &img)) == RX_OK)
+		st = rx_png_write(ctx, path, &img); /* atomic: rx_fs_write */
+	rx_image_free(&img);
+	return st;
+}
+
+static int finish(struct rx_ctx *ctx, const struct eval_opts *o, struct eval_state *e)
+{
+	size_t measured = 0;
+	enum rx_status st;
+
+	for (size_t i = 0; i < e->n_rows; i++) {
+		enum rx_map_method m;
+		if (!rx_map_method_parse(e->rows[i].method, &m) && e->unavailable[m][0])
+			snprintf(e->rows[i].unavailable, sizeof(e->rows[i].unavailable), "%s",
+			         e->unavailable[m]);
+		measured += e->rows[i].unavailable[0] ? 0 : e->rows[i].scenes;
+	}
+	if (!measured)
+		return rx_cli_fail(ctx, rx_error(ctx, RX_ERR_INTERNAL,
+		                                 "eval: no method gave a result on any scene "
+		                                 "(see the warnings above)"));
+	if ((st = write_chart(ctx, o->chart, e->rows, e->n_rows)) != RX_OK)
+		return rx_cli_fail(ctx, st);
+	if (o->json) {
+		cJSON *root = rx_eval_table_json(e->rows, e->n_rows);
+		char *text = NULL;
+		if (root) {
+			cJSON_AddItemReferenceToObject(root, "failures", e->failures);
+			cJSON_AddStringToObject(root, "chart", o->chart);
+			text = cJSON_PrintUnformatted(root);
+			cJSON_Delete(root);
+		}
+		if (!text)
+			return rx_cli_fail(ctx, rx_error(ctx, RX_ERR_NOMEM, "eval: out of memory"));
+		printf("%s\n", text);
+		free(text);
+	} else {
+		rx_eval_table_print(stdout, e->rows, e->n_rows);
+		printf("retex eval: per-landmark chart -> %s\n", o->chart);
+	}
+	return 0;
+}
+
+int rx_cmd_eval(struct rx_ctx *ctx, int argc, char **argv)
+{
+	struct eval_opts o;
+	struct eval_state *e = NULL;
+	size_t n_cases;
+	int rc;
+
+	memset(&o, 0, sizeof(o));
+	o.seeds = calloc(MAX_SEEDS, sizeof(*o.seeds));
+	e = calloc(1, sizeof(*e));
+	if (!o.seeds || !e || !(e->failures = cJSON_CreateArray())) {
+		rc = rx_cli_fail(ctx, rx_error(ctx, RX_ERR_NOMEM, "eval: out of memory"));
+		goto out;
+	}
+	if ((rc = parse(ctx, argc, argv, &o)) != 0)
+		goto out;
+	e->tty = isatty(fileno(stderr));
+	n_cases = o.n_sets ? (size_t)o.n_sets : (size_t)o.n_types * o.n_seeds;
+	/* rows in the order asked for, so the table reads type by type */
+	for (int t = 0; !o.n_sets && t < o.n_types; t++)
+		for (int k = 0; k < o.n_methods; k++)
+			row_of(e, rx_garment_type_name(o.types[t]), o.methods[k]);
+	for (size_t k = 0; k < n_cases; k++) {
+		struct eval_case c;
+		enum rx_status st = case_load(ctx, &o, k, &c);
+		if (e->tty) {
+			fprintf(stderr, "\rretex eval: scene %zu of %zu (%s)\033[K", k + 1, n_cases,
+			        c.label);
+			e->progress_shown = 1;
+		}
+		if (st != RX_OK && o.n_sets) {
+			/* unreadable input is the user's to fix: stop, one line */
+			if (e->progress_shown)
+				fputc('\n', stderr);
+			case_free(&c);
+			rc = rx_cli_fail(ctx, st);
+			goto out;
+		}
+		if (st != RX_OK) {
+			char msg[1024];
+			snprintf(msg, sizeof(msg), "%s", rx_ctx_errmsg(ctx));
+			rx_ctx_clear_error(ctx);
+			for (int m = 0; m < o.n_methods; m++) {
+				struct rx_eval_row *row = row_of(e, c.type, o.methods[m]);
+				if (row)
+					fail(e, row, &c, o.methods[m], msg);
+			}
+		} else {
+			eval_case(ctx, &o, e, &c);
+		}
+		case_free(&c);
+	}
+	if (e->progress_shown)
+		fputc('\n', stderr);
+	e->progress_shown = 0;
+	rc = finish(ctx, &o, e);
+out:
+	if (e)
+		cJSON_Delete(e->failures);
+	free(e);
+	free(o.seeds);
+	return rc;
+}
