@@ -108,6 +108,26 @@ static void device_names(struct rx_ctx *ctx, char *cl, size_t ncl, char *vk, siz
 	rx_ctx_clear_error(ctx);
 }
 
+/* A metric named "group.key" goes into the object "group" ("stages_ms.tps":
+ * {"stages_ms": {"tps": ...}}); any other name is a plain key. */
+static void add_metric(cJSON *o, const char *name, double v)
+{
+	const char *dot = strchr(name, '.');
+	char group[48];
+	cJSON *g;
+
+	if (!dot || dot == name || !dot[1] || (size_t)(dot - name) >= sizeof(group)) {
+		cJSON_AddNumberToObject(o, name, v);
+		return;
+	}
+	snprintf(group, sizeof(group), "%.*s", (int)(dot - name), name);
+	g = cJSON_GetObjectItemCaseSensitive(o, group);
+	if (!g)
+		g = cJSON_AddObjectToObject(o, group);
+	if (cJSON_IsObject(g))
+		cJSON_AddNumberToObject(g, dot + 1, v);
+}
+
 static enum rx_status print_json(struct rx_bench *b, const char *stage, const char *cl,
                                  const char *vk)
 {
@@ -131,7 +151,7 @@ static enum rx_status print_json(struct rx_bench *b, const char *stage, const ch
 		cJSON_AddNumberToObject(o, "min_ms", r->min_ms);
 		cJSON_AddNumberToObject(o, "runs", r->runs);
 		for (int m = 0; m < r->n_metrics; m++)
-			cJSON_AddNumberToObject(o, r->metric_name[m], r->metric[m]);
+			add_metric(o, r->metric_name[m], r->metric[m]);
 		cJSON_AddItemToArray(res, o);
 	}
 	text = cJSON_PrintUnformatted(root);

@@ -7,6 +7,7 @@ enum rx_status rx_bench_register(struct rx_bench *b);
 enum rx_status rx_bench_geodesic(struct rx_bench *b);
 enum rx_status rx_bench_tps(struct rx_bench *b);
 enum rx_status rx_bench_render(struct rx_bench *b);
+enum rx_status rx_bench_pipeline(struct rx_bench *b);
 
 const struct rx_bench_def rx_bench_defs[] = {
         {"synth", "generate one scene (cases tshirt, longsleeve, pants)", rx_bench_synth},
@@ -18,5 +19,7 @@ const struct rx_bench_def rx_bench_defs[] = {
         {"tps", "solve + evaluate a spline, n 120, N 15000 (case tshirt-120)", rx_bench_tps},
         {"render", "shade, raster and composite one 512x424 frame (case frame512)",
          rx_bench_render},
+        {"pipeline", "end to end without GrabCut: one 512x424 frame, one scene x 20 garments",
+         rx_bench_pipeline},
         {0, 0, 0},
 };

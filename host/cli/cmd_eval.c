@@ -287,7 +287,7 @@ struct eval_state {
 	struct rx_eval_row rows[MAX_ROWS];
 	size_t n_rows;
 	char unavailable[RX_MAP_N_METHODS][256];
-	cJSON *failures;
+	cJSON *failures, *per_scene;
 	int tty, progress_shown;
 };
 
@@ -371,10 +371,21 @@ static void eval_case(struct rx_ctx *ctx, const struct eval_opts *o, struct eval
 		if (sm == RX_OK &&
 		    (sm = rx_eval_landmarks(ctx, &r.mapping, c->g, c->t, MAX_MISS, &lm)) == RX_OK)
 			sm = rx_eval_dense(ctx, &r.mapping, c->t, &dense, &nd);
-		if (sm == RX_OK)
-			rx_eval_row_add(row, &lm, rx_eval_visible(c->g, c->t), dense, nd,
-			                rx_eval_inside(&r.mapping, rx_map_garment_mask(mg)));
-		else
+		if (sm == RX_OK) {
+			double inside = rx_eval_inside(&r.mapping, rx_map_garment_mask(mg));
+			cJSON *ps = cJSON_CreateObject();
+			rx_eval_row_add(row, &lm, rx_eval_visible(c->g, c->t), dense, nd, inside);
+			if (ps) {
+				cJSON_AddStringToObject(ps, "scene", c->label);
+				cJSON_AddStringToObject(ps, "garment_type", row->garment_type);
+				cJSON_AddStringToObject(ps, "method", row->method);
+				cJSON_AddNumberToObject(ps, "landmarks", (double)lm.n);
+				cJSON_AddNumberToObject(ps, "landmark_mean_px", lm.mean_px);
+				cJSON_AddNumberToObject(ps, "dense_err_px", dense);
+				cJSON_AddNumberToObject(ps, "inside_fraction", inside);
+				cJSON_AddItemToArray(e->per_scene, ps);
+			}
+		} else
 			fail(e, row, c, m, st != RX_OK ? scene_msg : rx_ctx_errmsg(ctx));
 		if (st == RX_OK)
 			rx_ctx_clear_error(ctx);
@@ -429,6 +440,7 @@ static int finish(struct rx_ctx *ctx, const struct eval_opts *o, struct eval_sta
 		char *text = NULL;
 		if (root) {
 			cJSON_AddItemReferenceToObject(root, "failures", e->failures);
+			cJSON_AddItemReferenceToObject(root, "per_scene", e->per_scene);
 			cJSON_AddStringToObject(root, "chart", o->chart);
 			text = cJSON_PrintUnformatted(root);
 			cJSON_Delete(root);
@@ -454,7 +466,8 @@ int rx_cmd_eval(struct rx_ctx *ctx, int argc, char **argv)
 	memset(&o, 0, sizeof(o));
 	o.seeds = calloc(MAX_SEEDS, sizeof(*o.seeds));
 	e = calloc(1, sizeof(*e));
-	if (!o.seeds || !e || !(e->failures = cJSON_CreateArray())) {
+	if (!o.seeds || !e || !(e->failures = cJSON_CreateArray()) ||
+	    !(e->per_scene = cJSON_CreateArray())) {
 		rc = rx_cli_fail(ctx, rx_error(ctx, RX_ERR_NOMEM, "eval: out of memory"));
 		goto out;
 	}
@@ -501,8 +514,10 @@ int rx_cmd_eval(struct rx_ctx *ctx, int argc, char **argv)
 	e->progress_shown = 0;
 	rc = finish(ctx, &o, e);
 out:
-	if (e)
+	if (e) {
 		cJSON_Delete(e->failures);
+		cJSON_Delete(e->per_scene);
+	}
 	free(e);
 	free(o.seeds);
 	return rc;

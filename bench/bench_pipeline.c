@@ -1,0 +1,239 @@
+/* retex bench pipeline: the whole pipeline as `retex run` does it (the
+ * scene's part, rx_map_scene_create, then rx_tryon_garment per garment), on
+ * one synthetic 512x424 t-shirt scene, on a warm context (devices opened,
+ * kernels built and the renderer made before the timing).
+ *
+ * Segmentation is out: scene and garment use their bundles' given masks
+ * (rx_map_opts.use_given_mask), so no GrabCut runs; tracing and resampling
+ * the contours of those masks is in (stages "segment", "segment_garment").
+ * Generating the scene and reading or writing files are out.
+ *
+ * case frame: one frame end to end, per run: the scene's part (contours,
+ * mesh, geodesic fields) and one garment (contours, registration, spline,
+ * texture upload, shading, raster, composite); stages_ms.* are per-stage
+ * medians over the runs.
+ * case catalogue20: the same scene with 20 flat garments of other seeds;
+ * the scene's part is made once outside the timing (scene_ms), each run
+ * tries all 20 (rx_tryon_garment each): garments_per_s = 20 / median.
+ * peak_rss_mb is the process's peak resident size (getrusage) after the
+ * case: every earlier case is in it too, and so is generating the inputs
+ * (setup_peak_rss_mb: the peak before the first case).
+ *
+ * impls: cpu (geodesic, spline and render on the CPU: run --device cpu
+ * --render cpu), cpu+vulkan (render on Vulkan: run's default), opencl+vulkan
+ * (geodesic fields and spline on OpenCL: run --device opencl). Registration
+ * is on the CPU in all three, as in run. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+
+#include "bench/bench.h"
+#include "render/tryon.h"
+#include "synth/synth.h"
+
+#define N_CATALOGUE  20
+#define N_FRAME_STG  (3 + RX_TRYON_N_STAGES)
+#define MAX_RECORDED 1200
+
+static const char *const frame_stage_names[N_FRAME_STG] = {
+        "stages_ms.segment",  "stages_ms.mesh", "stages_ms.geodesic", "stages_ms.segment_garment",
+        "stages_ms.register", "stages_ms.tps",  "stages_ms.render"};
+
+struct pipe_case {
+	struct rx_ctx *ctx;
+	const struct rx_scene *scene;
+	const struct rx_garment *garments;
+	size_t n_garments;
+	struct rx_map_opts opts;
+	struct rx_render *rd;
+	struct rx_map_scene *ms;       /* catalogue: made once */
+	double (*stages)[N_FRAME_STG]; /* frame: per call, warm-up included */
+	size_t calls;
+	size_t vertices;
+	double setup_rss_mb; /* peak after generating the inputs */
+};
+
+static enum rx_status run_frame(void *arg)
+{
+	struct pipe_case *c = arg;
+	struct rx_map_scene *ms = NULL;
+	struct rx_tryon t = {0};
+	enum rx_status st;
+
+	if ((st = rx_map_scene_create(c->ctx, c->scene, &c->opts, &ms)) == RX_OK)
+		st = rx_tryon_garment(c->ctx, ms, c->scene, &c->garments[0], RX_MAP_GEODESIC,
+		                      &c->opts, c->rd, NULL, &t);
+	if (st == RX_OK && c->calls < MAX_RECORDED) {
+		double *s = c->stages[c->calls++];
+		memcpy(s, rx_map_scene_times(ms), 3 * sizeof(double));
+		memcpy(s + 3, t.stages_ms, RX_TRYON_N_STAGES * sizeof(double));
+		c->vertices = rx_map_scene_mesh(ms)->n_vertices;
+	}
+	rx_tryon_free(&t);
+	rx_map_scene_destroy(ms);
+	return st;
+}
+
+static enum rx_status run_catalogue(void *arg)
+{
+	struct pipe_case *c = arg;
+	enum rx_status st = RX_OK;
+
+	for (size_t k = 0; k < c->n_garments && st == RX_OK; k++) {
+		struct rx_tryon t = {0};
+		st = rx_tryon_garment(c->ctx, c->ms, c->scene, &c->garments[k], RX_MAP_GEODESIC,
+		                      &c->opts, c->rd, NULL, &t);
+		rx_tryon_free(&t);
+	}
+	return st;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+	return x < y ? -1 : x > y;
+}
+
+/* Median of stage j over the timed calls (the last runs of calls). */
+static double stage_median(const struct pipe_case *c, int runs, int j)
+{
+	double v[MAX_RECORDED];
+	size_t n = 0;
+
+	for (size_t i = c->calls > (size_t)runs ? c->calls - (size_t)runs : 0; i < c->calls; i++)
+		v[n++] = c->stages[i][j];
+	if (!n)
+		return 0;
+	qsort(v, n, sizeof(double), cmp_double);
+	return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+static double peak_rss_mb(void)
+{
+	struct rusage ru;
+	return getrusage(RUSAGE_SELF, &ru) == 0 ? (double)ru.ru_maxrss / 1024.0 : 0; /* KiB */
+}
+
+struct pipe_impl {
+	const char *name;
+	enum rx_impl compute, render;
+};
+
+/* Both cases on one implementation; a device that does not open skips it. */
+static enum rx_status run_impl(struct rx_bench *b, const struct pipe_impl *im, struct pipe_case *c)
+{
+	struct rx_ctx *ctx = rx_bench_ctx(b);
+	int runs = rx_bench_options(b)->runs > 0 ? rx_bench_options(b)->runs : 5;
+	struct rx_bench_result r;
+	enum rx_status st;
+	double t0;
+
+	c->opts.impl = im->compute;
+	c->calls = 0;
+	st = rx_render_create(ctx, im->render, &c->rd);
+	if (st == RX_OK && im->compute == RX_IMPL_OPENCL) {
+		struct rx_tps *tps = NULL; /* the device opens here, not in the first run */
+		st = rx_tps_create(ctx, RX_IMPL_OPENCL, &tps);
+		rx_tps_destroy(tps);
+	}
+	if (st == RX_ERR_NO_DEVICE || st == RX_ERR_OPENCL || st == RX_ERR_VULKAN) {
+		fprintf(stderr, "retex bench pipeline: %s skipped: %s\n", im->name,
+		        rx_ctx_errmsg(ctx));
+		rx_ctx_clear_error(ctx);
+		st = RX_OK;
+		goto out;
+	}
+	if (st != RX_OK)
+		goto out;
+
+	memset(&r, 0, sizeof(r));
+	snprintf(r.case_name, sizeof(r.case_name), "frame");
+	snprintf(r.impl, sizeof(r.impl), "%s", im->name);
+	if ((st = rx_bench_time(b, run_frame, c, &r)) != RX_OK)
+		goto out;
+	for (int j = 0; j < N_FRAME_STG; j++)
+		rx_bench_metric(&r, frame_stage_names[j], stage_median(c, runs, j));
+	rx_bench_metric(&r, "vertices", (double)c->vertices);
+	rx_bench_metric(&r, "peak_rss_mb", peak_rss_mb());
+	rx_bench_metric(&r, "setup_peak_rss_mb", c->setup_rss_mb);
+	if ((st = rx_bench_add(b, &r)) != RX_OK)
+		goto out;
+
+	memset(&r, 0, sizeof(r));
+	snprintf(r.case_name, sizeof(r.case_name), "catalogue%d", N_CATALOGUE);
+	snprintf(r.impl, sizeof(r.impl), "%s", im->name);
+	t0 = rx_now_ms();
+	if ((st = rx_map_scene_create(ctx, c->scene, &c->opts, &c->ms)) != RX_OK)
+		goto out;
+	rx_bench_metric(&r, "scene_ms", rx_now_ms() - t0);
+	if ((st = rx_bench_time(b, run_catalogue, c, &r)) != RX_OK)
+		goto out;
+	rx_bench_metric(&r, "garments", (double)c->n_garments);
+	rx_bench_metric(&r, "garments_per_s", (double)c->n_garments / (r.median_ms / 1000.0));
+	rx_bench_metric(&r, "peak_rss_mb", peak_rss_mb());
+	rx_bench_metric(&r, "setup_peak_rss_mb", c->setup_rss_mb);
+	st = rx_bench_add(b, &r);
+out:
+	rx_map_scene_destroy(c->ms);
+	c->ms = NULL;
+	rx_render_destroy(c->rd);
+	c->rd = NULL;
+	return st;
+}
+
+enum rx_status rx_bench_pipeline(struct rx_bench *b)
+{
+	static const struct pipe_impl impls[] = {
+	        {"cpu", RX_IMPL_CPU, RX_IMPL_CPU},
+	        {"cpu+vulkan", RX_IMPL_CPU, RX_IMPL_VULKAN},
+	        {"opencl+vulkan", RX_IMPL_OPENCL, RX_IMPL_VULKAN},
+	};
+	struct rx_ctx *ctx = rx_bench_ctx(b);
+	struct rx_synth_params p;
+	struct rx_synth_out so;
+	struct rx_garment *garments = NULL;
+	struct pipe_case c;
+	enum rx_status st;
+
+	memset(&so, 0, sizeof(so));
+	memset(&c, 0, sizeof(c));
+	garments = calloc(N_CATALOGUE, sizeof(*garments));
+	c.stages = calloc(MAX_RECORDED, sizeof(*c.stages));
+	if (!garments || !c.stages) {
+		st = rx_error(ctx, RX_ERR_NOMEM, "bench pipeline: out of memory");
+		goto done;
+	}
+	/* The catalogue: flat garments of other seeds, the rest of each
+	 * generated scene dropped at once. Garment 0 is the scene's own. */
+	rx_synth_defaults(&p, RX_GARMENT_TSHIRT, 1);
+	if ((st = rx_synth_generate(ctx, &p, &so)) != RX_OK)
+		goto done;
+	garments[0] = so.garment;
+	memset(&so.garment, 0, sizeof(so.garment));
+	for (int k = 1; k < N_CATALOGUE && st == RX_OK; k++) {
+		struct rx_synth_out g;
+		rx_synth_defaults(&p, RX_GARMENT_TSHIRT, (uint64_t)(100 + k));
+		if ((st = rx_synth_generate(ctx, &p, &g)) != RX_OK)
+			break;
+		garments[k] = g.garment;
+		memset(&g.garment, 0, sizeof(g.garment));
+		rx_synth_free(&g);
+	}
+	c.ctx = ctx;
+	c.scene = &so.scene;
+	c.garments = garments;
+	c.n_garments = N_CATALOGUE;
+	rx_map_defaults(&c.opts);
+	c.opts.use_given_mask = 1;
+	c.setup_rss_mb = peak_rss_mb();
+	for (size_t i = 0; i < sizeof(impls) / sizeof(impls[0]) && st == RX_OK; i++)
+		st = run_impl(b, &impls[i], &c);
+done:
+	for (int k = 0; garments && k < N_CATALOGUE; k++)
+		rx_garment_free(&garments[k]);
+	free(garments);
+	free(c.stages);
+	rx_synth_free(&so);
+	return st;
+}
