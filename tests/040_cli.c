@@ -122,6 +122,14 @@ int main(void)
 	}
 	free(out);
 	RXT_CHECK(run("bench nosuch") == 2, "unknown bench");
+	RXT_CHECK(run("bench --help") == 0, "bench help");
+	out = slurp("out", NULL);
+	RXT_CHECK(out && strstr(out, "pipeline"), "bench help lists pipeline");
+	free(out);
+	RXT_CHECK(run("--help") == 0, "help");
+	out = slurp("out", NULL);
+	RXT_CHECK(out && strstr(out, "\n  eval "), "help lists eval");
+	free(out);
 
 	/* retex map on a written scene: the two files, whole; usage errors. */
 	snprintf(args, sizeof(args),

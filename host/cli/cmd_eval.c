@@ -58,6 +58,7 @@ void rx_usage_eval(void)
 	       "the table\n"
 	       "  --chart FILE           the chart's PNG (" DEFAULT_CHART ")\n"
 	       "  --device cpu|opencl    geodesic fields and spline (cpu)\n"
+	       "  --lambda X             spline regulariser, relative (1; docs/tps.md)\n"
 	       "  --segment              GrabCut masks instead of the bundles' given masks\n"
 	       "\n"
 	       "exit codes: 0 done (even with failed scenes: they are in the table), 1 no method\n"
@@ -205,6 +206,10 @@ static int parse(struct rx_ctx *ctx, int argc, char **argv, struct eval_opts *o)
 			o->sets[o->n_sets++] = v;
 		} else if (!strcmp(a, "--chart")) {
 			o->chart = v;
+		} else if (!strcmp(a, "--lambda")) {
+			if (rx_cli_parse_double(v, &o->map.lambda_rel))
+				return rx_cli_usage_error("eval",
+				                          "--lambda takes a number, not '%s'", v);
 		} else if (!strcmp(a, "--device") && !strcmp(v, "cpu")) {
 			o->map.impl = RX_IMPL_CPU;
 		} else if (!strcmp(a, "--device") && !strcmp(v, "opencl")) {
