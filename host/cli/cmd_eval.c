@@ -379,7 +379,8 @@ static void eval_case(struct rx_ctx *ctx, const struct eval_opts *o, struct eval
 		if (sm == RX_OK) {
 			double inside = rx_eval_inside(&r.mapping, rx_map_garment_mask(mg));
 			cJSON *ps = cJSON_CreateObject();
-			rx_eval_row_add(row, &lm, rx_eval_visible(c->g, c->t), dense, nd, inside);
+			rx_eval_row_add(row, &lm, c->g->n_landmarks, rx_eval_visible(c->g, c->t),
+			                dense, nd, inside);
 			if (ps) {
 				cJSON_AddStringToObject(ps, "scene", c->label);
 				cJSON_AddStringToObject(ps, "garment_type", row->garment_type);

@@ -92,10 +92,10 @@ enum rx_status rx_cv_draw_mask_edge(struct rx_ctx *ctx, struct rx_image *img,
                                     const struct rx_image *mask, int thickness,
                                     const uint8_t *value);
 
-/* Text in OpenCV's Hershey simplex font: the baseline's left end at org
- * (pixels), glyphs scale × 22 pixels tall, strokes thickness wide. ASCII
- * only. rx_cv_text_size gives the box the same
- * text takes: *w wide, *h above the baseline (descenders not counted). */
+/* Text in OpenCV's Hershey simplex font (ASCII), anti-aliased: the baseline's
+ * left end at org (pixels), glyphs about scale × 22 pixels tall, strokes
+ * thickness wide. rx_cv_text_size gives the box the same text takes: *w wide,
+ * *h above the baseline (descenders not counted). */
 enum rx_status rx_cv_text(struct rx_ctx *ctx, struct rx_image *img, const char *text,
                           const double org[2], double scale, int thickness, const uint8_t *value);
 void rx_cv_text_size(const char *text, double scale, int thickness, int *w, int *h);

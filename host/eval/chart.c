@@ -8,7 +8,7 @@
 
 #define PLOT_L 64 /* plot area inside a panel, pixels */
 #define PLOT_R (RX_EVAL_CHART_WIDTH - 20)
-#define PLOT_T 56
+#define PLOT_T 70
 #define PLOT_B (RX_EVAL_CHART_PANEL_H - 52)
 
 static const uint8_t black[3] = {0, 0, 0}, grid[3] = {220, 220, 220}, white[3] = {255, 255, 255};
@@ -103,7 +103,10 @@ static enum rx_status panel(struct rx_ctx *ctx, struct rx_image *img, int y_off,
 				continue;
 			v = rx_eval_row_landmark(&rows[i], k);
 			x0 = PLOT_L + gw * ((double)k + 0.1) + bw * (double)m++;
-			if (isfinite(v) && v > 0)
+			if (!isfinite(v)) /* measured in no scene */
+				st = text(ctx, img, "-", x0 + bw / 2 - 4, y_off + PLOT_B - 4, 0.45,
+				          0);
+			else if (v > 0)
 				st = rect(ctx, img, x0,
 				          y_off + PLOT_B - (PLOT_B - PLOT_T) * v / top, x0 + bw - 1,
 				          y_off + PLOT_B, method_colour(rows[i].method));
@@ -112,15 +115,15 @@ static enum rx_status panel(struct rx_ctx *ctx, struct rx_image *img, int y_off,
 	if (st == RX_OK)
 		st = text(ctx, img, "landmark", (PLOT_L + PLOT_R) / 2.0 - 30, y_off + PLOT_B + 42,
 		          0.5, 0);
-	/* legend, top right, right to left */
+	/* legend, right, under the title, right to left */
 	for (size_t i = n, x = PLOT_R; i-- > 0 && st == RX_OK;) {
 		int w, h;
 		if (strcmp(rows[i].garment_type, type) || !drawn(&rows[i]))
 			continue;
 		rx_cv_text_size(rows[i].method, 0.5, 1, &w, &h);
 		x -= (size_t)w;
-		if ((st = text(ctx, img, rows[i].method, (double)x, y_off + 28, 0.5, 0)) == RX_OK)
-			st = rect(ctx, img, (double)x - 18, y_off + 16, (double)x - 6, y_off + 28,
+		if ((st = text(ctx, img, rows[i].method, (double)x, y_off + 52, 0.5, 0)) == RX_OK)
+			st = rect(ctx, img, (double)x - 18, y_off + 40, (double)x - 6, y_off + 52,
 			          method_colour(rows[i].method));
 		x -= 36;
 	}

@@ -11,9 +11,13 @@ void rx_eval_row_init(struct rx_eval_row *r, const char *garment_type, const cha
 	snprintf(r->method, sizeof(r->method), "%s", method);
 }
 
-void rx_eval_row_add(struct rx_eval_row *r, const struct rx_eval_landmarks *lm, size_t visible,
-                     double dense_mean, size_t dense_n, double inside)
+void rx_eval_row_add(struct rx_eval_row *r, const struct rx_eval_landmarks *lm, size_t n_landmarks,
+                     size_t visible, double dense_mean, size_t dense_n, double inside)
 {
+	if (n_landmarks > RX_EVAL_CHART_LANDMARKS)
+		n_landmarks = RX_EVAL_CHART_LANDMARKS;
+	if (n_landmarks > r->n_landmarks)
+		r->n_landmarks = n_landmarks;
 	r->scenes++;
 	r->lm_visible += visible;
 	r->dense_sum += dense_mean * (double)dense_n;
@@ -29,8 +33,6 @@ void rx_eval_row_add(struct rx_eval_row *r, const struct rx_eval_landmarks *lm, 
 		if (i < RX_EVAL_CHART_LANDMARKS) {
 			r->lm_err_sum[i] += e;
 			r->lm_err_n[i]++;
-			if (i + 1 > r->n_landmarks)
-				r->n_landmarks = i + 1;
 		}
 	}
 }

@@ -28,17 +28,18 @@ struct rx_eval_row {
 	double dense_sum;   /* per-pixel errors summed (photo px) */
 	size_t dense_n;     /* pixels both the mapping and the truth cover */
 	double inside_sum;  /* per-scene shares of mapped pixels inside the flat mask */
-	size_t n_landmarks; /* landmark slots seen (highest index + 1, capped) */
+	size_t n_landmarks; /* the most landmarks a garment had (capped) */
 	double lm_err_sum[RX_EVAL_CHART_LANDMARKS];
 	size_t lm_err_n[RX_EVAL_CHART_LANDMARKS];
 	char unavailable[256]; /* non-empty: the method could not run at all, and why */
 };
 
 void rx_eval_row_init(struct rx_eval_row *r, const char *garment_type, const char *method);
-/* Adds one scene's measurement: landmarks (lm), visible of them in the
- * truth, the dense mean over dense_n pixels, the inside share. */
-void rx_eval_row_add(struct rx_eval_row *r, const struct rx_eval_landmarks *lm, size_t visible,
-                     double dense_mean, size_t dense_n, double inside);
+/* Adds one scene's measurement: landmarks (lm) of a garment with
+ * n_landmarks of them, visible of them in the truth, the dense mean over
+ * dense_n pixels, the inside share. */
+void rx_eval_row_add(struct rx_eval_row *r, const struct rx_eval_landmarks *lm, size_t n_landmarks,
+                     size_t visible, double dense_mean, size_t dense_n, double inside);
 
 /* Pooled means; NAN where nothing was measured. */
 double rx_eval_row_landmark_mean(const struct rx_eval_row *r);      /* px, over all landmarks */
