@@ -15,7 +15,6 @@
 #include "cli/cli.h"
 #include "core/fs.h"
 #include "eval/table.h"
-#include "io/imageio.h"
 #include "synth/synth.h"
 #include "tps/map.h"
 
@@ -402,27 +401,6 @@ static void eval_case(struct rx_ctx *ctx, const struct eval_opts *o, struct eval
 	rx_ctx_clear_error(ctx);
 }
 
-static enum rx_status write_chart(struct rx_ctx *ctx, const char *path,
-                                  const struct rx_eval_row *rows, size_t n)
-{
-	struct rx_image img = {0};
-	char dir[4096];
-	char *slash;
-	enum rx_status st;
-
-	snprintf(dir, sizeof(dir), "%s", path);
-	slash = strrchr(dir, '/');
-	if (slash && slash != dir) {
-		*slash = 0;
-		if ((st = rx_fs_mkdir_p(ctx, dir)) != RX_OK)
-			return st;
-	}
-	if ((st = rx_eval_chart(ctx, rows, n, &img)) == RX_OK)
-		st = rx_png_write(ctx, path, &img); /* atomic: rx_fs_write */
-	rx_image_free(&img);
-	return st;
-}
-
 static int finish(struct rx_ctx *ctx, const struct eval_opts *o, struct eval_state *e)
 {
 	size_t measured = 0;
@@ -439,7 +417,7 @@ static int finish(struct rx_ctx *ctx, const struct eval_opts *o, struct eval_sta
 		return rx_cli_fail(ctx, rx_error(ctx, RX_ERR_INTERNAL,
 		                                 "eval: no method gave a result on any scene "
 		                                 "(see the warnings above)"));
-	if ((st = write_chart(ctx, o->chart, e->rows, e->n_rows)) != RX_OK)
+	if ((st = rx_eval_chart_write(ctx, o->chart, e->rows, e->n_rows)) != RX_OK)
 		return rx_cli_fail(ctx, st);
 	if (o->json) {
 		cJSON *root = rx_eval_table_json(e->rows, e->n_rows);

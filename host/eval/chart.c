@@ -4,7 +4,9 @@
 #include <string.h>
 
 #include "core/cvwrap.h"
+#include "core/fs.h"
 #include "eval/table.h"
+#include "io/imageio.h"
 
 #define PLOT_L 64 /* plot area inside a panel, pixels */
 #define PLOT_R (RX_EVAL_CHART_WIDTH - 20)
@@ -155,5 +157,27 @@ enum rx_status rx_eval_chart(struct rx_ctx *ctx, const struct rx_eval_row *rows,
 		st = panel(ctx, out, RX_EVAL_CHART_PANEL_H * (int)t, rows, n, types[t]);
 	if (st != RX_OK)
 		rx_image_free(out);
+	return st;
+}
+
+enum rx_status rx_eval_chart_write(struct rx_ctx *ctx, const char *path,
+                                   const struct rx_eval_row *rows, size_t n)
+{
+	struct rx_image img = {0};
+	char dir[4096], *slash;
+	enum rx_status st;
+
+	if (strlen(path) >= sizeof(dir))
+		return rx_error(ctx, RX_ERR_LIMIT, "eval chart: path too long: %s", path);
+	snprintf(dir, sizeof(dir), "%s", path);
+	slash = strrchr(dir, '/');
+	if (slash && slash != dir) {
+		*slash = 0;
+		if ((st = rx_fs_mkdir_p(ctx, dir)) != RX_OK)
+			return st;
+	}
+	if ((st = rx_eval_chart(ctx, rows, n, &img)) == RX_OK)
+		st = rx_png_write(ctx, path, &img); /* atomic: rx_fs_write */
+	rx_image_free(&img);
 	return st;
 }

@@ -67,5 +67,9 @@ cJSON *rx_eval_table_json(const struct rx_eval_row *rows, size_t n);
  * allocated (rx_image_free). */
 enum rx_status rx_eval_chart(struct rx_ctx *ctx, const struct rx_eval_row *rows, size_t n,
                              struct rx_image *out);
+/* The chart as a PNG at path, written atomically (rx_fs_write); the folder
+ * it is in is made if missing. */
+enum rx_status rx_eval_chart_write(struct rx_ctx *ctx, const char *path,
+                                   const struct rx_eval_row *rows, size_t n);
 
 #endif
