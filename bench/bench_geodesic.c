@@ -1,8 +1,8 @@
 /* retex bench geodesic: accuracy on the analytic shapes (mean relative error
  * against the exact geodesic, beyond 4 edge lengths of the source), the 120
  * contour sources of a synth tshirt scene (CPU fast marching one source after
- * another, the sources split over the online CPUs, and the batched OpenCL
- * solver), and one source on a 631K-vertex torus. */
+ * another, the sources split over the online CPUs; the batched CPU sweeping
+ * solver; the batched OpenCL solver), and one source on a 631K-vertex torus. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -12,6 +12,9 @@
 #include "geodesic/geodesic.h"
 #include "geodesic/shapes.h"
 #include "synth/synth.h"
+
+/* cpu-fmm (the reference), cpu-sweep (the batched CPU solver), opencl. */
+enum { N_IMPLS = 3 };
 
 struct geo_case {
 	struct rx_geodesic *g;
@@ -32,7 +35,7 @@ static enum rx_status run_fields(void *arg)
 static enum rx_status time_impls(struct rx_bench *b, struct rx_geodesic **impls, const char *name,
                                  const struct rx_mesh *m, const uint32_t *src, size_t n, int shape)
 {
-	static const char *impl_names[2] = {"cpu-fmm", "opencl"};
+	static const char *impl_names[N_IMPLS] = {"cpu-fmm", "cpu-sweep", "opencl"};
 	struct rx_ctx *ctx = rx_bench_ctx(b);
 	double edge = shape >= 0 ? rx_mesh_mean_edge(m) : 0;
 	float *dist = rx_alloc_array((size_t)m->n_vertices * n, sizeof(*dist));
@@ -40,7 +43,7 @@ static enum rx_status time_impls(struct rx_bench *b, struct rx_geodesic **impls,
 
 	if (!dist)
 		return rx_error(ctx, RX_ERR_NOMEM, "bench geodesic: out of memory");
-	for (int k = 0; k < 2 && st == RX_OK; k++) {
+	for (int k = 0; k < N_IMPLS && st == RX_OK; k++) {
 		struct geo_case c = {impls[k], m, src, n, dist};
 		struct rx_bench_result r;
 		if (!impls[k])
@@ -55,7 +58,7 @@ static enum rx_status time_impls(struct rx_bench *b, struct rx_geodesic **impls,
 		rx_bench_metric(&r, "sources", (double)n);
 		rx_bench_metric(&r, "vertex_updates_per_s",
 		                (double)m->n_vertices * (double)n / (r.median_ms * 1e-3));
-		if (k == 1)
+		if (k > 0)
 			rx_bench_metric(&r, "sweeps", rx_geodesic_iterations(impls[k]));
 		if (shape >= 0) {
 			const float *q = m->xyz + 3 * (size_t)src[0];
@@ -185,7 +188,7 @@ static enum rx_status torus(struct rx_ctx *ctx, uint32_t nu, uint32_t nv, struct
 enum rx_status rx_bench_geodesic(struct rx_bench *b)
 {
 	struct rx_ctx *ctx = rx_bench_ctx(b);
-	struct rx_geodesic *impls[2] = {NULL, NULL};
+	struct rx_geodesic *impls[N_IMPLS] = {NULL, NULL, NULL};
 	struct rx_synth_params sp;
 	struct rx_synth_out so;
 	struct rx_mesh m = {0};
@@ -195,9 +198,11 @@ enum rx_status rx_bench_geodesic(struct rx_bench *b)
 	memset(&so, 0, sizeof(so));
 	if ((st = rx_geodesic_create(ctx, RX_IMPL_CPU, &impls[0])) != RX_OK)
 		return st;
-	if ((st = rx_geodesic_create(ctx, RX_IMPL_OPENCL, &impls[1])) != RX_OK) {
+	if ((st = rx_geodesic_create_named(ctx, "cpu-sweep", &impls[1])) != RX_OK)
+		goto done;
+	if ((st = rx_geodesic_create(ctx, RX_IMPL_OPENCL, &impls[2])) != RX_OK) {
 		fprintf(stderr, "bench geodesic: no opencl: %s\n", rx_ctx_errmsg(ctx));
-		impls[1] = NULL;
+		impls[2] = NULL;
 	}
 	for (int s = 0; s < 3; s++) {
 		static const enum rx_geodesic_shape order[3] = {RX_SHAPE_SPHERE_CAP,
@@ -239,7 +244,7 @@ enum rx_status rx_bench_geodesic(struct rx_bench *b)
 done:
 	rx_mesh_free(&m);
 	rx_synth_free(&so);
-	rx_geodesic_destroy(impls[0]);
-	rx_geodesic_destroy(impls[1]);
+	for (int k = 0; k < N_IMPLS; k++)
+		rx_geodesic_destroy(impls[k]);
 	return st;
 }

@@ -1,7 +1,7 @@
 /* Geodesic fields on every implementation against the CPU reference: the
- * batched OpenCL solver on the analytic shapes' depth meshes (mean relative
- * difference <= 0.1%, the same bits when run twice, the iteration cap
- * reported), and degenerate meshes on every implementation. */
+ * batched CPU sweep and the batched OpenCL solver on the analytic shapes' depth meshes (mean
+ * relative difference <= 0.1%, the same bits when run twice, the iteration cap reported), and
+ * degenerate meshes on every implementation. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -10,7 +10,8 @@
 #include "geodesic/shapes.h"
 #include "rxtest.h"
 
-#define N_SOURCES 16
+/* More than one chunk of the CPU sweep (16 lanes), the second one partial. */
+#define N_SOURCES 20
 
 static enum rx_status shape_mesh(struct rx_ctx *ctx, enum rx_geodesic_shape s, struct rx_mesh *m)
 {
@@ -89,11 +90,11 @@ static void compare_shapes(struct rx_ctx *ctx, struct rx_geodesic *cpu, struct r
 		          "%s: two runs differ", name);
 		if (s == RX_SHAPE_PLANE) {
 			enum rx_status st;
-			RXT_OK(ctx, rx_geodesic_set_tolerance(dev, 1e-5, 5));
+			RXT_OK(ctx, rx_geodesic_set_tolerance(dev, 1e-5, 2));
 			st = rx_geodesic_fields(dev, &m, src, N_SOURCES, again);
 			RXT_CHECK(st == RX_ERR_NOT_CONVERGED &&
 			                  strstr(rx_ctx_errmsg(ctx), "sweeps"),
-			          "cap of 5 sweeps: %s: %s", rx_status_str(st), rx_ctx_errmsg(ctx));
+			          "cap of 2 sweeps: %s: %s", rx_status_str(st), rx_ctx_errmsg(ctx));
 			RXT_OK(ctx, rx_geodesic_set_tolerance(dev, 1e-5, 0));
 		}
 		free(ref);
@@ -175,7 +176,7 @@ static void degenerate(struct rx_ctx *ctx, struct rx_geodesic *g)
 int main(void)
 {
 	struct rx_ctx *ctx = NULL;
-	struct rx_geodesic *cpu = NULL, *dev = NULL;
+	struct rx_geodesic *cpu = NULL, *dev = NULL, *sweep = NULL;
 	enum rx_status st;
 
 	RXT_REQUIRE(rx_ctx_create(&ctx) == RX_OK, "context");
@@ -183,6 +184,15 @@ int main(void)
 	RXT_CHECK(rx_geodesic_create(ctx, RX_IMPL_VULKAN, &dev) == RX_ERR_UNSUPPORTED,
 	          "no vulkan geodesic");
 	degenerate(ctx, cpu);
+	RXT_REQUIRE(rx_geodesic_create_named(ctx, "cpu-sweep", &dev) == RX_OK, "cpu-sweep: %s",
+	            rx_ctx_errmsg(ctx));
+	RXT_CHECK(!strcmp(rx_geodesic_name(dev), "cpu-sweep"), "name");
+	RXT_CHECK(rx_geodesic_create_named(ctx, "gpu", &sweep) == RX_ERR_UNSUPPORTED && !sweep,
+	          "unknown name");
+	degenerate(ctx, dev);
+	compare_shapes(ctx, cpu, dev);
+	rx_geodesic_destroy(dev);
+	dev = NULL;
 	st = rx_geodesic_create(ctx, RX_IMPL_OPENCL, &dev);
 	if (st == RX_ERR_NO_DEVICE) {
 		fprintf(stderr, "SKIP opencl: %s\n", rx_ctx_errmsg(ctx));

@@ -121,32 +121,52 @@ static void cpu_fini(struct rx_geodesic *g)
 
 static const struct rx_geodesic_ops cpu_ops = {"cpu", cpu_init, cpu_fields, cpu_fini};
 
-enum rx_status rx_geodesic_create(struct rx_ctx *ctx, enum rx_impl impl, struct rx_geodesic **out)
+static enum rx_status create_ops(struct rx_ctx *ctx, const struct rx_geodesic_ops *ops,
+                                 struct rx_geodesic **out)
 {
 	struct rx_geodesic *g;
 	enum rx_status st;
 
-	if (!ctx || !out)
-		return rx_error(ctx, RX_ERR_INVALID_ARG, "rx_geodesic_create: NULL argument");
-	*out = NULL;
 	if (!(g = calloc(1, sizeof(*g))))
 		return rx_error(ctx, RX_ERR_NOMEM, "geodesic: out of memory");
 	g->ctx = ctx;
 	g->rel_tol = 1e-5;
-	switch (impl) {
-	case RX_IMPL_CPU: g->ops = &cpu_ops; break;
-	case RX_IMPL_OPENCL: g->ops = &rx_geodesic_cl_ops; break;
-	default:
-		free(g);
-		return rx_error(ctx, RX_ERR_UNSUPPORTED, "geodesic: no %s implementation",
-		                rx_impl_name(impl));
-	}
+	g->ops = ops;
 	if ((st = g->ops->init(g)) != RX_OK) {
 		rx_geodesic_destroy(g);
 		return st;
 	}
 	*out = g;
 	return RX_OK;
+}
+
+enum rx_status rx_geodesic_create(struct rx_ctx *ctx, enum rx_impl impl, struct rx_geodesic **out)
+{
+	if (!ctx || !out)
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "rx_geodesic_create: NULL argument");
+	*out = NULL;
+	switch (impl) {
+	case RX_IMPL_CPU: return create_ops(ctx, &cpu_ops, out);
+	case RX_IMPL_OPENCL: return create_ops(ctx, &rx_geodesic_cl_ops, out);
+	default:
+		return rx_error(ctx, RX_ERR_UNSUPPORTED, "geodesic: no %s implementation",
+		                rx_impl_name(impl));
+	}
+}
+
+enum rx_status rx_geodesic_create_named(struct rx_ctx *ctx, const char *name,
+                                        struct rx_geodesic **out)
+{
+	static const struct rx_geodesic_ops *const all[] = {&cpu_ops, &rx_geodesic_sweep_ops,
+	                                                    &rx_geodesic_cl_ops};
+
+	if (!ctx || !out || !name)
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "rx_geodesic_create_named: NULL argument");
+	*out = NULL;
+	for (size_t k = 0; k < sizeof(all) / sizeof(all[0]); k++)
+		if (!strcmp(all[k]->name, name))
+			return create_ops(ctx, all[k], out);
+	return rx_error(ctx, RX_ERR_UNSUPPORTED, "geodesic: no implementation \"%s\"", name);
 }
 
 void rx_geodesic_destroy(struct rx_geodesic *g)

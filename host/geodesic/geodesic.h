@@ -18,6 +18,13 @@
  *    kernels/geodesic.cl) run until no value changes by more than a relative
  *    tolerance; hitting the iteration cap is RX_ERR_NOT_CONVERGED. Two runs
  *    give the same bits (updates read only the previous sweep's values).
+ *  - "cpu-sweep" (rx_geodesic_create_named): the batched CPU solver. The same
+ *    local update in float, as Gauss–Seidel sweeps over all vertices in four
+ *    alternating orders, 16 sources at a time as the lanes of a vector, chunks
+ *    of sources over the online CPUs; same tolerance, cap and error as
+ *    "opencl", and the same bits whatever the thread count. Built for
+ *    batches (a single source costs as much as 16); fast marching stays the
+ *    reference every backend is tested against.
  *
  * Both start from a ball around the source: the vertices within
  * RX_GEODESIC_INIT_RINGS edge steps get their straight-line distance to the
@@ -50,8 +57,12 @@ struct rx_geodesic; /* opaque: a solver with its device state */
 /* *out owned by the caller (rx_geodesic_destroy, before the context). A
  * missing device is RX_ERR_NO_DEVICE. */
 enum rx_status rx_geodesic_create(struct rx_ctx *ctx, enum rx_impl impl, struct rx_geodesic **out);
+/* By name: "cpu" (fast marching), "cpu-sweep", "opencl"; another name is
+ * RX_ERR_UNSUPPORTED. */
+enum rx_status rx_geodesic_create_named(struct rx_ctx *ctx, const char *name,
+                                        struct rx_geodesic **out);
 void rx_geodesic_destroy(struct rx_geodesic *g);           /* NULL is fine */
-const char *rx_geodesic_name(const struct rx_geodesic *g); /* "cpu", "opencl" */
+const char *rx_geodesic_name(const struct rx_geodesic *g); /* as created */
 
 /* Iterative implementations: stop when no value changes by more than rel_tol
  * times itself in a sweep (default 1e-5: about 0.003% from the CPU's fields;

@@ -65,5 +65,6 @@ struct rx_geodesic {
 };
 
 extern const struct rx_geodesic_ops rx_geodesic_cl_ops;
+extern const struct rx_geodesic_ops rx_geodesic_sweep_ops;
 
 #endif

@@ -1,0 +1,385 @@
+/* The CPU batched solver ("cpu-sweep"): Gauss–Seidel sweeps of the fast
+ * marching triangle update over all vertices in four alternating orders (fast
+ * sweeping), SW_LANES sources at a time as the lanes of one vector, until no
+ * value drops by more than rel_tol times itself. It reaches the fixed point
+ * fast marching computes (the same local update, in float like the OpenCL
+ * solver's), and its cost per vertex is vector arithmetic over contiguous
+ * lanes instead of a heap. */
+#pragma GCC optimize("O3", "no-math-errno", "no-trapping-math")
+#include <math.h>
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "geodesic/geodesic_impl.h"
+
+/* One chunk of sources: 16 floats, a 64-byte line a vertex; a chunk's field
+ * (15K vertices: 0.9 MB) stays in the L2 cache while it is swept. */
+#define SW_LANES 16
+
+/* One corner of a triangle around vertex C, the other corners A and B, in the
+ * form the update needs (rx_geo_update's quadratic times det, floats). */
+struct sw_entry {
+	uint32_t a, b;       /* internal vertex ids */
+	float l1, l2;        /* |A − C|, |B − C| */
+	float g11, g12, g22; /* Gram matrix of A − C, B − C */
+	float det, p, q;     /* g11 g22 − g12², g22 − g12, g11 − g12 */
+	float qa, inv_qa;    /* g11 + g22 − 2 g12 and its inverse; NaN: edges only */
+};
+
+/* A sweep order: vertices vert[0..n) (internal ids) with their entries
+ * ent[off[i]..off[i+1]) stored in that order, so a sweep streams them. */
+struct sw_order {
+	uint32_t *vert, *off;
+	struct sw_entry *ent;
+};
+
+/* Internal ids rank the vertices by s1 = x + y over the mesh's two widest
+ * coordinate axes; the second order sorts by s2 = x − y. Forward and
+ * backward over both: the four quadrants of front directions. */
+struct sw_mesh {
+	uint32_t nv;
+	uint32_t *orig; /* internal id → mesh vertex */
+	uint32_t *rank; /* mesh vertex → internal id */
+	struct sw_order ord[2];
+};
+
+struct sw_key {
+	double s;
+	uint32_t i;
+};
+
+static int by_key(const void *x, const void *y)
+{
+	const struct sw_key *p = x, *q = y;
+	if (p->s != q->s)
+		return p->s < q->s ? -1 : 1;
+	return p->i < q->i ? -1 : p->i > q->i;
+}
+
+static void sw_mesh_free(struct sw_mesh *s)
+{
+	free(s->orig);
+	free(s->rank);
+	for (int k = 0; k < 2; k++) {
+		free(s->ord[k].vert);
+		free(s->ord[k].off);
+		free(s->ord[k].ent);
+	}
+	memset(s, 0, sizeof(*s));
+}
+
+static void sw_entry_make(struct sw_entry *e, const float *C, const float *A, const float *B)
+{
+	double e1[3], e2[3], g11 = 0, g12 = 0, g22 = 0, det, qa;
+
+	for (int k = 0; k < 3; k++) {
+		e1[k] = (double)A[k] - C[k];
+		e2[k] = (double)B[k] - C[k];
+		g11 += e1[k] * e1[k];
+		g12 += e1[k] * e2[k];
+		g22 += e2[k] * e2[k];
+	}
+	det = g11 * g22 - g12 * g12;
+	qa = g11 + g22 - 2 * g12;
+	e->l1 = (float)sqrt(g11);
+	e->l2 = (float)sqrt(g22);
+	e->g11 = (float)g11;
+	e->g12 = (float)g12;
+	e->g22 = (float)g22;
+	e->det = (float)det;
+	e->p = (float)(g22 - g12);
+	e->q = (float)(g11 - g12);
+	e->qa = (float)qa;
+	/* rx_geo_update's degenerate cases take the edge updates only. */
+	e->inv_qa = det > 1e-12 * g11 * g22 && qa > 0 ? (float)(1.0 / qa) : NAN;
+}
+
+static enum rx_status sw_mesh_build(struct rx_ctx *ctx, const struct rx_mesh *m,
+                                    const struct rx_geo_topo *t, struct sw_mesh *s)
+{
+	uint32_t nv = m->n_vertices, ne = t->off[nv];
+	struct sw_key *key = rx_alloc_array((size_t)nv + 1, sizeof(*key));
+	float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+	int ax, ay, narrow = 2;
+
+	memset(s, 0, sizeof(*s));
+	s->nv = nv;
+	s->orig = rx_alloc_array((size_t)nv + 1, sizeof(*s->orig));
+	s->rank = rx_alloc_array((size_t)nv + 1, sizeof(*s->rank));
+	for (int k = 0; k < 2; k++) {
+		s->ord[k].vert = rx_alloc_array((size_t)nv + 1, sizeof(uint32_t));
+		s->ord[k].off = rx_alloc_array((size_t)nv + 1, sizeof(uint32_t));
+		s->ord[k].ent = rx_alloc_array((size_t)ne + 1, sizeof(struct sw_entry));
+		if (!s->ord[k].vert || !s->ord[k].off || !s->ord[k].ent)
+			key = (free(key), NULL);
+	}
+	if (!key || !s->orig || !s->rank) {
+		free(key);
+		sw_mesh_free(s);
+		return rx_error(ctx, RX_ERR_NOMEM, "geodesic sweep: out of memory");
+	}
+	for (uint32_t v = 0; v < nv; v++)
+		for (int k = 0; k < 3; k++) {
+			lo[k] = fminf(lo[k], m->xyz[3 * (size_t)v + k]);
+			hi[k] = fmaxf(hi[k], m->xyz[3 * (size_t)v + k]);
+		}
+	/* The two widest axes: the image plane of a depth mesh. */
+	for (int k = 0; k < 3; k++)
+		if (hi[k] - lo[k] < hi[narrow] - lo[narrow])
+			narrow = k;
+	ax = narrow == 0 ? 1 : 0;
+	ay = narrow == 2 ? 1 : 2;
+	for (int pass = 0; pass < 2; pass++) {
+		struct sw_order *o = &s->ord[pass];
+		for (uint32_t v = 0; v < nv; v++) {
+			const float *p = m->xyz + 3 * (size_t)v;
+			uint32_t i = pass ? s->rank[v] : v;
+			key[v] = (struct sw_key){
+			        pass ? (double)p[ax] - p[ay] : (double)p[ax] + p[ay], i};
+		}
+		qsort(key, nv, sizeof(*key), by_key);
+		for (uint32_t i = 0; i < nv; i++) {
+			o->vert[i] = pass ? key[i].i : i;
+			if (!pass) {
+				s->orig[i] = key[i].i;
+				s->rank[key[i].i] = i;
+			}
+		}
+		o->off[0] = 0;
+		for (uint32_t i = 0; i < nv; i++) {
+			uint32_t v = s->orig[o->vert[i]], n = 0;
+			const float *C = m->xyz + 3 * (size_t)v;
+			for (uint32_t e = t->off[v]; e < t->off[v + 1]; e++, n++) {
+				uint32_t a = t->opp[2 * e], b = t->opp[2 * e + 1];
+				struct sw_entry *x = &o->ent[o->off[i] + n];
+				sw_entry_make(x, C, m->xyz + 3 * (size_t)a, m->xyz + 3 * (size_t)b);
+				x->a = s->rank[a];
+				x->b = s->rank[b];
+			}
+			o->off[i + 1] = o->off[i] + n;
+		}
+	}
+	free(key);
+	return RX_OK;
+}
+
+/* The lanes as one GCC vector: 16 floats, or their comparison masks. */
+typedef float vf __attribute__((vector_size(4 * SW_LANES)));
+typedef int32_t vi __attribute__((vector_size(4 * SW_LANES)));
+
+/* m ? a : b per lane (a macro: 64-byte vectors by value change the ABI). */
+#define SEL(m, a, b) ((vf)(((vi)(a) & (m)) | ((vi)(b) & ~(m))))
+
+#if defined(__x86_64__) && SW_LANES == 16
+#include <immintrin.h>
+
+#pragma GCC push_options
+#pragma GCC target("avx512f")
+#define SW_PASS    sw_pass_avx512
+#define SW_SQRT(x) (*(x) = (vf)_mm512_sqrt_ps((__m512) * (x)))
+#include "geodesic/geodesic_sweep_pass.h"
+#pragma GCC pop_options
+
+#pragma GCC push_options
+#pragma GCC target("avx2")
+#define SW_PASS sw_pass_avx2
+#define SW_SQRT(x)                                                                                 \
+	do {                                                                                       \
+		float *f_ = (float *)(x);                                                          \
+		_mm256_storeu_ps(f_, _mm256_sqrt_ps(_mm256_loadu_ps(f_)));                         \
+		_mm256_storeu_ps(f_ + 8, _mm256_sqrt_ps(_mm256_loadu_ps(f_ + 8)));                 \
+	} while (0)
+#include "geodesic/geodesic_sweep_pass.h"
+#pragma GCC pop_options
+#endif
+
+#define SW_PASS sw_pass_generic
+#define SW_SQRT(x)                                                                                 \
+	do {                                                                                       \
+		for (int l_ = 0; l_ < SW_LANES; l_++)                                              \
+			(*(x))[l_] = sqrtf((*(x))[l_]);                                            \
+	} while (0)
+#include "geodesic/geodesic_sweep_pass.h"
+
+static uint32_t sw_pass(const struct sw_order *o, uint32_t nv, int backward, vf *restrict uc,
+                        uint8_t *restrict dirty, const uint16_t *restrict fixed, float tol)
+{
+#if defined(__x86_64__) && SW_LANES == 16
+	if (__builtin_cpu_supports("avx512f"))
+		return sw_pass_avx512(o, nv, backward, uc, dirty, fixed, tol);
+	if (__builtin_cpu_supports("avx2"))
+		return sw_pass_avx2(o, nv, backward, uc, dirty, fixed, tol);
+#endif
+	return sw_pass_generic(o, nv, backward, uc, dirty, fixed, tol);
+}
+
+struct sw_shared {
+	const struct rx_mesh *m;
+	const struct rx_geo_topo *t;
+	const struct sw_mesh *s;
+	const uint32_t *sources;
+	size_t n, n_chunks;
+	float *dist;
+	float tol;
+	int max_iter;
+	atomic_size_t next; /* the next chunk to take */
+};
+
+struct sw_worker {
+	struct sw_shared *sh;
+	enum rx_status st;
+	int sweeps;    /* the most any of its chunks needed */
+	size_t failed; /* a chunk that hit the cap */
+	uint32_t left; /* vertices still changing in it */
+};
+
+/* Chunk c: its sources' balls, sweeps until nothing changes, its columns of
+ * the table. The result depends only on the chunk, not on the thread. */
+static int sw_chunk(struct sw_shared *sh, struct rx_geo_fmm *f, size_t c, float *uc, uint8_t *dirty,
+                    uint16_t *fixed, uint32_t *left)
+{
+	const struct sw_mesh *s = sh->s;
+	size_t j0 = c * SW_LANES, nl = sh->n - j0 < SW_LANES ? sh->n - j0 : SW_LANES;
+	uint32_t nv = s->nv, changed = 1;
+	int sweeps = 0;
+
+	for (size_t i = 0; i < (size_t)nv * SW_LANES; i++)
+		uc[i] = INFINITY;
+	memset(dirty, 1, nv);
+	memset(fixed, 0, (size_t)nv * sizeof(*fixed));
+	for (size_t l = 0; l < nl; l++) {
+		uint32_t src = sh->sources[j0 + l];
+		uint32_t nb = rx_geo_ball(f, sh->t, src, RX_GEODESIC_INIT_RINGS);
+		const uint32_t *ball = rx_geo_ball_list(f);
+		const float *q = sh->m->xyz + 3 * (size_t)src;
+		for (uint32_t b = 0; b < nb; b++) {
+			const float *p = sh->m->xyz + 3 * (size_t)ball[b];
+			double dx = (double)p[0] - q[0], dy = (double)p[1] - q[1],
+			       dz = (double)p[2] - q[2];
+			uint32_t k = s->rank[ball[b]];
+			uc[(size_t)k * SW_LANES + l] = (float)sqrt(dx * dx + dy * dy + dz * dz);
+			fixed[k] |= (uint16_t)(1u << l);
+		}
+	}
+	while (changed) {
+		if (sweeps >= sh->max_iter) {
+			*left = changed;
+			return -1;
+		}
+		/* s1 up, s2 up, s1 down, s2 down */
+		changed = sw_pass(&s->ord[sweeps & 1], nv, sweeps >> 1 & 1, (vf *)uc, dirty, fixed,
+		                  sh->tol);
+		sweeps++;
+	}
+	for (uint32_t k = 0; k < nv; k++) {
+		float *row = sh->dist + (size_t)s->orig[k] * sh->n + j0;
+		memcpy(row, uc + (size_t)k * SW_LANES, nl * sizeof(float));
+	}
+	return sweeps;
+}
+
+static void *sw_work(void *arg)
+{
+	struct sw_worker *w = arg;
+	struct sw_shared *sh = w->sh;
+	uint32_t nv = sh->s->nv;
+	struct rx_geo_fmm *f = NULL;
+	/* Aligned for the vector loads; nv + 1 lines, a multiple of 64 bytes. */
+	float *uc = aligned_alloc(64, ((size_t)nv + 1) * SW_LANES * sizeof(*uc));
+	uint8_t *dirty = rx_alloc_array((size_t)nv + 1, 1);
+	uint16_t *fixed = rx_alloc_array((size_t)nv + 1, sizeof(*fixed));
+	size_t c;
+
+	/* No rx_error here: the context is not the thread's; the caller reports. */
+	if (!uc || !dirty || !fixed || rx_geo_fmm_create(NULL, nv, &f) != RX_OK)
+		w->st = RX_ERR_NOMEM;
+	else
+		while (w->st == RX_OK && (c = atomic_fetch_add(&sh->next, 1)) < sh->n_chunks) {
+			int k = sw_chunk(sh, f, c, uc, dirty, fixed, &w->left);
+			if (k < 0) {
+				w->st = RX_ERR_NOT_CONVERGED;
+				w->failed = c;
+			} else if (k > w->sweeps) {
+				w->sweeps = k;
+			}
+		}
+	rx_geo_fmm_destroy(f);
+	free(uc);
+	free(dirty);
+	free(fixed);
+	return NULL;
+}
+
+static enum rx_status sw_init(struct rx_geodesic *g)
+{
+	(void)g;
+	return RX_OK;
+}
+
+static void sw_fini(struct rx_geodesic *g)
+{
+	(void)g;
+}
+
+/* Chunks of SW_LANES sources go to the online CPUs (at most
+ * RX_GEODESIC_MAX_THREADS) one at a time as threads come free. */
+static enum rx_status sw_fields(struct rx_geodesic *g, const struct rx_mesh *m,
+                                const struct rx_geo_topo *t, const uint32_t *sources, size_t n,
+                                float *dist)
+{
+	struct sw_mesh s;
+	struct sw_shared sh;
+	struct sw_worker w[RX_GEODESIC_MAX_THREADS];
+	pthread_t tid[RX_GEODESIC_MAX_THREADS];
+	int started[RX_GEODESIC_MAX_THREADS] = {0};
+	long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+	size_t nt = cpus > 1 ? (size_t)cpus : 1;
+	enum rx_status st;
+
+	if ((st = sw_mesh_build(g->ctx, m, t, &s)) != RX_OK)
+		return st;
+	sh = (struct sw_shared){m,
+	                        t,
+	                        &s,
+	                        sources,
+	                        n,
+	                        (n + SW_LANES - 1) / SW_LANES,
+	                        dist,
+	                        (float)g->rel_tol,
+	                        g->max_iter ? g->max_iter : 4 * (int)m->n_vertices + 64,
+	                        0};
+	atomic_init(&sh.next, 0);
+	if (nt > RX_GEODESIC_MAX_THREADS)
+		nt = RX_GEODESIC_MAX_THREADS;
+	if (nt > sh.n_chunks)
+		nt = sh.n_chunks;
+	for (size_t k = 0; k < nt; k++) {
+		w[k] = (struct sw_worker){&sh, RX_OK, 0, 0, 0};
+		/* A thread that cannot start leaves the chunks to the others. */
+		if (k > 0)
+			started[k] = pthread_create(&tid[k], NULL, sw_work, &w[k]) == 0;
+	}
+	sw_work(&w[0]);
+	for (size_t k = 1; k < nt; k++)
+		if (started[k])
+			pthread_join(tid[k], NULL);
+	sw_mesh_free(&s);
+	for (size_t k = 0; k < nt; k++) {
+		if (w[k].sweeps > g->iterations)
+			g->iterations = w[k].sweeps;
+		if (w[k].st == RX_ERR_NOT_CONVERGED)
+			return rx_error(g->ctx, RX_ERR_NOT_CONVERGED,
+			                "geodesic cpu-sweep: %d sweeps and %u vertices still "
+			                "changing in sources %zu.. (tolerance %g)",
+			                sh.max_iter, w[k].left, w[k].failed * SW_LANES, g->rel_tol);
+		if (w[k].st != RX_OK)
+			return rx_error(g->ctx, w[k].st, "geodesic cpu-sweep: out of memory");
+	}
+	return RX_OK;
+}
+
+const struct rx_geodesic_ops rx_geodesic_sweep_ops = {"cpu-sweep", sw_init, sw_fields, sw_fini};
