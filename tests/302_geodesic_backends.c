@@ -203,6 +203,15 @@ int main(void)
 			degenerate(ctx, dev);
 			compare_shapes(ctx, cpu, dev);
 		}
+		/* The GPU's tile solver, whatever the device. */
+		rx_geodesic_destroy(dev);
+		dev = NULL;
+		RXT_CHECK(rx_geodesic_create_named(ctx, "opencl-tiles", &dev) == RX_OK,
+		          "opencl-tiles: %s", rx_ctx_errmsg(ctx));
+		if (dev) {
+			degenerate(ctx, dev);
+			compare_shapes(ctx, cpu, dev);
+		}
 	}
 	rx_geodesic_destroy(dev);
 	rx_geodesic_destroy(cpu);

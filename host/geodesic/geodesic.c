@@ -157,8 +157,8 @@ enum rx_status rx_geodesic_create(struct rx_ctx *ctx, enum rx_impl impl, struct 
 enum rx_status rx_geodesic_create_named(struct rx_ctx *ctx, const char *name,
                                         struct rx_geodesic **out)
 {
-	static const struct rx_geodesic_ops *const all[] = {&cpu_ops, &rx_geodesic_sweep_ops,
-	                                                    &rx_geodesic_cl_ops};
+	static const struct rx_geodesic_ops *const all[] = {
+	        &cpu_ops, &rx_geodesic_sweep_ops, &rx_geodesic_cl_ops, &rx_geodesic_cl_tiles_ops};
 
 	if (!ctx || !out || !name)
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "rx_geodesic_create_named: NULL argument");

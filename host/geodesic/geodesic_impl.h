@@ -42,6 +42,62 @@ void rx_geo_fmm_run(struct rx_geo_fmm *f, const struct rx_mesh *m, const struct 
 uint32_t rx_geo_ball(struct rx_geo_fmm *f, const struct rx_geo_topo *t, uint32_t source, int rings);
 const uint32_t *rx_geo_ball_list(const struct rx_geo_fmm *f);
 
+/* One triangle corner C with the others A, B in the form the float update
+ * needs: l1 = |A − C|, l2 = |B − C|, g11, g12, g22 (Gram matrix), det,
+ * p = g22 − g12, q = g11 − g12, qa = g11 + g22 − 2 g12, 1/qa (NaN where
+ * rx_geo_update takes the edge updates only). Shared by cpu-sweep and opencl. */
+void rx_geo_corner(float g[10], const float *C, const float *A, const float *B);
+/* The mesh's two widest coordinate axes (a depth mesh's image plane), for
+ * vertex orders. */
+void rx_geo_plane_axes(const struct rx_mesh *m, int *ax, int *ay);
+
+/* One corner of a triangle around vertex C, the other corners A and B, in the
+ * form the update needs (rx_geo_update's quadratic times det, floats). */
+struct rx_geo_entry {
+	uint32_t a, b;       /* internal vertex ids */
+	float l1, l2;        /* |A − C|, |B − C| */
+	float g11, g12, g22; /* Gram matrix of A − C, B − C */
+	float det, p, q;     /* g11 g22 − g12², g22 − g12, g11 − g12 */
+	float qa, inv_qa;    /* g11 + g22 − 2 g12 and its inverse; NaN: edges only */
+};
+
+/* A sweep order: vertices vert[0..n) (internal ids) with their entries
+ * ent[off[i]..off[i+1]) stored in that order, so a sweep streams them. */
+struct rx_geo_order {
+	uint32_t *vert, *off;
+	struct rx_geo_entry *ent;
+};
+
+/* Internal ids rank the vertices by s1 = x + y over the mesh's two widest
+ * coordinate axes; the second order sorts by s2 = x − y. Forward and
+ * backward over both: the four quadrants of front directions. */
+struct rx_geo_sweep {
+	uint32_t nv;
+	uint32_t *orig; /* internal id → mesh vertex */
+	uint32_t *rank; /* mesh vertex → internal id */
+	struct rx_geo_order ord[2];
+};
+
+enum rx_status rx_geo_sweep_build(struct rx_ctx *ctx, const struct rx_mesh *m,
+                                  const struct rx_geo_topo *t, struct rx_geo_sweep *s);
+void rx_geo_sweep_free(struct rx_geo_sweep *s);
+
+/* Tiles for the OpenCL block Gauss–Seidel (kernels/geodesic.cl has the
+ * layout): vertices cut into runs of a Morton order, each with its halo and
+ * its corner entries in local indices; tiles coloured so that adjacent ones
+ * differ. */
+struct rx_geo_tiles {
+	uint32_t n_tiles, n_colours, max_loc, n_loc, n_ent;
+	uint32_t *loc_off, *own, *loc, *ent_off; /* n_tiles + 1, n_tiles, n_loc, n_loc + 1 */
+	float *ent;                              /* 12 × n_ent */
+	uint32_t *adj_off, *adj;                 /* n_tiles + 1, adj_off[n_tiles] */
+	uint32_t *by_colour, *colour_off;        /* n_tiles, n_colours + 1 */
+};
+enum rx_status rx_geo_tiles_build(struct rx_ctx *ctx, const struct rx_mesh *m,
+                                  const struct rx_geo_topo *t, uint32_t tile_size,
+                                  struct rx_geo_tiles *out);
+void rx_geo_tiles_free(struct rx_geo_tiles *t);
+
 /* The CPU implementation's thread cap (it uses the online CPUs, at most this
  * many). */
 #define RX_GEODESIC_MAX_THREADS 16
@@ -65,6 +121,7 @@ struct rx_geodesic {
 };
 
 extern const struct rx_geodesic_ops rx_geodesic_cl_ops;
+extern const struct rx_geodesic_ops rx_geodesic_cl_tiles_ops;
 extern const struct rx_geodesic_ops rx_geodesic_sweep_ops;
 
 #endif

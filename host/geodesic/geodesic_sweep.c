@@ -20,33 +20,6 @@
  * (15K vertices: 0.9 MB) stays in the L2 cache while it is swept. */
 #define SW_LANES 16
 
-/* One corner of a triangle around vertex C, the other corners A and B, in the
- * form the update needs (rx_geo_update's quadratic times det, floats). */
-struct sw_entry {
-	uint32_t a, b;       /* internal vertex ids */
-	float l1, l2;        /* |A − C|, |B − C| */
-	float g11, g12, g22; /* Gram matrix of A − C, B − C */
-	float det, p, q;     /* g11 g22 − g12², g22 − g12, g11 − g12 */
-	float qa, inv_qa;    /* g11 + g22 − 2 g12 and its inverse; NaN: edges only */
-};
-
-/* A sweep order: vertices vert[0..n) (internal ids) with their entries
- * ent[off[i]..off[i+1]) stored in that order, so a sweep streams them. */
-struct sw_order {
-	uint32_t *vert, *off;
-	struct sw_entry *ent;
-};
-
-/* Internal ids rank the vertices by s1 = x + y over the mesh's two widest
- * coordinate axes; the second order sorts by s2 = x − y. Forward and
- * backward over both: the four quadrants of front directions. */
-struct sw_mesh {
-	uint32_t nv;
-	uint32_t *orig; /* internal id → mesh vertex */
-	uint32_t *rank; /* mesh vertex → internal id */
-	struct sw_order ord[2];
-};
-
 struct sw_key {
 	double s;
 	uint32_t i;
@@ -60,7 +33,7 @@ static int by_key(const void *x, const void *y)
 	return p->i < q->i ? -1 : p->i > q->i;
 }
 
-static void sw_mesh_free(struct sw_mesh *s)
+void rx_geo_sweep_free(struct rx_geo_sweep *s)
 {
 	free(s->orig);
 	free(s->rank);
@@ -72,7 +45,7 @@ static void sw_mesh_free(struct sw_mesh *s)
 	memset(s, 0, sizeof(*s));
 }
 
-static void sw_entry_make(struct sw_entry *e, const float *C, const float *A, const float *B)
+void rx_geo_corner(float g[10], const float *C, const float *A, const float *B)
 {
 	double e1[3], e2[3], g11 = 0, g12 = 0, g22 = 0, det, qa;
 
@@ -85,26 +58,51 @@ static void sw_entry_make(struct sw_entry *e, const float *C, const float *A, co
 	}
 	det = g11 * g22 - g12 * g12;
 	qa = g11 + g22 - 2 * g12;
-	e->l1 = (float)sqrt(g11);
-	e->l2 = (float)sqrt(g22);
-	e->g11 = (float)g11;
-	e->g12 = (float)g12;
-	e->g22 = (float)g22;
-	e->det = (float)det;
-	e->p = (float)(g22 - g12);
-	e->q = (float)(g11 - g12);
-	e->qa = (float)qa;
+	g[0] = (float)sqrt(g11);
+	g[1] = (float)sqrt(g22);
+	g[2] = (float)g11;
+	g[3] = (float)g12;
+	g[4] = (float)g22;
+	g[5] = (float)det;
+	g[6] = (float)(g22 - g12);
+	g[7] = (float)(g11 - g12);
+	g[8] = (float)qa;
 	/* rx_geo_update's degenerate cases take the edge updates only. */
-	e->inv_qa = det > 1e-12 * g11 * g22 && qa > 0 ? (float)(1.0 / qa) : NAN;
+	g[9] = det > 1e-12 * g11 * g22 && qa > 0 ? (float)(1.0 / qa) : NAN;
 }
 
-static enum rx_status sw_mesh_build(struct rx_ctx *ctx, const struct rx_mesh *m,
-                                    const struct rx_geo_topo *t, struct sw_mesh *s)
+static void sw_entry_make(struct rx_geo_entry *e, const float *C, const float *A, const float *B)
+{
+	float g[10];
+
+	rx_geo_corner(g, C, A, B);
+	e->l1 = g[0], e->l2 = g[1], e->g11 = g[2], e->g12 = g[3], e->g22 = g[4];
+	e->det = g[5], e->p = g[6], e->q = g[7], e->qa = g[8], e->inv_qa = g[9];
+}
+
+void rx_geo_plane_axes(const struct rx_mesh *m, int *ax, int *ay)
+{
+	float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+	int narrow = 2;
+
+	for (uint32_t v = 0; v < m->n_vertices; v++)
+		for (int k = 0; k < 3; k++) {
+			lo[k] = fminf(lo[k], m->xyz[3 * (size_t)v + k]);
+			hi[k] = fmaxf(hi[k], m->xyz[3 * (size_t)v + k]);
+		}
+	for (int k = 0; k < 3; k++)
+		if (hi[k] - lo[k] < hi[narrow] - lo[narrow])
+			narrow = k;
+	*ax = narrow == 0 ? 1 : 0;
+	*ay = narrow == 2 ? 1 : 2;
+}
+
+enum rx_status rx_geo_sweep_build(struct rx_ctx *ctx, const struct rx_mesh *m,
+                                  const struct rx_geo_topo *t, struct rx_geo_sweep *s)
 {
 	uint32_t nv = m->n_vertices, ne = t->off[nv];
 	struct sw_key *key = rx_alloc_array((size_t)nv + 1, sizeof(*key));
-	float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-	int ax, ay, narrow = 2;
+	int ax, ay;
 
 	memset(s, 0, sizeof(*s));
 	s->nv = nv;
@@ -113,28 +111,18 @@ static enum rx_status sw_mesh_build(struct rx_ctx *ctx, const struct rx_mesh *m,
 	for (int k = 0; k < 2; k++) {
 		s->ord[k].vert = rx_alloc_array((size_t)nv + 1, sizeof(uint32_t));
 		s->ord[k].off = rx_alloc_array((size_t)nv + 1, sizeof(uint32_t));
-		s->ord[k].ent = rx_alloc_array((size_t)ne + 1, sizeof(struct sw_entry));
+		s->ord[k].ent = rx_alloc_array((size_t)ne + 1, sizeof(struct rx_geo_entry));
 		if (!s->ord[k].vert || !s->ord[k].off || !s->ord[k].ent)
 			key = (free(key), NULL);
 	}
 	if (!key || !s->orig || !s->rank) {
 		free(key);
-		sw_mesh_free(s);
+		rx_geo_sweep_free(s);
 		return rx_error(ctx, RX_ERR_NOMEM, "geodesic sweep: out of memory");
 	}
-	for (uint32_t v = 0; v < nv; v++)
-		for (int k = 0; k < 3; k++) {
-			lo[k] = fminf(lo[k], m->xyz[3 * (size_t)v + k]);
-			hi[k] = fmaxf(hi[k], m->xyz[3 * (size_t)v + k]);
-		}
-	/* The two widest axes: the image plane of a depth mesh. */
-	for (int k = 0; k < 3; k++)
-		if (hi[k] - lo[k] < hi[narrow] - lo[narrow])
-			narrow = k;
-	ax = narrow == 0 ? 1 : 0;
-	ay = narrow == 2 ? 1 : 2;
+	rx_geo_plane_axes(m, &ax, &ay);
 	for (int pass = 0; pass < 2; pass++) {
-		struct sw_order *o = &s->ord[pass];
+		struct rx_geo_order *o = &s->ord[pass];
 		for (uint32_t v = 0; v < nv; v++) {
 			const float *p = m->xyz + 3 * (size_t)v;
 			uint32_t i = pass ? s->rank[v] : v;
@@ -155,7 +143,7 @@ static enum rx_status sw_mesh_build(struct rx_ctx *ctx, const struct rx_mesh *m,
 			const float *C = m->xyz + 3 * (size_t)v;
 			for (uint32_t e = t->off[v]; e < t->off[v + 1]; e++, n++) {
 				uint32_t a = t->opp[2 * e], b = t->opp[2 * e + 1];
-				struct sw_entry *x = &o->ent[o->off[i] + n];
+				struct rx_geo_entry *x = &o->ent[o->off[i] + n];
 				sw_entry_make(x, C, m->xyz + 3 * (size_t)a, m->xyz + 3 * (size_t)b);
 				x->a = s->rank[a];
 				x->b = s->rank[b];
@@ -205,7 +193,7 @@ typedef int32_t vi __attribute__((vector_size(4 * SW_LANES)));
 	} while (0)
 #include "geodesic/geodesic_sweep_pass.h"
 
-static uint32_t sw_pass(const struct sw_order *o, uint32_t nv, int backward, vf *restrict uc,
+static uint32_t sw_pass(const struct rx_geo_order *o, uint32_t nv, int backward, vf *restrict uc,
                         uint8_t *restrict dirty, const uint16_t *restrict fixed, float tol)
 {
 #if defined(__x86_64__) && SW_LANES == 16
@@ -220,7 +208,7 @@ static uint32_t sw_pass(const struct sw_order *o, uint32_t nv, int backward, vf 
 struct sw_shared {
 	const struct rx_mesh *m;
 	const struct rx_geo_topo *t;
-	const struct sw_mesh *s;
+	const struct rx_geo_sweep *s;
 	const uint32_t *sources;
 	size_t n, n_chunks;
 	float *dist;
@@ -242,7 +230,7 @@ struct sw_worker {
 static int sw_chunk(struct sw_shared *sh, struct rx_geo_fmm *f, size_t c, float *uc, uint8_t *dirty,
                     uint16_t *fixed, uint32_t *left)
 {
-	const struct sw_mesh *s = sh->s;
+	const struct rx_geo_sweep *s = sh->s;
 	size_t j0 = c * SW_LANES, nl = sh->n - j0 < SW_LANES ? sh->n - j0 : SW_LANES;
 	uint32_t nv = s->nv, changed = 1;
 	int sweeps = 0;
@@ -331,7 +319,7 @@ static enum rx_status sw_fields(struct rx_geodesic *g, const struct rx_mesh *m,
                                 const struct rx_geo_topo *t, const uint32_t *sources, size_t n,
                                 float *dist)
 {
-	struct sw_mesh s;
+	struct rx_geo_sweep s;
 	struct sw_shared sh;
 	struct sw_worker w[RX_GEODESIC_MAX_THREADS];
 	pthread_t tid[RX_GEODESIC_MAX_THREADS];
@@ -340,7 +328,7 @@ static enum rx_status sw_fields(struct rx_geodesic *g, const struct rx_mesh *m,
 	size_t nt = cpus > 1 ? (size_t)cpus : 1;
 	enum rx_status st;
 
-	if ((st = sw_mesh_build(g->ctx, m, t, &s)) != RX_OK)
+	if ((st = rx_geo_sweep_build(g->ctx, m, t, &s)) != RX_OK)
 		return st;
 	sh = (struct sw_shared){m,
 	                        t,
@@ -367,7 +355,7 @@ static enum rx_status sw_fields(struct rx_geodesic *g, const struct rx_mesh *m,
 	for (size_t k = 1; k < nt; k++)
 		if (started[k])
 			pthread_join(tid[k], NULL);
-	sw_mesh_free(&s);
+	rx_geo_sweep_free(&s);
 	for (size_t k = 0; k < nt; k++) {
 		if (w[k].sweeps > g->iterations)
 			g->iterations = w[k].sweeps;

@@ -12,7 +12,7 @@
  * all, so every target gives the same bits) defined: the generic vectors are
  * lowered for the target of the function they are written in, so the body
  * cannot be an inline function shared by the targets. */
-static uint32_t SW_PASS(const struct sw_order *o, uint32_t nv, int backward, vf *restrict uc,
+static uint32_t SW_PASS(const struct rx_geo_order *o, uint32_t nv, int backward, vf *restrict uc,
                         uint8_t *restrict dirty, const uint16_t *restrict fixed, float tol)
 {
 	vi bit;
@@ -30,7 +30,7 @@ static uint32_t SW_PASS(const struct sw_order *o, uint32_t nv, int backward, vf 
 		dirty[k] = 0;
 		best = old = uc[k];
 		for (uint32_t e = o->off[i]; e < o->off[i + 1]; e++) {
-			const struct sw_entry *x = &o->ent[e];
+			const struct rx_geo_entry *x = &o->ent[e];
 			vf a = uc[x->a], b = uc[x->b], e1 = a + x->l1, e2 = b + x->l2;
 			vf edge = SEL(e1 < e2, e1, e2), m = SEL(a < b, a, b);
 			vf w1 = a - m, w2 = b - m;
