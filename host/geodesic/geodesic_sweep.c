@@ -155,45 +155,41 @@ enum rx_status rx_geo_sweep_build(struct rx_ctx *ctx, const struct rx_mesh *m,
 	return RX_OK;
 }
 
-/* The lanes as one GCC vector: 16 floats, or their comparison masks. */
-typedef float vf __attribute__((vector_size(4 * SW_LANES)));
-typedef int32_t vi __attribute__((vector_size(4 * SW_LANES)));
-
-/* m ? a : b per lane (a macro: 64-byte vectors by value change the ABI). */
-#define SEL(m, a, b) ((vf)(((vi)(a) & (m)) | ((vi)(b) & ~(m))))
-
 #if defined(__x86_64__) && SW_LANES == 16
 #include <immintrin.h>
 
 #pragma GCC push_options
 #pragma GCC target("avx512f")
 #define SW_PASS    sw_pass_avx512
-#define SW_SQRT(x) (*(x) = (vf)_mm512_sqrt_ps((__m512) * (x)))
+#define SW_W       16
+#define SW_SQRT(p) _mm512_storeu_ps((float *)(p), _mm512_sqrt_ps(_mm512_loadu_ps((float *)(p))))
 #include "geodesic/geodesic_sweep_pass.h"
 #pragma GCC pop_options
 
 #pragma GCC push_options
 #pragma GCC target("avx2")
-#define SW_PASS sw_pass_avx2
-#define SW_SQRT(x)                                                                                 \
-	do {                                                                                       \
-		float *f_ = (float *)(x);                                                          \
-		_mm256_storeu_ps(f_, _mm256_sqrt_ps(_mm256_loadu_ps(f_)));                         \
-		_mm256_storeu_ps(f_ + 8, _mm256_sqrt_ps(_mm256_loadu_ps(f_ + 8)));                 \
-	} while (0)
+#define SW_PASS    sw_pass_avx2
+#define SW_W       8
+#define SW_SQRT(p) _mm256_storeu_ps((float *)(p), _mm256_sqrt_ps(_mm256_loadu_ps((float *)(p))))
 #include "geodesic/geodesic_sweep_pass.h"
 #pragma GCC pop_options
-#endif
 
+#define SW_PASS    sw_pass_generic
+#define SW_W       4
+#define SW_SQRT(p) _mm_storeu_ps((float *)(p), _mm_sqrt_ps(_mm_loadu_ps((float *)(p))))
+#include "geodesic/geodesic_sweep_pass.h"
+#else
 #define SW_PASS sw_pass_generic
-#define SW_SQRT(x)                                                                                 \
+#define SW_W    4
+#define SW_SQRT(p)                                                                                 \
 	do {                                                                                       \
-		for (int l_ = 0; l_ < SW_LANES; l_++)                                              \
-			(*(x))[l_] = sqrtf((*(x))[l_]);                                            \
+		for (int l_ = 0; l_ < SW_W; l_++)                                                  \
+			(*(p))[l_] = sqrtf((*(p))[l_]);                                            \
 	} while (0)
 #include "geodesic/geodesic_sweep_pass.h"
+#endif
 
-static uint32_t sw_pass(const struct rx_geo_order *o, uint32_t nv, int backward, vf *restrict uc,
+static uint32_t sw_pass(const struct rx_geo_order *o, uint32_t nv, int backward, float *restrict uc,
                         uint8_t *restrict dirty, const uint16_t *restrict fixed, float tol)
 {
 #if defined(__x86_64__) && SW_LANES == 16
@@ -259,7 +255,7 @@ static int sw_chunk(struct sw_shared *sh, struct rx_geo_fmm *f, size_t c, float 
 			return -1;
 		}
 		/* s1 up, s2 up, s1 down, s2 down */
-		changed = sw_pass(&s->ord[sweeps & 1], nv, sweeps >> 1 & 1, (vf *)uc, dirty, fixed,
+		changed = sw_pass(&s->ord[sweeps & 1], nv, sweeps >> 1 & 1, uc, dirty, fixed,
 		                  sh->tol);
 		sweeps++;
 	}
