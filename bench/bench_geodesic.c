@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "bench/bench.h"
 #include "geodesic/geodesic.h"
@@ -22,12 +23,28 @@ struct geo_case {
 	const uint32_t *src;
 	size_t n;
 	float *dist;
+	double cpu_ms; /* least process CPU time of a call, every thread's */
 };
 
+static double process_cpu_ms(void)
+{
+	struct timespec t;
+	clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+	return 1e3 * (double)t.tv_sec + 1e-6 * (double)t.tv_nsec;
+}
+
+/* Also the least process CPU time of a call (all threads, PoCL's included):
+ * on a loaded machine wall time mostly measures the other jobs, CPU time much
+ * less so. */
 static enum rx_status run_fields(void *arg)
 {
 	struct geo_case *c = arg;
-	return rx_geodesic_fields(c->g, c->m, c->src, c->n, c->dist);
+	double t0 = process_cpu_ms();
+	enum rx_status st = rx_geodesic_fields(c->g, c->m, c->src, c->n, c->dist);
+	double t = process_cpu_ms() - t0;
+	if (!(c->cpu_ms <= t))
+		c->cpu_ms = t;
+	return st;
 }
 
 /* Times the fields of src on m with every implementation; metrics common to
@@ -44,7 +61,7 @@ static enum rx_status time_impls(struct rx_bench *b, struct rx_geodesic **impls,
 	if (!dist)
 		return rx_error(ctx, RX_ERR_NOMEM, "bench geodesic: out of memory");
 	for (int k = 0; k < N_IMPLS && st == RX_OK; k++) {
-		struct geo_case c = {impls[k], m, src, n, dist};
+		struct geo_case c = {impls[k], m, src, n, dist, NAN};
 		struct rx_bench_result r;
 		if (!impls[k])
 			continue;
@@ -56,6 +73,7 @@ static enum rx_status time_impls(struct rx_bench *b, struct rx_geodesic **impls,
 		rx_bench_metric(&r, "vertices", m->n_vertices);
 		rx_bench_metric(&r, "triangles", m->n_triangles);
 		rx_bench_metric(&r, "sources", (double)n);
+		rx_bench_metric(&r, "cpu_ms_min", c.cpu_ms);
 		rx_bench_metric(&r, "vertex_updates_per_s",
 		                (double)m->n_vertices * (double)n / (r.median_ms * 1e-3));
 		if (k > 0)

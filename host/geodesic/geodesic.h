@@ -12,12 +12,16 @@
  *    degenerate, it falls back to the two edge updates u(A) + |AC|,
  *    u(B) + |BC|: an upper bound that keeps the march monotone, at
  *    first-order cost in accuracy there.
- *  - "opencl": a parallel iterative solver (Jacobi relaxation of the same
- *    local update over the active (vertex, source) pairs of all sources of
- *    the batch at once, in a band of distance that moves on as it settles;
- *    kernels/geodesic.cl) run until no value changes by more than a relative
- *    tolerance; hitting the iteration cap is RX_ERR_NOT_CONVERGED. Two runs
- *    give the same bits (updates read only the previous sweep's values).
+ *  - "opencl": the batch on the device, no host round trip per sweep. On a
+ *    CPU device (PoCL) cpu-sweep's algorithm in one launch (16 sources a
+ *    work-item as float16); on a GPU a block Gauss–Seidel over coloured
+ *    tiles of 64 vertices in local memory, a source a work-item (sources the
+ *    fast dimension), the counts of changed tiles read every 4 rounds
+ *    (kernels/geodesic.cl). Same tolerance rule; hitting the cap is
+ *    RX_ERR_NOT_CONVERGED. Two runs give the same bits (chunks, and tiles of
+ *    one colour, never read what another one writes in the same launch).
+ *    "opencl-tiles" (rx_geodesic_create_named) forces the GPU's tile solver
+ *    on any device, exactly as a GPU runs it.
  *  - "cpu-sweep" (rx_geodesic_create_named): the batched CPU solver. The same
  *    local update in float, as Gauss–Seidel sweeps over all vertices in four
  *    alternating orders, 16 sources at a time as the lanes of a vector, chunks
@@ -26,7 +30,7 @@
  *    batches (a single source costs as much as 16); fast marching stays the
  *    reference every backend is tested against.
  *
- * Both start from a ball around the source: the vertices within
+ * All start from a ball around the source: the vertices within
  * RX_GEODESIC_INIT_RINGS edge steps get their straight-line distance to the
  * source and are not updated. The first-order update's error comes mostly
  * from the front's curvature near a point source and spreads over the whole
@@ -57,21 +61,21 @@ struct rx_geodesic; /* opaque: a solver with its device state */
 /* *out owned by the caller (rx_geodesic_destroy, before the context). A
  * missing device is RX_ERR_NO_DEVICE. */
 enum rx_status rx_geodesic_create(struct rx_ctx *ctx, enum rx_impl impl, struct rx_geodesic **out);
-/* By name: "cpu" (fast marching), "cpu-sweep", "opencl"; another name is
- * RX_ERR_UNSUPPORTED. */
+/* By name: "cpu" (fast marching), "cpu-sweep", "opencl", "opencl-tiles";
+ * another name is RX_ERR_UNSUPPORTED. */
 enum rx_status rx_geodesic_create_named(struct rx_ctx *ctx, const char *name,
                                         struct rx_geodesic **out);
 void rx_geodesic_destroy(struct rx_geodesic *g);           /* NULL is fine */
 const char *rx_geodesic_name(const struct rx_geodesic *g); /* as created */
 
-/* Iterative implementations: stop when no value changes by more than rel_tol
- * times itself in a sweep (default 1e-5: about 0.003% from the CPU's fields;
- * 1e-4 is faster and about 0.03% off, 1e-6 lets float round-off keep values
- * creeping for many sweeps), fail after max_iter sweeps (default
- * 4 · n_vertices + 64, never reached by a convergent run) with
- * RX_ERR_NOT_CONVERGED. The CPU ignores them. */
+/* Iterative implementations (cpu-sweep, opencl): stop when no value changes
+ * by more than rel_tol times itself in a sweep (default 1e-5: about 0.0001%
+ * from the CPU's fields), fail after max_iter sweeps (rounds over the tiles
+ * for opencl-tiles; default 4 · n_vertices + 64, never reached by a
+ * convergent run) with RX_ERR_NOT_CONVERGED. Fast marching ignores them. */
 enum rx_status rx_geodesic_set_tolerance(struct rx_geodesic *g, double rel_tol, int max_iter);
-/* Sweeps the last rx_geodesic_fields call needed (0 for the CPU). */
+/* Sweeps the last rx_geodesic_fields call needed (the most any chunk of
+ * sources needed; 0 for fast marching). */
 int rx_geodesic_iterations(const struct rx_geodesic *g);
 
 /* The fields of n sources (vertex indices, 1..RX_GEODESIC_MAX_SOURCES) on m.
