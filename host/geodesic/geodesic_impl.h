@@ -50,6 +50,9 @@ void rx_geo_corner(float g[10], const float *C, const float *A, const float *B);
 /* The mesh's two widest coordinate axes (a depth mesh's image plane), for
  * vertex orders. */
 void rx_geo_plane_axes(const struct rx_mesh *m, int *ax, int *ay);
+/* The vertices in Morton order of their (x, y) over those axes, quantised to
+ * 16 bits each: key[r] = code << 32 | vertex, sorted (n_vertices entries). */
+void rx_geo_morton(const struct rx_mesh *m, uint64_t *key);
 
 /* One corner of a triangle around vertex C, the other corners A and B, in the
  * form the update needs (rx_geo_update's quadratic times det, floats). */
@@ -68,9 +71,11 @@ struct rx_geo_order {
 	struct rx_geo_entry *ent;
 };
 
-/* Internal ids rank the vertices by s1 = x + y over the mesh's two widest
- * coordinate axes; the second order sorts by s2 = x − y. Forward and
- * backward over both: the four quadrants of front directions. */
+/* The sweep orders sort the vertices by s1 = x + y and by s2 = x − y over the
+ * mesh's two widest coordinate axes; forward and backward over both: the four
+ * quadrants of front directions. Internal ids (the field's rows) are a Morton
+ * order, so both orders walk through nearby rows: a large mesh's sweep stays
+ * in cache whichever diagonal it follows. */
 struct rx_geo_sweep {
 	uint32_t nv;
 	uint32_t *orig; /* internal id → mesh vertex */

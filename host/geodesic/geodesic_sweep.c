@@ -102,6 +102,7 @@ enum rx_status rx_geo_sweep_build(struct rx_ctx *ctx, const struct rx_mesh *m,
 {
 	uint32_t nv = m->n_vertices, ne = t->off[nv];
 	struct sw_key *key = rx_alloc_array((size_t)nv + 1, sizeof(*key));
+	uint64_t *code;
 	int ax, ay;
 
 	memset(s, 0, sizeof(*s));
@@ -121,22 +122,27 @@ enum rx_status rx_geo_sweep_build(struct rx_ctx *ctx, const struct rx_mesh *m,
 		return rx_error(ctx, RX_ERR_NOMEM, "geodesic sweep: out of memory");
 	}
 	rx_geo_plane_axes(m, &ax, &ay);
+	if (!(code = rx_alloc_array((size_t)nv + 1, sizeof(*code)))) {
+		free(key);
+		rx_geo_sweep_free(s);
+		return rx_error(ctx, RX_ERR_NOMEM, "geodesic sweep: out of memory");
+	}
+	rx_geo_morton(m, code);
+	for (uint32_t i = 0; i < nv; i++) {
+		s->orig[i] = (uint32_t)code[i];
+		s->rank[s->orig[i]] = i;
+	}
+	free(code);
 	for (int pass = 0; pass < 2; pass++) {
 		struct rx_geo_order *o = &s->ord[pass];
 		for (uint32_t v = 0; v < nv; v++) {
 			const float *p = m->xyz + 3 * (size_t)v;
-			uint32_t i = pass ? s->rank[v] : v;
 			key[v] = (struct sw_key){
-			        pass ? (double)p[ax] - p[ay] : (double)p[ax] + p[ay], i};
+			        pass ? (double)p[ax] - p[ay] : (double)p[ax] + p[ay], s->rank[v]};
 		}
 		qsort(key, nv, sizeof(*key), by_key);
-		for (uint32_t i = 0; i < nv; i++) {
-			o->vert[i] = pass ? key[i].i : i;
-			if (!pass) {
-				s->orig[i] = key[i].i;
-				s->rank[key[i].i] = i;
-			}
-		}
+		for (uint32_t i = 0; i < nv; i++)
+			o->vert[i] = key[i].i;
 		o->off[0] = 0;
 		for (uint32_t i = 0; i < nv; i++) {
 			uint32_t v = s->orig[o->vert[i]], n = 0;

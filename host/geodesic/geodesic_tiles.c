@@ -38,9 +38,7 @@ void rx_geo_tiles_free(struct rx_geo_tiles *t)
 	memset(t, 0, sizeof(*t));
 }
 
-/* The vertices in Morton order of their (x, y) over the two widest axes,
- * quantised to 16 bits each. */
-static void morton(const struct rx_mesh *m, uint64_t *key)
+void rx_geo_morton(const struct rx_mesh *m, uint64_t *key)
 {
 	float lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
 	int ax[2];
@@ -97,7 +95,7 @@ enum rx_status rx_geo_tiles_build(struct rx_ctx *ctx, const struct rx_mesh *m,
 		rx_geo_tiles_free(o);
 		goto done;
 	}
-	morton(m, key);
+	rx_geo_morton(m, key);
 	for (uint32_t r = 0; r < nv; r++)
 		tile[(uint32_t)key[r]] = r / tile_size;
 	for (size_t i = 0; i < (size_t)nv + nt; i++)
