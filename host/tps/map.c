@@ -53,6 +53,13 @@ int rx_map_method_parse(const char *name, enum rx_map_method *m)
 	return -1;
 }
 
+static const char *geodesic_name(const struct rx_map_opts *o)
+{
+	if (o->geodesic)
+		return o->geodesic;
+	return o->impl == RX_IMPL_OPENCL ? "opencl" : "cpu-sweep";
+}
+
 void rx_map_defaults(struct rx_map_opts *o)
 {
 	memset(o, 0, sizeof(*o));
@@ -194,7 +201,7 @@ enum rx_status rx_map_scene_create(struct rx_ctx *ctx, const struct rx_scene *s,
 		memcpy(&ms->c_r[3 * j], &ms->x[3 * (size_t)ms->src[j]], 3 * sizeof(double));
 	ms->times[1] = rx_now_ms() - t0;
 	t0 = rx_now_ms();
-	if ((st = rx_geodesic_create(ctx, o->impl, &g)) != RX_OK ||
+	if ((st = rx_geodesic_create_named(ctx, geodesic_name(o), &g)) != RX_OK ||
 	    (st = rx_geodesic_table_create(g, &ms->mesh, ms->src, ms->n_src, &ms->table)) != RX_OK)
 		goto fail;
 	ms->times[2] = rx_now_ms() - t0;

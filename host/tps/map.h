@@ -34,11 +34,15 @@ int rx_map_method_parse(const char *name, enum rx_map_method *m);
 struct rx_map_opts {
 	enum rx_impl impl;     /* geodesic fields and spline: cpu (default) or opencl */
 	enum rx_impl reg_impl; /* registration: cpu (default) or opencl */
-	int reg_points;        /* contour points for registration (400, the paper) */
-	int inner_points;      /* contour points for the spline (120, the paper) */
-	double lambda_rel;     /* spline regulariser, relative (docs/tps.md) */
-	int use_given_mask;    /* 1: a mask.png in a bundle replaces GrabCut (1) */
-	int snap_radius;       /* contour pixel to mesh vertex, at most this far (8 px) */
+	/* Geodesic solver by name (rx_geodesic_create_named); NULL: "cpu-sweep"
+	 * (the batched CPU solver, ~4x less work than fast marching for 120
+	 * sources) when impl is cpu, "opencl" when it is opencl. */
+	const char *geodesic;
+	int reg_points;     /* contour points for registration (400, the paper) */
+	int inner_points;   /* contour points for the spline (120, the paper) */
+	double lambda_rel;  /* spline regulariser, relative (docs/tps.md) */
+	int use_given_mask; /* 1: a mask.png in a bundle replaces GrabCut (1) */
+	int snap_radius;    /* contour pixel to mesh vertex, at most this far (8 px) */
 	/* 1 (default): an explicit last step moves every mapped coordinate that
 	 * falls outside the flat garment mask onto the mask's nearest pixel; the
 	 * share inside before it is rx_map_result.inside_raw (docs/tps.md: the
