@@ -38,7 +38,8 @@ void rx_usage_eval(void)
 	       "measured and failed, landmarks reached of those visible, the mean and the mean\n"
 	       "squared landmark distance (scene px), the dense error (mean distance of the\n"
 	       "garment coordinates, garment px) and the share of mapped pixels inside the flat\n"
-	       "garment. A landmark counts as reached when a mapped pixel lands within 20 garment\n"
+	       "garment, delivered and (raw) before the splines' projection onto it. A landmark "
+	       "counts as reached when a mapped pixel lands within 20 garment\n"
 	       "px of it. A scene where a method fails is counted and reported (stderr, JSON\n"
 	       "\"failures\"); a method that is not built is skipped with a warning. Writes the\n"
 	       "per-landmark mean error chart (one panel per garment type, 960 x 400 px each).\n"
@@ -379,7 +380,7 @@ static void eval_case(struct rx_ctx *ctx, const struct eval_opts *o, struct eval
 			double inside = rx_eval_inside(&r.mapping, rx_map_garment_mask(mg));
 			cJSON *ps = cJSON_CreateObject();
 			rx_eval_row_add(row, &lm, c->g->n_landmarks, rx_eval_visible(c->g, c->t),
-			                dense, nd, inside);
+			                dense, nd, inside, r.inside_raw);
 			if (ps) {
 				cJSON_AddStringToObject(ps, "scene", c->label);
 				cJSON_AddStringToObject(ps, "garment_type", row->garment_type);
@@ -388,6 +389,7 @@ static void eval_case(struct rx_ctx *ctx, const struct eval_opts *o, struct eval
 				cJSON_AddNumberToObject(ps, "landmark_mean_px", lm.mean_px);
 				cJSON_AddNumberToObject(ps, "dense_err_px", dense);
 				cJSON_AddNumberToObject(ps, "inside_fraction", inside);
+				cJSON_AddNumberToObject(ps, "inside_raw", r.inside_raw);
 				cJSON_AddItemToArray(e->per_scene, ps);
 			}
 		} else

@@ -12,7 +12,8 @@ void rx_eval_row_init(struct rx_eval_row *r, const char *garment_type, const cha
 }
 
 void rx_eval_row_add(struct rx_eval_row *r, const struct rx_eval_landmarks *lm, size_t n_landmarks,
-                     size_t visible, double dense_mean, size_t dense_n, double inside)
+                     size_t visible, double dense_mean, size_t dense_n, double inside,
+                     double inside_raw)
 {
 	if (n_landmarks > RX_EVAL_CHART_LANDMARKS)
 		n_landmarks = RX_EVAL_CHART_LANDMARKS;
@@ -23,6 +24,7 @@ void rx_eval_row_add(struct rx_eval_row *r, const struct rx_eval_landmarks *lm, 
 	r->dense_sum += dense_mean * (double)dense_n;
 	r->dense_n += dense_n;
 	r->inside_sum += inside;
+	r->inside_raw_sum += inside_raw;
 	for (size_t i = 0; i < RX_LANDMARKS_MAX; i++) {
 		double e = lm->err[i];
 		if (isnan(e))
@@ -57,6 +59,11 @@ double rx_eval_row_inside(const struct rx_eval_row *r)
 	return r->scenes ? r->inside_sum / (double)r->scenes : NAN;
 }
 
+double rx_eval_row_inside_raw(const struct rx_eval_row *r)
+{
+	return r->scenes ? r->inside_raw_sum / (double)r->scenes : NAN;
+}
+
 double rx_eval_row_landmark(const struct rx_eval_row *r, size_t i)
 {
 	return i < RX_EVAL_CHART_LANDMARKS && r->lm_err_n[i]
@@ -75,8 +82,8 @@ size_t rx_eval_visible(const struct rx_garment *g, const struct rx_truth *t)
 
 void rx_eval_table_print(FILE *f, const struct rx_eval_row *rows, size_t n)
 {
-	fprintf(f, "%-11s %-10s %6s %6s %11s %9s %10s %9s %7s\n", "garment", "method", "scenes",
-	        "failed", "landmarks", "mean px", "mse px^2", "dense px", "inside");
+	fprintf(f, "%-11s %-10s %6s %6s %11s %9s %10s %9s %7s %7s\n", "garment", "method", "scenes",
+	        "failed", "landmarks", "mean px", "mse px^2", "dense px", "inside", "raw");
 	for (size_t i = 0; i < n; i++) {
 		const struct rx_eval_row *r = &rows[i];
 		char lm[32];
@@ -86,9 +93,10 @@ void rx_eval_table_print(FILE *f, const struct rx_eval_row *rows, size_t n)
 			continue;
 		}
 		snprintf(lm, sizeof(lm), "%zu/%zu", r->lm_n, r->lm_visible);
-		fprintf(f, "%-11s %-10s %6zu %6zu %11s %9.2f %10.1f %9.2f %7.4f\n", r->garment_type,
-		        r->method, r->scenes, r->failed, lm, rx_eval_row_landmark_mean(r),
-		        rx_eval_row_landmark_mse(r), rx_eval_row_dense(r), rx_eval_row_inside(r));
+		fprintf(f, "%-11s %-10s %6zu %6zu %11s %9.2f %10.1f %9.2f %7.4f %7.4f\n",
+		        r->garment_type, r->method, r->scenes, r->failed, lm,
+		        rx_eval_row_landmark_mean(r), rx_eval_row_landmark_mse(r),
+		        rx_eval_row_dense(r), rx_eval_row_inside(r), rx_eval_row_inside_raw(r));
 	}
 }
 
@@ -139,6 +147,7 @@ cJSON *rx_eval_table_json(const struct rx_eval_row *rows, size_t n)
 		cJSON_AddNumberToObject(o, "landmarks", (double)r->lm_n);
 		cJSON_AddNumberToObject(o, "landmarks_visible", (double)r->lm_visible);
 		add_num(o, "inside_fraction", rx_eval_row_inside(r));
+		add_num(o, "inside_raw", rx_eval_row_inside_raw(r));
 		if (!(pl = cJSON_AddArrayToObject(o, "per_landmark_px")))
 			goto fail;
 		for (size_t k = 0; k < r->n_landmarks; k++) {

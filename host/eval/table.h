@@ -25,10 +25,11 @@ struct rx_eval_row {
 	size_t lm_n;       /* landmarks measured: visible and reached by the mapping */
 	size_t lm_visible; /* landmarks visible in the truth */
 	double lm_sum, lm_sq_sum;
-	double dense_sum;   /* per-pixel errors summed (photo px) */
-	size_t dense_n;     /* pixels both the mapping and the truth cover */
-	double inside_sum;  /* per-scene shares of mapped pixels inside the flat mask */
-	size_t n_landmarks; /* the most landmarks a garment had (capped) */
+	double dense_sum;      /* per-pixel errors summed (photo px) */
+	size_t dense_n;        /* pixels both the mapping and the truth cover */
+	double inside_sum;     /* per-scene shares of mapped pixels inside the flat mask */
+	double inside_raw_sum; /* the same before the splines' projection (map.h) */
+	size_t n_landmarks;    /* the most landmarks a garment had (capped) */
 	double lm_err_sum[RX_EVAL_CHART_LANDMARKS];
 	size_t lm_err_n[RX_EVAL_CHART_LANDMARKS];
 	char unavailable[256]; /* non-empty: the method could not run at all, and why */
@@ -37,15 +38,17 @@ struct rx_eval_row {
 void rx_eval_row_init(struct rx_eval_row *r, const char *garment_type, const char *method);
 /* Adds one scene's measurement: landmarks (lm) of a garment with
  * n_landmarks of them, visible of them in the truth, the dense mean over
- * dense_n pixels, the inside share. */
+ * dense_n pixels, the inside share delivered and before any projection. */
 void rx_eval_row_add(struct rx_eval_row *r, const struct rx_eval_landmarks *lm, size_t n_landmarks,
-                     size_t visible, double dense_mean, size_t dense_n, double inside);
+                     size_t visible, double dense_mean, size_t dense_n, double inside,
+                     double inside_raw);
 
 /* Pooled means; NAN where nothing was measured. */
 double rx_eval_row_landmark_mean(const struct rx_eval_row *r);      /* px, over all landmarks */
 double rx_eval_row_landmark_mse(const struct rx_eval_row *r);       /* px², over all landmarks */
 double rx_eval_row_dense(const struct rx_eval_row *r);              /* photo px, over all pixels */
 double rx_eval_row_inside(const struct rx_eval_row *r);             /* mean over scenes */
+double rx_eval_row_inside_raw(const struct rx_eval_row *r);         /* mean over scenes */
 double rx_eval_row_landmark(const struct rx_eval_row *r, size_t i); /* landmark i over scenes */
 
 /* Landmarks of the truth that are visible (and exist on the garment). */
@@ -55,7 +58,7 @@ size_t rx_eval_visible(const struct rx_garment *g, const struct rx_truth *t);
 void rx_eval_table_print(FILE *f, const struct rx_eval_row *rows, size_t n);
 /* {"results": [{"garment_type", "method", "scenes", "landmark_mean_px",
  * "landmark_mse_px2", "dense_err_px", "failed", "landmarks",
- * "landmarks_visible", "inside_fraction", "per_landmark_px": [...]}],
+ * "landmarks_visible", "inside_fraction", "inside_raw", "per_landmark_px": [...]}],
  * "skipped": [{"method", "reason"}]}: rows that ran are results (values
  * null where nothing was measured), unavailable methods are skipped (once
  * each). NULL when out of memory; caller cJSON_Deletes. */

@@ -399,14 +399,8 @@ static enum rx_status spline(struct rx_ctx *ctx, struct rx_map_scene *ms,
 	                      &out->n_outside);
 	out->inside_raw =
 	        1.0 - (double)out->n_outside / (double)(m->n_vertices ? m->n_vertices : 1);
-	if ((st = rx_image_alloc(ctx, &out->mapping, m->width, m->height, 3, RX_PIX_F32)) != RX_OK)
+	if ((st = rx_map_result_image(ctx, m, out)) != RX_OK)
 		goto done;
-	for (uint32_t v = 0; v < m->n_vertices; v++) {
-		float *p = (float *)out->mapping.data + 3 * (size_t)m->vertex_pixel[v];
-		p[0] = (float)out->uv[2 * v];
-		p[1] = (float)out->uv[2 * v + 1];
-		p[2] = 1;
-	}
 	out->tps_ms = rx_now_ms() - t0;
 done:
 	rx_tps_destroy(tps);

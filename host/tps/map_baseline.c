@@ -15,6 +15,7 @@
 #include "register/nricp.h"
 #include "segment/contour.h"
 #include "tps/map_baseline.h"
+#include "tps/map_impl.h"
 
 /* Points per set for CPD: a quarter on the outline (the mask's own share is
  * far smaller, but the outline is what a mapping must get right). 400 a set
@@ -241,15 +242,13 @@ enum rx_status rx_map_baseline(struct rx_ctx *ctx, const struct rx_map_scene *ms
 	     : method == RX_MAP_NRICP ? map_nricp(ctx, ms, mg, out)
 	                              : rx_error(ctx, RX_ERR_INVALID_ARG, "map: %s is no baseline",
 	                                         rx_map_method_name(method));
-	if (st != RX_OK ||
-	    (st = rx_image_alloc(ctx, &out->mapping, m->width, m->height, 3, RX_PIX_F32)) != RX_OK)
+	if (st != RX_OK || (st = rx_map_result_image(ctx, m, out)) != RX_OK)
 		goto fail;
-	for (uint32_t v = 0; v < m->n_vertices; v++) {
-		float *p = (float *)out->mapping.data + 3 * (size_t)m->vertex_pixel[v];
-		p[0] = (float)out->uv[2 * v];
-		p[1] = (float)out->uv[2 * v + 1];
-		p[2] = 1;
-	}
+	/* No projection here: the share measured is the share delivered. */
+	rx_map_project_inside(rx_map_garment_mask(mg), NULL, m->n_vertices, out->uv, 0,
+	                      &out->n_outside);
+	out->inside_raw =
+	        1.0 - (double)out->n_outside / (double)(m->n_vertices ? m->n_vertices : 1);
 	return RX_OK;
 fail:
 	rx_map_result_free(out);

@@ -17,4 +17,9 @@ enum rx_status rx_map_nearest_inside(struct rx_ctx *ctx, const struct rx_image *
 void rx_map_project_inside(const struct rx_image *mask, const int32_t *nearest, size_t n,
                            double *uv, int move, size_t *n_outside);
 
+/* out->mapping (allocated here, scene size, F32 × 3) from out->uv of mesh m:
+ * photo x, y, 1 at each vertex's pixel, 0 elsewhere. */
+enum rx_status rx_map_result_image(struct rx_ctx *ctx, const struct rx_mesh *m,
+                                   struct rx_map_result *out);
+
 #endif

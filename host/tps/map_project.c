@@ -82,3 +82,19 @@ void rx_map_project_inside(const struct rx_image *mask, const int32_t *nearest, 
 		p[1] = c / w;
 	}
 }
+
+enum rx_status rx_map_result_image(struct rx_ctx *ctx, const struct rx_mesh *m,
+                                   struct rx_map_result *out)
+{
+	enum rx_status st;
+
+	if ((st = rx_image_alloc(ctx, &out->mapping, m->width, m->height, 3, RX_PIX_F32)) != RX_OK)
+		return st;
+	for (uint32_t v = 0; v < m->n_vertices; v++) {
+		float *p = (float *)out->mapping.data + 3 * (size_t)m->vertex_pixel[v];
+		p[0] = (float)out->uv[2 * v];
+		p[1] = (float)out->uv[2 * v + 1];
+		p[2] = 1;
+	}
+	return RX_OK;
+}
