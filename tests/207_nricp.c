@@ -91,7 +91,7 @@ static int nearest(struct rx_ctx *ctx)
 	RXT_REQUIRE(img.data && near, "memory");
 	for (size_t i = 0; i < sizeof(seeds) / sizeof(seeds[0]); i++)
 		*rx_image_u8(&img, seeds[i][0], seeds[i][1]) = 1;
-	RXT_OK(ctx, rx_nricp_nearest(ctx, &img, near));
+	RXT_OK(ctx, rx_image_nearest_set(ctx, &img, near));
 	for (int y = 0; y < 48; y++)
 		for (int x = 0; x < 60; x++) {
 			int32_t q = near[y * 60 + x];
@@ -102,7 +102,7 @@ static int nearest(struct rx_ctx *ctx)
 		}
 	RXT_CHECK(wrong == 0, "%zu pixels with a label that is not the nearest seed", wrong);
 	memset(img.data, 0, 60 * 48);
-	RXT_CHECK(rx_nricp_nearest(ctx, &img, near) == RX_ERR_INVALID_ARG, "no seed");
+	RXT_CHECK(rx_image_nearest_set(ctx, &img, near) == RX_ERR_INVALID_ARG, "no seed");
 	free(near);
 	rx_image_free(&img);
 	return 0;

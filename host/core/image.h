@@ -46,4 +46,10 @@ static inline float *rx_image_f32(const struct rx_image *img, int x, int y)
 	       ((size_t)y * (size_t)img->width + (size_t)x) * (size_t)img->channels;
 }
 
+/* For every pixel of seeds (U8 × 1, non-zero = seed) the index y·width + x of
+ * the nearest seed pixel in Euclidean distance, into nearest (caller-owned,
+ * width × height). RX_ERR_INVALID_ARG when there is no seed. */
+enum rx_status rx_image_nearest_set(struct rx_ctx *ctx, const struct rx_image *seeds,
+                                    int32_t *nearest);
+
 #endif

@@ -70,7 +70,8 @@ static enum rx_status target_make(struct rx_ctx *ctx, const struct rx_image *mas
 		st = rx_error(ctx, RX_ERR_NOMEM, "nricp: out of memory");
 		goto out;
 	}
-	st = rx_nricp_nearest(ctx, &line, tg->near);
+	if ((st = rx_image_nearest_set(ctx, &line, tg->near)) != RX_OK)
+		rx_ctx_prefix_error(ctx, "nricp: target outline: ");
 out:
 	rx_image_free(&line);
 	return st;

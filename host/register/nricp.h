@@ -76,10 +76,4 @@ enum rx_status rx_nricp_run(struct rx_ctx *ctx, const struct rx_nricp_template *
                             const struct rx_image *target, const struct rx_nricp_opts *o,
                             double (*moved)[2], struct rx_nricp_stats *stats);
 
-/* For every pixel of seeds (U8 × 1, non-zero = seed) the index y·width + x of
- * the nearest seed pixel in Euclidean distance (an exact distance transform
- * with labels, Felzenszwalb & Huttenlocher), into nearest (caller-owned,
- * width × height). RX_ERR_INVALID_ARG when there is no seed. */
-enum rx_status rx_nricp_nearest(struct rx_ctx *ctx, const struct rx_image *seeds, int32_t *nearest);
-
 #endif

@@ -205,7 +205,7 @@ static enum rx_status map_nricp(struct rx_ctx *ctx, const struct rx_map_scene *m
 		}
 		raster(p, q, &uv, cov.data);
 	}
-	if ((st = rx_nricp_nearest(ctx, &cov, near)) != RX_OK) {
+	if ((st = rx_image_nearest_set(ctx, &cov, near)) != RX_OK) {
 		rx_ctx_prefix_error(ctx, "map: the deformed template covers no pixel: ");
 		goto out;
 	}

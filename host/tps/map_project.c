@@ -6,48 +6,20 @@
 
 #include "tps/map_impl.h"
 
-/* Nearest mask pixel of every pixel: two raster passes propagating the
- * nearest known inside pixel from the 8 neighbours (Danielsson-style;
- * within a pixel or so of the exact Euclidean answer, enough to land
- * inside). */
 enum rx_status rx_map_nearest_inside(struct rx_ctx *ctx, const struct rx_image *mask, int32_t **out)
 {
-	const int w = mask->width, h = mask->height;
-	int32_t *nr;
-	int any = 0;
+	int32_t *nr = rx_alloc_array((size_t)mask->width * (size_t)mask->height, sizeof(*nr));
+	enum rx_status st;
 
 	*out = NULL;
-	nr = rx_alloc_array((size_t)w * h, sizeof(*nr));
 	if (!nr)
 		return rx_error(ctx, RX_ERR_NOMEM, "map: out of memory");
-	for (int i = 0; i < w * h; i++) {
-		nr[i] = ((const uint8_t *)mask->data)[i] ? i : -1;
-		any |= nr[i] >= 0;
-	}
-	if (!any) {
+	if ((st = rx_image_nearest_set(ctx, mask, nr)) != RX_OK) {
 		free(nr);
-		return rx_error(ctx, RX_ERR_INVALID_ARG, "map: the flat garment mask is empty");
+		return st == RX_ERR_INVALID_ARG
+		               ? rx_error(ctx, st, "map: the flat garment mask is empty")
+		               : st;
 	}
-	for (int pass = 0; pass < 2; pass++)
-		for (int k = 0; k < w * h; k++) {
-			int i = pass ? w * h - 1 - k : k, x = i % w, y = i / w;
-			double best = INFINITY;
-			if (nr[i] >= 0)
-				best = hypot(nr[i] % w - x, nr[i] / w - y);
-			for (int dy = -1; dy <= 1; dy++)
-				for (int dx = -1; dx <= 1; dx++) {
-					int X = x + dx, Y = y + dy, c;
-					double d;
-					if (X < 0 || Y < 0 || X >= w || Y >= h || nr[Y * w + X] < 0)
-						continue;
-					c = nr[Y * w + X];
-					d = hypot(c % w - x, c / w - y);
-					if (d < best) {
-						best = d;
-						nr[i] = c;
-					}
-				}
-		}
 	*out = nr;
 	return RX_OK;
 }
