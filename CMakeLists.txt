@@ -17,6 +17,17 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 if(RETEX_WERROR)
   add_compile_options(-Werror)
 endif()
+# libFuzzer targets in tests/fuzz/ (scripts/fuzz.sh, docs/fuzzing.md): the
+# whole library is instrumented; only the fuzz programs link libFuzzer.
+option(RETEX_FUZZ "Build the libFuzzer targets (needs clang; build-fuzz/)" OFF)
+if(RETEX_FUZZ)
+  if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang" OR NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "RETEX_FUZZ needs clang and clang++ (CC=clang CXX=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 if(RETEX_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

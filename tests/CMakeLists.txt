@@ -10,6 +10,11 @@ set(RX_TEST_ENV
   "RETEX_VK_VALIDATION=1"
   # Only read by sanitizer builds: third-party driver leaks, see lsan.supp.
   "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+# The fuzz build (RETEX_FUZZ=ON, build-fuzz/) builds only the fuzz targets.
+if(RETEX_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
 foreach(src ${RX_TEST_SRC})
   get_filename_component(name ${src} NAME_WE)
   add_executable(test_${name} ${src})
@@ -19,3 +24,5 @@ foreach(src ${RX_TEST_SRC})
                        ENVIRONMENT "${RX_TEST_ENV}"
                        WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endforeach()
+# Fuzz corpus replays, ctest 850-869 (tests/fuzz/, docs/fuzzing.md).
+add_subdirectory(fuzz)

@@ -46,6 +46,12 @@ int rx_cli_fail(struct rx_ctx *ctx, enum rx_status st);
 /* "retex CMD: usage error: ..." then returns 2. */
 int rx_cli_usage_error(const char *cmd, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 
+/* The whole command line as main() takes it (main.c); returns the exit code. */
+int rx_cli_main(int argc, char **argv);
+/* When set (the command-line fuzzer, tests/fuzz/fuzz_cli.c), every command
+ * returns 0 right after parsing and checking its options, before any work. */
+extern int rx_cli_parse_only;
+
 /* Option parsing helpers: parse a whole string as a number or fail. */
 int rx_cli_parse_long(const char *s, long lo, long hi, long *out);
 int rx_cli_parse_double(const char *s, double *out);

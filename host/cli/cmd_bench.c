@@ -48,6 +48,8 @@ int rx_cmd_bench(struct rx_ctx *ctx, int argc, char **argv)
 	}
 	if (!stage)
 		return rx_cli_usage_error("bench", "name a stage");
+	if (rx_cli_parse_only)
+		return 0;
 	st = rx_bench_main(ctx, stage, &o);
 	return st == RX_OK ? 0 : rx_cli_fail(ctx, st);
 }

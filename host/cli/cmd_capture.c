@@ -131,6 +131,8 @@ int rx_cmd_capture(struct rx_ctx *ctx, int argc, char **argv)
 		                                     "its next frame");
 	if (!dir && !do_list)
 		return rx_cli_usage_error("capture", "-o SCENEDIR (or --list) is required");
+	if (rx_cli_parse_only)
+		return 0;
 
 	st = rx_oni_open(ctx, file ? file : strcmp(device, "any") ? device : NULL, &o);
 	if (st != RX_OK)

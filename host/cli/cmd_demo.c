@@ -121,6 +121,8 @@ int rx_cmd_demo(struct rx_ctx *ctx, int argc, char **argv)
 		else
 			return rx_cli_usage_error("demo", "unexpected '%s'", argv[i]);
 	}
+	if (rx_cli_parse_only)
+		return 0;
 	if (render_impl == RX_IMPL_VULKAN && rx_vk_get(ctx, &vk) != RX_OK) {
 		printf("retex demo: no Vulkan device (%s): rendering on the CPU\n",
 		       rx_ctx_errmsg(ctx));

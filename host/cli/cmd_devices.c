@@ -294,6 +294,8 @@ int rx_cmd_devices(struct rx_ctx *ctx, int argc, char **argv)
 		else
 			return rx_cli_usage_error("devices", "unknown argument '%s'", argv[a]);
 	}
+	if (rx_cli_parse_only)
+		return 0;
 	memset(&cr, 0, sizeof(cr));
 	memset(&vr, 0, sizeof(vr));
 	gather_cl(ctx, cd, &cr);

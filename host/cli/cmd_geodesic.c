@@ -82,6 +82,8 @@ int rx_cmd_geodesic(struct rx_ctx *ctx, int argc, char **argv)
 		return rx_cli_usage_error("geodesic", "--mesh and --source are required");
 	if (dijkstra && n != 1)
 		return rx_cli_usage_error("geodesic", "--dijkstra takes one source");
+	if (rx_cli_parse_only)
+		return 0;
 	if ((st = rx_mesh_read(ctx, path, &m)) != RX_OK ||
 	    (st = rx_mesh_components(ctx, &m, NULL, &nc)) != RX_OK)
 		goto fail;

@@ -68,6 +68,8 @@ int rx_cmd_map(struct rx_ctx *ctx, int argc, char **argv)
 	}
 	if (!scene_dir || !garment_dir || !out_dir)
 		return rx_cli_usage_error("map", "--scene, --garment and -o are required");
+	if (rx_cli_parse_only)
+		return 0;
 	if ((st = rx_scene_read(ctx, scene_dir, &s)) != RX_OK ||
 	    (st = rx_garment_read(ctx, garment_dir, &g)) != RX_OK ||
 	    (st = rx_map_scene_create(ctx, &s, &o, &ms)) != RX_OK ||

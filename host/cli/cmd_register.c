@@ -152,6 +152,8 @@ int rx_cmd_register(struct rx_ctx *ctx, int argc, char **argv)
 		                          "a scene (--scene or --scene-contour), a garment "
 		                          "(--garment or --garment-contour) and -o are "
 		                          "required");
+	if (rx_cli_parse_only)
+		return 0;
 	sr = rx_alloc_array((size_t)nreg, sizeof(*sr));
 	gr = rx_alloc_array((size_t)nreg, sizeof(*gr));
 	pts = rx_alloc_array((size_t)k, sizeof(*pts));

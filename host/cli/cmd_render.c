@@ -79,6 +79,8 @@ int rx_cmd_render(struct rx_ctx *ctx, int argc, char **argv)
 	if (!scene_dir || !garment_dir || !map_path || !out_path)
 		return rx_cli_usage_error("render",
 		                          "--scene, --garment, --mapping and -o are required");
+	if (rx_cli_parse_only)
+		return 0;
 	if ((st = rx_scene_read(ctx, scene_dir, &scene)) != RX_OK)
 		goto done;
 	if ((st = rx_garment_read(ctx, garment_dir, &garment)) != RX_OK)

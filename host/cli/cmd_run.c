@@ -12,6 +12,7 @@
 #include "cli/cli.h"
 #include "core/cl.h"
 #include "core/fs.h"
+#include "core/limits.h"
 #include "core/vk.h"
 #include "eval/eval.h"
 #include "io/imageio.h"
@@ -20,7 +21,7 @@
 #include "render/sheet.h"
 #include "tps/map.h"
 
-#define MAX_GARMENTS 256
+#define MAX_GARMENTS RX_RUN_MAX_GARMENTS /* core/limits.h */
 
 void rx_usage_run(void)
 {
@@ -89,6 +90,9 @@ static int parse(int argc, char **argv, struct run_opts *o)
 				                          "--frames takes A-B (0-based, A <= B)");
 		} else if (!strcmp(a, "--garment") && o->n_garments < MAX_GARMENTS)
 			o->garments[o->n_garments++] = v;
+		else if (!strcmp(a, "--garment"))
+			return rx_cli_usage_error(
+			        "run", "at most %d garments (RX_RUN_MAX_GARMENTS)", MAX_GARMENTS);
 		else if (!strcmp(a, "-o") || !strcmp(a, "--output"))
 			o->out_dir = v;
 		else if (!strcmp(a, "--method") && !rx_map_method_parse(v, &o->method))
@@ -362,6 +366,8 @@ int rx_cmd_run(struct rx_ctx *ctx, int argc, char **argv)
 
 	if ((rc = parse(argc, argv, &o)) != 0)
 		return rc;
+	if (rx_cli_parse_only)
+		return 0;
 	report = cJSON_CreateObject();
 	if (!report)
 		return rx_cli_fail(ctx, rx_error(ctx, RX_ERR_NOMEM, "run: out of memory"));

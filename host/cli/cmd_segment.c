@@ -140,6 +140,8 @@ int rx_cmd_segment(struct rx_ctx *ctx, int argc, char **argv)
 		return rx_cli_usage_error("segment", "give one of --scene DIR or --garment DIR");
 	if (!out)
 		return rx_cli_usage_error("segment", "-o OUT is required");
+	if (rx_cli_parse_only)
+		return 0;
 	in = scene_dir ? scene_dir : garment_dir;
 
 	if (scene_dir) {

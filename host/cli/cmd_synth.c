@@ -120,8 +120,11 @@ int rx_cmd_synth(struct rx_ctx *ctx, int argc, char **argv)
 				return rx_cli_usage_error("synth", "--oni takes an output file");
 			oni = v;
 		} else if (!strcmp(a, "--frames")) {
-			if (rx_cli_parse_long(v, 1, 1000, &frames))
-				return rx_cli_usage_error("synth", "--frames takes 1..1000");
+			if (rx_cli_parse_long(v, 1, RX_SYNTH_MAX_FRAMES, &frames))
+				return rx_cli_usage_error("synth",
+				                          "--frames takes 1..%d "
+				                          "(RX_SYNTH_MAX_FRAMES)",
+				                          RX_SYNTH_MAX_FRAMES);
 		} else if (!strcmp(a, "--other-texture")) {
 			p.other_texture = 1;
 			used = 0;
@@ -136,6 +139,8 @@ int rx_cmd_synth(struct rx_ctx *ctx, int argc, char **argv)
 		return rx_cli_usage_error("synth", "--seed is required");
 	if (!dir && !oni)
 		return rx_cli_usage_error("synth", "-o DIR (or --oni FILE) is required");
+	if (rx_cli_parse_only)
+		return 0;
 	p.type = type;
 	p.seed = (uint64_t)seed;
 

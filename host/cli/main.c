@@ -109,7 +109,9 @@ int rx_cli_parse_double(const char *s, double *out)
 	return 0;
 }
 
-int main(int argc, char **argv)
+int rx_cli_parse_only;
+
+int rx_cli_main(int argc, char **argv)
 {
 	struct rx_ctx *ctx = NULL;
 	int rc;

@@ -5,6 +5,7 @@
 #ifndef RX_CORE_IMAGE_H
 #define RX_CORE_IMAGE_H
 
+#include "core/limits.h"
 #include "core/rx.h"
 
 enum rx_pixtype {
@@ -13,8 +14,7 @@ enum rx_pixtype {
 	RX_PIX_F32 = 4, /* float samples */
 };
 
-/* Largest side accepted anywhere (reading, allocating). */
-#define RX_IMAGE_MAX_SIDE 16384
+/* RX_IMAGE_MAX_SIDE, RX_IMAGE_MAX_PIXELS: core/limits.h. */
 
 struct rx_image {
 	int width, height;

@@ -2,6 +2,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "io/bundle_decode.h"
 #include "io/bundle_impl.h"
 #include "io/json.h"
 #include "io/imageio.h"
@@ -18,13 +19,22 @@ enum rx_status rx_bundle_read_image(struct rx_ctx *ctx, const char *json_file, c
                                     const char *path, enum rx_pixtype type, int channels, int w,
                                     int h, const char *size_from, struct rx_image *out)
 {
-	char got[32], want[32];
 	enum rx_status st = rx_png_read(ctx, path, out);
 
 	if (st != RX_OK) {
 		rx_ctx_prefix_error(ctx, "%s: %s: ", json_file, field);
 		return st;
 	}
+	return rx_bundle_check_decoded(ctx, path, type, channels, w, h, size_from, out);
+}
+
+enum rx_status rx_bundle_check_decoded(struct rx_ctx *ctx, const char *path, enum rx_pixtype type,
+                                       int channels, int w, int h, const char *size_from,
+                                       struct rx_image *out)
+{
+	char got[32], want[32];
+	enum rx_status st;
+
 	if (out->type != type || (channels && out->channels != channels)) {
 		rx_bundle_pixdesc(got, sizeof(got), out->type, out->channels);
 		if (channels)

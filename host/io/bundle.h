@@ -88,10 +88,9 @@ struct rx_truth {
 	size_t n_landmarks;
 };
 
-/* Limits enforced by the readers before allocating (docs/formats.md). */
-#define RX_JSON_MAX_BYTES       (1u << 20)   /* a bundle's JSON file */
-#define RX_IMAGE_FILE_MAX_BYTES (256u << 20) /* one image file */
-#define RX_LANDMARKS_MAX        1024
+/* Limits enforced by the readers before allocating (docs/formats.md):
+ * RX_JSON_MAX_BYTES, RX_IMAGE_FILE_MAX_BYTES, RX_LANDMARKS_MAX in
+ * core/limits.h (included through core/image.h). */
 
 /* Readers: dir is the bundle folder. On error *out is left empty (freed).
  * rx_garment_read accepts an 8-bit gray, RGB or RGBA photo and converts it

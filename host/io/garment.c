@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "core/fs.h"
+#include "io/bundle_decode.h"
 #include "io/bundle_impl.h"
 #include "io/imageio.h"
 #include "io/json.h"
@@ -12,7 +13,7 @@
 
 /* Photos come as gray, RGB or RGBA; retex works on RGB, so gray is
  * replicated and alpha dropped (the mask, not alpha, says what is garment). */
-static enum rx_status to_rgb(struct rx_ctx *ctx, const char *path, struct rx_image *img)
+enum rx_status rx_garment_to_rgb(struct rx_ctx *ctx, const char *path, struct rx_image *img)
 {
 	struct rx_image rgb;
 	enum rx_status st;
@@ -23,6 +24,9 @@ static enum rx_status to_rgb(struct rx_ctx *ctx, const char *path, struct rx_ima
 	if (img->channels != 1 && img->channels != 4)
 		return rx_error(ctx, RX_ERR_FORMAT, "%s: %s, expected 8-bit 1-, 3- or 4-channel",
 		                path,
+		                rx_bundle_pixdesc(got, sizeof(got), img->type, img->channels));
+	if (img->type != RX_PIX_U8)
+		return rx_error(ctx, RX_ERR_FORMAT, "%s: %s, expected 8-bit", path,
 		                rx_bundle_pixdesc(got, sizeof(got), img->type, img->channels));
 	st = rx_image_alloc(ctx, &rgb, img->width, img->height, 3, RX_PIX_U8);
 	if (st != RX_OK)
@@ -39,14 +43,33 @@ static enum rx_status to_rgb(struct rx_ctx *ctx, const char *path, struct rx_ima
 	return RX_OK;
 }
 
-enum rx_status rx_garment_read(struct rx_ctx *ctx, const char *dir, struct rx_garment *out)
+enum rx_status rx_garment_parse_json(struct rx_ctx *ctx, const char *file, const cJSON *root,
+                                     struct rx_garment *out)
 {
-	char file[RX_PATH_MAX], image[RX_PATH_MAX], mask[RX_PATH_MAX];
-	cJSON *root = NULL;
 	const cJSON *type;
 	enum rx_status st;
 	double *pts = NULL;
 	int t;
+
+	if ((st = rx_json_check_header(ctx, file, root, "retex-garment")) != RX_OK ||
+	    (st = rx_json_get(ctx, file, root, NULL, "type", cJSON_String, 1, &type)) != RX_OK)
+		return st;
+	t = rx_garment_type_lookup(type->valuestring);
+	if (t < 0)
+		return rx_error(ctx, RX_ERR_FORMAT, "%s: type: \"%.64s\" unknown (%s)", file,
+		                type->valuestring, rx_garment_type_names_list());
+	out->type = (enum rx_garment_type)t;
+	if ((st = rx_landmarks_read(ctx, file, root, 0, 2, &pts, &out->n_landmarks)) != RX_OK)
+		return st;
+	out->landmarks = (double(*)[2])pts;
+	return RX_OK;
+}
+
+enum rx_status rx_garment_read(struct rx_ctx *ctx, const char *dir, struct rx_garment *out)
+{
+	char file[RX_PATH_MAX], image[RX_PATH_MAX], mask[RX_PATH_MAX];
+	cJSON *root = NULL;
+	enum rx_status st;
 
 	if (!out)
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "rx_garment_read: no output");
@@ -55,26 +78,15 @@ enum rx_status rx_garment_read(struct rx_ctx *ctx, const char *dir, struct rx_ga
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "rx_garment_read: no folder");
 	if ((st = rx_fs_join(ctx, file, sizeof(file), dir, "garment.json")) != RX_OK ||
 	    (st = rx_json_load(ctx, file, &root)) != RX_OK ||
-	    (st = rx_json_check_header(ctx, file, root, "retex-garment")) != RX_OK ||
-	    (st = rx_json_get(ctx, file, root, NULL, "type", cJSON_String, 1, &type)) != RX_OK)
-		goto fail;
-	t = rx_garment_type_lookup(type->valuestring);
-	if (t < 0) {
-		st = rx_error(ctx, RX_ERR_FORMAT, "%s: type: \"%.64s\" unknown (%s)", file,
-		              type->valuestring, rx_garment_type_names_list());
-		goto fail;
-	}
-	out->type = (enum rx_garment_type)t;
-	if ((st = rx_json_get_path(ctx, file, root, NULL, "image", 1, dir, image, sizeof(image))) !=
+	    (st = rx_garment_parse_json(ctx, file, root, out)) != RX_OK ||
+	    (st = rx_json_get_path(ctx, file, root, NULL, "image", 1, dir, image, sizeof(image))) !=
 	            RX_OK ||
 	    (st = rx_json_get_path(ctx, file, root, NULL, "mask", 0, dir, mask, sizeof(mask))) !=
-	            RX_OK ||
-	    (st = rx_landmarks_read(ctx, file, root, 0, 2, &pts, &out->n_landmarks)) != RX_OK)
+	            RX_OK)
 		goto fail;
-	out->landmarks = (double(*)[2])pts;
 	if ((st = rx_bundle_read_image(ctx, file, "image", image, RX_PIX_U8, 0, 0, 0, NULL,
 	                               &out->image)) != RX_OK ||
-	    (st = to_rgb(ctx, image, &out->image)) != RX_OK)
+	    (st = rx_garment_to_rgb(ctx, image, &out->image)) != RX_OK)
 		goto fail;
 	if (mask[0] && (st = rx_bundle_read_image(ctx, file, "mask", mask, RX_PIX_U8, 1,
 	                                          out->image.width, out->image.height,

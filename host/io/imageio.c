@@ -75,9 +75,25 @@ static enum rx_status check_header(struct rx_ctx *ctx, const char *path, const u
 		return rx_error(ctx, RX_ERR_FORMAT, "%s: declares an empty image (%ux%u)", path,
 		                (unsigned)w, (unsigned)h);
 	if (w > RX_IMAGE_MAX_SIDE || h > RX_IMAGE_MAX_SIDE)
-		return rx_error(ctx, RX_ERR_LIMIT, "%s: size %ux%u: each side must be at most %d",
+		return rx_error(ctx, RX_ERR_LIMIT,
+		                "%s: size %ux%u: each side must be at most %d (RX_IMAGE_MAX_SIDE)",
 		                path, (unsigned)w, (unsigned)h, RX_IMAGE_MAX_SIDE);
+	if ((uint64_t)w * h > RX_IMAGE_MAX_PIXELS)
+		return rx_error(ctx, RX_ERR_LIMIT,
+		                "%s: size %ux%u: more than %u pixels (RX_IMAGE_MAX_PIXELS)", path,
+		                (unsigned)w, (unsigned)h, RX_IMAGE_MAX_PIXELS);
 	return RX_OK;
+}
+
+enum rx_status rx_png_decode(struct rx_ctx *ctx, const void *buf, size_t len, const char *what,
+                             struct rx_image *out)
+{
+	enum rx_status st;
+
+	memset(out, 0, sizeof(*out));
+	if ((st = check_header(ctx, what, buf, len)) != RX_OK)
+		return st;
+	return rx_cv_decode(ctx, buf, len, what, out);
 }
 
 enum rx_status rx_png_read(struct rx_ctx *ctx, const char *path, struct rx_image *out)
@@ -90,11 +106,7 @@ enum rx_status rx_png_read(struct rx_ctx *ctx, const char *path, struct rx_image
 	st = rx_fs_read(ctx, path, RX_IMAGE_FILE_MAX_BYTES, &buf, &len);
 	if (st != RX_OK)
 		return st;
-	st = check_header(ctx, path, buf, len);
-	if (st != RX_OK)
-		goto out;
-	st = rx_cv_decode(ctx, buf, len, path, out);
-out:
+	st = rx_png_decode(ctx, buf, len, path, out);
 	free(buf);
 	return st;
 }

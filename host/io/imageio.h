@@ -12,6 +12,9 @@
  * file header declares is checked against RX_IMAGE_MAX_SIDE (RX_ERR_LIMIT)
  * before decoding, and the file against RX_IMAGE_FILE_MAX_BYTES. */
 enum rx_status rx_png_read(struct rx_ctx *ctx, const char *path, struct rx_image *out);
+/* The same on a file's bytes in memory (used by rx_png_read and the fuzzers). */
+enum rx_status rx_png_decode(struct rx_ctx *ctx, const void *buf, size_t len, const char *what,
+                             struct rx_image *out);
 enum rx_status rx_png_write(struct rx_ctx *ctx, const char *path, const struct rx_image *img);
 
 /* Portable float map: "PF" (3 channels) or "Pf" (1 channel), little-endian

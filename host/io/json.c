@@ -47,23 +47,37 @@ static const char *wanted_name(int type)
 enum rx_status rx_json_load(struct rx_ctx *ctx, const char *path, cJSON **root)
 {
 	enum rx_status st;
-	char *buf = NULL;
 	void *raw = NULL;
 	size_t len = 0;
-	const char *end = NULL;
 
 	*root = NULL;
 	st = rx_fs_read(ctx, path, RX_JSON_MAX_BYTES, &raw, &len);
 	if (st != RX_OK)
 		return st;
-	buf = raw;
+	st = rx_json_parse(ctx, path, raw, len, root);
+	free(raw);
+	return st;
+}
+
+enum rx_status rx_json_parse(struct rx_ctx *ctx, const char *path, const char *buf, size_t len,
+                             cJSON **root)
+{
+	enum rx_status st = RX_OK;
+	const char *end = NULL;
+
+	*root = NULL;
+	if (len > RX_JSON_MAX_BYTES)
+		return rx_error(ctx, RX_ERR_LIMIT,
+		                "%s: %zu bytes, over the limit of %u "
+		                "(RX_JSON_MAX_BYTES)",
+		                path, len, RX_JSON_MAX_BYTES);
 	/* cJSON stops at a NUL, which would hide whatever follows it. */
-	if (memchr(buf, '\0', len)) {
-		st = rx_error(ctx, RX_ERR_FORMAT, "%s: contains a NUL byte", path);
-		goto out;
-	}
-	/* len + 1 includes rx_fs_read's terminating NUL, which cJSON requires
-	 * to see after the value when require_null_terminated is set. */
+	if (memchr(buf, '\0', len))
+		return rx_error(ctx, RX_ERR_FORMAT, "%s: contains a NUL byte", path);
+	if (buf[len] != '\0')
+		return rx_error(ctx, RX_ERR_INTERNAL, "%s: JSON buffer not NUL-terminated", path);
+	/* len + 1 includes the terminating NUL, which cJSON requires to see
+	 * after the value when require_null_terminated is set. */
 	*root = cJSON_ParseWithLengthOpts(buf, len + 1, &end, 1);
 	if (!*root) {
 		int line = 1;
@@ -81,7 +95,6 @@ enum rx_status rx_json_load(struct rx_ctx *ctx, const char *path, cJSON **root)
 		goto out;
 	}
 out:
-	free(buf);
 	return st;
 }
 

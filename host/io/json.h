@@ -18,6 +18,12 @@
  * an object. *root is freed with cJSON_Delete. */
 enum rx_status rx_json_load(struct rx_ctx *ctx, const char *path, cJSON **root);
 
+/* The same on len bytes in memory, followed by a NUL at buf[len] (as
+ * rx_fs_read leaves it); path names the input in messages. Refuses more
+ * than RX_JSON_MAX_BYTES. */
+enum rx_status rx_json_parse(struct rx_ctx *ctx, const char *path, const char *buf, size_t len,
+                             cJSON **root);
+
 /* Checks "format" (must equal format) and "version" (must be 1). */
 enum rx_status rx_json_check_header(struct rx_ctx *ctx, const char *file, const cJSON *root,
                                     const char *format);

@@ -8,6 +8,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "core/limits.h"
 #include "io/oni_format.h"
 
 /* More nodes than this is not a camera recording (and OpenNI2 allocates a
@@ -29,7 +30,8 @@ struct walk {
 	uint64_t max_ts;
 	uint32_t max_node;
 	struct node node[MAX_NODES + 1];
-	uint8_t *fields; /* RX_ONI_RECORD_MAX bytes */
+	uint8_t *fields; /* fields_cap bytes, grown to the largest record's fields */
+	size_t fields_cap;
 };
 
 struct rec {
@@ -51,13 +53,32 @@ static enum rx_status read_at(struct rx_ctx *ctx, struct walk *w, uint64_t pos, 
 	return RX_OK;
 }
 
+/* w->fields holds at least n bytes (n <= RX_ONI_RECORD_MAX): grown on demand,
+ * so a small recording does not cost the player's whole record buffer. */
+static enum rx_status fields_room(struct rx_ctx *ctx, struct walk *w, size_t n)
+{
+	uint8_t *p;
+
+	if (n <= w->fields_cap)
+		return RX_OK;
+	p = realloc(w->fields, n);
+	if (!p)
+		return rx_error(ctx, RX_ERR_NOMEM, "%s: out of memory", w->path);
+	w->fields = p;
+	w->fields_cap = n;
+	return RX_OK;
+}
+
 /* Reads the record header at pos and its fields into w->fields. */
 static enum rx_status read_rec(struct rx_ctx *ctx, struct walk *w, uint64_t pos, struct rec *r)
 {
-	uint8_t *h = w->fields;
-	enum rx_status st = read_at(ctx, w, pos, h, w->hdr_size, "a record header");
+	uint8_t *h;
+	enum rx_status st = fields_room(ctx, w, w->hdr_size);
 
 	if (st != RX_OK)
+		return st;
+	h = w->fields;
+	if ((st = read_at(ctx, w, pos, h, w->hdr_size, "a record header")) != RX_OK)
 		return st;
 	r->pos = pos;
 	r->type = rx_oni_get32(h + 4);
@@ -78,6 +99,9 @@ static enum rx_status read_rec(struct rx_ctx *ctx, struct walk *w, uint64_t pos,
 		                "%s: corrupted: record at byte %llu names node %u, the header "
 		                "says at most %u",
 		                w->path, (unsigned long long)pos, r->node, w->max_node);
+	if ((st = fields_room(ctx, w, r->fields)) != RX_OK)
+		return st;
+	h = w->fields;
 	st = read_at(ctx, w, pos + w->hdr_size, h + w->hdr_size, r->fields - w->hdr_size,
 	             "record fields");
 	if (st == RX_OK && pos + r->fields + r->payload > w->size)
@@ -207,6 +231,20 @@ static enum rx_status check_rec(struct rx_ctx *ctx, struct walk *w, const struct
 		nd->added = 1;
 		nd->frames = rx_oni_get32(w->fields + off + 8);
 		nd->table_pos = rx_oni_get64(w->fields + off + 28);
+		/* Every frame is a record of its own: more than fit in the file is
+		 * damage; a file that could hold them is refused by the limit. */
+		if (nd->frames > w->size / w->hdr_size)
+			return rx_error(
+			        ctx, RX_ERR_FORMAT,
+			        "%s: corrupted: node %u at byte %llu claims %u frames, more "
+			        "than the file can hold",
+			        w->path, r->node, (unsigned long long)r->pos, nd->frames);
+		if (nd->frames > RX_ONI_MAX_FRAMES)
+			return rx_error(ctx, RX_ERR_LIMIT,
+			                "%s: node %u at byte %llu has %u frames, at most %u "
+			                "(RX_ONI_MAX_FRAMES)",
+			                w->path, r->node, (unsigned long long)r->pos, nd->frames,
+			                RX_ONI_MAX_FRAMES);
 		return RX_OK;
 	case RX_ONI_REC_INT_PROPERTY:
 	case RX_ONI_REC_REAL_PROPERTY:
@@ -322,30 +360,37 @@ out:
 
 enum rx_status rx_oni_check_file(struct rx_ctx *ctx, const char *path)
 {
+	enum rx_status st;
+	struct stat sb;
+	FILE *f = fopen(path, "rb");
+
+	if (!f)
+		return rx_error(ctx, RX_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
+	if (fstat(fileno(f), &sb) != 0 || !S_ISREG(sb.st_mode))
+		st = rx_error(ctx, RX_ERR_IO, "%s: not a regular file", path);
+	else
+		st = rx_oni_check_stream(ctx, path, f, (uint64_t)sb.st_size);
+	fclose(f);
+	return st;
+}
+
+enum rx_status rx_oni_check_stream(struct rx_ctx *ctx, const char *path, FILE *f, uint64_t size)
+{
 	enum rx_status st = RX_OK;
 	struct walk *w = NULL;
 	uint8_t h[RX_ONI_FILE_HEADER_SIZE];
 	uint64_t pos;
-	struct stat sb;
 	struct rec r;
 	int begun = 0;
 
 	w = calloc(1, sizeof(*w));
-	if (!w || !(w->fields = malloc(RX_ONI_RECORD_MAX))) {
+	if (!w) {
 		st = rx_error(ctx, RX_ERR_NOMEM, "%s: out of memory", path);
 		goto out;
 	}
 	w->path = path;
-	w->f = fopen(path, "rb");
-	if (!w->f) {
-		st = rx_error(ctx, RX_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
-		goto out;
-	}
-	if (fstat(fileno(w->f), &sb) != 0 || !S_ISREG(sb.st_mode)) {
-		st = rx_error(ctx, RX_ERR_IO, "%s: not a regular file", path);
-		goto out;
-	}
-	w->size = (uint64_t)sb.st_size;
+	w->f = f;
+	w->size = size;
 	if ((st = read_at(ctx, w, 0, h, sizeof(h), "the file header")) != RX_OK)
 		goto out;
 	if (memcmp(h, "NI10", 4) != 0) {
@@ -395,8 +440,6 @@ enum rx_status rx_oni_check_file(struct rx_ctx *ctx, const char *path)
 		if ((st = check_table(ctx, w, id)) != RX_OK)
 			goto out;
 out:
-	if (w && w->f)
-		fclose(w->f);
 	if (w)
 		free(w->fields);
 	free(w);

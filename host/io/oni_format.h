@@ -16,6 +16,7 @@
 #define RX_IO_ONI_FORMAT_H
 
 #include <stdint.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "core/rx.h"
@@ -84,5 +85,8 @@ static inline uint64_t rx_oni_get64(const uint8_t *p)
  * message naming path and the offending record otherwise. (oni_check.c) */
 struct rx_ctx;
 enum rx_status rx_oni_check_file(struct rx_ctx *ctx, const char *path);
+/* The same on an open stream of size bytes (a file, or fmemopen for the
+ * fuzzer); path names it in messages. The stream stays the caller's. */
+enum rx_status rx_oni_check_stream(struct rx_ctx *ctx, const char *path, FILE *f, uint64_t size);
 
 #endif

@@ -101,8 +101,9 @@ enum rx_status rx_pfm_decode(struct rx_ctx *ctx, const void *buf, size_t len, co
 		                w, h);
 	if (w > RX_IMAGE_MAX_SIDE || h > RX_IMAGE_MAX_SIDE)
 		return rx_error(ctx, RX_ERR_LIMIT,
-		                "%s: PFM header: size %ldx%ld: each side must be at most %d", what,
-		                w, h, RX_IMAGE_MAX_SIDE);
+		                "%s: PFM header: size %ldx%ld: each side must be at most %d "
+		                "(RX_IMAGE_MAX_SIDE)",
+		                what, w, h, RX_IMAGE_MAX_SIDE);
 	if (!skip_ws(b, len, &pos) || !read_scale(b, len, &pos, &scale))
 		return rx_error(ctx, RX_ERR_FORMAT, "%s: PFM header: bad scale", what);
 	if (!isfinite(scale) || scale == 0)
@@ -115,13 +116,22 @@ enum rx_status rx_pfm_decode(struct rx_ctx *ctx, const void *buf, size_t len, co
 		                what);
 	pos++;
 	little = scale < 0;
-	row_bytes = (size_t)w * (size_t)channels * 4;
-	need = row_bytes * (size_t)h;
+	if (rx_mul_size((size_t)w, (size_t)channels * 4, &row_bytes) ||
+	    rx_mul_size(row_bytes, (size_t)h, &need))
+		return rx_error(ctx, RX_ERR_LIMIT, "%s: PFM header: size %ldx%ld overflows", what,
+		                w, h);
 	/* Checked before allocating, so a short file cannot claim a huge image. */
 	if (len - pos != need)
 		return rx_error(ctx, RX_ERR_FORMAT,
 		                "%s: PFM data is %zu bytes, %ldx%ldx%d needs %zu", what, len - pos,
 		                w, h, channels, need);
+	/* After the length check, so a short file is reported as short; one
+	 * this large is also over RX_IMAGE_FILE_MAX_BYTES when read from disk. */
+	if ((uint64_t)w * (uint64_t)h > RX_IMAGE_MAX_PIXELS)
+		return rx_error(ctx, RX_ERR_LIMIT,
+		                "%s: PFM header: size %ldx%ld: more than %u pixels "
+		                "(RX_IMAGE_MAX_PIXELS)",
+		                what, w, h, RX_IMAGE_MAX_PIXELS);
 	st = rx_image_alloc(ctx, out, (int)w, (int)h, channels, RX_PIX_F32);
 	if (st != RX_OK) {
 		rx_ctx_prefix_error(ctx, "%s: ", what);

@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "core/fs.h"
+#include "io/bundle_decode.h"
 #include "io/bundle_impl.h"
 #include "io/imageio.h"
 #include "io/json.h"
@@ -36,8 +37,8 @@ static enum rx_status read_joints(struct rx_ctx *ctx, const char *file, const cJ
 }
 
 /* Everything in scene.json except the images. */
-static enum rx_status read_json(struct rx_ctx *ctx, const char *file, const cJSON *root,
-                                struct rx_scene *out)
+enum rx_status rx_scene_parse_json(struct rx_ctx *ctx, const char *file, const cJSON *root,
+                                   struct rx_scene *out)
 {
 	struct rx_intrinsics *k = &out->intrinsics;
 	const cJSON *intr, *gt;
@@ -110,7 +111,7 @@ enum rx_status rx_scene_read(struct rx_ctx *ctx, const char *dir, struct rx_scen
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "rx_scene_read: no folder");
 	if ((st = rx_fs_join(ctx, file, sizeof(file), dir, "scene.json")) != RX_OK ||
 	    (st = rx_json_load(ctx, file, &root)) != RX_OK ||
-	    (st = read_json(ctx, file, root, out)) != RX_OK ||
+	    (st = rx_scene_parse_json(ctx, file, root, out)) != RX_OK ||
 	    (st = rx_json_get(ctx, file, root, NULL, "files", cJSON_Object, 1, &files)) != RX_OK)
 		goto fail;
 	/* All names first, so a bad one is reported before any image is read. */

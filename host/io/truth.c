@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "core/fs.h"
+#include "io/bundle_decode.h"
 #include "io/bundle_impl.h"
 #include "io/imageio.h"
 #include "io/json.h"
@@ -36,13 +37,39 @@ static enum rx_status check_uv(struct rx_ctx *ctx, const char *what, const struc
 	return RX_OK;
 }
 
+enum rx_status rx_truth_parse_json(struct rx_ctx *ctx, const char *file, const cJSON *root,
+                                   struct rx_truth *out)
+{
+	enum rx_status st;
+	double *pts = NULL;
+
+	if ((st = rx_json_check_header(ctx, file, root, "retex-truth")) != RX_OK ||
+	    (st = rx_landmarks_read(ctx, file, root, 1, 3, &pts, &out->n_landmarks)) != RX_OK)
+		return st;
+	out->landmarks = (double(*)[3])pts;
+	return RX_OK;
+}
+
+enum rx_status rx_truth_check_uv(struct rx_ctx *ctx, const char *uv, const struct rx_image *img,
+                                 int width, int height)
+{
+	char got[32];
+
+	if (img->type != RX_PIX_F32 || img->channels != 3)
+		return rx_error(ctx, RX_ERR_FORMAT, "%s: %s, expected float 3-channel", uv,
+		                rx_bundle_pixdesc(got, sizeof(got), img->type, img->channels));
+	if (img->width != width || img->height != height)
+		return rx_error(ctx, RX_ERR_FORMAT, "%s: size %dx%d, the scene is %dx%d", uv,
+		                img->width, img->height, width, height);
+	return check_uv(ctx, uv, img, RX_ERR_FORMAT);
+}
+
 enum rx_status rx_truth_read(struct rx_ctx *ctx, const char *dir, int width, int height,
                              struct rx_truth *out)
 {
-	char file[RX_PATH_MAX], uv[RX_PATH_MAX], got[32];
+	char file[RX_PATH_MAX], uv[RX_PATH_MAX];
 	cJSON *root = NULL;
 	enum rx_status st;
-	double *pts = NULL;
 
 	if (!out)
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "rx_truth_read: no output");
@@ -51,27 +78,15 @@ enum rx_status rx_truth_read(struct rx_ctx *ctx, const char *dir, int width, int
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "rx_truth_read: no folder or bad size");
 	if ((st = rx_fs_join(ctx, file, sizeof(file), dir, "truth.json")) != RX_OK ||
 	    (st = rx_json_load(ctx, file, &root)) != RX_OK ||
-	    (st = rx_json_check_header(ctx, file, root, "retex-truth")) != RX_OK ||
-	    (st = rx_json_get_path(ctx, file, root, NULL, "uv", 1, dir, uv, sizeof(uv))) != RX_OK ||
-	    (st = rx_landmarks_read(ctx, file, root, 1, 3, &pts, &out->n_landmarks)) != RX_OK)
+	    (st = rx_truth_parse_json(ctx, file, root, out)) != RX_OK ||
+	    (st = rx_json_get_path(ctx, file, root, NULL, "uv", 1, dir, uv, sizeof(uv))) != RX_OK)
 		goto fail;
-	out->landmarks = (double(*)[3])pts;
 	st = rx_pfm_read(ctx, uv, &out->uv);
 	if (st != RX_OK) {
 		rx_ctx_prefix_error(ctx, "%s: uv: ", file);
 		goto fail;
 	}
-	if (out->uv.channels != 3) {
-		st = rx_error(ctx, RX_ERR_FORMAT, "%s: %s, expected float 3-channel", uv,
-		              rx_bundle_pixdesc(got, sizeof(got), out->uv.type, out->uv.channels));
-		goto fail;
-	}
-	if (out->uv.width != width || out->uv.height != height) {
-		st = rx_error(ctx, RX_ERR_FORMAT, "%s: size %dx%d, the scene is %dx%d", uv,
-		              out->uv.width, out->uv.height, width, height);
-		goto fail;
-	}
-	if ((st = check_uv(ctx, uv, &out->uv, RX_ERR_FORMAT)) != RX_OK)
+	if ((st = rx_truth_check_uv(ctx, uv, &out->uv, width, height)) != RX_OK)
 		goto fail;
 	cJSON_Delete(root);
 	return RX_OK;

@@ -13,10 +13,9 @@
 #include "io/bundle.h"
 #include "mesh/smooth.h"
 
-/* Limits enforced by the readers before allocating. */
-#define RX_MESH_MAX_VERTICES   (16u << 20)
-#define RX_MESH_MAX_TRIANGLES  (32u << 20)
-#define RX_MESH_FILE_MAX_BYTES (1u << 30)
+/* Limits enforced by the readers before allocating: RX_MESH_MAX_VERTICES,
+ * RX_MESH_MAX_TRIANGLES, RX_MESH_FILE_MAX_BYTES, RX_MESH_MAX_POLYGON in
+ * core/limits.h. */
 
 struct rx_mesh {
 	uint32_t n_vertices, n_triangles;

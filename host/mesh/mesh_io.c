@@ -11,14 +11,18 @@
 
 static enum rx_status grow(struct rx_ctx *ctx, void **v, size_t *cap, size_t need, size_t elem)
 {
-	size_t c = *cap ? *cap : 1024;
+	size_t c = *cap ? *cap : 1024, bytes;
 	void *p;
 
-	while (c < need)
-		c *= 2;
+	while (c < need) {
+		if (rx_mul_size(c, 2, &c))
+			return rx_error(ctx, RX_ERR_LIMIT, "mesh: array size overflows");
+	}
 	if (c == *cap)
 		return RX_OK;
-	p = realloc(*v, c * elem);
+	if (rx_mul_size(c, elem, &bytes))
+		return rx_error(ctx, RX_ERR_LIMIT, "mesh: array size overflows");
+	p = realloc(*v, bytes);
 	if (!p)
 		return rx_error(ctx, RX_ERR_NOMEM, "mesh: out of memory");
 	*v = p;
@@ -56,7 +60,8 @@ enum rx_status rx_mesh_push_polygon(struct rx_ctx *ctx, const char *what, struct
 	if (n < 3)
 		return rx_error(ctx, RX_ERR_FORMAT, "%s: a face with %zu vertices", what, n);
 	if (tri->n / 3 + (n - 2) > RX_MESH_MAX_TRIANGLES)
-		return rx_error(ctx, RX_ERR_LIMIT, "%s: more than %u triangles", what,
+		return rx_error(ctx, RX_ERR_LIMIT,
+		                "%s: more than %u triangles (RX_MESH_MAX_TRIANGLES)", what,
 		                RX_MESH_MAX_TRIANGLES);
 	for (size_t k = 1; k + 1 < n; k++)
 		if ((st = rx_u32vec_push(ctx, tri, poly[0])) != RX_OK ||
@@ -130,7 +135,8 @@ static enum rx_status obj_line(struct rx_ctx *ctx, const char *what, size_t ln, 
 				return rx_error(ctx, RX_ERR_FORMAT,
 				                "%s:%zu: vertex needs 3 finite numbers", what, ln);
 			if (xyz->n / 3 >= RX_MESH_MAX_VERTICES)
-				return rx_error(ctx, RX_ERR_LIMIT, "%s: more than %u vertices",
+				return rx_error(ctx, RX_ERR_LIMIT,
+				                "%s: more than %u vertices (RX_MESH_MAX_VERTICES)",
 				                what, RX_MESH_MAX_VERTICES);
 			if ((st = rx_f32vec_push(ctx, xyz, (float)v)) != RX_OK)
 				return st;
@@ -139,9 +145,11 @@ static enum rx_status obj_line(struct rx_ctx *ctx, const char *what, size_t ln, 
 		poly->n = 0;
 		while ((tok = strtok_r(NULL, " \t\r", &save)) != NULL) {
 			uint32_t i = 0;
-			if (poly->n >= 1024)
-				return rx_error(ctx, RX_ERR_FORMAT,
-				                "%s:%zu: face of over 1024 vertices", what, ln);
+			if (poly->n >= RX_MESH_MAX_POLYGON)
+				return rx_error(
+				        ctx, RX_ERR_LIMIT,
+				        "%s:%zu: face of over %d vertices (RX_MESH_MAX_POLYGON)",
+				        what, ln, RX_MESH_MAX_POLYGON);
 			if ((st = obj_index(ctx, what, ln, tok, xyz->n / 3, &i)) != RX_OK ||
 			    (st = rx_u32vec_push(ctx, poly, i)) != RX_OK)
 				return st;

@@ -173,7 +173,8 @@ static enum rx_status parse_header(struct reader *r, struct element *el, int *n_
 				return rx_error(r->ctx,
 				                cnt > RX_MESH_MAX_TRIANGLES ? RX_ERR_LIMIT
 				                                            : RX_ERR_FORMAT,
-				                "%s: PLY element %s count '%s' (at most %u)",
+				                "%s: PLY element %s count '%s' (at most %u, "
+				                "RX_MESH_MAX_TRIANGLES)",
 				                r->what, b, c, RX_MESH_MAX_TRIANGLES);
 			memset(&el[*n_el], 0, sizeof(el[0]));
 			snprintf(el[*n_el].name, sizeof(el[0].name), "%s", b);
@@ -247,9 +248,10 @@ static enum rx_status read_instance(struct reader *r, const struct element *e, i
 		double cnt;
 		if ((st = read_value(r, pr->count_type, &cnt)) != RX_OK)
 			return st;
-		if (cnt < 0 || cnt > 1024)
-			return rx_error(r->ctx, RX_ERR_FORMAT, "%s: PLY list of %g items (0..1024)",
-			                r->what, cnt);
+		if (cnt < 0 || cnt > RX_MESH_MAX_POLYGON)
+			return rx_error(r->ctx, cnt < 0 ? RX_ERR_FORMAT : RX_ERR_LIMIT,
+			                "%s: PLY list of %g items (0..%d, RX_MESH_MAX_POLYGON)",
+			                r->what, cnt, RX_MESH_MAX_POLYGON);
 		for (int k = 0; k < (int)cnt; k++) {
 			if ((st = read_value(r, pr->type, &v)) != RX_OK)
 				return st;
@@ -292,7 +294,8 @@ enum rx_status rx_mesh_parse_ply(struct rx_ctx *ctx, const char *what, const voi
 			goto done;
 		}
 		if (vert && el[e].count > RX_MESH_MAX_VERTICES) {
-			st = rx_error(ctx, RX_ERR_LIMIT, "%s: PLY: %llu vertices (at most %u)",
+			st = rx_error(ctx, RX_ERR_LIMIT,
+			              "%s: PLY: %llu vertices (at most %u, RX_MESH_MAX_VERTICES)",
 			              what, (unsigned long long)el[e].count, RX_MESH_MAX_VERTICES);
 			goto done;
 		}
@@ -301,6 +304,10 @@ enum rx_status rx_mesh_parse_ply(struct rx_ctx *ctx, const char *what, const voi
 			              what);
 			goto done;
 		}
+		/* An element without properties takes no bytes: nothing to walk
+		 * (else a header alone could make the loop below spin for long). */
+		if (el[e].n_props == 0)
+			continue;
 		/* Binary bodies shorter than their smallest possible size are caught
 		 * here, before allocating for the declared counts. */
 		for (uint64_t k = 0; k < el[e].count; k++) {
