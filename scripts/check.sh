@@ -1,8 +1,9 @@
 #!/bin/sh
 # The whole test suite, as CI runs it: dependencies, a warnings-as-errors
 # build with ctest, then the same suite in an AddressSanitizer +
-# UndefinedBehaviorSanitizer build. Run from anywhere; builds go to build/
-# and build-asan/ in the repository.
+# UndefinedBehaviorSanitizer build, then a bounded run of the fuzzers.
+# Run from anywhere; builds go to build/, build-asan/ and build-fuzz/ in the
+# repository.
 set -eu
 cd "$(dirname "$0")/.."
 jobs=$(nproc 2>/dev/null || echo 2)
@@ -18,4 +19,7 @@ cmake --build build-asan -j "$jobs"
 ASAN_OPTIONS="detect_leaks=1:abort_on_error=0" \
 UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
 	ctest --test-dir build-asan --output-on-failure -j "$jobs"
-echo "check: all passed (build and build-asan)"
+# Fuzzing, bounded: every target for RETEX_FUZZ_SECONDS (60) on its corpus,
+# any finding fails (scripts/fuzz.sh, docs/fuzzing.md; build-fuzz/).
+sh scripts/fuzz.sh "${RETEX_FUZZ_SECONDS:-60}"
+echo "check: all passed (build, build-asan and build-fuzz)"

@@ -13,7 +13,8 @@ libopenni2-dev
 liblapacke-dev libopenblas-dev
 liblbfgs-dev
 libcjson-dev
-libpng-dev"
+libpng-dev
+clang-14 libclang-rt-14-dev"
 
 missing=""
 for p in $PKGS; do

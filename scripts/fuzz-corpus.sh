@@ -4,14 +4,18 @@
 # (no retex command writes one) and command lines, then, when the fuzz build
 # exists (scripts/fuzz.sh builds build-fuzz/), minimises each corpus with
 # libFuzzer's -merge=1 so only inputs that add coverage stay. Regression
-# inputs (tests/fuzz/corpus/NAME/regress-*) are always kept.
-# Usage: scripts/fuzz-corpus.sh   (needs build/retex: the normal build)
+# inputs (tests/fuzz/corpus/NAME/regress-*) are always kept. EXTRA (e.g. the
+# corpora of a long campaign, EXTRA/NAME/) is merged in too. Each corpus is
+# kept under 200 KB by dropping its largest non-regression inputs.
+# Usage: scripts/fuzz-corpus.sh [EXTRA]   (needs build/retex: the normal build)
 set -eu
 cd "$(dirname "$0")/.."
 retex=build/retex
 fuzz=build-fuzz/fuzz
 corpus=tests/fuzz/corpus
 [ -x "$retex" ] || { echo "fuzz-corpus: build $retex first" >&2; exit 1; }
+extra=${1:-}
+budget=204800
 raw=$(mktemp -d /tmp/retex-fuzz-corpus.XXXXXX)
 trap 'rm -rf "$raw"' EXIT INT TERM
 for t in scene_json garment_json truth_json png pfm ply obj oni cli; do
@@ -109,7 +113,10 @@ for t in scene_json garment_json truth_json png pfm ply obj oni cli; do
 		# old corpus and the new seeds.
 		new=$raw/merged-$t
 		mkdir -p "$new"
-		"$fuzz/fuzz_$t" -merge=1 -close_fd_mask=3 "$new" "$corpus/$t" "$raw/$t" \
+		more=
+		[ -n "$extra" ] && [ -d "$extra/$t" ] && more=$extra/$t
+		# shellcheck disable=SC2086
+		"$fuzz/fuzz_$t" -merge=1 -close_fd_mask=3 "$new" "$corpus/$t" "$raw/$t" $more \
 			>"$raw/merge-$t.log" 2>&1 ||
 			{ cat "$raw/merge-$t.log" >&2; exit 1; }
 		find "$corpus/$t" -type f ! -name 'regress-*' -delete
@@ -117,6 +124,12 @@ for t in scene_json garment_json truth_json png pfm ply obj oni cli; do
 	else
 		cp "$raw/$t"/* "$corpus/$t/"
 	fi
+	# Over budget: drop the largest inputs that are not regression inputs.
+	while [ "$(cat "$corpus/$t"/* | wc -c)" -gt $budget ]; do
+		big=$(ls -S "$corpus/$t" | grep -v '^regress-' | head -1)
+		[ -n "$big" ] || break
+		rm -f "$corpus/$t/$big"
+	done
 	printf 'fuzz-corpus: %-13s %3d files, %s\n' "$t" "$(ls "$corpus/$t" | wc -l)" \
 		"$(du -sh "$corpus/$t" | cut -f1)"
 done

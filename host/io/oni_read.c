@@ -369,13 +369,17 @@ static enum rx_status take(struct rx_ctx *ctx, struct rx_oni *o, enum rx_oni_sen
 	const struct rx_oni_mode *m = &o->info[s].mode;
 	int ch = s == RX_ONI_COLOR ? 3 : 1;
 	enum rx_pixtype t = s == RX_ONI_COLOR ? RX_PIX_U8 : RX_PIX_U16;
-	size_t row = (size_t)m->width * (size_t)ch * (size_t)t;
+	size_t row = 0, bytes = 0;
 	enum rx_status st = RX_OK;
+	/* The mode comes from the file: sizes go through the checked helpers. */
+	int bad_size = m->width < 1 || m->height < 1 ||
+	               rx_mul_size((size_t)m->width, (size_t)ch * (size_t)t, &row) ||
+	               rx_mul_size(row, (size_t)m->height, &bytes);
 
-	if (f->videoMode.resolutionX != m->width || f->videoMode.resolutionY != m->height ||
+	if (bad_size || f->videoMode.resolutionX != m->width ||
+	    f->videoMode.resolutionY != m->height ||
 	    (int)f->videoMode.pixelFormat != oni_format[s] || f->stride < 0 ||
-	    (size_t)f->stride != row || f->dataSize < 0 ||
-	    (size_t)f->dataSize != row * (size_t)m->height) {
+	    (size_t)f->stride != row || f->dataSize < 0 || (size_t)f->dataSize != bytes) {
 		st = rx_error(ctx, RX_ERR_FORMAT,
 		              "%s: %s frame %ld: %dx%d format %d, %d bytes; the stream is %dx%d "
 		              "format %d",
