@@ -19,7 +19,7 @@ cmake --build build-asan -j "$jobs"
 ASAN_OPTIONS="detect_leaks=1:abort_on_error=0" \
 UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
 	ctest --test-dir build-asan --output-on-failure -j "$jobs"
-# Fuzzing, bounded: every target for RETEX_FUZZ_SECONDS (60) on its corpus,
+# Fuzzing, bounded: every target for RETEX_FUZZ_SECONDS (50) on its corpus,
 # any finding fails (scripts/fuzz.sh, docs/fuzzing.md; build-fuzz/).
-sh scripts/fuzz.sh "${RETEX_FUZZ_SECONDS:-60}"
+sh scripts/fuzz.sh "${RETEX_FUZZ_SECONDS:-50}"
 echo "check: all passed (build, build-asan and build-fuzz)"

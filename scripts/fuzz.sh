@@ -16,7 +16,10 @@ jobs=$(nproc 2>/dev/null || echo 2)
 # Debian's clang-14 package installs clang-14; the clang package adds clang.
 cc=${FUZZ_CC:-$(command -v clang-14 || command -v clang || echo clang)}
 cxx=${FUZZ_CXX:-$(command -v clang++-14 || command -v clang++ || echo clang++)}
-CC=$cc CXX=$cxx cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRETEX_FUZZ=ON >/dev/null
+# -O1 -g with assertions kept: what libFuzzer's documentation suggests, and
+# quicker to compile than -O2 (the build is part of the CI stage's time).
+CC=$cc CXX=$cxx cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=Debug -DRETEX_FUZZ=ON \
+	-DCMAKE_C_FLAGS_DEBUG="-O1 -g" -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" >/dev/null
 cmake --build build-fuzz -j "$jobs" >/dev/null
 
 status=0
