@@ -4,7 +4,8 @@
 # (no retex command writes one) and command lines, then, when the fuzz build
 # exists (scripts/fuzz.sh builds build-fuzz/), minimises each corpus with
 # libFuzzer's -merge=1 so only inputs that add coverage stay. Regression
-# inputs (tests/fuzz/corpus/NAME/regress-*) are always kept. EXTRA (e.g. the
+# inputs (tests/fuzz/corpus/NAME/regress-*) and the seeds (seed-*) are always
+# kept. EXTRA (e.g. the
 # corpora of a long campaign, EXTRA/NAME/) is merged in too. Each corpus is
 # kept under 200 KB by dropping its largest non-regression inputs.
 # Usage: scripts/fuzz-corpus.sh [EXTRA]   (needs build/retex: the normal build)
@@ -121,12 +122,19 @@ for t in scene_json garment_json truth_json png pfm ply obj oni cli; do
 			{ cat "$raw/merge-$t.log" >&2; exit 1; }
 		find "$corpus/$t" -type f ! -name 'regress-*' -delete
 		cp "$new"/* "$corpus/$t/" 2>/dev/null || true
+		# The seeds themselves stay, named seed-*: the well-formed inputs
+		# every mutation starts from (the merge may keep a mutant instead).
+		for f in "$raw/$t"/*; do
+			cp "$f" "$corpus/$t/seed-$(basename "$f")"
+		done
 	else
-		cp "$raw/$t"/* "$corpus/$t/"
+		for f in "$raw/$t"/*; do
+			cp "$f" "$corpus/$t/seed-$(basename "$f")"
+		done
 	fi
 	# Over budget: drop the largest inputs that are not regression inputs.
 	while [ "$(cat "$corpus/$t"/* | wc -c)" -gt $budget ]; do
-		big=$(ls -S "$corpus/$t" | grep -v '^regress-' | head -1)
+		big=$(ls -S "$corpus/$t" | grep -v '^regress-\|^seed-' | head -1)
 		[ -n "$big" ] || break
 		rm -f "$corpus/$t/$big"
 	done
