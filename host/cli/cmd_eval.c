@@ -457,7 +457,7 @@ int rx_cmd_eval(struct rx_ctx *ctx, int argc, char **argv)
 		rc = rx_cli_fail(ctx, rx_error(ctx, RX_ERR_NOMEM, "eval: out of memory"));
 		goto out;
 	}
-	if ((rc = parse(ctx, argc, argv, &o)) != 0)
+	if ((rc = parse(ctx, argc, argv, &o)) != 0 || rx_cli_parse_only)
 		goto out;
 	e->tty = isatty(fileno(stderr));
 	n_cases = o.n_sets ? (size_t)o.n_sets : (size_t)o.n_types * o.n_seeds;
