@@ -21,6 +21,12 @@ if(RETEX_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# Fault injection for tests (host/core/fault.h, docs/hardening.md): the k-th
+# allocation, file write, OpenCL buffer/enqueue or Vulkan allocation fails.
+option(RETEX_FAULT_INJECTION "Build with fault injection (RETEX_FAULT=k)" OFF)
+if(RETEX_FAULT_INJECTION)
+  add_compile_definitions(RETEX_FAULT_INJECTION=1)
+endif()
 # POSIX for mkdtemp, clock_gettime, realpath.
 add_compile_definitions(_POSIX_C_SOURCE=200809L _DEFAULT_SOURCE)
 

@@ -62,7 +62,7 @@ static cl_int get_str(cl_platform_id plat, cl_device_id dev, cl_uint param, char
 	          : clGetPlatformInfo(plat, param, 0, NULL, &need);
 	if (err != CL_SUCCESS)
 		goto out;
-	tmp = calloc(need + 1, 1);
+	tmp = rx_alloc_array(need + 1, 1);
 	if (!tmp) {
 		err = CL_OUT_OF_HOST_MEMORY;
 		goto out;
@@ -158,7 +158,7 @@ static enum rx_status enumerate(struct rx_ctx *ctx, struct cl_dev **out, size_t 
 		}
 		free(ids);
 		ids = rx_alloc_array(n_ids, sizeof(*ids));
-		grown = ids ? realloc(devs, (count + n_ids) * sizeof(*devs)) : NULL;
+		grown = ids ? rx_realloc_array(devs, count + n_ids, sizeof(*devs)) : NULL;
 		if (!grown) {
 			st = rx_error(ctx, RX_ERR_NOMEM, "OpenCL device list: out of memory");
 			goto done;
@@ -289,7 +289,7 @@ enum rx_status rx_cl_get(struct rx_ctx *ctx, struct rx_cl **out)
 		goto fail;
 	if ((st = choose(ctx, devs, n, &pick)) != RX_OK)
 		goto fail;
-	cl = calloc(1, sizeof(*cl));
+	cl = rx_alloc_array(1, sizeof(*cl));
 	if (!cl) {
 		st = rx_error(ctx, RX_ERR_NOMEM, "OpenCL context: out of memory");
 		goto fail;
@@ -356,7 +356,7 @@ static enum rx_status build_failed(struct rx_ctx *ctx, struct rx_cl *cl, cl_prog
 	cl_int err;
 
 	err = clGetProgramBuildInfo(prog, cl->device, CL_PROGRAM_BUILD_LOG, 0, NULL, &size);
-	if (err == CL_SUCCESS && (log = calloc(size + 1, 1)) != NULL)
+	if (err == CL_SUCCESS && (log = rx_alloc_array(size + 1, 1)) != NULL)
 		err = clGetProgramBuildInfo(prog, cl->device, CL_PROGRAM_BUILD_LOG, size, log,
 		                            NULL);
 	rx_cl_error(ctx, "clBuildProgram", build_err);
@@ -439,7 +439,7 @@ enum rx_status rx_cl_program(struct rx_ctx *ctx, const char *name, const char *o
 		return rx_error(ctx, RX_ERR_INTERNAL, "no embedded kernel file '%s.cl'", name);
 	if (cl->n_progs == cl->cap_progs) {
 		size_t cap = cl->cap_progs ? 2 * cl->cap_progs : 8;
-		grown = realloc(cl->progs, cap * sizeof(*grown));
+		grown = rx_realloc_array(cl->progs, cap, sizeof(*grown));
 		if (!grown)
 			return rx_error(ctx, RX_ERR_NOMEM, "OpenCL program cache: out of memory");
 		cl->progs = grown;
@@ -448,8 +448,8 @@ enum rx_status rx_cl_program(struct rx_ctx *ctx, const char *name, const char *o
 	if ((st = build(ctx, cl, name, (const char *)file->data, options, &prog)) != RX_OK)
 		return st;
 	slot = &cl->progs[cl->n_progs];
-	slot->name = strdup(name);
-	slot->options = strdup(options);
+	slot->name = rx_strdup(name);
+	slot->options = rx_strdup(options);
 	if (!slot->name || !slot->options) {
 		free(slot->name);
 		free(slot->options);

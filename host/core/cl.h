@@ -66,4 +66,33 @@ const char *rx_cl_errname(cl_int err);
 	rx_ctx_set_error((ctx), RX_ERR_OPENCL, __FILE__, __LINE__, "%s: %s (%d)", (call_name),     \
 	                 rx_cl_errname(err), (int)(err))
 
+/* Fault injection (core/fault.h): in a RETEX_FAULT_INJECTION build these
+ * macros stand in for the OpenCL calls that allocate or queue work, so every
+ * caller that includes this header is covered without an edit. A macro does
+ * not expand inside itself, so the inner name is the real function; an
+ * injected failure returns what a real one does (CL_OUT_OF_RESOURCES; NULL
+ * and CL_MEM_OBJECT_ALLOCATION_FAILURE in *errcode_ret). */
+#ifdef RETEX_FAULT_INJECTION
+#include "core/fault.h"
+static inline cl_mem rx_fault_cl_mem(cl_int *errcode_ret)
+{
+	if (errcode_ret)
+		*errcode_ret = CL_MEM_OBJECT_ALLOCATION_FAILURE;
+	return NULL;
+}
+#define clCreateBuffer(c, f, s, h, e)                                                              \
+	(RX_FAULT("clCreateBuffer") ? rx_fault_cl_mem(e) : clCreateBuffer(c, f, s, h, e))
+#define clEnqueueNDRangeKernel(...)                                                                \
+	(RX_FAULT("clEnqueueNDRangeKernel") ? CL_OUT_OF_RESOURCES                                  \
+	                                    : clEnqueueNDRangeKernel(__VA_ARGS__))
+#define clEnqueueReadBuffer(...)                                                                   \
+	(RX_FAULT("clEnqueueReadBuffer") ? CL_OUT_OF_RESOURCES : clEnqueueReadBuffer(__VA_ARGS__))
+#define clEnqueueWriteBuffer(...)                                                                  \
+	(RX_FAULT("clEnqueueWriteBuffer") ? CL_OUT_OF_RESOURCES : clEnqueueWriteBuffer(__VA_ARGS__))
+#define clEnqueueCopyBuffer(...)                                                                   \
+	(RX_FAULT("clEnqueueCopyBuffer") ? CL_OUT_OF_RESOURCES : clEnqueueCopyBuffer(__VA_ARGS__))
+#define clEnqueueFillBuffer(...)                                                                   \
+	(RX_FAULT("clEnqueueFillBuffer") ? CL_OUT_OF_RESOURCES : clEnqueueFillBuffer(__VA_ARGS__))
+#endif
+
 #endif

@@ -15,7 +15,7 @@ enum rx_status rx_ctx_create(struct rx_ctx **out)
 	if (!out)
 		return RX_ERR_INVALID_ARG;
 	*out = NULL;
-	ctx = calloc(1, sizeof(*ctx));
+	ctx = rx_alloc_array(1, sizeof(*ctx));
 	if (!ctx)
 		return RX_ERR_NOMEM;
 	*out = ctx;
@@ -94,13 +94,34 @@ void rx_ctx_prefix_error(struct rx_ctx *ctx, const char *fmt, ...)
 		ctx->msg[0] = '\0';
 }
 
-void *rx_alloc_array(size_t n, size_t size)
+void *rx_alloc_array_at(size_t n, size_t size, const char *site)
 {
 	size_t bytes;
 
-	if (rx_mul_size(n, size, &bytes))
+	(void)site;
+	if (rx_mul_size(n, size, &bytes) || RX_FAULT_AT(site))
 		return NULL;
 	return calloc(bytes ? bytes : 1, 1);
+}
+
+void *rx_realloc_array_at(void *p, size_t n, size_t size, const char *site)
+{
+	size_t bytes;
+
+	(void)site;
+	if (rx_mul_size(n, size, &bytes) || RX_FAULT_AT(site))
+		return NULL;
+	return realloc(p, bytes ? bytes : 1);
+}
+
+char *rx_strdup_at(const char *s, const char *site)
+{
+	size_t n = strlen(s) + 1;
+	char *d = rx_alloc_array_at(n, 1, site);
+
+	if (d)
+		memcpy(d, s, n);
+	return d;
 }
 
 double rx_now_ms(void)

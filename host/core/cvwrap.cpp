@@ -102,7 +102,7 @@ extern "C" enum rx_status rx_cv_encode_png(struct rx_ctx *ctx, const struct rx_i
 		std::vector<int> params = {cv::IMWRITE_PNG_COMPRESSION, 3};
 		if (!cv::imencode(".png", bgr, v, params))
 			return rx_error(ctx, RX_ERR_INTERNAL, "PNG encode failed");
-		*buf = std::malloc(v.size() ? v.size() : 1);
+		*buf = rx_alloc_array(1, v.size() ? v.size() : 1);
 		if (!*buf)
 			return rx_error(ctx, RX_ERR_NOMEM, "PNG encode: out of memory");
 		std::memcpy(*buf, v.data(), v.size());
@@ -364,7 +364,7 @@ extern "C" enum rx_status rx_cv_outer_contour(struct rx_ctx *ctx, const struct r
 		if (best == cs.size())
 			return RX_OK;
 		const std::vector<cv::Point> &c = cs[best];
-		*pts = static_cast<double(*)[2]>(std::malloc(c.size() * sizeof(**pts)));
+		*pts = static_cast<double(*)[2]>(rx_alloc_array(c.size(), sizeof(**pts)));
 		if (!*pts)
 			return rx_error(ctx, RX_ERR_NOMEM, "contour: out of memory");
 		for (size_t i = 0; i < c.size(); i++) {

@@ -43,7 +43,7 @@ enum rx_status rx_fs_read(struct rx_ctx *ctx, const char *path, size_t max_bytes
 		goto out;
 	}
 	n = (size_t)sb.st_size;
-	data = malloc(n + 1);
+	data = rx_alloc_array(1, n + 1);
 	if (!data) {
 		st = rx_error(ctx, RX_ERR_NOMEM, "%s: out of memory for %zu bytes", path, n);
 		goto out;
@@ -77,7 +77,9 @@ enum rx_status rx_fs_write(struct rx_ctx *ctx, const char *path, const void *buf
 	if (fd < 0)
 		return rx_error(ctx, RX_ERR_IO, "%s: cannot create: %s", path, strerror(errno));
 	while (done < len) {
-		ssize_t w = write(fd, (const char *)buf + done, len - done);
+		/* An injected fault is a full disk (core/fault.h). */
+		ssize_t w = RX_FAULT("write") ? (errno = ENOSPC, -1)
+		                              : write(fd, (const char *)buf + done, len - done);
 		if (w < 0) {
 			if (errno == EINTR)
 				continue;
@@ -99,7 +101,7 @@ enum rx_status rx_fs_write(struct rx_ctx *ctx, const char *path, const void *buf
 		goto fail;
 	}
 	fd = -1;
-	if (rename(tmp, path) != 0) {
+	if (RX_FAULT("rename") ? (errno = EIO, 1) : rename(tmp, path) != 0) {
 		st = rx_error(ctx, RX_ERR_IO, "%s: rename failed: %s", path, strerror(errno));
 		goto fail;
 	}
@@ -128,7 +130,7 @@ enum rx_status rx_fs_mkdir_p(struct rx_ctx *ctx, const char *path)
 			                strerror(errno));
 		*p = '/';
 	}
-	if (mkdir(buf, 0777) != 0 && errno != EEXIST)
+	if (RX_FAULT("mkdir") ? (errno = ENOSPC, 1) : mkdir(buf, 0777) != 0 && errno != EEXIST)
 		return rx_error(ctx, RX_ERR_IO, "%s: cannot create folder: %s", buf,
 		                strerror(errno));
 	return RX_OK;
@@ -193,7 +195,7 @@ enum rx_status rx_fs_stage_begin(struct rx_ctx *ctx, const char *final_dir, stru
 	}
 	if (snprintf(st->tmp, sizeof(st->tmp), "%s.tmp.XXXXXX", st->final) >= (int)sizeof(st->tmp))
 		return rx_error(ctx, RX_ERR_LIMIT, "output folder path too long: %s", st->final);
-	if (!mkdtemp(st->tmp)) {
+	if (RX_FAULT("mkdtemp") ? (errno = ENOSPC, 1) : !mkdtemp(st->tmp)) {
 		s = rx_error(ctx, RX_ERR_IO, "%s: cannot create a staging folder: %s", st->final,
 		             strerror(errno));
 		st->tmp[0] = '\0';
@@ -223,7 +225,7 @@ enum rx_status rx_fs_stage_commit(struct rx_ctx *ctx, struct rx_fs_stage *st)
 			goto fail;
 		}
 	}
-	if (rename(st->tmp, st->final) != 0) {
+	if (RX_FAULT("rename") ? (errno = EIO, 1) : rename(st->tmp, st->final) != 0) {
 		s = rx_error(ctx, RX_ERR_IO, "%s: cannot rename staging folder: %s", st->final,
 		             strerror(errno));
 		if (old[0])

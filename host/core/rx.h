@@ -15,6 +15,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "core/fault.h"
+
 enum rx_status {
 	RX_OK = 0,
 	RX_ERR_INVALID_ARG = -1,      /* caller passed something meaningless */
@@ -74,9 +76,23 @@ static inline int rx_add_size(size_t a, size_t b, size_t *out)
 {
 	return __builtin_add_overflow(a, b, out);
 }
-/* calloc-like allocation of n*size bytes with the overflow check; NULL on
- * overflow or failure. Free with free(). */
-void *rx_alloc_array(size_t n, size_t size);
+/* The project's allocations all go through these three, so a fault-injection
+ * build (core/fault.h) can make any one of them fail; free the results with
+ * free(). The _at forms take the caller's place; use the macros.
+ * rx_alloc_array: calloc-like (zeroed) n*size bytes, NULL on overflow or
+ * failure. rx_realloc_array: p resized to n*size bytes (p may be NULL), NULL
+ * on overflow or failure with p left as it was. rx_strdup: a copy of s. */
+void *rx_alloc_array_at(size_t n, size_t size, const char *site);
+void *rx_realloc_array_at(void *p, size_t n, size_t size, const char *site);
+char *rx_strdup_at(const char *s, const char *site);
+#ifdef RETEX_FAULT_INJECTION
+#define RX_ALLOC_SITE(what) RX_FAULT_SITE(what)
+#else
+#define RX_ALLOC_SITE(what) NULL
+#endif
+#define rx_alloc_array(n, size)      rx_alloc_array_at((n), (size), RX_ALLOC_SITE("alloc"))
+#define rx_realloc_array(p, n, size) rx_realloc_array_at((p), (n), (size), RX_ALLOC_SITE("realloc"))
+#define rx_strdup(s)                 rx_strdup_at((s), RX_ALLOC_SITE("strdup"))
 
 /* Device choice by environment variable: 1 when s is a non-empty run of
  * digits (an index), and case-insensitive substring search (strcasestr is a

@@ -325,7 +325,7 @@ enum rx_status rx_vk_get(struct rx_ctx *ctx, struct rx_vk **out)
 		return RX_OK;
 	}
 	*out = NULL;
-	vk = calloc(1, sizeof(*vk));
+	vk = rx_alloc_array(1, sizeof(*vk));
 	if (!vk)
 		return rx_error(ctx, RX_ERR_NOMEM, "Vulkan context: out of memory");
 	if ((st = create_instance(ctx, vk, env && !strcmp(env, "1"))) != RX_OK)

@@ -94,4 +94,14 @@ const char *rx_vk_resultname(VkResult r);
 	rx_ctx_set_error((ctx), RX_ERR_VULKAN, __FILE__, __LINE__, "%s: %s (%d)", (call_name),     \
 	                 rx_vk_resultname(res), (int)(res))
 
+/* Fault injection (core/fault.h): in a RETEX_FAULT_INJECTION build
+ * vkAllocateMemory can be made to fail as a full device does
+ * (VK_ERROR_OUT_OF_DEVICE_MEMORY); the inner name is the real function. */
+#ifdef RETEX_FAULT_INJECTION
+#include "core/fault.h"
+#define vkAllocateMemory(...)                                                                      \
+	(RX_FAULT("vkAllocateMemory") ? VK_ERROR_OUT_OF_DEVICE_MEMORY                              \
+	                              : vkAllocateMemory(__VA_ARGS__))
+#endif
+
 #endif

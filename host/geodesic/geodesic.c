@@ -129,7 +129,7 @@ enum rx_status rx_geodesic_create(struct rx_ctx *ctx, enum rx_impl impl, struct 
 	if (!ctx || !out)
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "rx_geodesic_create: NULL argument");
 	*out = NULL;
-	if (!(g = calloc(1, sizeof(*g))))
+	if (!(g = rx_alloc_array(1, sizeof(*g))))
 		return rx_error(ctx, RX_ERR_NOMEM, "geodesic: out of memory");
 	g->ctx = ctx;
 	g->rel_tol = 1e-5;
@@ -283,7 +283,7 @@ enum rx_status rx_geodesic_table_create(struct rx_geodesic *g, const struct rx_m
 	*out = NULL;
 	if ((st = check_sources(g->ctx, m, sources, n)) != RX_OK)
 		return st;
-	if (!(t = calloc(1, sizeof(*t))))
+	if (!(t = rx_alloc_array(1, sizeof(*t))))
 		return rx_error(g->ctx, RX_ERR_NOMEM, "geodesic table: out of memory");
 	t->n_vertices = m->n_vertices;
 	t->n_triangles = m->n_triangles;

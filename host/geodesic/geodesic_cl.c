@@ -31,7 +31,7 @@ enum {
 
 static enum rx_status cl_init(struct rx_geodesic *g)
 {
-	struct geo_cl *p = calloc(1, sizeof(*p));
+	struct geo_cl *p = rx_alloc_array(1, sizeof(*p));
 	cl_program prog;
 	enum rx_status st;
 
@@ -329,6 +329,10 @@ static enum rx_status cl_fields(struct rx_geodesic *g, const struct rx_mesh *m,
 	if (err != CL_SUCCESS)
 		st = rx_cl_error(g->ctx, "clEnqueueReadBuffer(fields)", err);
 done:
+	/* On an error the non-blocking writes may still read first, flags and
+	 * dist: let the queue drain before they go. */
+	if (st != RX_OK)
+		clFinish(q);
 	free(first);
 	free(flags);
 	for (int k = 0; k < B_N; k++)

@@ -202,7 +202,7 @@ struct rx_geo_fmm {
 
 enum rx_status rx_geo_fmm_create(struct rx_ctx *ctx, uint32_t n_vertices, struct rx_geo_fmm **out)
 {
-	struct rx_geo_fmm *f = calloc(1, sizeof(*f));
+	struct rx_geo_fmm *f = rx_alloc_array(1, sizeof(*f));
 
 	*out = NULL;
 	if (f) {

@@ -299,7 +299,7 @@ enum rx_status rx_json_save(struct rx_ctx *ctx, const char *path, const cJSON *r
 	n = strlen(text);
 	/* cJSON_Print ends without a newline; text files should end with one. */
 	{
-		char *t = realloc(text, n + 2);
+		char *t = rx_realloc_array(text, 1, n + 2);
 		if (!t) {
 			free(text);
 			return rx_error(ctx, RX_ERR_NOMEM, "%s: out of memory printing JSON", path);

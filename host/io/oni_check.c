@@ -294,7 +294,7 @@ static enum rx_status check_table(struct rx_ctx *ctx, struct walk *w, uint32_t i
 		              w->path, id, (unsigned long long)nd->table_pos, nd->frames);
 		goto out;
 	}
-	tab = malloc(r.payload);
+	tab = rx_alloc_array(1, r.payload);
 	if (!tab) {
 		st = rx_error(ctx, RX_ERR_NOMEM, "%s: out of memory", w->path);
 		goto out;
@@ -330,8 +330,8 @@ enum rx_status rx_oni_check_file(struct rx_ctx *ctx, const char *path)
 	struct rec r;
 	int begun = 0;
 
-	w = calloc(1, sizeof(*w));
-	if (!w || !(w->fields = malloc(RX_ONI_RECORD_MAX))) {
+	w = rx_alloc_array(1, sizeof(*w));
+	if (!w || !(w->fields = rx_alloc_array(1, RX_ONI_RECORD_MAX))) {
 		st = rx_error(ctx, RX_ERR_NOMEM, "%s: out of memory", path);
 		goto out;
 	}

@@ -238,7 +238,7 @@ enum rx_status rx_oni_open(struct rx_ctx *ctx, const char *uri, struct rx_oni **
 	struct stat sb;
 
 	*out = NULL;
-	o = calloc(1, sizeof(*o));
+	o = rx_alloc_array(1, sizeof(*o));
 	if (!o)
 		return rx_error(ctx, RX_ERR_NOMEM, "out of memory");
 	o->frames = -1;

@@ -271,7 +271,7 @@ enum rx_status rx_oni_writer_create(struct rx_ctx *ctx, const char *path,
 	if (!path || !*path || n < 1 || n > RX_ONI_SENSOR_COUNT || !streams)
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "%s: a recording needs 1..%d streams",
 		                path ? path : "(null)", RX_ONI_SENSOR_COUNT);
-	w = calloc(1, sizeof(*w));
+	w = rx_alloc_array(1, sizeof(*w));
 	if (!w)
 		return rx_error(ctx, RX_ERR_NOMEM, "%s: out of memory", path);
 	if (snprintf(w->path, sizeof(w->path), "%s", path) >= (int)sizeof(w->path)) {

@@ -169,7 +169,7 @@ enum rx_status rx_pfm_write(struct rx_ctx *ctx, const char *path, const struct r
 	              img->width, img->height);
 	row_bytes = (size_t)img->width * (size_t)img->channels * 4;
 	total = (size_t)hn + row_bytes * (size_t)img->height;
-	buf = malloc(total);
+	buf = rx_alloc_array(1, total);
 	if (!buf)
 		return rx_error(ctx, RX_ERR_NOMEM, "%s: out of memory for %zu bytes", path, total);
 	memcpy(buf, head, (size_t)hn);

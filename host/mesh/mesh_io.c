@@ -18,7 +18,7 @@ static enum rx_status grow(struct rx_ctx *ctx, void **v, size_t *cap, size_t nee
 		c *= 2;
 	if (c == *cap)
 		return RX_OK;
-	p = realloc(*v, c * elem);
+	p = rx_realloc_array(*v, c, elem);
 	if (!p)
 		return rx_error(ctx, RX_ERR_NOMEM, "mesh: out of memory");
 	*v = p;
@@ -199,7 +199,7 @@ enum rx_status rx_mesh_format_obj(struct rx_ctx *ctx, const struct rx_mesh *m, v
 	if ((st = rx_mesh_validate(ctx, m)) != RX_OK)
 		return st;
 	cap = 32 + (size_t)m->n_vertices * 52 + (size_t)m->n_triangles * 40;
-	if (!(b = malloc(cap)))
+	if (!(b = rx_alloc_array(1, cap)))
 		return rx_error(ctx, RX_ERR_NOMEM, "OBJ: out of memory");
 	n += (size_t)snprintf(b, cap, "# retex mesh\n");
 	for (uint32_t v = 0; v < m->n_vertices; v++) {

@@ -360,7 +360,7 @@ enum rx_status rx_mesh_format_ply(struct rx_ctx *ctx, const struct rx_mesh *m, i
 	              ascii ? "ascii" : "binary_little_endian", m->n_vertices, m->n_triangles);
 	/* ascii: at most 3 × 16 chars a vertex, 4 × 11 a face. */
 	cap = (size_t)hn + (size_t)m->n_vertices * 50 + (size_t)m->n_triangles * 48 + 1;
-	b = malloc(cap);
+	b = rx_alloc_array(1, cap);
 	if (!b)
 		return rx_error(ctx, RX_ERR_NOMEM, "PLY: out of memory");
 	memcpy(b, head, (size_t)hn);

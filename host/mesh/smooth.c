@@ -98,7 +98,7 @@ enum rx_status rx_smooth_create(struct rx_ctx *ctx, enum rx_impl impl, struct rx
 	if (!ctx || !out)
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "rx_smooth_create: NULL argument");
 	*out = NULL;
-	s = calloc(1, sizeof(*s));
+	s = rx_alloc_array(1, sizeof(*s));
 	if (!s)
 		return rx_error(ctx, RX_ERR_NOMEM, "smooth: out of memory");
 	s->ctx = ctx;

@@ -105,7 +105,7 @@ static enum rx_status cl_init(struct rx_smooth *s)
 	struct smooth_cl *p;
 	enum rx_status st;
 
-	p = calloc(1, sizeof(*p));
+	p = rx_alloc_array(1, sizeof(*p));
 	if (!p)
 		return rx_error(s->ctx, RX_ERR_NOMEM, "smooth opencl: out of memory");
 	s->priv = p;

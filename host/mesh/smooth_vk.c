@@ -112,7 +112,7 @@ static enum rx_status vk_init(struct rx_smooth *s)
 	struct smooth_vk *p;
 	enum rx_status st;
 
-	p = calloc(1, sizeof(*p));
+	p = rx_alloc_array(1, sizeof(*p));
 	if (!p)
 		return rx_error(s->ctx, RX_ERR_NOMEM, "smooth vulkan: out of memory");
 	s->priv = p;

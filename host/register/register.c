@@ -25,7 +25,7 @@ enum rx_status rx_register_create(struct rx_ctx *ctx, enum rx_impl impl, struct 
 	if (!ctx || !out)
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "rx_register_create: NULL argument");
 	*out = NULL;
-	r = calloc(1, sizeof(*r));
+	r = rx_alloc_array(1, sizeof(*r));
 	if (!r)
 		return rx_error(ctx, RX_ERR_NOMEM, "register: out of memory");
 	r->ctx = ctx;

@@ -46,7 +46,7 @@ static enum rx_status cl_init(struct rx_register *r)
 	cl_program prog;
 	enum rx_status st;
 
-	p = calloc(1, sizeof(*p));
+	p = rx_alloc_array(1, sizeof(*p));
 	if (!p)
 		return rx_error(r->ctx, RX_ERR_NOMEM, "register opencl: out of memory");
 	r->priv = p;
@@ -139,19 +139,29 @@ static enum rx_status cl_kmul(struct rx_register *r, const double *vx, const dou
 	err = clEnqueueWriteBuffer(q, p->v, CL_FALSE, 0, bytes, vx, 0, NULL, NULL);
 	if (err == CL_SUCCESS)
 		err = clEnqueueWriteBuffer(q, p->v, CL_FALSE, bytes, bytes, vy, 0, NULL, NULL);
-	if (err != CL_SUCCESS)
-		return rx_cl_error(r->ctx, "clEnqueueWriteBuffer(kmul)", err);
+	if (err != CL_SUCCESS) {
+		st = rx_cl_error(r->ctx, "clEnqueueWriteBuffer(kmul)", err);
+		goto fail;
+	}
 	if ((st = set_args(r, p->kmul, "gmm_kmul", size, value, 4)) != RX_OK)
-		return st;
+		goto fail;
 	err = clEnqueueNDRangeKernel(q, p->kmul, 1, NULL, &global, NULL, 0, NULL, NULL);
-	if (err != CL_SUCCESS)
-		return rx_cl_error(r->ctx, "clEnqueueNDRangeKernel(gmm_kmul)", err);
+	if (err != CL_SUCCESS) {
+		st = rx_cl_error(r->ctx, "clEnqueueNDRangeKernel(gmm_kmul)", err);
+		goto fail;
+	}
 	err = clEnqueueReadBuffer(q, p->kv, CL_FALSE, 0, bytes, ox, 0, NULL, NULL);
 	if (err == CL_SUCCESS)
 		err = clEnqueueReadBuffer(q, p->kv, CL_TRUE, bytes, bytes, oy, 0, NULL, NULL);
-	if (err != CL_SUCCESS)
-		return rx_cl_error(r->ctx, "clEnqueueReadBuffer(kmul)", err);
+	if (err != CL_SUCCESS) {
+		st = rx_cl_error(r->ctx, "clEnqueueReadBuffer(kmul)", err);
+		goto fail;
+	}
 	return RX_OK;
+fail:
+	/* Non-blocking transfers may still use the caller's vectors. */
+	clFinish(q);
+	return st;
 }
 
 static enum rx_status cl_sums(struct rx_register *r, const double *t, size_t m, double sigma,

@@ -79,12 +79,12 @@ void rx_register_monotone(double *pos, size_t k, double len)
 
 	if (k < 2 || !(len > 0))
 		return;
-	v = malloc(k * sizeof(*v));
-	data = malloc(k * sizeof(*data));
-	best = malloc(k * sizeof(*best));
-	bv = malloc(k * sizeof(*bv));
-	bw = malloc(k * sizeof(*bw));
-	bn = malloc(k * sizeof(*bn));
+	v = rx_alloc_array(k, sizeof(*v));
+	data = rx_alloc_array(k, sizeof(*data));
+	best = rx_alloc_array(k, sizeof(*best));
+	bv = rx_alloc_array(k, sizeof(*bv));
+	bw = rx_alloc_array(k, sizeof(*bw));
+	bn = rx_alloc_array(k, sizeof(*bn));
 	if (!v || !data || !best || !bv || !bw || !bn)
 		goto done; /* no memory: positions stay as found (void API) */
 	for (size_t j = 0; j < k; j++) {

@@ -30,7 +30,7 @@ enum rx_status rx_render_create(struct rx_ctx *ctx, enum rx_impl impl, struct rx
 		return rx_error(ctx, RX_ERR_INVALID_ARG,
 		                "render: no %s implementation (cpu, vulkan)",
 		                impl == RX_IMPL_OPENCL ? "opencl" : "such");
-	r = calloc(1, sizeof(*r));
+	r = rx_alloc_array(1, sizeof(*r));
 	if (!r)
 		return rx_error(ctx, RX_ERR_NOMEM, "render: out of memory");
 	r->ctx = ctx;

@@ -103,7 +103,7 @@ static void record(VkCommandBuffer cmd, void *arg)
 
 static enum rx_status vk_init(struct rx_render *r)
 {
-	struct render_vk *p = calloc(1, sizeof(*p));
+	struct render_vk *p = rx_alloc_array(1, sizeof(*p));
 	enum rx_status st;
 
 	if (!p)

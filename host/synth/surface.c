@@ -144,7 +144,7 @@ enum rx_status sx_render_body(struct rx_ctx *ctx, struct sx_frame *fr, const str
 	/* Neck: a short vertical limb; its axis is the arm table reused only
 	 * for the shape, so build it from the head instead. */
 	{
-		struct sx_axis *ax = malloc(sizeof(*ax));
+		struct sx_axis *ax = rx_alloc_array(1, sizeof(*ax));
 		if (!ax)
 			return rx_error(ctx, RX_ERR_NOMEM, "synth: out of memory");
 		ax->s0 = 0;

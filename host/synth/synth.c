@@ -139,8 +139,8 @@ static int flat_inside(const struct sx_flat *f, double x, double y)
 static enum rx_status render_shirt(struct rx_ctx *ctx, struct sx_frame *fr, const struct sx_body *b,
                                    const struct rx_synth_params *p, double cut_h)
 {
-	struct sx_flat *f = malloc(sizeof(*f));
-	struct sx_drape *d = malloc(sizeof(*d));
+	struct sx_flat *f = rx_alloc_array(1, sizeof(*f));
+	struct sx_drape *d = rx_alloc_array(1, sizeof(*d));
 	struct sx_vertex *v = NULL;
 	unsigned char *skip = NULL;
 	struct rx_rng r = rx_rng_stream(p->seed, 5);
@@ -157,7 +157,7 @@ static enum rx_status render_shirt(struct rx_ctx *ctx, struct sx_frame *fr, cons
 	st = garment_grid(ctx, d, f, step, &v, &gw, &gh, org);
 	if (st != RX_OK)
 		goto out;
-	skip = malloc((size_t)gw * gh);
+	skip = rx_alloc_array(1, (size_t)gw * gh);
 	if (!skip) {
 		st = rx_error(ctx, RX_ERR_NOMEM, "synth: out of memory");
 		goto out;
@@ -264,9 +264,9 @@ enum rx_status rx_synth_generate(struct rx_ctx *ctx, const struct rx_synth_param
 	st = check_params(ctx, p);
 	if (st != RX_OK)
 		return st;
-	b = malloc(sizeof(*b));
-	f = malloc(sizeof(*f));
-	d = malloc(sizeof(*d));
+	b = rx_alloc_array(1, sizeof(*b));
+	f = rx_alloc_array(1, sizeof(*f));
+	d = rx_alloc_array(1, sizeof(*d));
 	if (!b || !f || !d) {
 		st = rx_error(ctx, RX_ERR_NOMEM, "synth: out of memory");
 		goto fail;

@@ -162,7 +162,7 @@ enum rx_status rx_map_scene_create(struct rx_ctx *ctx, const struct rx_scene *s,
 	*out = NULL;
 	if ((st = check_opts(ctx, o)) != RX_OK)
 		return st;
-	ms = calloc(1, sizeof(*ms));
+	ms = rx_alloc_array(1, sizeof(*ms));
 	if (!ms)
 		return rx_error(ctx, RX_ERR_NOMEM, "map: out of memory");
 	ms->ctx = ctx;
@@ -274,7 +274,7 @@ enum rx_status rx_map_garment_create(struct rx_ctx *ctx, const struct rx_garment
 	*out = NULL;
 	if ((st = check_opts(ctx, o)) != RX_OK)
 		return st;
-	mg = calloc(1, sizeof(*mg));
+	mg = rx_alloc_array(1, sizeof(*mg));
 	if (!mg)
 		return rx_error(ctx, RX_ERR_NOMEM, "map: out of memory");
 	rx_segment_defaults(&so);

@@ -97,7 +97,7 @@ enum rx_status rx_tps_create(struct rx_ctx *ctx, enum rx_impl impl, struct rx_tp
 	if (!ctx || !out)
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "rx_tps_create: NULL argument");
 	*out = NULL;
-	t = calloc(1, sizeof(*t));
+	t = rx_alloc_array(1, sizeof(*t));
 	if (!t)
 		return rx_error(ctx, RX_ERR_NOMEM, "tps: out of memory");
 	t->ctx = ctx;

@@ -54,7 +54,7 @@ static enum rx_status cl_init(struct rx_tps *t)
 	cl_program prog;
 	enum rx_status st;
 
-	p = calloc(1, sizeof(*p));
+	p = rx_alloc_array(1, sizeof(*p));
 	if (!p)
 		return rx_error(t->ctx, RX_ERR_NOMEM, "tps opencl: out of memory");
 	t->priv = p;
@@ -83,7 +83,7 @@ static enum rx_status cl_load(struct rx_tps *t)
 	struct tps_cl *p = t->priv;
 	const struct rx_tps_model *m = &t->m;
 	const size_t count = 2 * (size_t)m->n + 8;
-	void *host = malloc(count * p->real_sz);
+	void *host = rx_alloc_array(1, count * p->real_sz);
 	enum rx_status st = RX_OK;
 	cl_int err;
 
