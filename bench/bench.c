@@ -38,7 +38,7 @@ enum rx_status rx_bench_time(struct rx_bench *b, enum rx_status (*fn)(void *arg)
                              struct rx_bench_result *r)
 {
 	int runs = b->opts.runs > 0 ? b->opts.runs : 5;
-	double *t = calloc((size_t)runs, sizeof(double));
+	double *t = rx_alloc_array((size_t)runs, sizeof(double));
 	enum rx_status st = RX_OK;
 
 	if (!t)
@@ -72,7 +72,7 @@ enum rx_status rx_bench_add(struct rx_bench *b, const struct rx_bench_result *r)
 {
 	if (b->n == b->cap) {
 		size_t cap = b->cap ? 2 * b->cap : 16;
-		struct rx_bench_result *p = realloc(b->results, cap * sizeof(*p));
+		struct rx_bench_result *p = rx_realloc_array(b->results, cap, sizeof(*p));
 		if (!p)
 			return rx_error(b->ctx, RX_ERR_NOMEM, "bench: out of memory");
 		b->results = p;
