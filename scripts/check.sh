@@ -16,7 +16,10 @@ ctest --test-dir build --output-on-failure -j "$jobs"
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DRETEX_WERROR=ON -DRETEX_SANITIZE=ON \
 	-DRETEX_FAULT_INJECTION=ON
 cmake --build build-asan -j "$jobs"
-ASAN_OPTIONS="detect_leaks=1:abort_on_error=0" \
-UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
+# A sanitizer report exits 201 (ASan, LSan) or 202 (UBSan): never a code a
+# test expects from retex (1-3 for its refusals), so a report in a child
+# process run by a test fails that test too.
+ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:exitcode=201" \
+UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:exitcode=202" \
 	ctest --test-dir build-asan --output-on-failure -j "$jobs"
 echo "check: all passed (build and build-asan)"

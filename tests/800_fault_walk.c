@@ -157,6 +157,9 @@ int main(void)
 		int rc = finish(start(0, 0));
 		char *err = slurp("stderr0", NULL);
 		RXT_REQUIRE(rc == 0, "clean run: exit %d: %s", rc, err ? err : "");
+		/* Silent: this also holds the Vulkan renderer's run to no
+		 * validation message (RETEX_VK_VALIDATION=1 under ctest). */
+		RXT_CHECK(lines(err) == 0, "clean run: stderr says: %s", err ? err : "");
 		free(err);
 	}
 	cnt = slurp("count0", NULL);

@@ -1,3 +1,5 @@
+#include <errno.h>
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -5,6 +7,33 @@
 #include "io/bundle_impl.h"
 #include "io/json.h"
 #include "io/imageio.h"
+
+enum rx_status rx_bundle_path_inside(struct rx_ctx *ctx, const char *file, const char *field,
+                                     const char *dir, const char *name, const char *path)
+{
+	char rdir[PATH_MAX], rpath[PATH_MAX];
+	size_t n;
+
+	if (!realpath(dir, rdir))
+		return rx_error(ctx, RX_ERR_IO, "%s: bundle folder %s: %s", file, dir,
+		                strerror(errno));
+	/* Nothing there (or a link to nothing): the reader says it cannot open
+	 * it; any other failure to resolve is a refusal. */
+	if (!realpath(path, rpath))
+		return errno == ENOENT
+		               ? RX_OK
+		               : rx_error(ctx, RX_ERR_FORMAT, "%s: %s: \"%s\": cannot resolve: %s",
+		                          file, field, name, strerror(errno));
+	n = strlen(rdir);
+	if (n == 1) /* the bundle is "/" */
+		n = 0;
+	if (strncmp(rpath, rdir, n) != 0 || rpath[n] != '/')
+		return rx_error(
+		        ctx, RX_ERR_FORMAT,
+		        "%s: %s: \"%s\": a symbolic link leads out of the bundle folder (to %s)",
+		        file, field, name, rpath);
+	return RX_OK;
+}
 
 const char *rx_bundle_pixdesc(char *buf, size_t n, enum rx_pixtype type, int channels)
 {

@@ -10,6 +10,16 @@
 
 #define RX_PATH_MAX 4096
 
+/* path (dir joined with name, the value of file's field) must resolve inside
+ * dir once every symbolic link is followed: a link to elsewhere in the bundle
+ * is fine, one that leads out of it is RX_ERR_FORMAT naming the field and
+ * name. rx_json_get_path has already refused absolute names and "..". A path
+ * that does not exist passes (its reader reports it). Resolved with
+ * realpath, so a link swapped between this check and the open is not caught:
+ * the bundle folder is assumed not to change under retex. */
+enum rx_status rx_bundle_path_inside(struct rx_ctx *ctx, const char *file, const char *field,
+                                     const char *dir, const char *name, const char *path);
+
 /* "8-bit 3-channel" for messages; buf of at least 32 bytes. */
 const char *rx_bundle_pixdesc(char *buf, size_t n, enum rx_pixtype type, int channels);
 

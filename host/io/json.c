@@ -5,6 +5,7 @@
 
 #include "core/fs.h"
 #include "io/bundle.h"
+#include "io/bundle_impl.h"
 #include "io/json.h"
 
 const char *rx_json_field(char *buf, size_t n, const char *prefix, const char *key)
@@ -218,6 +219,9 @@ enum rx_status rx_json_get_path(struct rx_ctx *ctx, const char *file, const cJSO
 	if (st != RX_OK) {
 		out[0] = '\0';
 		rx_ctx_prefix_error(ctx, "%s: %s: ", file, field);
+	} else if ((st = rx_bundle_path_inside(ctx, file, field, dir, v->valuestring, out)) !=
+	           RX_OK) {
+		out[0] = '\0';
 	}
 	return st;
 }
