@@ -19,3 +19,8 @@ foreach(src ${RX_TEST_SRC})
                        ENVIRONMENT "${RX_TEST_ENV}"
                        WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endforeach()
+# The fault walk runs retex ~175 times under ASan: minutes of CPU, more on a
+# loaded machine (docs/hardening.md).
+if(TEST 800_fault_walk)
+  set_tests_properties(800_fault_walk PROPERTIES TIMEOUT 1800)
+endif()

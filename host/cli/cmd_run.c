@@ -380,10 +380,15 @@ int rx_cmd_run(struct rx_ctx *ctx, int argc, char **argv)
 		goto out;
 	d = cJSON_AddObjectToObject(report, "devices");
 	cJSON_AddStringToObject(d, "render", rx_render_name(rd));
-	if (o.map.impl == RX_IMPL_OPENCL && rx_cl_get(ctx, &cl) == RX_OK)
+	/* --device opencl has no CPU fallback: a device that does not open is
+	 * the error (a later stage would only retry it). */
+	if (o.map.impl == RX_IMPL_OPENCL) {
+		if ((st = rx_cl_get(ctx, &cl)) != RX_OK)
+			goto out;
 		cJSON_AddStringToObject(d, "opencl", rx_cl_info(cl)->name);
-	else
+	} else {
 		cJSON_AddStringToObject(d, "compute", "cpu");
+	}
 	if (o.render == RX_IMPL_VULKAN && rx_vk_get(ctx, &vk) == RX_OK)
 		cJSON_AddStringToObject(d, "vulkan", rx_vk_info(vk)->name);
 	p = cJSON_AddObjectToObject(report, "params");

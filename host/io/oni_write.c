@@ -63,7 +63,7 @@ static uint64_t ts_offset(enum rx_oni_sensor s)
 
 static enum rx_status put(struct rx_ctx *ctx, struct rx_oni_writer *w, const void *p, size_t n)
 {
-	if (n && fwrite(p, 1, n, w->f) != n) {
+	if (n && (RX_FAULT("fwrite") ? (errno = ENOSPC, 1) : fwrite(p, 1, n, w->f) != n)) {
 		w->failed = 1;
 		return rx_error(ctx, RX_ERR_IO, "%s: write failed: %s", w->path, strerror(errno));
 	}
@@ -413,7 +413,8 @@ enum rx_status rx_oni_writer_add(struct rx_ctx *ctx, struct rx_oni_writer *w,
 static enum rx_status patch(struct rx_ctx *ctx, struct rx_oni_writer *w, uint64_t pos,
                             const void *p, size_t n)
 {
-	if (fseek(w->f, (long)pos, SEEK_SET) != 0 || fwrite(p, 1, n, w->f) != n ||
+	if (fseek(w->f, (long)pos, SEEK_SET) != 0 ||
+	    (RX_FAULT("fwrite") ? (errno = ENOSPC, 1) : fwrite(p, 1, n, w->f) != n) ||
 	    fseek(w->f, 0, SEEK_END) != 0) {
 		w->failed = 1;
 		return rx_error(ctx, RX_ERR_IO, "%s: rewrite failed: %s", w->path, strerror(errno));

@@ -151,8 +151,9 @@ enum rx_status rx_register_correspond(struct rx_register *r, const double (*pts)
 double rx_register_closest_on_polyline(const double (*poly)[2], size_t n, const double q[2],
                                        double out[2]);
 /* Makes k positions on a closed curve of length len cyclic monotone in place
- * (least-squares isotonic fit along the majority direction). */
-void rx_register_monotone(double *pos, size_t k, double len);
+ * (least-squares isotonic fit along the majority direction). Returns 0, or -1
+ * when out of memory (pos then unchanged: not monotone). */
+int rx_register_monotone(double *pos, size_t k, double len);
 
 /*
  * Files (host/register/register_io.c). A contour file is the segmentation

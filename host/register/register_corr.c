@@ -71,14 +71,15 @@ static double wrap(double d, double len)
 	return d;
 }
 
-void rx_register_monotone(double *pos, size_t k, double len)
+int rx_register_monotone(double *pos, size_t k, double len)
 {
 	double *v, *data, *best, *bv, *bw, best_res = INFINITY, dir;
 	size_t *bn;
 	long fwd = 0;
+	int rc = -1;
 
 	if (k < 2 || !(len > 0))
-		return;
+		return 0;
 	v = rx_alloc_array(k, sizeof(*v));
 	data = rx_alloc_array(k, sizeof(*data));
 	best = rx_alloc_array(k, sizeof(*best));
@@ -86,7 +87,7 @@ void rx_register_monotone(double *pos, size_t k, double len)
 	bw = rx_alloc_array(k, sizeof(*bw));
 	bn = rx_alloc_array(k, sizeof(*bn));
 	if (!v || !data || !best || !bv || !bw || !bn)
-		goto done; /* no memory: positions stay as found (void API) */
+		goto done; /* no memory: positions stay as found */
 	for (size_t j = 0; j < k; j++) {
 		double d = wrap(pos[(j + 1) % k] - pos[j], len);
 		fwd += d > 0 ? 1 : d < 0 ? -1 : 0;
@@ -119,6 +120,7 @@ void rx_register_monotone(double *pos, size_t k, double len)
 		double s = fmod(dir * best[j], len);
 		pos[j] = s < 0 ? s + len : s;
 	}
+	rc = 0;
 done:
 	free(v);
 	free(data);
@@ -126,6 +128,7 @@ done:
 	free(bv);
 	free(bw);
 	free(bn);
+	return rc;
 }
 
 /* The point at arc length s of the closed polyline (cum: n + 1 partial
@@ -187,7 +190,10 @@ enum rx_status rx_register_correspond(struct rx_register *r, const double (*pts)
 		goto done;
 	for (size_t j = 0; j < k; j++)
 		s[j] = rx_register_closest_on_polyline(target, n_target, moved[j], partners[j]);
-	rx_register_monotone(s, k, cum[n_target]);
+	if (rx_register_monotone(s, k, cum[n_target]) != 0) {
+		st = rx_error(r->ctx, RX_ERR_NOMEM, "register correspond: out of memory");
+		goto done;
+	}
 	for (size_t j = 0; j < k; j++) {
 		point_at(target, n_target, cum, s[j], partners[j]);
 		if (pos)
