@@ -2,7 +2,7 @@
  * synthetic scene (OpenCL compute, Vulkan render) counts every guarded call
  * (core/fault.h), then the run is repeated failing one hit k at a time. Every
  * k checked must give a clean refusal: exit code 1-125 (no signal, no
- * sanitizer report: the sanitizers exit 201-203 here), exactly one line on
+ * sanitizer report: the sanitizers exit 201-202 here), exactly one line on
  * stderr, and no output folder or half-written file; or, where the code has
  * a fallback for that failure (the renderer falls back to the CPU when Vulkan
  * cannot start; the AVX-512 sums fall back to the plain loop), a complete
@@ -10,7 +10,7 @@
  *
  * Not every k: a run hits about 1200 guarded calls, which at ~1 s a run under
  * ASan is 20 minutes. The walk takes the first and the last hit of every
- * distinct call site (about 250 runs, 2 at a time). Setting RETEX_FAULT_ALL=1
+ * distinct call site (about 175 runs, 2 at a time). Setting RETEX_FAULT_ALL=1
  * walks every k instead (for a long run outside CI). */
 #include <dirent.h>
 #include <string.h>
