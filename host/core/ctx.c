@@ -104,6 +104,16 @@ void *rx_alloc_array_at(size_t n, size_t size, const char *site)
 	return calloc(bytes ? bytes : 1, 1);
 }
 
+void *rx_malloc_array_at(size_t n, size_t size, const char *site)
+{
+	size_t bytes;
+
+	(void)site;
+	if (rx_mul_size(n, size, &bytes) || RX_FAULT_AT(site))
+		return NULL;
+	return malloc(bytes ? bytes : 1);
+}
+
 void *rx_realloc_array_at(void *p, size_t n, size_t size, const char *site)
 {
 	size_t bytes;

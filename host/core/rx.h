@@ -76,13 +76,15 @@ static inline int rx_add_size(size_t a, size_t b, size_t *out)
 {
 	return __builtin_add_overflow(a, b, out);
 }
-/* The project's allocations all go through these three, so a fault-injection
+/* The project's allocations all go through these four, so a fault-injection
  * build (core/fault.h) can make any one of them fail; free the results with
  * free(). The _at forms take the caller's place; use the macros.
  * rx_alloc_array: calloc-like (zeroed) n*size bytes, NULL on overflow or
  * failure. rx_realloc_array: p resized to n*size bytes (p may be NULL), NULL
  * on overflow or failure with p left as it was. rx_strdup: a copy of s. */
 void *rx_alloc_array_at(size_t n, size_t size, const char *site);
+/* As rx_alloc_array, not zeroed: for scratch a hot loop fills anyway. */
+void *rx_malloc_array_at(size_t n, size_t size, const char *site);
 void *rx_realloc_array_at(void *p, size_t n, size_t size, const char *site);
 char *rx_strdup_at(const char *s, const char *site);
 #ifdef RETEX_FAULT_INJECTION
@@ -91,6 +93,7 @@ char *rx_strdup_at(const char *s, const char *site);
 #define RX_ALLOC_SITE(what) NULL
 #endif
 #define rx_alloc_array(n, size)      rx_alloc_array_at((n), (size), RX_ALLOC_SITE("alloc"))
+#define rx_malloc_array(n, size)     rx_malloc_array_at((n), (size), RX_ALLOC_SITE("alloc"))
 #define rx_realloc_array(p, n, size) rx_realloc_array_at((p), (n), (size), RX_ALLOC_SITE("realloc"))
 #define rx_strdup(s)                 rx_strdup_at((s), RX_ALLOC_SITE("strdup"))
 

@@ -424,7 +424,7 @@ static int sums_sym(const double *t, size_t m, const double *y, size_t n, double
 	int started[RX_REGISTER_MAX_THREADS] = {0};
 	size_t slab_lo[RX_GMM_SLABS + 1], total = 0, acc = 0, s = 1;
 	const size_t nyb = (n + 7) / 8;
-	double *buf = rx_alloc_array(20 * nb + 20 * nyb + RX_GMM_SLABS * nb * 24, sizeof(double));
+	double *buf = rx_malloc_array(20 * nb + 20 * nyb + RX_GMM_SLABS * nb * 24, sizeof(double));
 	double *tp, *tbox, *yp, *ybox, *col;
 
 	if (!buf)
