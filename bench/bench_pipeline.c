@@ -198,8 +198,8 @@ enum rx_status rx_bench_pipeline(struct rx_bench *b)
 
 	memset(&so, 0, sizeof(so));
 	memset(&c, 0, sizeof(c));
-	garments = calloc(N_CATALOGUE, sizeof(*garments));
-	c.stages = calloc(MAX_RECORDED, sizeof(*c.stages));
+	garments = rx_alloc_array(N_CATALOGUE, sizeof(*garments));
+	c.stages = rx_alloc_array(MAX_RECORDED, sizeof(*c.stages));
 	if (!garments || !c.stages) {
 		st = rx_error(ctx, RX_ERR_NOMEM, "bench pipeline: out of memory");
 		goto done;

@@ -26,3 +26,8 @@ foreach(src ${RX_TEST_SRC})
 endforeach()
 # Fuzz corpus replays, ctest 850-869 (tests/fuzz/, docs/fuzzing.md).
 add_subdirectory(fuzz)
+# The fault walk runs retex ~175 times under ASan: minutes of CPU, more on a
+# loaded machine (docs/hardening.md).
+if(TEST 800_fault_walk)
+  set_tests_properties(800_fault_walk PROPERTIES TIMEOUT 1800)
+endif()

@@ -450,8 +450,8 @@ int rx_cmd_eval(struct rx_ctx *ctx, int argc, char **argv)
 	int rc;
 
 	memset(&o, 0, sizeof(o));
-	o.seeds = calloc(MAX_SEEDS, sizeof(*o.seeds));
-	e = calloc(1, sizeof(*e));
+	o.seeds = rx_alloc_array(MAX_SEEDS, sizeof(*o.seeds));
+	e = rx_alloc_array(1, sizeof(*e));
 	if (!o.seeds || !e || !(e->failures = cJSON_CreateArray()) ||
 	    !(e->per_scene = cJSON_CreateArray())) {
 		rc = rx_cli_fail(ctx, rx_error(ctx, RX_ERR_NOMEM, "eval: out of memory"));

@@ -61,7 +61,7 @@ static enum rx_status fields_room(struct rx_ctx *ctx, struct walk *w, size_t n)
 
 	if (n <= w->fields_cap)
 		return RX_OK;
-	p = realloc(w->fields, n);
+	p = rx_realloc_array(w->fields, n, 1);
 	if (!p)
 		return rx_error(ctx, RX_ERR_NOMEM, "%s: out of memory", w->path);
 	w->fields = p;
@@ -332,7 +332,7 @@ static enum rx_status check_table(struct rx_ctx *ctx, struct walk *w, uint32_t i
 		              w->path, id, (unsigned long long)nd->table_pos, nd->frames);
 		goto out;
 	}
-	tab = malloc(r.payload);
+	tab = rx_alloc_array(1, r.payload);
 	if (!tab) {
 		st = rx_error(ctx, RX_ERR_NOMEM, "%s: out of memory", w->path);
 		goto out;
@@ -383,7 +383,7 @@ enum rx_status rx_oni_check_stream(struct rx_ctx *ctx, const char *path, FILE *f
 	struct rec r;
 	int begun = 0;
 
-	w = calloc(1, sizeof(*w));
+	w = rx_alloc_array(1, sizeof(*w));
 	if (!w) {
 		st = rx_error(ctx, RX_ERR_NOMEM, "%s: out of memory", path);
 		goto out;

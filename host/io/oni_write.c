@@ -63,7 +63,7 @@ static uint64_t ts_offset(enum rx_oni_sensor s)
 
 static enum rx_status put(struct rx_ctx *ctx, struct rx_oni_writer *w, const void *p, size_t n)
 {
-	if (n && fwrite(p, 1, n, w->f) != n) {
+	if (n && (RX_FAULT("fwrite") ? (errno = ENOSPC, 1) : fwrite(p, 1, n, w->f) != n)) {
 		w->failed = 1;
 		return rx_error(ctx, RX_ERR_IO, "%s: write failed: %s", w->path, strerror(errno));
 	}
@@ -271,7 +271,7 @@ enum rx_status rx_oni_writer_create(struct rx_ctx *ctx, const char *path,
 	if (!path || !*path || n < 1 || n > RX_ONI_SENSOR_COUNT || !streams)
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "%s: a recording needs 1..%d streams",
 		                path ? path : "(null)", RX_ONI_SENSOR_COUNT);
-	w = calloc(1, sizeof(*w));
+	w = rx_alloc_array(1, sizeof(*w));
 	if (!w)
 		return rx_error(ctx, RX_ERR_NOMEM, "%s: out of memory", path);
 	if (snprintf(w->path, sizeof(w->path), "%s", path) >= (int)sizeof(w->path)) {
@@ -413,7 +413,8 @@ enum rx_status rx_oni_writer_add(struct rx_ctx *ctx, struct rx_oni_writer *w,
 static enum rx_status patch(struct rx_ctx *ctx, struct rx_oni_writer *w, uint64_t pos,
                             const void *p, size_t n)
 {
-	if (fseek(w->f, (long)pos, SEEK_SET) != 0 || fwrite(p, 1, n, w->f) != n ||
+	if (fseek(w->f, (long)pos, SEEK_SET) != 0 ||
+	    (RX_FAULT("fwrite") ? (errno = ENOSPC, 1) : fwrite(p, 1, n, w->f) != n) ||
 	    fseek(w->f, 0, SEEK_END) != 0) {
 		w->failed = 1;
 		return rx_error(ctx, RX_ERR_IO, "%s: rewrite failed: %s", w->path, strerror(errno));

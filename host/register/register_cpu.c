@@ -164,7 +164,8 @@ static int sums_sym(struct rx_register_pool *pool, const double *t, size_t m, co
 	double tbl[16]; /* 2^(i/16), for the exp of the kernels */
 	const size_t nb = (m + 7) / 8, nyb = (n + 7) / 8;
 	size_t slab_lo[RX_GMM_TASKS + 1], total = 0, acc = 0, s = 1;
-	double *buf = malloc((24 * nb + 24 * nyb + 64 + RX_GMM_TASKS * nb * 24) * sizeof(double));
+	double *buf =
+	        rx_malloc_array(24 * nb + 24 * nyb + 64 + RX_GMM_TASKS * nb * 24, sizeof(double));
 	struct sym_job job;
 
 	if (!buf)
@@ -232,7 +233,7 @@ struct reg_cpu {
 
 static enum rx_status cpu_init(struct rx_register *r)
 {
-	struct reg_cpu *p = calloc(1, sizeof(struct reg_cpu));
+	struct reg_cpu *p = rx_alloc_array(1, sizeof(struct reg_cpu));
 	long cpus = sysconf(_SC_NPROCESSORS_ONLN);
 	const char *cap = getenv("RETEX_REGISTER_THREADS"); /* for measurements */
 

@@ -90,7 +90,7 @@ struct rx_register_pool *rx_register_pool_create(size_t nthreads)
 
 	if (nthreads > RX_REGISTER_MAX_THREADS)
 		nthreads = RX_REGISTER_MAX_THREADS;
-	if (nthreads < 2 || !(p = calloc(1, sizeof(*p))))
+	if (nthreads < 2 || !(p = rx_alloc_array(1, sizeof(*p))))
 		return NULL;
 	if (pthread_mutex_init(&p->mu, NULL)) {
 		free(p);
