@@ -294,6 +294,9 @@ static enum rx_status tiles_fields(struct rx_geodesic *g, const struct rx_mesh *
 	for (size_t v = 0; v < nv; v++)
 		memcpy(dist + v * n, u + v * n_pad, n * sizeof(float));
 done:
+	/* On an error, commands may still be reading host memory: drain first. */
+	if (st != RX_OK)
+		clFinish(q);
 	free(u);
 	free(fixed);
 	free(dirty);
@@ -410,6 +413,9 @@ static enum rx_status sweep_fields(struct rx_geodesic *g, const struct rx_mesh *
 	for (size_t k = 0; k < nv; k++)
 		memcpy(dist + (size_t)s.orig[k] * n, u + k * n_pad, n * sizeof(float));
 done:
+	/* On an error, commands may still be reading host memory: drain first. */
+	if (st != RX_OK)
+		clFinish(q);
 	free(u);
 	free(fixed);
 	free(sweeps);
@@ -425,107 +431,8 @@ static enum rx_status cl_fields(struct rx_geodesic *g, const struct rx_mesh *m,
                                 float *dist)
 {
 	struct geo_cl *p = g->priv;
-<<<<<<< HEAD
 	return p->tiles ? tiles_fields(g, m, t, sources, n, dist)
 	                : sweep_fields(g, m, t, sources, n, dist);
-=======
-	cl_context c = rx_cl_context(p->cl);
-	cl_command_queue q = rx_cl_queue(p->cl);
-	size_t items = (size_t)m->n_vertices * n, corners = t->off[m->n_vertices];
-	size_t max_iter = g->max_iter ? (size_t)g->max_iter : 4 * (size_t)m->n_vertices + 64;
-	size_t sizes[B_N] = {12 * (size_t)m->n_vertices + 12,
-	                     4 * ((size_t)m->n_vertices + 1),
-	                     8 * corners + 8,
-	                     4 * items,
-	                     4 * items,
-	                     4 * items,
-	                     4 * items,
-	                     4 * items,
-	                     4 * items,
-	                     4 * items,
-	                     12};
-	cl_mem b[B_N] = {0};
-	uint32_t *first = NULL, *flags = NULL;
-	cl_uint first_n[3] = {0, 0, 0}; /* the counts buffer's first contents */
-	double band0 = 0;
-	enum rx_status st = RX_OK;
-	cl_int err = CL_SUCCESS;
-
-	if (items >= UINT32_MAX)
-		return rx_error(g->ctx, RX_ERR_LIMIT,
-		                "geodesic opencl: %u vertices × %zu sources: at most 2^32 items",
-		                m->n_vertices, n);
-	for (int k = 0; k < B_N && err == CL_SUCCESS; k++)
-		b[k] = clCreateBuffer(c, CL_MEM_READ_WRITE, sizes[k], NULL, &err);
-	if (err != CL_SUCCESS) {
-		st = rx_cl_error(g->ctx, "clCreateBuffer", err);
-		goto done;
-	}
-	for (size_t i = 0; i < items; i++)
-		dist[i] = INFINITY;
-	if ((st = start(g, m, t, sources, n, dist, &first, &flags, &first_n[0], &band0)) != RX_OK)
-		goto done;
-	{
-		size_t global = round_up(first_n[0]);
-		cl_uint nn = (cl_uint)n;
-		err = clEnqueueWriteBuffer(q, b[B_XYZ], CL_FALSE, 0, 12 * (size_t)m->n_vertices,
-		                           m->xyz, 0, NULL, NULL);
-		if (!err)
-			err = clEnqueueWriteBuffer(q, b[B_OFF], CL_FALSE, 0, sizes[B_OFF], t->off,
-			                           0, NULL, NULL);
-		if (!err && corners)
-			err = clEnqueueWriteBuffer(q, b[B_OPP], CL_FALSE, 0, 8 * corners, t->opp, 0,
-			                           NULL, NULL);
-		if (!err)
-			err = clEnqueueWriteBuffer(q, b[B_U], CL_FALSE, 0, 4 * items, dist, 0, NULL,
-			                           NULL);
-		if (!err)
-			err = clEnqueueWriteBuffer(q, b[B_UNEW], CL_FALSE, 0, 4 * items, dist, 0,
-			                           NULL, NULL);
-		if (!err)
-			err = clEnqueueWriteBuffer(q, b[B_FLAG], CL_FALSE, 0, 4 * items, flags, 0,
-			                           NULL, NULL);
-		if (!err)
-			err = clEnqueueWriteBuffer(q, b[B_CHANGED], CL_FALSE, 0,
-			                           4 * (size_t)first_n[0], first, 0, NULL, NULL);
-		if (!err)
-			err = clEnqueueWriteBuffer(q, b[B_COUNTS], CL_FALSE, 0, sizeof(first_n),
-			                           first_n, 0, NULL, NULL);
-		if (err) {
-			st = rx_cl_error(g->ctx, "clEnqueueWriteBuffer", err);
-			goto done;
-		}
-		if ((st = bind_commit(g->ctx, p->commit, b, &nn)) ||
-		    (st = set_arg(g->ctx, p->commit, 7, sizeof(cl_mem), &b[B_LIST0])))
-			goto done;
-		err = clEnqueueNDRangeKernel(q, p->commit, 1, NULL, &global, &local_size, 0, NULL,
-		                             NULL);
-		if (!err)
-			err = clEnqueueReadBuffer(q, b[B_COUNTS], CL_TRUE, 0, sizeof(first_n),
-			                          first_n, 0, NULL, NULL);
-		if (err) {
-			st = rx_cl_error(g->ctx, "geodesic opencl: start", err);
-			goto done;
-		}
-	}
-	if ((st = sweep(g, p, b, first_n[1], (cl_uint)n, max_iter, band0, mean_edge(m, t))) !=
-	    RX_OK)
-		goto done;
-	err = clEnqueueReadBuffer(q, b[B_U], CL_TRUE, 0, 4 * items, dist, 0, NULL, NULL);
-	if (err != CL_SUCCESS)
-		st = rx_cl_error(g->ctx, "clEnqueueReadBuffer(fields)", err);
-done:
-	/* On an error the non-blocking writes may still read first, flags and
-	 * dist: let the queue drain before they go. */
-	if (st != RX_OK)
-		clFinish(q);
-	free(first);
-	free(flags);
-	for (int k = 0; k < B_N; k++)
-		if (b[k])
-			clReleaseMemObject(b[k]);
-	return st;
->>>>>>> fault
 }
 
 const struct rx_geodesic_ops rx_geodesic_cl_ops = {"opencl", cl_init, cl_fields, cl_fini};
