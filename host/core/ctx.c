@@ -8,6 +8,10 @@
 #include "core/ctx_impl.h"
 #include "core/embed.h"
 
+/* OpenBLAS's own, when it is the BLAS LAPACKE runs on (Debian's default
+ * alternative); weak, so any other BLAS links and runs as well. */
+void openblas_set_num_threads(int n) __attribute__((weak));
+
 enum rx_status rx_ctx_create(struct rx_ctx **out)
 {
 	struct rx_ctx *ctx;
@@ -18,6 +22,11 @@ enum rx_status rx_ctx_create(struct rx_ctx **out)
 	ctx = rx_alloc_array(1, sizeof(*ctx));
 	if (!ctx)
 		return RX_ERR_NOMEM;
+	/* retex's systems are small (≤ ~500 unknowns, banded or dense) and its
+	 * own stages keep the CPUs busy: OpenBLAS's worker threads only
+	 * spin-wait against them (NRICP's solves 1.4x slower with them). */
+	if (openblas_set_num_threads)
+		openblas_set_num_threads(1);
 	*out = ctx;
 	return RX_OK;
 }
