@@ -17,7 +17,8 @@ extern "C" {
 }
 #include "core/cvwrap.h"
 
-namespace {
+namespace
+{
 
 int cv_depth_of(enum rx_pixtype t)
 {
@@ -33,18 +34,19 @@ int cv_depth_of(enum rx_pixtype t)
 cv::Mat as_mat(const struct rx_image *img)
 {
 	return cv::Mat(img->height, img->width, CV_MAKETYPE(cv_depth_of(img->type), img->channels),
-		       img->data);
+	               img->data);
 }
 
 } // namespace
 
 extern "C" enum rx_status rx_cv_decode(struct rx_ctx *ctx, const void *buf, size_t len,
-				       const char *what, struct rx_image *out)
+                                       const char *what, struct rx_image *out)
 {
 	std::memset(out, 0, sizeof(*out));
 	try {
 		if (len > (size_t)INT32_MAX)
-			return rx_error(ctx, RX_ERR_LIMIT, "%s: file too large (%zu bytes)", what, len);
+			return rx_error(ctx, RX_ERR_LIMIT, "%s: file too large (%zu bytes)", what,
+			                len);
 		cv::Mat raw(1, (int)len, CV_8U, const_cast<void *>(buf));
 		cv::Mat m = cv::imdecode(raw, cv::IMREAD_UNCHANGED);
 		if (m.empty())
@@ -56,8 +58,8 @@ extern "C" enum rx_status rx_cv_decode(struct rx_ctx *ctx, const void *buf, size
 		case CV_32F: t = RX_PIX_F32; break;
 		default:
 			return rx_error(ctx, RX_ERR_UNSUPPORTED,
-					"%s: sample type %d not supported (8/16-bit or float)", what,
-					m.depth());
+			                "%s: sample type %d not supported (8/16-bit or float)",
+			                what, m.depth());
 		}
 		enum rx_status st = rx_image_alloc(ctx, out, m.cols, m.rows, m.channels(), t);
 		if (st != RX_OK) {
@@ -82,14 +84,13 @@ extern "C" enum rx_status rx_cv_decode(struct rx_ctx *ctx, const void *buf, size
 }
 
 extern "C" enum rx_status rx_cv_encode_png(struct rx_ctx *ctx, const struct rx_image *img,
-					   void **buf, size_t *len)
+                                           void **buf, size_t *len)
 {
 	*buf = nullptr;
 	*len = 0;
-	if (!img->data || (img->type != RX_PIX_U8 && img->type != RX_PIX_U16) ||
-	    img->channels == 2)
+	if (!img->data || (img->type != RX_PIX_U8 && img->type != RX_PIX_U16) || img->channels == 2)
 		return rx_error(ctx, RX_ERR_INVALID_ARG,
-				"PNG encode: need 8/16-bit samples and 1, 3 or 4 channels");
+		                "PNG encode: need 8/16-bit samples and 1, 3 or 4 channels");
 	try {
 		cv::Mat src = as_mat(img), bgr;
 		if (img->channels == 3)
@@ -117,7 +118,8 @@ extern "C" enum rx_status rx_cv_encode_png(struct rx_ctx *ctx, const struct rx_i
 
 // ---- segmentation helpers. Each one runs its body through guarded(), which
 // turns any exception into a status so none crosses into C.
-namespace {
+namespace
+{
 
 template <class F> enum rx_status guarded(struct rx_ctx *ctx, const char *what, F body)
 {
@@ -157,18 +159,20 @@ cv::Point fixed_point(const double p[2])
 } // namespace
 
 extern "C" enum rx_status rx_cv_grabcut(struct rx_ctx *ctx, const struct rx_image *rgb,
-					struct rx_image *labels, int iterations, int margin)
+                                        struct rx_image *labels, int iterations, int margin)
 {
 	if (!is_u8(rgb, 3) || !is_u8(labels, 1) || rgb->width != labels->width ||
 	    rgb->height != labels->height || iterations < 1)
-		return rx_error(ctx, RX_ERR_INVALID_ARG, "GrabCut: need RGB and a label mask of one size");
+		return rx_error(ctx, RX_ERR_INVALID_ARG,
+		                "GrabCut: need RGB and a label mask of one size");
 	return guarded(ctx, "GrabCut", [&]() {
 		cv::Mat lab = as_mat(labels);
 		cv::Mat unsure = lab != (int)RX_CV_GC_BGD;
 		cv::Rect box = cv::boundingRect(unsure);
-		if (box.area() == 0 || cv::countNonZero(lab == (int)RX_CV_GC_FGD) +
-						       cv::countNonZero(lab == (int)RX_CV_GC_PR_FGD) ==
-					       0)
+		if (box.area() == 0 ||
+		    cv::countNonZero(lab == (int)RX_CV_GC_FGD) +
+		                    cv::countNonZero(lab == (int)RX_CV_GC_PR_FGD) ==
+		            0)
 			return rx_error(ctx, RX_ERR_INVALID_ARG, "GrabCut: no foreground seed");
 		box.x -= margin;
 		box.y -= margin;
@@ -177,7 +181,7 @@ extern "C" enum rx_status rx_cv_grabcut(struct rx_ctx *ctx, const struct rx_imag
 		box &= cv::Rect(0, 0, lab.cols, lab.rows);
 		cv::Mat roi_lab = lab(box);
 		if (cv::countNonZero(roi_lab == (int)RX_CV_GC_BGD) +
-			    cv::countNonZero(roi_lab == (int)RX_CV_GC_PR_BGD) ==
+		            cv::countNonZero(roi_lab == (int)RX_CV_GC_PR_BGD) ==
 		    0)
 			return rx_error(ctx, RX_ERR_INVALID_ARG, "GrabCut: no background seed");
 		cv::Mat img = as_mat(rgb)(box).clone(), m = roi_lab.clone(), bgd, fgd;
@@ -186,8 +190,9 @@ extern "C" enum rx_status rx_cv_grabcut(struct rx_ctx *ctx, const struct rx_imag
 		cv::Scalar mean, dev;
 		cv::meanStdDev(img, mean, dev);
 		if (dev[0] < 0.5 && dev[1] < 0.5 && dev[2] < 0.5)
-			return rx_error(ctx, RX_ERR_FORMAT,
-					"GrabCut: the image is one flat colour, nothing to segment by");
+			return rx_error(
+			        ctx, RX_ERR_FORMAT,
+			        "GrabCut: the image is one flat colour, nothing to segment by");
 		// GrabCut's k-means starts from OpenCV's (thread-local) random
 		// generator: a fixed state makes the result depend on the input only.
 		cv::theRNG() = cv::RNG(0x5eed);
@@ -198,7 +203,7 @@ extern "C" enum rx_status rx_cv_grabcut(struct rx_ctx *ctx, const struct rx_imag
 }
 
 extern "C" enum rx_status rx_cv_mask_largest(struct rx_ctx *ctx, struct rx_image *mask, int fill,
-					     size_t *area)
+                                             size_t *area)
 {
 	*area = 0;
 	if (!is_u8(mask, 1))
@@ -209,7 +214,7 @@ extern "C" enum rx_status rx_cv_mask_largest(struct rx_ctx *ctx, struct rx_image
 		int best = 0;
 		for (int i = 1; i < n; i++)
 			if (best == 0 || stats.at<int>(i, cv::CC_STAT_AREA) >
-						 stats.at<int>(best, cv::CC_STAT_AREA))
+			                         stats.at<int>(best, cv::CC_STAT_AREA))
 				best = i;
 		if (best == 0) {
 			m.setTo(0);
@@ -236,21 +241,23 @@ extern "C" enum rx_status rx_cv_mask_largest(struct rx_ctx *ctx, struct rx_image
 }
 
 extern "C" enum rx_status rx_cv_mask_morph(struct rx_ctx *ctx, struct rx_image *mask, int open,
-					   int diameter)
+                                           int diameter)
 {
 	if (!is_u8(mask, 1) || diameter < 1)
-		return rx_error(ctx, RX_ERR_INVALID_ARG, "opening: need a U8 mask and a diameter >= 1");
+		return rx_error(ctx, RX_ERR_INVALID_ARG,
+		                "opening: need a U8 mask and a diameter >= 1");
 	return guarded(ctx, "opening", [&]() {
 		cv::Mat m = as_mat(mask);
-		cv::Mat k = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(diameter, diameter));
-		cv::morphologyEx(m, m, open ? cv::MORPH_OPEN : cv::MORPH_ERODE, k, cv::Point(-1, -1),
-				 1, cv::BORDER_CONSTANT, 0);
+		cv::Mat k =
+		        cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(diameter, diameter));
+		cv::morphologyEx(m, m, open ? cv::MORPH_OPEN : cv::MORPH_ERODE, k,
+		                 cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, 0);
 		return RX_OK;
 	});
 }
 
 extern "C" enum rx_status rx_cv_mask_keep_border_connected(struct rx_ctx *ctx,
-							   struct rx_image *mask)
+                                                           struct rx_image *mask)
 {
 	if (!is_u8(mask, 1))
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "border flood: need a U8 mask");
@@ -269,13 +276,14 @@ extern "C" enum rx_status rx_cv_mask_keep_border_connected(struct rx_ctx *ctx,
 		keep[0] = 0;
 		for (int y = 0; y < m.rows; y++)
 			for (int x = 0; x < m.cols; x++)
-				m.at<unsigned char>(y, x) = keep[(size_t)lab.at<int>(y, x)] ? 255 : 0;
+				m.at<unsigned char>(y, x) =
+				        keep[(size_t)lab.at<int>(y, x)] ? 255 : 0;
 		return RX_OK;
 	});
 }
 
 extern "C" enum rx_status rx_cv_resize(struct rx_ctx *ctx, const struct rx_image *src, int width,
-				       int height, int nearest, struct rx_image *dst)
+                                       int height, int nearest, struct rx_image *dst)
 {
 	std::memset(dst, 0, sizeof(*dst));
 	if (!is_u8(src, 0) || (src->channels != 1 && src->channels != 3))
@@ -286,7 +294,9 @@ extern "C" enum rx_status rx_cv_resize(struct rx_ctx *ctx, const struct rx_image
 	st = guarded(ctx, "resize", [&]() {
 		bool shrink = width < src->width || height < src->height;
 		cv::resize(as_mat(src), as_mat(dst), cv::Size(width, height), 0, 0,
-			   nearest ? cv::INTER_NEAREST : shrink ? cv::INTER_AREA : cv::INTER_LINEAR);
+		           nearest  ? cv::INTER_NEAREST
+		           : shrink ? cv::INTER_AREA
+		                    : cv::INTER_LINEAR);
 		return RX_OK;
 	});
 	if (st != RX_OK)
@@ -295,20 +305,21 @@ extern "C" enum rx_status rx_cv_resize(struct rx_ctx *ctx, const struct rx_image
 }
 
 extern "C" enum rx_status rx_cv_blur(struct rx_ctx *ctx, const struct rx_image *src, int ksize,
-				     struct rx_image *dst)
+                                     struct rx_image *dst)
 {
 	std::memset(dst, 0, sizeof(*dst));
 	if (!is_u8(src, 0) || (src->channels != 1 && src->channels != 3) || ksize < 1 ||
 	    ksize % 2 == 0)
-		return rx_error(ctx, RX_ERR_INVALID_ARG, "blur: need U8 with 1 or 3 channels, odd size");
-	enum rx_status st = rx_image_alloc(ctx, dst, src->width, src->height, src->channels,
-					   RX_PIX_U8);
+		return rx_error(ctx, RX_ERR_INVALID_ARG,
+		                "blur: need U8 with 1 or 3 channels, odd size");
+	enum rx_status st =
+	        rx_image_alloc(ctx, dst, src->width, src->height, src->channels, RX_PIX_U8);
 	if (st != RX_OK)
 		return st;
 	st = guarded(ctx, "blur", [&]() {
 		cv::Mat out = as_mat(dst);
 		cv::GaussianBlur(as_mat(src), out, cv::Size(ksize, ksize), 0, 0,
-				 cv::BORDER_REPLICATE);
+		                 cv::BORDER_REPLICATE);
 		return RX_OK;
 	});
 	if (st != RX_OK)
@@ -317,7 +328,7 @@ extern "C" enum rx_status rx_cv_blur(struct rx_ctx *ctx, const struct rx_image *
 }
 
 extern "C" enum rx_status rx_cv_gradient(struct rx_ctx *ctx, const struct rx_image *rgb,
-					 struct rx_image *dst)
+                                         struct rx_image *dst)
 {
 	std::memset(dst, 0, sizeof(*dst));
 	if (!is_u8(rgb, 3))
@@ -343,7 +354,7 @@ extern "C" enum rx_status rx_cv_gradient(struct rx_ctx *ctx, const struct rx_ima
 }
 
 extern "C" enum rx_status rx_cv_outer_contour(struct rx_ctx *ctx, const struct rx_image *mask,
-					      double (**pts)[2], size_t *n)
+                                              double (**pts)[2], size_t *n)
 {
 	*pts = nullptr;
 	*n = 0;
@@ -377,10 +388,11 @@ extern "C" enum rx_status rx_cv_outer_contour(struct rx_ctx *ctx, const struct r
 }
 
 extern "C" enum rx_status rx_cv_fill_poly(struct rx_ctx *ctx, struct rx_image *img,
-					  const double (*pts)[2], size_t n, const uint8_t *value)
+                                          const double (*pts)[2], size_t n, const uint8_t *value)
 {
 	if (!is_u8(img, 0) || n < 3 || n > 4096)
-		return rx_error(ctx, RX_ERR_INVALID_ARG, "fill polygon: need U8 and 3..4096 points");
+		return rx_error(ctx, RX_ERR_INVALID_ARG,
+		                "fill polygon: need U8 and 3..4096 points");
 	return guarded(ctx, "fill polygon", [&]() {
 		std::vector<cv::Point> p(n);
 		for (size_t i = 0; i < n; i++)
@@ -393,38 +405,39 @@ extern "C" enum rx_status rx_cv_fill_poly(struct rx_ctx *ctx, struct rx_image *i
 }
 
 extern "C" enum rx_status rx_cv_line(struct rx_ctx *ctx, struct rx_image *img, const double a[2],
-				     const double b[2], int thickness, const uint8_t *value)
+                                     const double b[2], int thickness, const uint8_t *value)
 {
 	if (!is_u8(img, 0) || thickness < 1)
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "line: need U8 and thickness >= 1");
 	return guarded(ctx, "line", [&]() {
 		cv::Mat m = as_mat(img);
 		cv::line(m, fixed_point(a), fixed_point(b), scalar_of(img, value),
-			 std::min(thickness, 32767), cv::LINE_8, kShift);
+		         std::min(thickness, 32767), cv::LINE_8, kShift);
 		return RX_OK;
 	});
 }
 
 extern "C" enum rx_status rx_cv_circle(struct rx_ctx *ctx, struct rx_image *img, const double c[2],
-				       double r, int filled, const uint8_t *value)
+                                       double r, int filled, const uint8_t *value)
 {
 	if (!is_u8(img, 0) || !(r >= 0) || r > 1e5)
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "circle: need U8 and a radius 0..1e5");
 	return guarded(ctx, "circle", [&]() {
 		cv::Mat m = as_mat(img);
 		cv::circle(m, fixed_point(c), (int)std::lround(r * (1 << kShift)),
-			   scalar_of(img, value), filled ? cv::FILLED : 1, cv::LINE_8, kShift);
+		           scalar_of(img, value), filled ? cv::FILLED : 1, cv::LINE_8, kShift);
 		return RX_OK;
 	});
 }
 
 extern "C" enum rx_status rx_cv_draw_mask_edge(struct rx_ctx *ctx, struct rx_image *img,
-					       const struct rx_image *mask, int thickness,
-					       const uint8_t *value)
+                                               const struct rx_image *mask, int thickness,
+                                               const uint8_t *value)
 {
 	if (!is_u8(img, 0) || !is_u8(mask, 1) || img->width != mask->width ||
 	    img->height != mask->height || thickness < 1)
-		return rx_error(ctx, RX_ERR_INVALID_ARG, "mask edge: need U8 image and mask of one size");
+		return rx_error(ctx, RX_ERR_INVALID_ARG,
+		                "mask edge: need U8 image and mask of one size");
 	return guarded(ctx, "mask edge", [&]() {
 		std::vector<std::vector<cv::Point>> cs;
 		cv::findContours(as_mat(mask) != 0, cs, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
