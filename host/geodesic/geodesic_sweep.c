@@ -5,7 +5,9 @@
  * fast marching computes (the same local update, in float like the OpenCL
  * solver's), and its cost per vertex is vector arithmetic over contiguous
  * lanes instead of a heap. */
+#ifndef __clang__ /* clang has no optimize pragma; the fuzz build is the only clang one */
 #pragma GCC optimize("O3", "no-math-errno", "no-trapping-math")
+#endif
 #include <math.h>
 #include <pthread.h>
 #include <stdatomic.h>
@@ -161,30 +163,36 @@ enum rx_status rx_geo_sweep_build(struct rx_ctx *ctx, const struct rx_mesh *m,
 	return RX_OK;
 }
 
+#ifdef __clang__
+/* Every target must give the same bits: no fused multiply-adds (GCC's
+ * default for this code is checked by test 302). */
+#pragma STDC FP_CONTRACT OFF
+#endif
+
 #if defined(__x86_64__) && SW_LANES == 16
 #include <immintrin.h>
 
-#pragma GCC push_options
-#pragma GCC target("avx512f")
+/* The target as a function attribute (GCC and clang both honour it; clang
+ * ignores GCC's target pragma). */
+#define SW_TARGET  __attribute__((target("avx512f")))
 #define SW_PASS    sw_pass_avx512
 #define SW_W       16
 #define SW_SQRT(p) _mm512_storeu_ps((float *)(p), _mm512_sqrt_ps(_mm512_loadu_ps((float *)(p))))
 #include "geodesic/geodesic_sweep_pass.h"
-#pragma GCC pop_options
 
-#pragma GCC push_options
-#pragma GCC target("avx2")
+#define SW_TARGET  __attribute__((target("avx2")))
 #define SW_PASS    sw_pass_avx2
 #define SW_W       8
 #define SW_SQRT(p) _mm256_storeu_ps((float *)(p), _mm256_sqrt_ps(_mm256_loadu_ps((float *)(p))))
 #include "geodesic/geodesic_sweep_pass.h"
-#pragma GCC pop_options
 
+#define SW_TARGET
 #define SW_PASS    sw_pass_generic
 #define SW_W       4
 #define SW_SQRT(p) _mm_storeu_ps((float *)(p), _mm_sqrt_ps(_mm_loadu_ps((float *)(p))))
 #include "geodesic/geodesic_sweep_pass.h"
 #else
+#define SW_TARGET
 #define SW_PASS sw_pass_generic
 #define SW_W    4
 #define SW_SQRT(p)                                                                                 \

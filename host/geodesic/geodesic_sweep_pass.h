@@ -8,17 +8,16 @@
  * their values. Returns the number of vertices that changed.
  *
  * Included once per target by geodesic_sweep.c with SW_PASS (the function's
- * name), SW_W (floats a vector: 16, 8, 4; SW_LANES / SW_W vectors a vertex),
- * SW_SQRT(p) (the target's square root of the vector at p; correctly rounded
- * on all, so every target gives the same bits) defined: generic vectors are
- * lowered for the target of the function they are written in (wider than
- * the target, their comparisons become scalar code), so the body cannot be an
- * inline function shared by the targets. */
+ * name), SW_TARGET (its target attribute), SW_W (floats a vector: 16, 8, 4; SW_LANES / SW_W vectors
+ * a vertex), SW_SQRT(p) (the target's square root of the vector at p; correctly rounded on all, so
+ * every target gives the same bits) defined: generic vectors are lowered for the target of the
+ * function they are written in (wider than the target, their comparisons become scalar code), so
+ * the body cannot be an inline function shared by the targets. */
 #define SW_N (SW_LANES / SW_W)
 
-static uint32_t SW_PASS(const struct rx_geo_order *o, uint32_t nv, int backward,
-                        float *restrict ucf, uint8_t *restrict dirty,
-                        const uint16_t *restrict fixed, float tol)
+SW_TARGET static uint32_t SW_PASS(const struct rx_geo_order *o, uint32_t nv, int backward,
+                                  float *restrict ucf, uint8_t *restrict dirty,
+                                  const uint16_t *restrict fixed, float tol)
 {
 	typedef float wf __attribute__((vector_size(4 * SW_W)));
 	typedef int32_t wi __attribute__((vector_size(4 * SW_W)));
@@ -83,6 +82,7 @@ static uint32_t SW_PASS(const struct rx_geo_order *o, uint32_t nv, int backward,
 }
 
 #undef SW_N
+#undef SW_TARGET
 #undef SW_W
 #undef SW_PASS
 #undef SW_SQRT
