@@ -21,13 +21,15 @@
 #define RX_POOL_PAUSE() ((void)0)
 #endif
 
-/* Pause iterations before sleeping: ~20 µs on the 2-core Xeon (a pause
- * ~43 ns), longer than the host work between two phases of an evaluation.
- * 2000 (~90 µs, also covering the L-BFGS step between evaluations) used
- * ~8% more CPU time per run on the shared machine, where a spinning worker
- * spends time slices the other thread needs; wall times under that load
- * could not be told apart. */
-#define RX_POOL_SPIN 500
+/* Pause iterations before sleeping: ~340 µs on the 2-core Xeon (a pause
+ * ~43 ns), longer than the L-BFGS step and line search between two
+ * evaluations, so a worker is awake for the next phase. Quiet machine,
+ * `retex bench register --runs 9`, cpu median: 500 pauses 56 ms (a sleeping
+ * worker woke after the caller had done most tasks: 1 thread took 66 ms),
+ * 2000 55 ms, 8000 45 ms, 20000 44 ms. Spinning costs other jobs time on a
+ * loaded machine (2000 used ~8 % more CPU time there); a run ends its
+ * spinning within a third of a millisecond. */
+#define RX_POOL_SPIN 8000
 
 struct rx_register_pool {
 	pthread_mutex_t mu;
