@@ -74,61 +74,85 @@ static enum rx_status smooth_linear(struct rx_ctx *ctx, struct rx_smooth *smooth
                                     float sigma, double *zs)
 {
 	const int w = s->depth.width, h = s->depth.height;
-	const size_t n = (size_t)w * (size_t)h;
 	const uint16_t *d = s->depth.data;
 	const uint8_t *m = mask->data;
 	struct rx_image valid = {0}, src = {0}, mom[N_MOM] = {{0}};
+	int x0 = w, x1 = -1, y0 = h, y1 = -1, cw, ch;
 	double z0 = 0;
 	size_t nv = 0;
-	enum rx_status st;
+	enum rx_status st = RX_OK;
 
-	if ((st = rx_image_alloc(ctx, &valid, w, h, 1, RX_PIX_U8)) != RX_OK ||
-	    (st = rx_image_alloc(ctx, &src, w, h, 1, RX_PIX_F32)) != RX_OK)
-		goto done;
-	for (size_t i = 0; i < n; i++) {
-		((uint8_t *)valid.data)[i] = m[i] && d[i];
-		if (m[i] && d[i]) {
+	/* Only the valid pixels' box is smoothed: outside it every sample is
+	 * invalid and has no weight, so the moments inside are the same (the
+	 * garment is ~7 % of a Kinect frame; 8 passes over the frame were most
+	 * of the mesh stage's time). */
+	for (int y = 0; y < h; y++)
+		for (int x = 0; x < w; x++) {
+			size_t i = (size_t)y * (size_t)w + (size_t)x;
+			if (!(m[i] && d[i]))
+				continue;
 			z0 += d[i];
 			nv++;
+			x0 = x < x0 ? x : x0;
+			x1 = x > x1 ? x : x1;
+			y0 = y < y0 ? y : y0;
+			y1 = y > y1 ? y : y1;
 		}
-	}
-	z0 = nv ? z0 / (double)nv : 0;
+	if (!nv)
+		return RX_OK; /* zs stays 0: nothing valid */
+	z0 /= (double)nv;
+	cw = x1 - x0 + 1;
+	ch = y1 - y0 + 1;
+	if ((st = rx_image_alloc(ctx, &valid, cw, ch, 1, RX_PIX_U8)) != RX_OK ||
+	    (st = rx_image_alloc(ctx, &src, cw, ch, 1, RX_PIX_F32)) != RX_OK)
+		goto done;
+	for (int y = 0; y < ch; y++)
+		for (int x = 0; x < cw; x++) {
+			size_t i = (size_t)(y + y0) * (size_t)w + (size_t)(x + x0);
+			((uint8_t *)valid.data)[(size_t)y * (size_t)cw + (size_t)x] = m[i] && d[i];
+		}
 	for (int k = 0; k < N_MOM; k++) {
 		float *f = src.data;
-		for (size_t i = 0; i < n; i++) {
-			double x = (double)(i % (size_t)w) - 0.5 * w,
-			       y = (double)(i / (size_t)w) - 0.5 * h, z = (double)d[i] - z0;
-			const double v[N_MOM] = {z, x, y, x * x, x * y, y * y, x * z, y * z};
-			f[i] = (float)v[k];
-		}
+		for (int y = 0; y < ch; y++)
+			for (int x = 0; x < cw; x++) {
+				double X = (double)(x + x0) - 0.5 * w,
+				       Y = (double)(y + y0) - 0.5 * h,
+				       z = (double)d[(size_t)(y + y0) * (size_t)w +
+				                     (size_t)(x + x0)] -
+				           z0;
+				const double v[N_MOM] = {z,     X,     Y,     X * X,
+				                         X * Y, Y * Y, X * z, Y * z};
+				f[(size_t)y * (size_t)cw + (size_t)x] = (float)v[k];
+			}
 		if ((st = rx_smooth_masked(smoother, &src, &valid, sigma, &mom[k])) != RX_OK)
 			goto done;
 	}
-	for (size_t i = 0; i < n; i++) {
-		double e[N_MOM], mx, my, cxx, cxy, cyy, det;
-		if (!((const uint8_t *)valid.data)[i]) {
-			zs[i] = 0;
-			continue;
+	for (int y = 0; y < ch; y++)
+		for (int x = 0; x < cw; x++) {
+			const size_t c = (size_t)y * (size_t)cw + (size_t)x,
+			             i = (size_t)(y + y0) * (size_t)w + (size_t)(x + x0);
+			double e[N_MOM], mx, my, cxx, cxy, cyy, det;
+			if (!((const uint8_t *)valid.data)[c])
+				continue;
+			for (int k = 0; k < N_MOM; k++)
+				e[k] = ((const float *)mom[k].data)[c];
+			zs[i] = e[0] + z0;
+			cxx = e[3] - e[1] * e[1];
+			cxy = e[4] - e[1] * e[2];
+			cyy = e[5] - e[2] * e[2];
+			det = cxx * cyy - cxy * cxy;
+			/* Neighbours (nearly) on a line fix no plane: keep the mean. */
+			if (!(det > 1e-3 * (cxx + cyy) * (cxx + cyy)))
+				continue;
+			mx = e[1] - ((double)(x + x0) - 0.5 * w);
+			my = e[2] - ((double)(y + y0) - 0.5 * h);
+			{
+				double sxz = e[6] - e[1] * e[0], syz = e[7] - e[2] * e[0];
+				double gx = (cyy * sxz - cxy * syz) / det,
+				       gy = (cxx * syz - cxy * sxz) / det;
+				zs[i] -= gx * mx + gy * my;
+			}
 		}
-		for (int k = 0; k < N_MOM; k++)
-			e[k] = ((const float *)mom[k].data)[i];
-		zs[i] = e[0] + z0;
-		cxx = e[3] - e[1] * e[1];
-		cxy = e[4] - e[1] * e[2];
-		cyy = e[5] - e[2] * e[2];
-		det = cxx * cyy - cxy * cxy;
-		/* Neighbours (nearly) on a line fix no plane: keep the mean. */
-		if (!(det > 1e-3 * (cxx + cyy) * (cxx + cyy)))
-			continue;
-		mx = e[1] - ((double)(i % (size_t)w) - 0.5 * w);
-		my = e[2] - ((double)(i / (size_t)w) - 0.5 * h);
-		{
-			double sxz = e[6] - e[1] * e[0], syz = e[7] - e[2] * e[0];
-			double gx = (cyy * sxz - cxy * syz) / det,
-			       gy = (cxx * syz - cxy * sxz) / det;
-			zs[i] -= gx * mx + gy * my;
-		}
-	}
 done:
 	for (int k = 0; k < N_MOM; k++)
 		rx_image_free(&mom[k]);
