@@ -103,13 +103,14 @@ vf geo_tri(vf a, vf b, __global const float *x)
 __kernel void geo_tile(__global float *u, __global const uint *tiles, uint tile0,
                        __global const uint *loc_off, __global const uint *own,
                        __global const uint *loc, __global const uint *ent_off,
-                       __global const float *ent, __global const uint *fixed,
-                       __global uint *dirty, __global const uint *adj_off,
-                       __global const uint *adj, __global uint *counts, uint round, uint n_pad,
-                       uint n_chunks, float rel_tol, __local float *lu)
+                       __global const float *ent, __global const uint *fixed, __global uint *dirty,
+                       __global const uint *adj_off, __global const uint *adj,
+                       __global uint *counts, uint round, uint n_pad, uint n_chunks, float rel_tol,
+                       __local float *lu)
 {
 	uint t = tiles[tile0 + get_group_id(1)], c = get_group_id(0), lid = get_local_id(0);
-	uint j0 = c * LW + lid * VW, base = loc_off[t], n_loc = loc_off[t + 1] - base, n_own = own[t];
+	uint j0 = c * LW + lid * VW, base = loc_off[t], n_loc = loc_off[t + 1] - base,
+	     n_own = own[t];
 	vi bits = LANE_BITS << (int)(lid * VW);
 	__local uint any_change;
 	uint changed = 0, pass;
@@ -209,9 +210,11 @@ __kernel void geo_sweep(__global float *u, __global const uint *vert0, __global 
 			best = old = VLOAD(uk);
 			for (uint e = off[i]; e < off[i + 1]; e++) {
 				__global const float *x = ent + 12 * (size_t)e;
-				best = fmin(best, geo_tri(VLOAD(u + (size_t)as_uint(x[0]) * n_pad + c * VW),
-				                          VLOAD(u + (size_t)as_uint(x[1]) * n_pad + c * VW),
-				                          x));
+				best = fmin(
+				        best,
+				        geo_tri(VLOAD(u + (size_t)as_uint(x[0]) * n_pad + c * VW),
+				                VLOAD(u + (size_t)as_uint(x[1]) * n_pad + c * VW),
+				                x));
 			}
 			best = select(best, old, ((vi)(int)fixed[k * n_chunks + c] & bits) != 0);
 			VSTORE(best, uk);
