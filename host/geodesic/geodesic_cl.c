@@ -199,6 +199,17 @@ static enum rx_status rounds(struct rx_geodesic *g, struct geo_cl *p, const stru
 	}
 }
 
+/* The end of a solve: on an error, commands may still be reading host
+ * memory, so the queue drains before the caller frees it; then the
+ * buffers (NULL entries skipped) go. */
+static void drain_release(cl_command_queue q, enum rx_status st, cl_mem *b, int n)
+{
+	if (st != RX_OK)
+		clFinish(q);
+	for (int k = 0; k < n; k++)
+		if (b[k])
+			clReleaseMemObject(b[k]);
+}
 /* Tiles the mesh, uploads it with the start, runs the rounds, reads the
  * table back. */
 static enum rx_status tiles_fields(struct rx_geodesic *g, const struct rx_mesh *m,
@@ -294,15 +305,10 @@ static enum rx_status tiles_fields(struct rx_geodesic *g, const struct rx_mesh *
 	for (size_t v = 0; v < nv; v++)
 		memcpy(dist + v * n, u + v * n_pad, n * sizeof(float));
 done:
-	/* On an error, commands may still be reading host memory: drain first. */
-	if (st != RX_OK)
-		clFinish(q);
+	drain_release(q, st, b, B_N);
 	free(u);
 	free(fixed);
 	free(dirty);
-	for (int k = 0; k < B_N; k++)
-		if (b[k])
-			clReleaseMemObject(b[k]);
 	rx_geo_tiles_free(&tl);
 	return st;
 }
@@ -413,15 +419,10 @@ static enum rx_status sweep_fields(struct rx_geodesic *g, const struct rx_mesh *
 	for (size_t k = 0; k < nv; k++)
 		memcpy(dist + (size_t)s.orig[k] * n, u + k * n_pad, n * sizeof(float));
 done:
-	/* On an error, commands may still be reading host memory: drain first. */
-	if (st != RX_OK)
-		clFinish(q);
+	drain_release(q, st, b, S_N);
 	free(u);
 	free(fixed);
 	free(sweeps);
-	for (int k = 0; k < S_N; k++)
-		if (b[k])
-			clReleaseMemObject(b[k]);
 	rx_geo_sweep_free(&s);
 	return st;
 }
