@@ -221,8 +221,12 @@ int main(void)
 	check_gradient(ctx, r, 0.05);
 	check_bad(ctx, r);
 	check_translation(ctx, r);
-	check_recovery(ctx, r, RX_REGISTER_NORM_PER_AXIS, 1e-4);
-	check_recovery(ctx, r, RX_REGISTER_NORM_ISOTROPIC, 1e-4);
+	{
+		struct rx_register_opts d;
+		rx_register_defaults(&d);
+		check_recovery(ctx, r, RX_REGISTER_NORM_PER_AXIS, d.stop_delta);
+		check_recovery(ctx, r, RX_REGISTER_NORM_ISOTROPIC, d.stop_delta);
+	}
 	check_recovery(ctx, r, RX_REGISTER_NORM_PER_AXIS, 0);
 	rx_register_destroy(r);
 	rx_ctx_destroy(ctx);

@@ -226,6 +226,9 @@ int main(void)
 	check_bad("eval --garment-types hat");
 	check_bad("eval --chart");
 	check_bad("eval --bogus 1");
+	check_bad("eval --stop-delta 1");
+	check_bad("eval --stop-delta -0.1");
+	check_bad("eval --reg-points 3");
 	snprintf(args, sizeof(args), "eval --set '%s/nosuch'", tmp);
 	check_bad(args);
 	snprintf(args, sizeof(args), "eval --set '%s/good' --seeds 1", tmp);

@@ -58,7 +58,10 @@ void rx_usage_eval(void)
 	       "the table\n"
 	       "  --chart FILE           the chart's PNG (" DEFAULT_CHART ")\n"
 	       "  --device cpu|opencl    geodesic fields and spline (cpu)\n"
-	       "  --lambda X             spline regulariser, relative (1; docs/tps.md)\n"
+	       "  --lambda X             spline regulariser, relative (2; docs/tps.md)\n"
+	       "  --stop-delta D         registration's stopping rule, as `retex register`\n"
+	       "                         takes it (1e-3)\n"
+	       "  --reg-points N         contour points in the registration (400)\n"
 	       "  --segment              GrabCut masks instead of the bundles' given masks\n"
 	       "\n"
 	       "exit codes: 0 done (even with failed scenes: they are in the table), 1 no method\n"
@@ -210,6 +213,19 @@ static int parse(struct rx_ctx *ctx, int argc, char **argv, struct eval_opts *o)
 			if (rx_cli_parse_double(v, &o->map.lambda_rel))
 				return rx_cli_usage_error("eval",
 				                          "--lambda takes a number, not '%s'", v);
+		} else if (!strcmp(a, "--stop-delta")) {
+			if (rx_cli_parse_double(v, &o->map.reg.stop_delta) ||
+			    !(o->map.reg.stop_delta >= 0 && o->map.reg.stop_delta < 1))
+				return rx_cli_usage_error(
+				        "eval", "--stop-delta takes a number in [0, 1), not '%s'",
+				        v);
+		} else if (!strcmp(a, "--reg-points")) {
+			long k;
+			if (rx_cli_parse_long(v, RX_REGISTER_MIN_POINTS, 2000, &k))
+				return rx_cli_usage_error("eval",
+				                          "--reg-points takes %d..2000, not '%s'",
+				                          RX_REGISTER_MIN_POINTS, v);
+			o->map.reg_points = (int)k;
 		} else if (!strcmp(a, "--device") && !strcmp(v, "cpu")) {
 			o->map.impl = RX_IMPL_CPU;
 		} else if (!strcmp(a, "--device") && !strcmp(v, "opencl")) {

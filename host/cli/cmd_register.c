@@ -38,7 +38,7 @@ void rx_usage_register(void)
 	       "  --impl cpu|opencl    where the Gaussian sums run (cpu)\n"
 	       "  --isotropic          normalise with one scale per contour, not x and y apart\n"
 	       "  --stop-delta D       end a level once its cost falls by less than D over 5\n"
-	       "                       iterations; 0: only the evaluation caps (1e-4)\n"
+	       "                       iterations; 0: only the evaluation caps (1e-3)\n"
 	       "  --segment            run GrabCut even where a bundle has a mask.png\n");
 }
 

@@ -15,7 +15,7 @@ void rx_register_defaults(struct rx_register_opts *o)
 	o->level[0] = (struct rx_register_level){0.2, 0.01, 50};
 	o->level[1] = (struct rx_register_level){0.1, 0.001, 500};
 	o->norm = RX_REGISTER_NORM_PER_AXIS;
-	o->stop_delta = 1e-4;
+	o->stop_delta = 1e-3;
 }
 
 enum rx_status rx_register_create(struct rx_ctx *ctx, enum rx_impl impl, struct rx_register **out)

@@ -70,17 +70,18 @@ struct rx_register_opts {
 	enum rx_register_norm norm;
 	/* A level also ends when its cost fell by less than this fraction over
 	 * the last 5 iterations (liblbfgs's delta test); 0 = only max_evals.
-	 * The default, 1e-4, ends the paper's level 2 after ~180 of its 500
-	 * evaluations on the benchmark's warp at the same accuracy (docs/register.md:
-	 * the remaining evaluations lower the cost by ~0.2% and move no point by
-	 * more than the warp's error). */
+	 * The default, 1e-3, ends the two levels after 150-240 of their 550
+	 * evaluations on synth scenes' contours with the same landmark error
+	 * over 40 scenes as the caps alone, and after 144 on the benchmark's
+	 * warp (docs/register.md: the remaining evaluations lower the cost by
+	 * little and move the partners by less than their error). */
 	double stop_delta;
 };
 
 /* The default schedule: the paper's sigma 0.2 then 0.1 with 50 and 500
  * evaluations (caps); the paper gives no lambda, ours are 0.01 then 0.001
  * (small enough to recover a known warp, large enough to keep the warp
- * fold-free); stop_delta 1e-4. */
+ * fold-free); stop_delta 1e-3. */
 void rx_register_defaults(struct rx_register_opts *o);
 
 /* Per-level outcome of the last run. */
