@@ -34,6 +34,11 @@ static int cmp_double(const void *a, const void *b)
 	return x < y ? -1 : x > y;
 }
 
+int rx_bench_wants(const struct rx_bench *b, const char *impl)
+{
+	return !b->opts.impl || !strcmp(b->opts.impl, impl);
+}
+
 enum rx_status rx_bench_time(struct rx_bench *b, enum rx_status (*fn)(void *arg), void *arg,
                              struct rx_bench_result *r)
 {
@@ -41,6 +46,11 @@ enum rx_status rx_bench_time(struct rx_bench *b, enum rx_status (*fn)(void *arg)
 	double *t = rx_alloc_array((size_t)runs, sizeof(double));
 	enum rx_status st = RX_OK;
 
+	if (!rx_bench_wants(b, r->impl)) {
+		free(t);
+		r->runs = 0;
+		return RX_OK;
+	}
 	if (!t)
 		return rx_error(b->ctx, RX_ERR_NOMEM, "bench: out of memory");
 	for (int i = 0; i < b->opts.warmup && st == RX_OK; i++)
@@ -70,6 +80,8 @@ void rx_bench_metric(struct rx_bench_result *r, const char *name, double value)
 
 enum rx_status rx_bench_add(struct rx_bench *b, const struct rx_bench_result *r)
 {
+	if (!r->runs && !rx_bench_wants(b, r->impl))
+		return RX_OK;
 	if (b->n == b->cap) {
 		size_t cap = b->cap ? 2 * b->cap : 16;
 		struct rx_bench_result *p = rx_realloc_array(b->results, cap, sizeof(*p));
@@ -181,6 +193,9 @@ enum rx_status rx_bench_main(struct rx_ctx *ctx, const char *stage, const struct
 		printf("bench %s (OpenCL: %s; Vulkan: %s; %ld CPUs)\n", stage, cl, vk,
 		       sysconf(_SC_NPROCESSORS_ONLN));
 	st = def->run(&b);
+	if (st == RX_OK && b.opts.impl && !b.n)
+		fprintf(stderr, "retex bench %s: no implementation called '%s' ran\n", stage,
+		        b.opts.impl);
 	if (st == RX_OK && b.opts.json)
 		st = print_json(&b, stage, cl, vk);
 	free(b.results);

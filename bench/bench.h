@@ -30,10 +30,17 @@ struct rx_bench_opts {
 	int runs;   /* timed runs per case (default 5) */
 	int warmup; /* untimed runs first (default 1) */
 	int json;   /* print JSON instead of a table */
+	/* Only the implementation of this name (NULL: all). Not owned; must
+	 * outlive the call. */
+	const char *impl;
 };
 
+/* Whether opts->impl lets implementation impl run. */
+int rx_bench_wants(const struct rx_bench *b, const char *impl);
 /* Times fn(arg) opts->warmup + opts->runs times; fills r's timing fields.
- * Stops at the first failing call and returns its status. */
+ * Stops at the first failing call and returns its status. An implementation
+ * (r->impl) that rx_bench_wants refuses is not run: r->runs stays 0 and
+ * rx_bench_add drops it. */
 enum rx_status rx_bench_time(struct rx_bench *b, enum rx_status (*fn)(void *arg), void *arg,
                              struct rx_bench_result *r);
 /* Adds a named metric to a result (ignored past RX_BENCH_MAX_METRICS). */

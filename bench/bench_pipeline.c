@@ -129,6 +129,8 @@ static enum rx_status run_impl(struct rx_bench *b, const struct pipe_impl *im, s
 	enum rx_status st;
 	double t0;
 
+	if (!rx_bench_wants(b, im->name))
+		return RX_OK;
 	c->opts.impl = im->compute;
 	c->calls = 0;
 	st = rx_render_create(ctx, im->render, &c->rd);

@@ -135,6 +135,31 @@ int main(void)
 		cJSON_Delete(j);
 	}
 	free(out);
+	/* --impl keeps one implementation's results. */
+	RXT_CHECK(run("bench render --json --runs 1 --warmup 0 --impl cpu") == 0, "bench --impl");
+	out = slurp("out", NULL);
+	{
+		cJSON *j = out ? cJSON_Parse(out) : NULL;
+		cJSON *res = cJSON_GetObjectItemCaseSensitive(j, "results");
+		cJSON *im = cJSON_GetObjectItemCaseSensitive(cJSON_GetArrayItem(res, 0), "impl");
+		RXT_CHECK(cJSON_GetArraySize(res) == 1 && cJSON_IsString(im) &&
+		                  !strcmp(im->valuestring, "cpu"),
+		          "--impl cpu: one cpu result: %s", out ? out : "(none)");
+		cJSON_Delete(j);
+	}
+	free(out);
+	RXT_CHECK(run("bench render --json --runs 1 --warmup 0 --impl nosuch") == 0,
+	          "bench --impl nosuch");
+	out = slurp("out", NULL);
+	{
+		cJSON *j = out ? cJSON_Parse(out) : NULL;
+		RXT_CHECK(j && cJSON_GetArraySize(cJSON_GetObjectItemCaseSensitive(j, "results")) ==
+		                          0,
+		          "--impl nosuch: no results");
+		cJSON_Delete(j);
+	}
+	free(out);
+	RXT_CHECK(run("bench render --impl") == 2, "--impl without a name");
 	rx_scene_free(&scene);
 	rx_ctx_destroy(ctx);
 	rx_fs_remove_tree(NULL, tmp);

@@ -7,13 +7,15 @@
 
 void rx_usage_bench(void)
 {
-	printf("usage: retex bench STAGE [--json] [--runs N] [--warmup N]\n"
+	printf("usage: retex bench STAGE [--json] [--runs N] [--warmup N] [--impl NAME]\n"
 	       "\n"
 	       "Runs each implementation of the stage's cases --warmup times untimed, then --runs\n"
 	       "times, and prints the median. With --json: one JSON object on stdout,\n"
 	       "{\"bench\", \"device\": {\"opencl\", \"vulkan\", \"cpus\"}, \"results\": "
 	       "[{\"case\",\n"
 	       "\"impl\", \"median_ms\", \"runs\", ...}]}. Benchmarks measure; they never judge.\n"
+	       "--impl NAME times only the implementation called NAME (as the report names\n"
+	       "it, e.g. cpu, opencl, cpu+vulkan): for a profiler.\n"
 	       "\n"
 	       "stages:\n");
 	for (const struct rx_bench_def *d = rx_bench_defs; d->stage; d++)
@@ -22,7 +24,7 @@ void rx_usage_bench(void)
 
 int rx_cmd_bench(struct rx_ctx *ctx, int argc, char **argv)
 {
-	struct rx_bench_opts o = {5, 1, 0};
+	struct rx_bench_opts o = {5, 1, 0, NULL};
 	const char *stage = NULL;
 	long n;
 	enum rx_status st;
@@ -40,6 +42,10 @@ int rx_cmd_bench(struct rx_ctx *ctx, int argc, char **argv)
 				return rx_cli_usage_error("bench", "--warmup takes 0..100");
 			o.warmup = (int)n;
 			i++;
+		} else if (!strcmp(argv[i], "--impl")) {
+			if (i + 1 >= argc || !argv[i + 1][0])
+				return rx_cli_usage_error("bench", "--impl takes a name");
+			o.impl = argv[++i];
 		} else if (argv[i][0] == '-' || stage) {
 			return rx_cli_usage_error("bench", "unexpected '%s'", argv[i]);
 		} else {

@@ -326,7 +326,7 @@ static enum rx_status sweep_fields(struct rx_geodesic *g, const struct rx_mesh *
 	size_t n_pad = (n + p->vw - 1) / p->vw * p->vw, nv = m->n_vertices;
 	cl_uint n_chunks = (cl_uint)(n_pad / p->vw), n_pad_u = (cl_uint)n_pad, nv_u = (cl_uint)nv;
 	cl_uint max_iter = g->max_iter ? (cl_uint)g->max_iter : 4 * nv_u + 64;
-	size_t ne = 0, global = n_chunks;
+	size_t ne = 0, global = n_chunks, one_item = 1;
 	struct rx_geo_sweep s = {0};
 	float *u = NULL;
 	cl_uint *fixed = NULL;
@@ -392,7 +392,9 @@ static enum rx_status sweep_fields(struct rx_geodesic *g, const struct rx_mesh *
 	    (st = set_arg(g->ctx, p->sweep, 12, sizeof(cl_float), &tol)) ||
 	    (st = set_arg(g->ctx, p->sweep, 13, sizeof(cl_uint), &max_iter)))
 		goto done;
-	err = clEnqueueNDRangeKernel(q, p->sweep, 1, NULL, &global, NULL, 0, NULL, NULL);
+	/* One chunk a work-group: with the runtime's choice (PoCL: all 8 chunks
+	 * of 120 sources in one group) the chunks ran on one CPU thread. */
+	err = clEnqueueNDRangeKernel(q, p->sweep, 1, NULL, &global, &one_item, 0, NULL, NULL);
 	if (err == CL_SUCCESS)
 		err = clEnqueueReadBuffer(q, b[S_SWEEPS], CL_TRUE, 0, 4 * (size_t)n_chunks, sweeps,
 		                          0, NULL, NULL);
