@@ -12,6 +12,7 @@
  *	        [2n+2 .. 2n+7] = A row-major (2×3)                  (model.w, a0, a)
  *	out     n_x*2 reals: (u, v) per vertex, garment pixels    (job.out)
  *	n       control points; n_x vertices; inv_l = 1 / L        (model.n, inv_l)
+ *	ln_inv_l  ln(1 / L), from the host in double
  * NDRange: global n_x rounded up to the local size, any local size.
  */
 #ifndef RX_TPS_FP64
@@ -25,8 +26,54 @@ typedef double real;
 typedef float real;
 #endif
 
+/* ln g for a float g > 0 without a library call, so that the runtime can
+ * vectorise the loop (PoCL called a scalar log for each of the 1.8 M
+ * distances of a t-shirt: three quarters of the kernel's time).
+ * g = 2^e·m, m in [√½, √2); ln m = 2 atanh(t), t = (m − 1)/(m + 1), |t| ≤
+ * 0.172: the odd series to t^21 (double: truncation below 3e-17 of ln m) or
+ * t^9 (float). A subnormal float is scaled by 2^24 first. */
+static real ln_float(float gf)
+{
+	const int sub = gf < 0x1p-126f;
+	const float g = sub ? gf * 0x1p24f : gf;
+	const int b = as_int(g);
+	int e = ((b >> 23) & 0xff) - 127 - (sub ? 24 : 0);
+	float mf = as_float((b & 0x007fffff) | 0x3f800000);
+	real m, t, t2, p;
+
+	if (mf > 1.41421356f) {
+		mf *= 0.5f; /* exact */
+		e += 1;
+	}
+	m = (real)mf;
+	t = (m - (real)1) / (m + (real)1);
+	t2 = t * t;
+#if RX_TPS_FP64
+	p = 1.0 / 21;
+	p = p * t2 + 1.0 / 19;
+	p = p * t2 + 1.0 / 17;
+	p = p * t2 + 1.0 / 15;
+	p = p * t2 + 1.0 / 13;
+	p = p * t2 + 1.0 / 11;
+	p = p * t2 + 1.0 / 9;
+	p = p * t2 + 1.0 / 7;
+	p = p * t2 + 1.0 / 5;
+	p = p * t2 + 1.0 / 3;
+	p = p * t2 + 1.0;
+	return (real)e * 0.69314718055994530942 + 2.0 * t * p;
+#else
+	p = 1.0f / 9;
+	p = p * t2 + 1.0f / 7;
+	p = p * t2 + 1.0f / 5;
+	p = p * t2 + 1.0f / 3;
+	p = p * t2 + 1.0f;
+	return (real)e * 0.693147181f + 2.0f * t * p;
+#endif
+}
+
 __kernel void tps_eval(__global const float *gamma, __global const real *x,
-                       __global const real *omega, __global real *out, int n, uint n_x, real inv_l)
+                       __global const real *omega, __global real *out, int n, uint n_x, real inv_l,
+                       real ln_inv_l)
 {
 	size_t i = get_global_id(0);
 	__global const float *g;
@@ -40,10 +87,14 @@ __kernel void tps_eval(__global const float *gamma, __global const real *x,
 	u = a[0] + a[2] * x[3 * i] + a[3] * x[3 * i + 1] + a[4] * x[3 * i + 2];
 	v = a[1] + a[5] * x[3 * i] + a[6] * x[3 * i + 1] + a[7] * x[3 * i + 2];
 	for (int j = 0; j < n; j++) {
-		real d = (real)g[j] * inv_l;
-		/* κ(0) = 0 is the limit (log(0) = −inf would give NaN); a
-		 * negative or NaN Γ gives NaN, which the host reports. */
-		real k = d > (real)0 ? d * d * log(d) : d == (real)0 ? (real)0 : (real)NAN;
+		const float gj = g[j];
+		real d = (real)gj * inv_l;
+		/* κ(d) = d² (ln Γ − ln L); κ(0) = 0 is the limit (log(0) = −inf
+		 * would give NaN); a negative or NaN Γ gives NaN, which the host
+		 * reports. */
+		real k = gj > 0.0f    ? d * d * (ln_float(gj) + ln_inv_l)
+		         : gj == 0.0f ? (real)0
+		                      : (real)NAN;
 		u += k * omega[2 * j];
 		v += k * omega[2 * j + 1];
 	}

@@ -2,6 +2,7 @@
  * uploaded once per solve and stay on the device; each evaluation uploads
  * the Γ table and the centred vertices and reads back (u, v). Buffers grow
  * to the largest call and are kept. */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -150,8 +151,8 @@ static enum rx_status cl_eval(struct rx_tps *t, const struct rx_tps_job *j)
 	const size_t global = (j->n_x + local - 1) / local * local;
 	cl_command_queue q = rx_cl_queue(p->cl);
 	const cl_uint n_x = (cl_uint)j->n_x;
-	const double inv_l = m->inv_l;
-	const float inv_l_f = (float)m->inv_l;
+	const double inv_l = m->inv_l, ln_inv_l = log(m->inv_l);
+	const float inv_l_f = (float)m->inv_l, ln_inv_l_f = (float)ln_inv_l;
 	enum rx_status st;
 	cl_int err;
 
@@ -174,6 +175,7 @@ static enum rx_status cl_eval(struct rx_tps *t, const struct rx_tps_job *j)
 	}
 	{
 		const void *inv = p->fp64 ? (const void *)&inv_l : (const void *)&inv_l_f;
+		const void *ln_inv = p->fp64 ? (const void *)&ln_inv_l : (const void *)&ln_inv_l_f;
 		const struct {
 			size_t size;
 			const void *value;
@@ -181,7 +183,7 @@ static enum rx_status cl_eval(struct rx_tps *t, const struct rx_tps_job *j)
 		        {sizeof(cl_mem), &p->gamma}, {sizeof(cl_mem), &p->x},
 		        {sizeof(cl_mem), &p->omega}, {sizeof(cl_mem), &p->out},
 		        {sizeof(int), &m->n},        {sizeof(cl_uint), &n_x},
-		        {p->real_sz, inv},
+		        {p->real_sz, inv},           {p->real_sz, ln_inv},
 		};
 		for (cl_uint a = 0; a < sizeof(args) / sizeof(args[0]); a++)
 			if ((err = clSetKernelArg(p->kernel, a, args[a].size, args[a].value)) !=
