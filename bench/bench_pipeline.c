@@ -15,9 +15,13 @@
  * case catalogue20: the same scene with 20 flat garments of other seeds;
  * the scene's part is made once outside the timing (scene_ms), each run
  * tries all 20 (rx_tryon_garment each): garments_per_s = 20 / median.
- * peak_rss_mb is the process's peak resident size (getrusage) after the
- * case: every earlier case is in it too, and so is generating the inputs
- * (setup_peak_rss_mb: the peak before the first case).
+ * peak_rss_mb is the peak resident size during the case (the kernel's
+ * high-water mark, reset at the case's start; frame: from opening the
+ * devices on, so building kernels is in it): the inputs held for all cases
+ * (resident_before_mb) plus what the case uses; where the mark cannot be
+ * reset, the process's whole peak. setup_peak_rss_mb is the peak of
+ * generating the inputs (before the first case; the reset also resets
+ * getrusage's figure).
  *
  * impls: cpu (geodesic, spline and render on the CPU: run --device cpu
  * --render cpu), cpu+vulkan (render on Vulkan: run's default), opencl+vulkan
@@ -115,6 +119,53 @@ static double peak_rss_mb(void)
 	return getrusage(RUSAGE_SELF, &ru) == 0 ? (double)ru.ru_maxrss / 1024.0 : 0; /* KiB */
 }
 
+/* A field of /proc/self/status in MiB ("VmHWM", "VmRSS"); -1 where there is
+ * none (not Linux). */
+static double proc_status_mb(const char *field)
+{
+	FILE *f = fopen("/proc/self/status", "r");
+	char line[256];
+	size_t n = strlen(field);
+	double kb = -1;
+
+	if (!f)
+		return -1;
+	while (fgets(line, sizeof(line), f))
+		if (!strncmp(line, field, n) && line[n] == ':') {
+			kb = strtod(line + n + 1, NULL);
+			break;
+		}
+	fclose(f);
+	return kb < 0 ? -1 : kb / 1024.0;
+}
+
+/* Starts a case's peak: the kernel's high-water mark of the resident size
+ * goes back to the current size (Linux >= 4.0: "5" to clear_refs), so the
+ * case's peak is not hidden by generating the inputs, which peaks higher
+ * than most cases. Returns 0 when reset. */
+static int peak_reset(void)
+{
+	FILE *f = fopen("/proc/self/clear_refs", "w");
+	int bad;
+
+	if (!f)
+		return -1;
+	bad = fputs("5", f) < 0;
+	bad |= fclose(f) != 0;
+	return bad ? -1 : 0;
+}
+
+/* The memory metrics of a case begun with peak_reset (reset: its result):
+ * peak_rss_mb and resident_before_mb, the resident size at its start
+ * (inputs, earlier cases' leftovers). */
+static void memory_metrics(struct rx_bench_result *r, int reset, double before_mb)
+{
+	double hwm = proc_status_mb("VmHWM");
+
+	rx_bench_metric(r, "peak_rss_mb", reset == 0 && hwm > 0 ? hwm : peak_rss_mb());
+	rx_bench_metric(r, "resident_before_mb", before_mb);
+}
+
 struct pipe_impl {
 	const char *name;
 	enum rx_impl compute, render;
@@ -127,12 +178,17 @@ static enum rx_status run_impl(struct rx_bench *b, const struct pipe_impl *im, s
 	int runs = rx_bench_options(b)->runs > 0 ? rx_bench_options(b)->runs : 5;
 	struct rx_bench_result r;
 	enum rx_status st;
-	double t0;
+	double t0, before_mb;
+	int reset;
 
 	if (!rx_bench_wants(b, im->name))
 		return RX_OK;
 	c->opts.impl = im->compute;
 	c->calls = 0;
+	/* The frame case's peak includes opening the devices and building the
+	 * kernels (PoCL compiles with LLVM where its cache is cold). */
+	before_mb = proc_status_mb("VmRSS");
+	reset = peak_reset();
 	st = rx_render_create(ctx, im->render, &c->rd);
 	if (st == RX_OK && im->compute == RX_IMPL_OPENCL) {
 		struct rx_tps *tps = NULL; /* the device opens here, not in the first run */
@@ -157,7 +213,7 @@ static enum rx_status run_impl(struct rx_bench *b, const struct pipe_impl *im, s
 	for (int j = 0; j < N_FRAME_STG; j++)
 		rx_bench_metric(&r, frame_stage_names[j], stage_median(c, runs, j));
 	rx_bench_metric(&r, "vertices", (double)c->vertices);
-	rx_bench_metric(&r, "peak_rss_mb", peak_rss_mb());
+	memory_metrics(&r, reset, before_mb);
 	rx_bench_metric(&r, "setup_peak_rss_mb", c->setup_rss_mb);
 	if ((st = rx_bench_add(b, &r)) != RX_OK)
 		goto out;
@@ -165,6 +221,8 @@ static enum rx_status run_impl(struct rx_bench *b, const struct pipe_impl *im, s
 	memset(&r, 0, sizeof(r));
 	snprintf(r.case_name, sizeof(r.case_name), "catalogue%d", N_CATALOGUE);
 	snprintf(r.impl, sizeof(r.impl), "%s", im->name);
+	before_mb = proc_status_mb("VmRSS");
+	reset = peak_reset();
 	t0 = rx_now_ms();
 	if ((st = rx_map_scene_create(ctx, c->scene, &c->opts, &c->ms)) != RX_OK)
 		goto out;
@@ -173,7 +231,7 @@ static enum rx_status run_impl(struct rx_bench *b, const struct pipe_impl *im, s
 		goto out;
 	rx_bench_metric(&r, "garments", (double)c->n_garments);
 	rx_bench_metric(&r, "garments_per_s", (double)c->n_garments / (r.median_ms / 1000.0));
-	rx_bench_metric(&r, "peak_rss_mb", peak_rss_mb());
+	memory_metrics(&r, reset, before_mb);
 	rx_bench_metric(&r, "setup_peak_rss_mb", c->setup_rss_mb);
 	st = rx_bench_add(b, &r);
 out:
