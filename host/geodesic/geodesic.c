@@ -1,11 +1,10 @@
 /* The geodesic interface: argument checks, the choice of implementation, the
  * CPU implementation over fast marching, and the per-scene table. */
 #include <math.h>
-#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
+#include "core/par.h"
 #include "geodesic/geodesic_impl.h"
 
 static enum rx_status cpu_init(struct rx_geodesic *g)
@@ -31,7 +30,7 @@ struct cpu_job {
  * source, over a table larger than the caches. */
 enum { CPU_BLOCK = 16 };
 
-static void *cpu_range(void *arg)
+static void cpu_range(void *arg)
 {
 	struct cpu_job *job = arg;
 	const struct rx_mesh *m = job->m;
@@ -62,11 +61,10 @@ static void *cpu_range(void *arg)
 	rx_geo_fmm_destroy(f);
 	free(blk);
 	free(u);
-	return NULL;
 }
 
 /* Sources are independent, so contiguous ranges of them run on up to
- * RX_GEODESIC_MAX_THREADS threads (the online CPUs); each field is computed
+ * RX_PAR_MAX_THREADS threads (the online CPUs); each field is computed
  * by the same code whatever the thread count, so the table does not depend
  * on it. The corner table pays for itself from a few sources on; it gives the
  * same bits as the per-update path, which matters: a batch's column must
@@ -75,11 +73,8 @@ static enum rx_status cpu_fields(struct rx_geodesic *g, const struct rx_mesh *m,
                                  const struct rx_geo_topo *t, const uint32_t *sources, size_t n,
                                  float *dist)
 {
-	struct cpu_job jobs[RX_GEODESIC_MAX_THREADS];
-	pthread_t tid[RX_GEODESIC_MAX_THREADS];
-	int started[RX_GEODESIC_MAX_THREADS] = {0};
-	long cpus = sysconf(_SC_NPROCESSORS_ONLN);
-	size_t nt = cpus > 1 ? (size_t)cpus : 1;
+	struct cpu_job jobs[RX_PAR_MAX_THREADS];
+	size_t nt = rx_par_threads(n);
 	struct rx_geo_topo tg = *t; /* t's lists, with this call's corner table */
 	enum rx_status st = RX_OK;
 
@@ -87,24 +82,10 @@ static enum rx_status cpu_fields(struct rx_geodesic *g, const struct rx_mesh *m,
 	tg.corner = NULL;
 	if (n >= 4 && (st = rx_geo_topo_geometry(g->ctx, m, &tg)) != RX_OK)
 		return st;
-	if (nt > RX_GEODESIC_MAX_THREADS)
-		nt = RX_GEODESIC_MAX_THREADS;
-	if (nt > n)
-		nt = n;
-	for (size_t k = 0; k < nt; k++) {
+	for (size_t k = 0; k < nt; k++)
 		jobs[k] = (struct cpu_job){m,    &tg,  sources, n, n * k / nt, n * (k + 1) / nt,
 		                           dist, RX_OK};
-		/* A thread that cannot start leaves its share to this one. */
-		if (k > 0)
-			started[k] = pthread_create(&tid[k], NULL, cpu_range, &jobs[k]) == 0;
-	}
-	cpu_range(&jobs[0]);
-	for (size_t k = 1; k < nt; k++) {
-		if (started[k])
-			pthread_join(tid[k], NULL);
-		else
-			cpu_range(&jobs[k]);
-	}
+	rx_par_run(nt, cpu_range, jobs, sizeof(jobs[0]));
 	free(tg.geo);
 	free(tg.corner);
 	for (size_t k = 0; k < nt; k++)

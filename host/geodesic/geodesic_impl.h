@@ -103,10 +103,6 @@ enum rx_status rx_geo_tiles_build(struct rx_ctx *ctx, const struct rx_mesh *m,
                                   struct rx_geo_tiles *out);
 void rx_geo_tiles_free(struct rx_geo_tiles *t);
 
-/* The CPU implementation's thread cap (it uses the online CPUs, at most this
- * many). */
-#define RX_GEODESIC_MAX_THREADS 16
-
 struct rx_geodesic_ops {
 	const char *name;
 	enum rx_status (*init)(struct rx_geodesic *g);

@@ -9,13 +9,12 @@
 #pragma GCC optimize("O3", "no-math-errno", "no-trapping-math")
 #endif
 #include <math.h>
-#include <pthread.h>
 #include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
+#include "core/par.h"
 #include "geodesic/geodesic_impl.h"
 
 /* One chunk of sources: 16 floats, a 64-byte line a vertex; a chunk's field
@@ -280,7 +279,7 @@ static int sw_chunk(struct sw_shared *sh, struct rx_geo_fmm *f, size_t c, float 
 	return sweeps;
 }
 
-static void *sw_work(void *arg)
+static void sw_work(void *arg)
 {
 	struct sw_worker *w = arg;
 	struct sw_shared *sh = w->sh;
@@ -309,7 +308,6 @@ static void *sw_work(void *arg)
 	free(uc);
 	free(dirty);
 	free(fixed);
-	return NULL;
 }
 
 static enum rx_status sw_init(struct rx_geodesic *g)
@@ -324,18 +322,15 @@ static void sw_fini(struct rx_geodesic *g)
 }
 
 /* Chunks of SW_LANES sources go to the online CPUs (at most
- * RX_GEODESIC_MAX_THREADS) one at a time as threads come free. */
+ * RX_PAR_MAX_THREADS) one at a time as threads come free. */
 static enum rx_status sw_fields(struct rx_geodesic *g, const struct rx_mesh *m,
                                 const struct rx_geo_topo *t, const uint32_t *sources, size_t n,
                                 float *dist)
 {
 	struct rx_geo_sweep s;
 	struct sw_shared sh;
-	struct sw_worker w[RX_GEODESIC_MAX_THREADS];
-	pthread_t tid[RX_GEODESIC_MAX_THREADS];
-	int started[RX_GEODESIC_MAX_THREADS] = {0};
-	long cpus = sysconf(_SC_NPROCESSORS_ONLN);
-	size_t nt = cpus > 1 ? (size_t)cpus : 1;
+	struct sw_worker w[RX_PAR_MAX_THREADS];
+	size_t nt;
 	enum rx_status st;
 
 	if ((st = rx_geo_sweep_build(g->ctx, m, t, &s)) != RX_OK)
@@ -351,20 +346,11 @@ static enum rx_status sw_fields(struct rx_geodesic *g, const struct rx_mesh *m,
 	                        g->max_iter ? g->max_iter : 4 * (int)m->n_vertices + 64,
 	                        0};
 	atomic_init(&sh.next, 0);
-	if (nt > RX_GEODESIC_MAX_THREADS)
-		nt = RX_GEODESIC_MAX_THREADS;
-	if (nt > sh.n_chunks)
-		nt = sh.n_chunks;
-	for (size_t k = 0; k < nt; k++) {
+	nt = rx_par_threads(sh.n_chunks);
+	/* A thread that cannot start leaves the chunks to the others. */
+	for (size_t k = 0; k < nt; k++)
 		w[k] = (struct sw_worker){&sh, RX_OK, 0, 0, 0};
-		/* A thread that cannot start leaves the chunks to the others. */
-		if (k > 0)
-			started[k] = pthread_create(&tid[k], NULL, sw_work, &w[k]) == 0;
-	}
-	sw_work(&w[0]);
-	for (size_t k = 1; k < nt; k++)
-		if (started[k])
-			pthread_join(tid[k], NULL);
+	rx_par_run(nt, sw_work, w, sizeof(w[0]));
 	rx_geo_sweep_free(&s);
 	for (size_t k = 0; k < nt; k++) {
 		if (w[k].sweeps > g->iterations)

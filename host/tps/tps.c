@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/par.h"
 #include "tps/tps_impl.h"
 
 /* ln g for a float g > 0, to double accuracy (a few ulp of the result:
@@ -76,9 +77,35 @@ static enum rx_status cpu_load(struct rx_tps *t)
 	return RX_OK;
 }
 
+/* Rows per thread below which a thread costs more than it saves (a
+ * thread's start is ~50 µs, a row of 120 centres ~0.6 µs). */
+#define CPU_MIN_ROWS 2048
+
+struct cpu_slice {
+	const struct rx_tps_model *m;
+	struct rx_tps_job job;
+};
+
+static void cpu_slice_run(void *arg)
+{
+	struct cpu_slice *s = arg;
+
+	rx_tps_eval_ref(s->m, &s->job);
+}
+
+/* Rows are independent: contiguous ranges on the CPUs, each row computed
+ * by the same code whatever the split, so the result has the same bits. */
 static enum rx_status cpu_eval(struct rx_tps *t, const struct rx_tps_job *job)
 {
-	rx_tps_eval_ref(&t->m, job);
+	struct cpu_slice sl[RX_PAR_MAX_THREADS];
+	const size_t nt = rx_par_threads(job->n_x / CPU_MIN_ROWS), n = (size_t)t->m.n;
+
+	for (size_t k = 0; k < nt; k++) {
+		size_t lo = job->n_x * k / nt, hi = job->n_x * (k + 1) / nt;
+		sl[k] = (struct cpu_slice){
+		        &t->m, {hi - lo, job->x + 3 * lo, job->gamma + n * lo, job->out + 2 * lo}};
+	}
+	rx_par_run(nt, cpu_slice_run, sl, sizeof(sl[0]));
 	return RX_OK;
 }
 

@@ -1,0 +1,24 @@
+/*
+ * Fork-join over the CPUs: the pattern of the stages that split independent
+ * work (geodesic sources, spline rows) across threads. A thread that cannot
+ * start is not an error: its job runs on the caller's thread, so results
+ * never depend on how many threads there were.
+ */
+#ifndef RX_CORE_PAR_H
+#define RX_CORE_PAR_H
+
+#include <stddef.h>
+
+#define RX_PAR_MAX_THREADS 16
+
+/* Threads for `tasks` independent pieces: the online CPUs, at most
+ * RX_PAR_MAX_THREADS and at most tasks; at least 1. */
+size_t rx_par_threads(size_t tasks);
+
+/* Calls fn(job k) for the nt (1..RX_PAR_MAX_THREADS) jobs of job_size bytes
+ * at jobs, job 0 on the caller's thread and each other on a thread of its
+ * own (or on the caller's, after job 0, where one cannot start); returns
+ * when all are done. jobs stays the caller's. */
+void rx_par_run(size_t nt, void (*fn)(void *job), void *jobs, size_t job_size);
+
+#endif
