@@ -54,6 +54,9 @@ static int cmp_ul(const void *a, const void *b)
 	return x < y ? -1 : x > y;
 }
 
+/* RETEX_FAULT_SITE for the runs start() makes ("": none). */
+static const char *only_site = "";
+
 /* Starts run k (k 0: clean, counting) in slot s: its own output folder,
  * stderr file and count file. */
 static pid_t start(unsigned long k, int s)
@@ -65,12 +68,12 @@ static pid_t start(unsigned long k, int s)
 	snprintf(cmd, sizeof(cmd), "%s/count%d", tmp, s);
 	unlink(cmd);
 	snprintf(cmd, sizeof(cmd),
-	         "RETEX_FAULT=%lu RETEX_FAULT_COUNT='%s/count%d' "
+	         "RETEX_FAULT=%lu RETEX_FAULT_SITE='%s' RETEX_FAULT_COUNT='%s/count%d' "
 	         "ASAN_OPTIONS=\"$ASAN_OPTIONS:detect_leaks=1:exitcode=201\" "
 	         "LSAN_OPTIONS=\"$LSAN_OPTIONS:print_suppressions=0:exitcode=201\" "
 	         "UBSAN_OPTIONS=\"$UBSAN_OPTIONS:halt_on_error=1:print_stacktrace=1:exitcode=202\" "
 	         "'%s' run %s -o '%s/out%d' >'%s/stdout%d' 2>'%s/stderr%d'",
-	         k, tmp, s, bin, scene_args, tmp, s, tmp, s, tmp, s);
+	         k, only_site, tmp, s, bin, scene_args, tmp, s, tmp, s, tmp, s);
 	pid = fork();
 	if (pid == 0) {
 		execl("/bin/sh", "sh", "-c", cmd, (char *)NULL);
@@ -132,7 +135,7 @@ int main(void)
 	static unsigned long ks[MAX_KS];
 	char args[8192], *cnt, *line, *save = NULL;
 	size_t nk = 0, n_sites = 0;
-	unsigned long total = 0;
+	unsigned long total = 0, json_hits = 0;
 	int refused = 0, all = getenv("RETEX_FAULT_ALL") && atoi(getenv("RETEX_FAULT_ALL"));
 
 #ifndef RETEX_FAULT_INJECTION
@@ -170,6 +173,8 @@ int main(void)
 			continue;
 		n_sites++;
 		total = last > total ? last : total;
+		if (strstr(line, " cJSON"))
+			json_hits = count;
 		if (!all && nk + 2 <= MAX_KS) {
 			ks[nk++] = first;
 			if (last != first)
@@ -200,6 +205,31 @@ int main(void)
 	}
 	printf("fault walk: %d runs refused cleanly, %zu recovered with a full result\n", refused,
 	       nk - (size_t)refused);
+
+	/* cJSON's allocations are one site, so the walk above fails only the
+	 * first and the last; most of the report's nodes are added without a
+	 * check of their own (the allocation count is checked before writing),
+	 * so 16 of them spread over the run are failed one at a time too. */
+	RXT_CHECK(json_hits > 0, "no cJSON allocation counted");
+	only_site = "cJSON";
+	{
+		unsigned long step = json_hits / 16 > 0 ? json_hits / 16 : 1, n = 0;
+		int jr = 0;
+		for (unsigned long j = 1; j <= json_hits; j += 2 * step) {
+			unsigned long j2 = j + step;
+			pid_t a = start(j, 1), b = j2 <= json_hits ? start(j2, 2) : -1;
+			int ra = finish(a), rb = b > 0 ? finish(b) : 0;
+			jr += check(j, 1, ra);
+			n++;
+			if (b > 0) {
+				jr += check(j2, 2, rb);
+				n++;
+			}
+		}
+		printf("fault walk: cJSON: %lu of its %lu allocations failed, %d refused "
+		       "cleanly\n",
+		       n, json_hits, jr);
+	}
 	rx_fs_remove_tree(NULL, tmp);
 	return rxt_done();
 }

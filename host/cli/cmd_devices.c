@@ -222,6 +222,7 @@ static enum rx_status print_json(struct rx_ctx *ctx, const struct rx_cl_device_i
                                  const struct api_report *cr, const struct rx_vk_device_info *vd,
                                  const struct api_report *vr)
 {
+	const unsigned long fails = rx_json_alloc_failures();
 	cJSON *root = cJSON_CreateObject();
 	cJSON *cl = cJSON_AddObjectToObject(root, "opencl");
 	cJSON *vk = cJSON_AddObjectToObject(root, "vulkan");
@@ -268,7 +269,7 @@ static enum rx_status print_json(struct rx_ctx *ctx, const struct rx_cl_device_i
 	}
 	json_common(cl, cr);
 	json_common(vk, vr);
-	text = cJSON_Print(root);
+	text = rx_json_alloc_failures() == fails ? cJSON_Print(root) : NULL;
 	if (!text) {
 		st = rx_error(ctx, RX_ERR_NOMEM, "devices: JSON: out of memory");
 		goto done;

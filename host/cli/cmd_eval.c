@@ -309,6 +309,7 @@ struct eval_state {
 	size_t n_rows;
 	char unavailable[RX_MAP_N_METHODS][256];
 	cJSON *failures, *per_scene;
+	int json_lost; /* a node of them was not made (out of memory) */
 	int tty, progress_shown;
 };
 
@@ -342,6 +343,7 @@ __attribute__((format(printf, 2, 3))) static void note(struct eval_state *e, con
 static void fail(struct eval_state *e, struct rx_eval_row *row, const struct eval_case *c,
                  enum rx_map_method m, const char *msg)
 {
+	const unsigned long fails = rx_json_alloc_failures();
 	cJSON *f = cJSON_CreateObject();
 
 	row->failed++;
@@ -353,6 +355,7 @@ static void fail(struct eval_state *e, struct rx_eval_row *row, const struct eva
 		cJSON_AddStringToObject(f, "error", msg);
 		cJSON_AddItemToArray(e->failures, f);
 	}
+	e->json_lost |= rx_json_alloc_failures() != fails;
 }
 
 /* Every method on one case; the scene's part made once. */
@@ -394,6 +397,7 @@ static void eval_case(struct rx_ctx *ctx, const struct eval_opts *o, struct eval
 			sm = rx_eval_dense(ctx, &r.mapping, c->t, &dense, &nd);
 		if (sm == RX_OK) {
 			double inside = rx_eval_inside(&r.mapping, rx_map_garment_mask(mg));
+			const unsigned long fails = rx_json_alloc_failures();
 			cJSON *ps = cJSON_CreateObject();
 			rx_eval_row_add(row, &lm, c->g->n_landmarks, rx_eval_visible(c->g, c->t),
 			                dense, nd, inside, r.inside_raw);
@@ -408,6 +412,7 @@ static void eval_case(struct rx_ctx *ctx, const struct eval_opts *o, struct eval
 				cJSON_AddNumberToObject(ps, "inside_raw", r.inside_raw);
 				cJSON_AddItemToArray(e->per_scene, ps);
 			}
+			e->json_lost |= rx_json_alloc_failures() != fails;
 		} else
 			fail(e, row, c, m, st != RX_OK ? scene_msg : rx_ctx_errmsg(ctx));
 		if (st == RX_OK)
@@ -438,15 +443,17 @@ static int finish(struct rx_ctx *ctx, const struct eval_opts *o, struct eval_sta
 	if ((st = rx_eval_chart_write(ctx, o->chart, e->rows, e->n_rows)) != RX_OK)
 		return rx_cli_fail(ctx, st);
 	if (o->json) {
+		const unsigned long fails = rx_json_alloc_failures();
 		cJSON *root = rx_eval_table_json(e->rows, e->n_rows);
 		char *text = NULL;
-		if (root) {
+		if (root && !e->json_lost) {
 			cJSON_AddItemReferenceToObject(root, "failures", e->failures);
 			cJSON_AddItemReferenceToObject(root, "per_scene", e->per_scene);
 			cJSON_AddStringToObject(root, "chart", o->chart);
-			text = cJSON_PrintUnformatted(root);
-			cJSON_Delete(root);
+			if (rx_json_alloc_failures() == fails)
+				text = cJSON_PrintUnformatted(root);
 		}
+		cJSON_Delete(root);
 		if (!text)
 			return rx_cli_fail(ctx, rx_error(ctx, RX_ERR_NOMEM, "eval: out of memory"));
 		printf("%s\n", text);

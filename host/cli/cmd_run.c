@@ -356,12 +356,16 @@ int rx_cmd_run(struct rx_ctx *ctx, int argc, char **argv)
 	struct rx_vk *vk;
 	struct rx_cl *cl;
 	double t_all = rx_now_ms();
+	unsigned long json_fails;
 	int rc;
 
 	if ((rc = parse(argc, argv, &o)) != 0)
 		return rc;
 	if (rx_cli_parse_only)
 		return 0;
+	/* The report's nodes are added unchecked; a failed allocation is seen
+	 * at the end by the count moving. */
+	json_fails = rx_json_alloc_failures();
 	report = cJSON_CreateObject();
 	if (!report)
 		return rx_cli_fail(ctx, rx_error(ctx, RX_ERR_NOMEM, "run: out of memory"));
@@ -406,9 +410,9 @@ int rx_cmd_run(struct rx_ctx *ctx, int argc, char **argv)
 	if (st != RX_OK)
 		goto out;
 	cJSON_AddNumberToObject(report, "total_ms", rx_now_ms() - t_all);
-	text = cJSON_Print(report);
+	text = rx_json_alloc_failures() == json_fails ? cJSON_Print(report) : NULL;
 	if (!text) {
-		st = rx_error(ctx, RX_ERR_NOMEM, "run: out of memory");
+		st = rx_error(ctx, RX_ERR_NOMEM, "run: out of memory building report.json");
 		goto out;
 	}
 	if ((st = rx_fs_join(ctx, path, sizeof(path), stage.tmp, "report.json")) != RX_OK ||

@@ -1,9 +1,12 @@
 #include <ctype.h>
 #include <stdarg.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+
+#include <cjson/cJSON.h>
 
 #include "core/ctx_impl.h"
 #include "core/embed.h"
@@ -12,8 +15,28 @@
  * alternative); weak, so any other BLAS links and runs as well. */
 void openblas_set_num_threads(int n) __attribute__((weak));
 
+static atomic_ulong json_failures;
+
+/* cJSON's allocator: the project's guarded one (fault injection reaches
+ * cJSON), and every failure counted (rx_json_alloc_failures). */
+static void *json_malloc(size_t n)
+{
+	void *p = rx_malloc_array_at(n, 1, RX_ALLOC_SITE("cJSON"));
+
+	if (!p)
+		atomic_fetch_add(&json_failures, 1);
+	return p;
+}
+
+unsigned long rx_json_alloc_failures(void)
+{
+	return atomic_load(&json_failures);
+}
+
 enum rx_status rx_ctx_create(struct rx_ctx **out)
 {
+	cJSON_Hooks hooks = {json_malloc, free};
+
 	struct rx_ctx *ctx;
 
 	if (!out)
@@ -27,6 +50,7 @@ enum rx_status rx_ctx_create(struct rx_ctx **out)
 	 * spin-wait against them (NRICP's solves 1.4x slower with them). */
 	if (openblas_set_num_threads)
 		openblas_set_num_threads(1);
+	cJSON_InitHooks(&hooks); /* process-wide, the same each time */
 	*out = ctx;
 	return RX_OK;
 }

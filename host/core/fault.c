@@ -22,6 +22,8 @@ static pthread_mutex_t lock = PTHREAD_MUTEX_INITIALIZER;
 static int inited;
 static unsigned long target; /* 0: inject nothing */
 static unsigned long hits;
+static const char *site_filter; /* RETEX_FAULT_SITE: k counts these hits only */
+static unsigned long site_hits;
 static const char *count_path;
 static const char *injected_site;
 static struct site sites[SITES_MAX];
@@ -34,7 +36,8 @@ static void write_table(void)
 	if (!f)
 		return;
 	if (injected_site)
-		fprintf(f, "injected %lu %s\n", target, injected_site);
+		fprintf(f, "injected %lu%s%s %s\n", target, site_filter ? " of " : "",
+		        site_filter ? site_filter : "", injected_site);
 	for (size_t i = 0; i < SITES_MAX; i++)
 		if (sites[i].name)
 			fprintf(f, "%lu %lu %lu %s\n", sites[i].first, sites[i].last,
@@ -48,6 +51,9 @@ static void init(void)
 
 	inited = 1;
 	target = k ? strtoul(k, NULL, 10) : 0;
+	site_filter = getenv("RETEX_FAULT_SITE");
+	if (site_filter && !*site_filter)
+		site_filter = NULL;
 	count_path = getenv("RETEX_FAULT_COUNT");
 	if (count_path && *count_path)
 		atexit(write_table);
@@ -90,7 +96,10 @@ int rx_fault_hit(const char *site)
 	hits++;
 	if (count_path)
 		record(site, hits);
-	fail = target && hits == target;
+	if (site_filter)
+		fail = strstr(site, site_filter) && ++site_hits == target;
+	else
+		fail = target && hits == target;
 	if (fail)
 		injected_site = site;
 	pthread_mutex_unlock(&lock);

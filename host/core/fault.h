@@ -7,6 +7,9 @@
  * VK_ERROR_OUT_OF_DEVICE_MEMORY, a write with ENOSPC). RETEX_FAULT_COUNT=FILE
  * writes, at exit, one line per call site: "FIRST LAST COUNT SITE" (hit
  * numbers, 1-based), and "injected K SITE" when a fault was injected.
+ * RETEX_FAULT_SITE=TEXT makes k count only the hits of sites whose name
+ * contains TEXT (RETEX_FAULT=3 RETEX_FAULT_SITE=cJSON: the third cJSON
+ * allocation fails).
  *
  * Without the option RX_FAULT() is the constant 0 and nothing here is built.
  */

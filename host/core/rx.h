@@ -97,6 +97,13 @@ char *rx_strdup_at(const char *s, const char *site);
 #define rx_realloc_array(p, n, size) rx_realloc_array_at((p), (n), (size), RX_ALLOC_SITE("realloc"))
 #define rx_strdup(s)                 rx_strdup_at((s), RX_ALLOC_SITE("strdup"))
 
+/* cJSON allocates through the guarded allocator above (rx_ctx_create
+ * installs it, for the whole process), so fault injection reaches it, and
+ * each failed allocation is counted here. The output trees are built with
+ * unchecked cJSON_Add* calls: one whose count moved while it was built
+ * misses nodes and must not be written. */
+unsigned long rx_json_alloc_failures(void);
+
 /* Device choice by environment variable: 1 when s is a non-empty run of
  * digits (an index), and case-insensitive substring search (strcasestr is a
  * GNU extension). */

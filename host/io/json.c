@@ -65,6 +65,7 @@ enum rx_status rx_json_parse(struct rx_ctx *ctx, const char *path, const char *b
 {
 	enum rx_status st = RX_OK;
 	const char *end = NULL;
+	unsigned long fails;
 
 	*root = NULL;
 	if (len > RX_JSON_MAX_BYTES)
@@ -79,7 +80,12 @@ enum rx_status rx_json_parse(struct rx_ctx *ctx, const char *path, const char *b
 		return rx_error(ctx, RX_ERR_INTERNAL, "%s: JSON buffer not NUL-terminated", path);
 	/* len + 1 includes the terminating NUL, which cJSON requires to see
 	 * after the value when require_null_terminated is set. */
+	fails = rx_json_alloc_failures();
 	*root = cJSON_ParseWithLengthOpts(buf, len + 1, &end, 1);
+	if (!*root && rx_json_alloc_failures() != fails) {
+		st = rx_error(ctx, RX_ERR_NOMEM, "%s: out of memory parsing JSON", path);
+		goto out;
+	}
 	if (!*root) {
 		int line = 1;
 		const char *stop = end && end >= buf && end <= buf + len ? end : buf + len;
