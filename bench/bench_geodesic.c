@@ -70,6 +70,8 @@ static enum rx_status time_impls(struct rx_bench *b, struct rx_geodesic **impls,
 		snprintf(r.impl, sizeof(r.impl), "%s", impl_names[k]);
 		if ((st = rx_bench_time(b, run_fields, &c, &r)) != RX_OK)
 			break;
+		if (!r.runs) /* not asked for (--impl) */
+			continue;
 		rx_bench_metric(&r, "vertices", m->n_vertices);
 		rx_bench_metric(&r, "triangles", m->n_triangles);
 		rx_bench_metric(&r, "sources", (double)n);

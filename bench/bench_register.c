@@ -98,6 +98,10 @@ enum rx_status rx_bench_register(struct rx_bench *b)
 		snprintf(res.case_name, sizeof(res.case_name), "warp400");
 		snprintf(res.impl, sizeof(res.impl), "%s", rx_register_name(c.r));
 		st = rx_bench_time(b, run_reg, &c, &res);
+		if (st == RX_OK && !res.runs) { /* not asked for (--impl) */
+			rx_register_destroy(c.r);
+			continue;
+		}
 		if (st == RX_OK)
 			st = rx_register_warp(c.r, (const double(*)[2])model, NM, got);
 		if (st == RX_OK) {

@@ -64,7 +64,7 @@ enum rx_status rx_bench_render(struct rx_bench *b)
 		snprintf(res.impl, sizeof(res.impl), "%s", rx_impl_name(impls[i]));
 		if (st == RX_OK)
 			st = rx_bench_time(b, run_frame, &c, &res);
-		if (st == RX_OK) {
+		if (st == RX_OK && res.runs) {
 			rx_bench_metric(&res, "setup_ms", setup);
 			rx_bench_metric(&res, "vertices", (double)mb.mesh.n_vertices);
 			rx_bench_metric(&res, "triangles", (double)mb.mesh.n_triangles);

@@ -52,7 +52,7 @@ enum rx_status rx_bench_synth(struct rx_bench *b)
 			         rx_garment_type_name(types[t]));
 			snprintf(r.impl, sizeof(r.impl), "%s", write ? "cpu+write" : "cpu");
 			st = rx_bench_time(b, run_synth, &c, &r);
-			if (st == RX_OK) {
+			if (st == RX_OK && r.runs) {
 				const struct rx_image *m = &c.out.scene.mask;
 				for (size_t i = 0; i < (size_t)m->width * m->height; i++)
 					garment_px += ((const uint8_t *)m->data)[i] != 0;

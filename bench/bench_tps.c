@@ -61,7 +61,7 @@ enum rx_status rx_bench_tps(struct rx_bench *b)
 		snprintf(r.case_name, sizeof(r.case_name), "tshirt-120");
 		snprintf(r.impl, sizeof(r.impl), "%s", rx_tps_name(k.t));
 		st = rx_bench_time(b, run_tps, &k, &r);
-		if (st == RX_OK) {
+		if (st == RX_OK && r.runs) {
 			rx_bench_metric(&r, "n", c.n);
 			rx_bench_metric(&r, "N", c.n_x);
 			rx_bench_metric(&r, "cond", k.info.cond);

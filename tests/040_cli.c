@@ -121,6 +121,12 @@ int main(void)
 		cJSON_Delete(j);
 	}
 	free(out);
+	/* --impl naming none of a stage's implementations: nothing runs, and
+	 * nothing after a run is attempted on what did not run. */
+	RXT_CHECK(run("bench register --json --runs 1 --warmup 0 --impl nosuch") == 0,
+	          "bench register --impl nosuch");
+	RXT_CHECK(run("bench synth --json --runs 1 --warmup 0 --impl nosuch") == 0,
+	          "bench synth --impl nosuch");
 	RXT_CHECK(run("bench nosuch") == 2, "unknown bench");
 	RXT_CHECK(run("bench --help") == 0, "bench help");
 	out = slurp("out", NULL);

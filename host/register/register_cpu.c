@@ -307,5 +307,12 @@ static void cpu_fini(struct rx_register *r)
 	r->priv = NULL;
 }
 
+struct rx_register_pool *rx_register_cpu_pool(const struct rx_register *r)
+{
+	const struct reg_cpu *p = r->ops == &rx_register_cpu_ops ? r->priv : NULL;
+
+	return p ? p->pool : NULL;
+}
+
 const struct rx_register_ops rx_register_cpu_ops = {
         "cpu", cpu_init, cpu_set_target, cpu_set_kernel, cpu_kmul, cpu_sums, cpu_fini};

@@ -85,6 +85,9 @@ void rx_register_pool_destroy(struct rx_register_pool *p);         /* NULL is fi
  * not depend on the pool or its thread count, bit for bit. */
 void rx_register_cpu_sums(struct rx_register_pool *pool, const double *t, size_t m, const double *y,
                           size_t n, double sigma, double *out);
+/* The CPU implementation's pool (NULL for another implementation, or with
+ * one thread): other CPU work of a registration can run on it too. */
+struct rx_register_pool *rx_register_cpu_pool(const struct rx_register *r);
 
 /* Pairs with |a − b|²/σ² beyond this contribute exp(−40) ≈ 4e-18 of a self
  * term (>= 1): skipped, by every implementation alike (kernels/gmm.cl too). */

@@ -43,12 +43,16 @@ enum rx_status rx_register_build_basis(struct rx_register *r)
 		if (!(fabs(r->qr[(size_t)k * m + (size_t)k]) > 1e-9 * rmax))
 			return rx_error(r->ctx, RX_ERR_SINGULAR,
 			                "register: the model points lie on one line");
-	for (size_t i = 0; i < m; i++)
-		for (size_t j = 0; j < m; j++) {
+	/* K is symmetric, and (a − b)² = (b − a)² exactly: half the logs. */
+	for (size_t i = 0; i < m; i++) {
+		r->kmat[i * m + i] = 0.0;
+		for (size_t j = i + 1; j < m; j++) {
 			double dx = r->ctrl[2 * i] - r->ctrl[2 * j];
 			double dy = r->ctrl[2 * i + 1] - r->ctrl[2 * j + 1];
-			r->kmat[i * m + j] = rx_register_tps_u(dx * dx + dy * dy);
+			r->kmat[i * m + j] = r->kmat[j * m + i] =
+			        rx_register_tps_u(dx * dx + dy * dy);
 		}
+	}
 	return RX_OK;
 }
 
