@@ -79,11 +79,11 @@ static int run_impl(struct rx_ctx *ctx, enum rx_impl impl, const char *label, st
 	if (uv) {
 		const struct scene *p = &sc[n_sc - 1];
 		const size_t cells = p->n_x * (size_t)p->n, at = cells / 2 + 3;
-		const float bad[] = {NAN, -1.0f, INFINITY, -0.0f};
+		const float bad[] = {NAN, -1.0f, INFINITY, -0.0f, 1e-40f /* subnormal */};
 		float *g = malloc(cells * sizeof(float));
 		RXT_CHECK(g != NULL, "memory");
 		RXT_OK(ctx, rx_tps_solve(t, p->n, p->c_r, p->c_f, p->g_nn, p->lambda, NULL));
-		for (int b = 0; g && b < 4; b++) {
+		for (int b = 0; g && b < 5; b++) {
 			memcpy(g, p->g_xn, cells * sizeof(float));
 			g[at] = bad[b];
 			st = rx_tps_eval(t, p->n_x, p->x, g, uv);
@@ -93,7 +93,8 @@ static int run_impl(struct rx_ctx *ctx, enum rx_impl impl, const char *label, st
 				          "%s: Γ = %g: %s (%s)", label, (double)bad[b],
 				          rx_status_str(st), rx_ctx_errmsg(ctx));
 			else
-				RXT_CHECK(st == RX_OK, "%s: Γ = -0: %s", label, rx_ctx_errmsg(ctx));
+				RXT_CHECK(st == RX_OK, "%s: Γ = %g: %s", label, (double)bad[b],
+				          rx_ctx_errmsg(ctx));
 		}
 		/* Finite but huge: double stays finite, float overflows; either
 		 * way no non-finite W comes back as RX_OK. */
@@ -213,6 +214,9 @@ int main(void)
 	RXT_OK(ctx, rx_tps_dist_table(ctx, PN, p_cr, PN, p_cr, p_nn));
 	RXT_OK(ctx, rx_tps_dist_table(ctx, PX, p_x, PN, p_cr, p_xn));
 	sc[4] = (struct scene){"planar, n 36", PN, PX, p_cr, p_cf, p_x, p_nn, p_xn, 0.01, NULL};
+	/* The reference is the plain C evaluation; "cpu" then runs the
+	 * vector path where the CPU has one (tps_simd.c). */
+	setenv("RETEX_TPS_SIMD", "0", 1);
 	RXT_OK(ctx, rx_tps_create(ctx, RX_IMPL_CPU, &cpu));
 	for (size_t s = 0; cpu && s < 5; s++) {
 		sc[s].ref = calloc(sc[s].n_x * 2, sizeof(double));
@@ -223,6 +227,7 @@ int main(void)
 		                         sc[s].lambda, NULL));
 		RXT_OK(ctx, rx_tps_eval(cpu, sc[s].n_x, sc[s].x, sc[s].g_xn, sc[s].ref));
 	}
+	unsetenv("RETEX_TPS_SIMD");
 	run_impl(ctx, RX_IMPL_CPU, "cpu", sc, 5);
 	devices += run_impl(ctx, RX_IMPL_OPENCL, "opencl", sc, 5);
 	/* The float path, which devices without fp64 take. */

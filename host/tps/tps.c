@@ -84,13 +84,17 @@ static enum rx_status cpu_load(struct rx_tps *t)
 struct cpu_slice {
 	const struct rx_tps_model *m;
 	struct rx_tps_job job;
+	const double *wu, *wv; /* NULL: the reference */
 };
 
 static void cpu_slice_run(void *arg)
 {
 	struct cpu_slice *s = arg;
 
-	rx_tps_eval_ref(s->m, &s->job);
+	if (s->wu)
+		rx_tps_eval_avx512(s->m, &s->job, s->wu, s->wv);
+	else
+		rx_tps_eval_ref(s->m, &s->job);
 }
 
 /* Rows are independent: contiguous ranges on the CPUs, each row computed
@@ -99,13 +103,27 @@ static enum rx_status cpu_eval(struct rx_tps *t, const struct rx_tps_job *job)
 {
 	struct cpu_slice sl[RX_PAR_MAX_THREADS];
 	const size_t nt = rx_par_threads(job->n_x / CPU_MIN_ROWS), n = (size_t)t->m.n;
+	/* The vector path wants ω's columns apart; without them (no AVX-512,
+	 * RETEX_TPS_SIMD=0, out of memory) the reference runs. */
+	const char *simd = getenv("RETEX_TPS_SIMD");
+	double *wuv = rx_tps_have_avx512() && !(simd && !strcmp(simd, "0"))
+	                      ? rx_malloc_array(2 * n, sizeof(double))
+	                      : NULL;
 
+	for (size_t j = 0; wuv && j < n; j++) {
+		wuv[j] = t->m.w[2 * j];
+		wuv[n + j] = t->m.w[2 * j + 1];
+	}
 	for (size_t k = 0; k < nt; k++) {
 		size_t lo = job->n_x * k / nt, hi = job->n_x * (k + 1) / nt;
 		sl[k] = (struct cpu_slice){
-		        &t->m, {hi - lo, job->x + 3 * lo, job->gamma + n * lo, job->out + 2 * lo}};
+		        &t->m,
+		        {hi - lo, job->x + 3 * lo, job->gamma + n * lo, job->out + 2 * lo},
+		        wuv,
+		        wuv ? wuv + n : NULL};
 	}
 	rx_par_run(nt, cpu_slice_run, sl, sizeof(sl[0]));
+	free(wuv);
 	return RX_OK;
 }
 

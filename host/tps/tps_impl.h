@@ -64,5 +64,11 @@ enum rx_status rx_tps_solve_model(struct rx_tps *t, int n, const double *c_r, co
 
 /* The reference evaluation, also used for the fit residual. */
 void rx_tps_eval_ref(const struct rx_tps_model *m, const struct rx_tps_job *job);
+/* tps_simd.c: whether this CPU runs rx_tps_eval_avx512, which evaluates as
+ * the reference does with wu, wv the u and v columns of m->w (n each), to
+ * rounding (lanes summed apart). */
+int rx_tps_have_avx512(void);
+void rx_tps_eval_avx512(const struct rx_tps_model *m, const struct rx_tps_job *job,
+                        const double *wu, const double *wv);
 
 #endif
