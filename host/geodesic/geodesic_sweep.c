@@ -98,11 +98,61 @@ void rx_geo_plane_axes(const struct rx_mesh *m, int *ax, int *ay)
 	*ay = narrow == 2 ? 1 : 2;
 }
 
+/* One of the two diagonal orders of rx_geo_sweep_build: the vertices sorted
+ * by x + y (pass 0) or x − y (pass 1) in the mesh's plane, and their corner
+ * entries in that order. The passes share only what they read. */
+struct sw_pass_job {
+	const struct rx_mesh *m;
+	const struct rx_geo_topo *t;
+	struct rx_geo_sweep *s;
+	int ax, ay, pass;
+	enum rx_status st;
+};
+
+static void sw_build_pass(void *arg)
+{
+	struct sw_pass_job *j = arg;
+	const struct rx_mesh *m = j->m;
+	const struct rx_geo_topo *t = j->t;
+	struct rx_geo_sweep *s = j->s;
+	struct rx_geo_order *o = &s->ord[j->pass];
+	const uint32_t nv = m->n_vertices;
+	struct sw_key *key = rx_alloc_array((size_t)nv + 1, sizeof(*key));
+
+	if (!key) {
+		j->st = RX_ERR_NOMEM;
+		return;
+	}
+	for (uint32_t v = 0; v < nv; v++) {
+		const float *p = m->xyz + 3 * (size_t)v;
+		key[v] = (struct sw_key){j->pass ? (double)p[j->ax] - p[j->ay]
+		                                 : (double)p[j->ax] + p[j->ay],
+		                         s->rank[v]};
+	}
+	qsort(key, nv, sizeof(*key), by_key);
+	for (uint32_t i = 0; i < nv; i++)
+		o->vert[i] = key[i].i;
+	o->off[0] = 0;
+	for (uint32_t i = 0; i < nv; i++) {
+		uint32_t v = s->orig[o->vert[i]], n = 0;
+		const float *C = m->xyz + 3 * (size_t)v;
+		for (uint32_t e = t->off[v]; e < t->off[v + 1]; e++, n++) {
+			uint32_t a = t->opp[2 * e], b = t->opp[2 * e + 1];
+			struct rx_geo_entry *x = &o->ent[o->off[i] + n];
+			sw_entry_make(x, C, m->xyz + 3 * (size_t)a, m->xyz + 3 * (size_t)b);
+			x->a = s->rank[a];
+			x->b = s->rank[b];
+		}
+		o->off[i + 1] = o->off[i] + n;
+	}
+	free(key);
+}
+
 enum rx_status rx_geo_sweep_build(struct rx_ctx *ctx, const struct rx_mesh *m,
                                   const struct rx_geo_topo *t, struct rx_geo_sweep *s)
 {
 	uint32_t nv = m->n_vertices, ne = t->off[nv];
-	struct sw_key *key = rx_alloc_array((size_t)nv + 1, sizeof(*key));
+	struct sw_pass_job jobs[2];
 	uint64_t *code;
 	int ax, ay;
 
@@ -110,55 +160,34 @@ enum rx_status rx_geo_sweep_build(struct rx_ctx *ctx, const struct rx_mesh *m,
 	s->nv = nv;
 	s->orig = rx_alloc_array((size_t)nv + 1, sizeof(*s->orig));
 	s->rank = rx_alloc_array((size_t)nv + 1, sizeof(*s->rank));
+	code = rx_alloc_array((size_t)nv + 1, sizeof(*code));
 	for (int k = 0; k < 2; k++) {
 		s->ord[k].vert = rx_alloc_array((size_t)nv + 1, sizeof(uint32_t));
 		s->ord[k].off = rx_alloc_array((size_t)nv + 1, sizeof(uint32_t));
 		s->ord[k].ent = rx_alloc_array((size_t)ne + 1, sizeof(struct rx_geo_entry));
 		if (!s->ord[k].vert || !s->ord[k].off || !s->ord[k].ent)
-			key = (free(key), NULL);
+			code = (free(code), NULL);
 	}
-	if (!key || !s->orig || !s->rank) {
-		free(key);
+	if (!code || !s->orig || !s->rank) {
+		free(code);
 		rx_geo_sweep_free(s);
 		return rx_error(ctx, RX_ERR_NOMEM, "geodesic sweep: out of memory");
 	}
 	rx_geo_plane_axes(m, &ax, &ay);
-	if (!(code = rx_alloc_array((size_t)nv + 1, sizeof(*code)))) {
-		free(key);
-		rx_geo_sweep_free(s);
-		return rx_error(ctx, RX_ERR_NOMEM, "geodesic sweep: out of memory");
-	}
 	rx_geo_morton(m, code);
 	for (uint32_t i = 0; i < nv; i++) {
 		s->orig[i] = (uint32_t)code[i];
 		s->rank[s->orig[i]] = i;
 	}
 	free(code);
-	for (int pass = 0; pass < 2; pass++) {
-		struct rx_geo_order *o = &s->ord[pass];
-		for (uint32_t v = 0; v < nv; v++) {
-			const float *p = m->xyz + 3 * (size_t)v;
-			key[v] = (struct sw_key){
-			        pass ? (double)p[ax] - p[ay] : (double)p[ax] + p[ay], s->rank[v]};
-		}
-		qsort(key, nv, sizeof(*key), by_key);
-		for (uint32_t i = 0; i < nv; i++)
-			o->vert[i] = key[i].i;
-		o->off[0] = 0;
-		for (uint32_t i = 0; i < nv; i++) {
-			uint32_t v = s->orig[o->vert[i]], n = 0;
-			const float *C = m->xyz + 3 * (size_t)v;
-			for (uint32_t e = t->off[v]; e < t->off[v + 1]; e++, n++) {
-				uint32_t a = t->opp[2 * e], b = t->opp[2 * e + 1];
-				struct rx_geo_entry *x = &o->ent[o->off[i] + n];
-				sw_entry_make(x, C, m->xyz + 3 * (size_t)a, m->xyz + 3 * (size_t)b);
-				x->a = s->rank[a];
-				x->b = s->rank[b];
-			}
-			o->off[i + 1] = o->off[i] + n;
-		}
+	/* The two orders on two threads. */
+	for (int k = 0; k < 2; k++)
+		jobs[k] = (struct sw_pass_job){m, t, s, ax, ay, k, RX_OK};
+	rx_par_run(2, sw_build_pass, jobs, sizeof(jobs[0]));
+	if (jobs[0].st != RX_OK || jobs[1].st != RX_OK) {
+		rx_geo_sweep_free(s);
+		return rx_error(ctx, RX_ERR_NOMEM, "geodesic sweep: out of memory");
 	}
-	free(key);
 	return RX_OK;
 }
 
