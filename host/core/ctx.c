@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <cjson/cJSON.h>
 
@@ -53,6 +54,22 @@ enum rx_status rx_ctx_create(struct rx_ctx **out)
 	cJSON_InitHooks(&hooks); /* process-wide, the same each time */
 	*out = ctx;
 	return RX_OK;
+}
+
+void rx_ctx_set_threads(struct rx_ctx *ctx, int n)
+{
+	if (ctx)
+		ctx->threads = n > 0 ? n : 0;
+}
+
+int rx_ctx_threads(const struct rx_ctx *ctx)
+{
+	long cpus;
+
+	if (ctx && ctx->threads > 0)
+		return ctx->threads;
+	cpus = sysconf(_SC_NPROCESSORS_ONLN);
+	return cpus > 1 ? (int)(cpus < 1024 ? cpus : 1024) : 1;
 }
 
 void rx_ctx_destroy(struct rx_ctx *ctx)

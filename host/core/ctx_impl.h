@@ -11,6 +11,7 @@ struct rx_vk;
 
 struct rx_ctx {
 	enum rx_status status;
+	int threads; /* rx_ctx_set_threads; 0: the online CPUs */
 	char msg[RX_MSG_MAX];
 	char place[128];
 	/* Devices are opened on first use and closed with the context. */

@@ -112,7 +112,7 @@ enum rx_status rx_image_nearest_set(struct rx_ctx *ctx, const struct rx_image *s
 		goto out;
 	}
 	/* Rows are independent: contiguous ranges of them on the CPUs. */
-	nt = rx_par_threads((size_t)h / 64);
+	nt = rx_par_threads(ctx, (size_t)h / 64);
 	for (size_t k = 0; k < nt; k++)
 		jobs[k] = (struct rows_job){col,
 		                            nearest,

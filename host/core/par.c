@@ -1,13 +1,11 @@
 /* Fork-join over the CPUs (par.h). */
 #include <pthread.h>
-#include <unistd.h>
 
 #include "core/par.h"
 
-size_t rx_par_threads(size_t tasks)
+size_t rx_par_threads(const struct rx_ctx *ctx, size_t tasks)
 {
-	long cpus = sysconf(_SC_NPROCESSORS_ONLN);
-	size_t nt = cpus > 1 ? (size_t)cpus : 1;
+	size_t nt = (size_t)rx_ctx_threads(ctx);
 
 	if (nt > RX_PAR_MAX_THREADS)
 		nt = RX_PAR_MAX_THREADS;

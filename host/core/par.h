@@ -9,11 +9,13 @@
 
 #include <stddef.h>
 
+#include "core/rx.h"
+
 #define RX_PAR_MAX_THREADS 16
 
-/* Threads for `tasks` independent pieces: the online CPUs, at most
- * RX_PAR_MAX_THREADS and at most tasks; at least 1. */
-size_t rx_par_threads(size_t tasks);
+/* Threads for `tasks` independent pieces under ctx: rx_ctx_threads(ctx),
+ * at most RX_PAR_MAX_THREADS and at most tasks; at least 1. */
+size_t rx_par_threads(const struct rx_ctx *ctx, size_t tasks);
 
 /* Calls fn(job k) for the nt (1..RX_PAR_MAX_THREADS) jobs of job_size bytes
  * at jobs, job 0 on the caller's thread and each other on a thread of its

@@ -57,6 +57,12 @@ const char *rx_ctx_errplace(const struct rx_ctx *ctx);
 /* Status of the last error (RX_OK when none). */
 enum rx_status rx_ctx_errstatus(const struct rx_ctx *ctx);
 void rx_ctx_clear_error(struct rx_ctx *ctx);
+/* The threads a stage may split its work over under ctx: n >= 1, or 0 (the
+ * default) for the online CPUs. A caller that runs several contexts at once
+ * (a try-on batch, render/tryon.h) gives each its share. Results never
+ * depend on it. rx_ctx_threads: the number in effect (>= 1). */
+void rx_ctx_set_threads(struct rx_ctx *ctx, int n);
+int rx_ctx_threads(const struct rx_ctx *ctx);
 
 /* Records an error and returns st, so call sites read
  *	return rx_error(ctx, RX_ERR_FORMAT, "%s: width: must be > 0", path); */

@@ -74,7 +74,7 @@ static enum rx_status cpu_fields(struct rx_geodesic *g, const struct rx_mesh *m,
                                  float *dist)
 {
 	struct cpu_job jobs[RX_PAR_MAX_THREADS];
-	size_t nt = rx_par_threads(n);
+	size_t nt = rx_par_threads(g->ctx, n);
 	struct rx_geo_topo tg = *t; /* t's lists, with this call's corner table */
 	enum rx_status st = RX_OK;
 

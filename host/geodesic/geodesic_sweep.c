@@ -180,10 +180,15 @@ enum rx_status rx_geo_sweep_build(struct rx_ctx *ctx, const struct rx_mesh *m,
 		s->rank[s->orig[i]] = i;
 	}
 	free(code);
-	/* The two orders on two threads. */
+	/* The two orders on two threads (where the context has them). */
 	for (int k = 0; k < 2; k++)
 		jobs[k] = (struct sw_pass_job){m, t, s, ax, ay, k, RX_OK};
-	rx_par_run(2, sw_build_pass, jobs, sizeof(jobs[0]));
+	if (rx_par_threads(ctx, 2) > 1) {
+		rx_par_run(2, sw_build_pass, jobs, sizeof(jobs[0]));
+	} else {
+		sw_build_pass(&jobs[0]);
+		sw_build_pass(&jobs[1]);
+	}
 	if (jobs[0].st != RX_OK || jobs[1].st != RX_OK) {
 		rx_geo_sweep_free(s);
 		return rx_error(ctx, RX_ERR_NOMEM, "geodesic sweep: out of memory");
@@ -375,7 +380,7 @@ static enum rx_status sw_fields(struct rx_geodesic *g, const struct rx_mesh *m,
 	                        g->max_iter ? g->max_iter : 4 * (int)m->n_vertices + 64,
 	                        0};
 	atomic_init(&sh.next, 0);
-	nt = rx_par_threads(sh.n_chunks);
+	nt = rx_par_threads(g->ctx, sh.n_chunks);
 	/* A thread that cannot start leaves the chunks to the others. */
 	for (size_t k = 0; k < nt; k++)
 		w[k] = (struct sw_worker){&sh, RX_OK, 0, 0, 0};

@@ -11,7 +11,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
 #include "register/register_impl.h"
 
@@ -234,7 +233,7 @@ struct reg_cpu {
 static enum rx_status cpu_init(struct rx_register *r)
 {
 	struct reg_cpu *p = rx_alloc_array(1, sizeof(struct reg_cpu));
-	long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+	long cpus = rx_ctx_threads(r->ctx);
 	const char *cap = getenv("RETEX_REGISTER_THREADS"); /* for measurements */
 
 	if (cap && atol(cap) >= 1 && atol(cap) < cpus)

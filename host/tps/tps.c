@@ -102,7 +102,7 @@ static void cpu_slice_run(void *arg)
 static enum rx_status cpu_eval(struct rx_tps *t, const struct rx_tps_job *job)
 {
 	struct cpu_slice sl[RX_PAR_MAX_THREADS];
-	const size_t nt = rx_par_threads(job->n_x / CPU_MIN_ROWS), n = (size_t)t->m.n;
+	const size_t nt = rx_par_threads(t->ctx, job->n_x / CPU_MIN_ROWS), n = (size_t)t->m.n;
 	/* The vector path wants ω's columns apart; without them (no AVX-512,
 	 * RETEX_TPS_SIMD=0, out of memory) the reference runs. */
 	const char *simd = getenv("RETEX_TPS_SIMD");
