@@ -51,6 +51,7 @@ struct pipe_case {
 	size_t n_garments;
 	struct rx_map_opts opts;
 	struct rx_render *rd;
+	struct rx_tryon_pool *pool;    /* catalogue, CPU compute: garments side by side */
 	struct rx_map_scene *ms;       /* catalogue: made once */
 	double (*stages)[N_FRAME_STG]; /* frame: per call, warm-up included */
 	size_t calls;
@@ -83,12 +84,21 @@ static enum rx_status run_catalogue(void *arg)
 {
 	struct pipe_case *c = arg;
 	enum rx_status st = RX_OK;
+	const size_t w = c->pool ? (size_t)rx_tryon_pool_workers(c->pool) : 1;
 
-	for (size_t k = 0; k < c->n_garments && st == RX_OK; k++) {
-		struct rx_tryon t = {0};
-		st = rx_tryon_garment(c->ctx, c->ms, c->scene, &c->garments[k], RX_MAP_GEODESIC,
-		                      &c->opts, c->rd, NULL, &t);
-		rx_tryon_free(&t);
+	for (size_t k = 0; k < c->n_garments && st == RX_OK; k += w) {
+		struct rx_tryon t[RX_TRYON_MAX_WORKERS];
+		const struct rx_garment *g[RX_TRYON_MAX_WORKERS];
+		size_t n = c->n_garments - k < w ? c->n_garments - k : w;
+		memset(t, 0, sizeof(t));
+		for (size_t i = 0; i < n; i++)
+			g[i] = &c->garments[k + i];
+		st = c->pool ? rx_tryon_pool_run(c->pool, c->ms, c->scene, g, n, RX_MAP_GEODESIC,
+		                                 &c->opts, NULL, t, NULL)
+		             : rx_tryon_garment(c->ctx, c->ms, c->scene, g[0], RX_MAP_GEODESIC,
+		                                &c->opts, c->rd, NULL, &t[0]);
+		for (size_t i = 0; i < n; i++)
+			rx_tryon_free(&t[i]);
 	}
 	return st;
 }
@@ -223,6 +233,11 @@ static enum rx_status run_impl(struct rx_bench *b, const struct pipe_impl *im, s
 	snprintf(r.impl, sizeof(r.impl), "%s", im->name);
 	before_mb = proc_status_mb("VmRSS");
 	reset = peak_reset();
+	/* As `retex run` does with several garments: side by side where the
+	 * compute is on the CPU. */
+	if (im->compute == RX_IMPL_CPU && rx_ctx_threads(ctx) > 1 &&
+	    (st = rx_tryon_pool_create(ctx, 0, c->rd, &c->pool)) != RX_OK)
+		goto out;
 	t0 = rx_now_ms();
 	if ((st = rx_map_scene_create(ctx, c->scene, &c->opts, &c->ms)) != RX_OK)
 		goto out;
@@ -230,11 +245,14 @@ static enum rx_status run_impl(struct rx_bench *b, const struct pipe_impl *im, s
 	if ((st = rx_bench_time(b, run_catalogue, c, &r)) != RX_OK)
 		goto out;
 	rx_bench_metric(&r, "garments", (double)c->n_garments);
+	rx_bench_metric(&r, "side_by_side", c->pool ? rx_tryon_pool_workers(c->pool) : 1);
 	rx_bench_metric(&r, "garments_per_s", (double)c->n_garments / (r.median_ms / 1000.0));
 	memory_metrics(&r, reset, before_mb);
 	rx_bench_metric(&r, "setup_peak_rss_mb", c->setup_rss_mb);
 	st = rx_bench_add(b, &r);
 out:
+	rx_tryon_pool_destroy(c->pool);
+	c->pool = NULL;
 	rx_map_scene_destroy(c->ms);
 	c->ms = NULL;
 	rx_render_destroy(c->rd);

@@ -40,5 +40,48 @@ enum rx_status rx_tryon_garment(struct rx_ctx *ctx, struct rx_map_scene *ms,
                                 struct rx_render *rd, const struct rx_render_params *rp,
                                 struct rx_tryon *out);
 void rx_tryon_free(struct rx_tryon *t); /* NULL is fine; zeroes *t */
+/* Its two halves: the garment's contours, registration and spline into a
+ * fresh *out (errors on ctx), then rendering into that *out with rd (errors
+ * on rd's context). Either one empties *out when it fails. */
+enum rx_status rx_tryon_map(struct rx_ctx *ctx, struct rx_map_scene *ms, const struct rx_garment *g,
+                            enum rx_map_method method, const struct rx_map_opts *o,
+                            struct rx_tryon *out);
+enum rx_status rx_tryon_render(struct rx_render *rd, const struct rx_map_scene *ms,
+                               const struct rx_scene *s, const struct rx_garment *g,
+                               const struct rx_render_params *rp, struct rx_tryon *out);
+
+/*
+ * A catalogue's garments several at a time (host/render/tryon_pool.c). One
+ * garment keeps two CPUs only partly busy (the registration's serial
+ * L-BFGS steps, a one-thread raster); garments side by side keep them
+ * busy. Each worker has its own context, so its stages split no work of
+ * their own (rx_ctx_set_threads) and keep their own errors; the scene's part
+ * is shared and only read; the renderer is shared and renders one garment
+ * at a time (a second Vulkan device per worker cost ~90 MB each on
+ * lavapipe). The results are those of rx_tryon_garment, bit for bit (no
+ * stage's result depends on its threads). Compute on the CPU only (o->impl
+ * RX_IMPL_CPU): an OpenCL device is one queue, and a GPU is busy with one
+ * garment already.
+ */
+#define RX_TRYON_MAX_WORKERS 16
+struct rx_tryon_pool; /* opaque: the workers' contexts, the renderer's lock */
+
+/* n_workers workers (0: one per thread of ctx; at most RX_TRYON_MAX_WORKERS)
+ * rendering with rd (borrowed: it must outlive the pool and, while the pool
+ * runs, be used by nobody else). Owned by the caller; destroy it before ctx. */
+enum rx_status rx_tryon_pool_create(struct rx_ctx *ctx, int n_workers, struct rx_render *rd,
+                                    struct rx_tryon_pool **out);
+int rx_tryon_pool_workers(const struct rx_tryon_pool *p);
+/* Tries the n garments g[0..n) (1 <= n <= workers) at once, garment k on
+ * worker k (the workers' threads share the CPUs of ctx), into out[k]. ms is
+ * prepared for method first (rx_map_scene_prepare). On error every out[k]
+ * is empty, *failed (if not NULL) is the first garment that failed and its
+ * message is on ctx. */
+enum rx_status rx_tryon_pool_run(struct rx_tryon_pool *p, struct rx_map_scene *ms,
+                                 const struct rx_scene *s, const struct rx_garment *const *g,
+                                 size_t n, enum rx_map_method method, const struct rx_map_opts *o,
+                                 const struct rx_render_params *rp, struct rx_tryon *out,
+                                 size_t *failed);
+void rx_tryon_pool_destroy(struct rx_tryon_pool *p); /* NULL is fine */
 
 #endif

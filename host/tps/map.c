@@ -357,6 +357,17 @@ static enum rx_status tables(struct rx_map_scene *ms, enum rx_map_method method,
 	return RX_OK;
 }
 
+enum rx_status rx_map_scene_prepare(struct rx_map_scene *ms, enum rx_map_method method)
+{
+	const float *nn, *nx;
+
+	if (!ms)
+		return RX_ERR_INVALID_ARG;
+	if (method != RX_MAP_GEODESIC && method != RX_MAP_EUCLIDEAN)
+		return RX_OK; /* the baselines build nothing on the scene */
+	return tables(ms, method, &nn, &nx);
+}
+
 /* Allocates out's arrays for ms and copies the scene points. */
 static enum rx_status result_alloc(struct rx_ctx *ctx, const struct rx_map_scene *ms,
                                    struct rx_map_result *out)

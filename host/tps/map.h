@@ -57,6 +57,10 @@ struct rx_map_scene; /* opaque: mask, contours, mesh, geodesic table */
 enum rx_status rx_map_scene_create(struct rx_ctx *ctx, const struct rx_scene *s,
                                    const struct rx_map_opts *o, struct rx_map_scene **out);
 void rx_map_scene_destroy(struct rx_map_scene *ms); /* NULL is fine */
+/* Makes what the scene's part builds on first use for method (the
+ * Euclidean distance tables), so that pairs may then run on several
+ * threads at once: after it, rx_map_pair and rx_map_baseline only read ms. */
+enum rx_status rx_map_scene_prepare(struct rx_map_scene *ms, enum rx_map_method method);
 /* Borrowed views, valid while ms lives. */
 const struct rx_image *rx_map_scene_mask(const struct rx_map_scene *ms); /* U8, scene size */
 const struct rx_mesh *rx_map_scene_mesh(const struct rx_map_scene *ms);
