@@ -63,6 +63,28 @@ int main(void)
 	}
 	cJSON_Delete(j);
 	free(out);
+	/* Two garments go side by side on two CPUs; each result is what a run
+	 * with that garment alone gives, byte for byte. */
+	snprintf(args, sizeof(args),
+	         "run --scene '%s/a/scene' --garment '%s/b/garment' -o '%s/single' --render cpu",
+	         tmp, tmp, tmp);
+	RXT_CHECK(run(args) == 0, "run with garment b alone");
+	{
+		const char *files[] = {"retextured.png", "mapping.pfm"};
+		for (int f = 0; f < 2; f++) {
+			char pa[256], pb[256];
+			size_t n1 = 0, n2 = 0;
+			char *a, *b;
+			snprintf(pa, sizeof(pa), "res/2-garment/%s", files[f]);
+			snprintf(pb, sizeof(pb), "single/%s", files[f]);
+			a = slurp(pa, &n1);
+			b = slurp(pb, &n2);
+			RXT_CHECK(a && b && n1 == n2 && memcmp(a, b, n1) == 0,
+			          "%s: the catalogue's second garment as it is alone", files[f]);
+			free(a);
+			free(b);
+		}
+	}
 
 	/* The video case: a frame read from a recording gives what the same frame
 	 * captured into a bundle gives. */

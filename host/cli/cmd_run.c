@@ -217,83 +217,120 @@ static void add_times(cJSON *o, const char *const *names, const double *ms, int 
 		cJSON_AddNumberToObject(t, names[i], ms[i]);
 }
 
-/* One scene with every garment: files under dir (made), entries in rep. */
+/* Garment k's files under dir and its entry gj in the report, from its
+ * try-on t. */
+static enum rx_status garment_outputs(struct rx_ctx *ctx, const struct run_opts *o, int k,
+                                      const char *dir, const struct rx_scene *s,
+                                      const struct rx_garment *g, struct rx_map_scene *ms,
+                                      struct rx_tryon *t, cJSON *gj, cJSON *warn)
+{
+	char gdir[4096], path[4096];
+	double inside;
+	enum rx_render_shading shading;
+	enum rx_status st;
+
+	if ((st = garment_dir(ctx, o, k, dir, gdir, sizeof(gdir))) != RX_OK ||
+	    (st = write_png(ctx, gdir, "retextured.png", &t->image)) != RX_OK ||
+	    (st = rx_fs_join(ctx, path, sizeof(path), gdir, "mapping.pfm")) != RX_OK ||
+	    (st = rx_pfm_write(ctx, path, &t->map.mapping)) != RX_OK)
+		return st;
+	if (o->debug && (st = debug_pictures(ctx, gdir, s, g, ms, t->mg, &t->map)) != RX_OK)
+		return st;
+	inside = rx_eval_inside(&t->map.mapping, rx_map_garment_mask(t->mg));
+	shading = t->info.shading;
+	cJSON_AddStringToObject(gj, "garment", o->garments[k]);
+	add_times(gj, rx_tryon_stage_names, t->stages_ms, RX_TRYON_N_STAGES);
+	cJSON_AddNumberToObject(gj, "correspondences", (double)t->map.n_corr);
+	if (t->map.n_corr) { /* the spline's; a baseline has neither */
+		cJSON_AddNumberToObject(gj, "tps_condition", t->map.tps.cond);
+		cJSON_AddNumberToObject(gj, "register_cost", t->map.reg.final_cost);
+	}
+	cJSON_AddNumberToObject(gj, "mapped_inside_garment", inside);
+	cJSON_AddStringToObject(gj, "shading", shading == RX_RENDER_SHADE_IR ? "ir" : "lambert");
+	if (shading != RX_RENDER_SHADE_IR)
+		cJSON_AddItemToArray(warn,
+		                     cJSON_CreateString("no usable IR: shaded from depth normals"));
+	if (inside < 0.95)
+		cJSON_AddItemToArray(warn, cJSON_CreateString("more than 5% of the garment maps "
+		                                              "outside the flat garment"));
+	if (!o->oni)
+		printf("retex run: %s: %s, %zu correspondences, %s shading, %.1f%% inside\n",
+		       o->garments[k], rx_map_method_name(o->method), t->map.n_corr,
+		       shading == RX_RENDER_SHADE_IR ? "IR" : "Lambert", 100 * inside);
+	return RX_OK;
+}
+
+/* One scene with every garment: files under dir (made), entries in rep.
+ * Several garments with the compute on the CPU go side by side (a try-on
+ * pool, render/tryon.h: the same results); their files and report entries
+ * are still written in the order given. */
 static enum rx_status run_scene(struct rx_ctx *ctx, const struct run_opts *o,
                                 const struct rx_scene *s, struct rx_render *rd, const char *dir,
                                 cJSON *rep, cJSON *warn)
 {
 	static const char *const scene_stages[] = {"segment", "mesh", "geodesic"};
 	struct rx_map_scene *ms = NULL;
+	struct rx_tryon_pool *pool = NULL;
 	struct rx_render_params rp;
 	cJSON *garments;
-	char gdir[4096], path[4096];
+	int w = 1;
 	enum rx_status st;
 
 	if ((st = rx_fs_mkdir_p(ctx, dir)) != RX_OK ||
 	    (st = rx_map_scene_create(ctx, s, &o->map, &ms)) != RX_OK)
 		return st;
+	if (o->n_garments > 1 && o->map.impl == RX_IMPL_CPU && rx_ctx_threads(ctx) > 1) {
+		if ((st = rx_tryon_pool_create(ctx, 0, rd, &pool)) != RX_OK)
+			goto out;
+		w = rx_tryon_pool_workers(pool);
+	}
 	cJSON_AddNumberToObject(rep, "width", s->width);
 	cJSON_AddNumberToObject(rep, "height", s->height);
 	add_times(rep, scene_stages, rx_map_scene_times(ms), 3);
 	cJSON_AddNumberToObject(rep, "mesh_vertices", rx_map_scene_mesh(ms)->n_vertices);
 	cJSON_AddNumberToObject(rep, "mesh_triangles", rx_map_scene_mesh(ms)->n_triangles);
+	cJSON_AddNumberToObject(rep, "garments_side_by_side", w);
 	garments = cJSON_AddArrayToObject(rep, "garments");
 	rx_render_defaults(&rp);
-	for (int k = 0; k < o->n_garments && st == RX_OK; k++) {
-		struct rx_garment g = {0};
-		struct rx_tryon t = {0};
-		double t0 = rx_now_ms();
-		cJSON *gj = cJSON_CreateObject();
+	for (int k0 = 0; k0 < o->n_garments && st == RX_OK; k0 += w) {
+		struct rx_garment g[RX_TRYON_MAX_WORKERS];
+		const struct rx_garment *gp[RX_TRYON_MAX_WORKERS];
+		struct rx_tryon t[RX_TRYON_MAX_WORKERS];
+		double read_ms[RX_TRYON_MAX_WORKERS];
+		size_t n = (size_t)(o->n_garments - k0 < w ? o->n_garments - k0 : w), bad = 0;
 
-		cJSON_AddItemToArray(garments, gj);
+		memset(g, 0, sizeof(g));
+		memset(t, 0, sizeof(t));
 		/* segment_garment includes reading the bundle, as it always has */
-		if ((st = rx_garment_read(ctx, o->garments[k], &g)) == RX_OK) {
-			double read_ms = rx_now_ms() - t0;
-			st = rx_tryon_garment(ctx, ms, s, &g, o->method, &o->map, rd, &rp, &t);
-			t.stages_ms[RX_TRYON_SEGMENT_GARMENT] += read_ms;
+		for (size_t i = 0; i < n && st == RX_OK; i++) {
+			double t0 = rx_now_ms();
+			if ((st = rx_garment_read(ctx, o->garments[k0 + (int)i], &g[i])) != RX_OK)
+				bad = i;
+			read_ms[i] = rx_now_ms() - t0;
+			gp[i] = &g[i];
 		}
 		if (st == RX_OK)
-			st = garment_dir(ctx, o, k, dir, gdir, sizeof(gdir));
-		if (st == RX_OK &&
-		    (st = write_png(ctx, gdir, "retextured.png", &t.image)) == RX_OK &&
-		    (st = rx_fs_join(ctx, path, sizeof(path), gdir, "mapping.pfm")) == RX_OK)
-			st = rx_pfm_write(ctx, path, &t.map.mapping);
-		if (st == RX_OK && o->debug)
-			st = debug_pictures(ctx, gdir, s, &g, ms, t.mg, &t.map);
-		if (st == RX_OK) {
-			double inside = rx_eval_inside(&t.map.mapping, rx_map_garment_mask(t.mg));
-			enum rx_render_shading shading = t.info.shading;
-			cJSON_AddStringToObject(gj, "garment", o->garments[k]);
-			add_times(gj, rx_tryon_stage_names, t.stages_ms, RX_TRYON_N_STAGES);
-			cJSON_AddNumberToObject(gj, "correspondences", (double)t.map.n_corr);
-			if (t.map.n_corr) { /* the spline's; a baseline has neither */
-				cJSON_AddNumberToObject(gj, "tps_condition", t.map.tps.cond);
-				cJSON_AddNumberToObject(gj, "register_cost", t.map.reg.final_cost);
-			}
-			cJSON_AddNumberToObject(gj, "mapped_inside_garment", inside);
-			cJSON_AddStringToObject(gj, "shading",
-			                        shading == RX_RENDER_SHADE_IR ? "ir" : "lambert");
-			if (shading != RX_RENDER_SHADE_IR)
-				cJSON_AddItemToArray(
-				        warn, cJSON_CreateString(
-				                      "no usable IR: shaded from depth normals"));
-			if (inside < 0.95)
-				cJSON_AddItemToArray(
-				        warn, cJSON_CreateString(
-				                      "more than 5% of the garment maps outside "
-				                      "the flat garment"));
-			if (!o->oni)
-				printf("retex run: %s: %s, %zu correspondences, %s shading, %.1f%% "
-				       "inside\n",
-				       o->garments[k], rx_map_method_name(o->method), t.map.n_corr,
-				       shading == RX_RENDER_SHADE_IR ? "IR" : "Lambert",
-				       100 * inside);
-		} else {
-			rx_ctx_prefix_error(ctx, "%s: ", o->garments[k]);
+			st = pool ? rx_tryon_pool_run(pool, ms, s, gp, n, o->method, &o->map, &rp,
+			                              t, &bad)
+			          : rx_tryon_garment(ctx, ms, s, gp[0], o->method, &o->map, rd, &rp,
+			                             &t[0]);
+		for (size_t i = 0; i < n && st == RX_OK; i++) {
+			cJSON *gj = cJSON_CreateObject();
+			cJSON_AddItemToArray(garments, gj);
+			t[i].stages_ms[RX_TRYON_SEGMENT_GARMENT] += read_ms[i];
+			if ((st = garment_outputs(ctx, o, k0 + (int)i, dir, s, &g[i], ms, &t[i], gj,
+			                          warn)) != RX_OK)
+				bad = i;
 		}
-		rx_tryon_free(&t);
-		rx_garment_free(&g);
+		if (st != RX_OK)
+			rx_ctx_prefix_error(ctx, "%s: ", o->garments[k0 + (int)bad]);
+		for (size_t i = 0; i < n; i++) {
+			rx_tryon_free(&t[i]);
+			rx_garment_free(&g[i]);
+		}
 	}
+out:
+	rx_tryon_pool_destroy(pool);
 	rx_map_scene_destroy(ms);
 	return st;
 }
