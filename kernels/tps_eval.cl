@@ -41,30 +41,28 @@ typedef int8 mask8;
  * kernel's time). g = 2^e·m, m in [√½, √2); ln m = 2 atanh(t), t = (m −
  * 1)/(m + 1), |t| ≤ 0.172: the odd series to t^21 (double: truncation below
  * 3e-17 of ln m) or t^9 (float). A subnormal float is scaled by 2^24
- * first. LN_STEPS works on scalars and vectors alike: the same digits. */
+ * first. LN_SERIES works on scalars and vectors alike: the same digits. */
 #if RX_TPS_FP64
 #define LN2 0.69314718055994530942
-#define LN_SERIES(p, t2)                                                                           \
+/* The terms below t^9 that only double needs. */
+#define LN_SERIES_HEAD(p, t2)                                                                      \
 	p = 1.0 / 21;                                                                              \
 	p = p * t2 + 1.0 / 19;                                                                     \
 	p = p * t2 + 1.0 / 17;                                                                     \
 	p = p * t2 + 1.0 / 15;                                                                     \
 	p = p * t2 + 1.0 / 13;                                                                     \
 	p = p * t2 + 1.0 / 11;                                                                     \
-	p = p * t2 + 1.0 / 9;                                                                      \
-	p = p * t2 + 1.0 / 7;                                                                      \
-	p = p * t2 + 1.0 / 5;                                                                      \
-	p = p * t2 + 1.0 / 3;                                                                      \
-	p = p * t2 + 1.0
+	p = p * t2 + 1.0 / 9
 #else
-#define LN2 0.693147181f
-#define LN_SERIES(p, t2)                                                                           \
-	p = 1.0f / 9;                                                                              \
-	p = p * t2 + 1.0f / 7;                                                                     \
-	p = p * t2 + 1.0f / 5;                                                                     \
-	p = p * t2 + 1.0f / 3;                                                                     \
-	p = p * t2 + 1.0f
+#define LN2                   0.693147181f
+#define LN_SERIES_HEAD(p, t2) p = 1.0f / 9
 #endif
+#define LN_SERIES(p, t2)                                                                           \
+	LN_SERIES_HEAD(p, t2);                                                                     \
+	p = p * t2 + (real)(1.0 / 7);                                                              \
+	p = p * t2 + (real)(1.0 / 5);                                                              \
+	p = p * t2 + (real)(1.0 / 3);                                                              \
+	p = p * t2 + (real)1
 
 static real ln_float(float gf)
 {
