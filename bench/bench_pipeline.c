@@ -66,9 +66,8 @@ static enum rx_status run_frame(void *arg)
 	struct rx_tryon t = {0};
 	enum rx_status st;
 
-	if ((st = rx_map_scene_create(c->ctx, c->scene, &c->opts, &ms)) == RX_OK)
-		st = rx_tryon_garment(c->ctx, ms, c->scene, &c->garments[0], RX_MAP_GEODESIC,
-		                      &c->opts, c->rd, NULL, &t);
+	st = rx_tryon_frame(c->ctx, c->scene, &c->garments[0], RX_MAP_GEODESIC, &c->opts, c->rd,
+	                    NULL, &ms, &t, NULL);
 	if (st == RX_OK && c->calls < MAX_RECORDED) {
 		double *s = c->stages[c->calls++];
 		memcpy(s, rx_map_scene_times(ms), 3 * sizeof(double));

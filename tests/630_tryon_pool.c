@@ -1,4 +1,5 @@
-/* A catalogue's garments two at a time (render/tryon.h): every result equal,
+/* A catalogue's garments two at a time, and a frame's garment beside its
+ * scene (render/tryon.h): every result equal,
  * bit for bit, to trying the garments one by one, on the CPU renderer and
  * (where there is a device) on Vulkan; both spline methods; a garment that
  * fails names itself and leaves every result empty; OpenCL compute refused.
@@ -70,6 +71,56 @@ static void compare(struct rx_ctx *ctx, enum rx_impl render, enum rx_map_method 
 	}
 	rx_tryon_pool_destroy(pool);
 	rx_map_scene_destroy(ms);
+	rx_render_destroy(rd);
+}
+
+/* One frame, the garment's registration beside the scene's second step:
+ * the same bits as the scene's part and then the garment. */
+static void frame(struct rx_ctx *ctx, enum rx_impl render)
+{
+	struct rx_map_opts o;
+	struct rx_map_scene *ms = NULL, *ms2 = NULL;
+	struct rx_render *rd = NULL;
+	struct rx_tryon seq = {0}, par = {0};
+	enum rx_status st;
+
+	rx_map_defaults(&o);
+	st = rx_render_create(ctx, render, &rd);
+	if (st == RX_ERR_VULKAN || st == RX_ERR_NO_DEVICE) {
+		fprintf(stderr, "SKIP frame %s: %s\n", rx_impl_name(render), rx_ctx_errmsg(ctx));
+		rx_ctx_clear_error(ctx);
+		return;
+	}
+	RXT_OK(ctx, st);
+	RXT_OK(ctx, rx_map_scene_create(ctx, &scene_syn.scene, &o, &ms));
+	RXT_OK(ctx, rx_tryon_garment(ctx, ms, &scene_syn.scene, &garment_syn[1].garment,
+	                             RX_MAP_GEODESIC, &o, rd, NULL, &seq));
+	RXT_OK(ctx, rx_tryon_frame(ctx, &scene_syn.scene, &garment_syn[1].garment, RX_MAP_GEODESIC,
+	                           &o, rd, NULL, &ms2, &par, NULL));
+	RXT_CHECK(ms2 && same_result(&seq, &par),
+	          "frame (%s): the same bits as one step after "
+	          "the other",
+	          rx_impl_name(render));
+	/* The split lent half of ctx's threads away for the frame only. */
+	RXT_CHECK(rx_ctx_set_threads(ctx, 0) == 0, "ctx's thread setting restored");
+	rx_tryon_free(&seq);
+	rx_tryon_free(&par);
+	rx_map_scene_destroy(ms);
+	rx_map_scene_destroy(ms2);
+	/* A garment that fails leaves no scene and no result. */
+	{
+		struct rx_garment empty = garment_syn[0].garment;
+		RXT_OK(ctx, rx_image_alloc(ctx, &empty.mask, empty.image.width, empty.image.height,
+		                           1, RX_PIX_U8));
+		int whose = -1;
+		st = rx_tryon_frame(ctx, &scene_syn.scene, &empty, RX_MAP_GEODESIC, &o, rd, NULL,
+		                    &ms2, &par, &whose);
+		RXT_CHECK(st != RX_OK && !ms2 && !par.mg && rx_ctx_errmsg(ctx)[0] && whose == 1,
+		          "frame with an empty garment: %s: %s", rx_status_str(st),
+		          rx_ctx_errmsg(ctx));
+		rx_ctx_clear_error(ctx);
+		rx_image_free(&empty.mask);
+	}
 	rx_render_destroy(rd);
 }
 
@@ -151,6 +202,8 @@ int main(void)
 	compare(ctx, RX_IMPL_CPU, RX_MAP_GEODESIC);
 	compare(ctx, RX_IMPL_CPU, RX_MAP_EUCLIDEAN);
 	compare(ctx, RX_IMPL_VULKAN, RX_MAP_GEODESIC);
+	frame(ctx, RX_IMPL_CPU);
+	frame(ctx, RX_IMPL_VULKAN);
 	failures(ctx);
 	rx_synth_free(&scene_syn);
 	for (int k = 0; k < N_GARMENTS; k++)

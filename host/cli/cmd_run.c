@@ -260,15 +260,29 @@ static enum rx_status garment_outputs(struct rx_ctx *ctx, const struct run_opts 
 	return RX_OK;
 }
 
+/* The scene's entries in the report. */
+static void scene_report(cJSON *rep, const struct rx_scene *s, const struct rx_map_scene *ms,
+                         int side_by_side)
+{
+	static const char *const scene_stages[] = {"segment", "mesh", "geodesic"};
+
+	cJSON_AddNumberToObject(rep, "width", s->width);
+	cJSON_AddNumberToObject(rep, "height", s->height);
+	add_times(rep, scene_stages, rx_map_scene_times(ms), 3);
+	cJSON_AddNumberToObject(rep, "mesh_vertices", rx_map_scene_mesh(ms)->n_vertices);
+	cJSON_AddNumberToObject(rep, "mesh_triangles", rx_map_scene_mesh(ms)->n_triangles);
+	cJSON_AddNumberToObject(rep, "garments_side_by_side", side_by_side);
+}
+
 /* One scene with every garment: files under dir (made), entries in rep.
- * Several garments with the compute on the CPU go side by side (a try-on
- * pool, render/tryon.h: the same results); their files and report entries
- * are still written in the order given. */
+ * One garment registers beside the scene's mesh and fields
+ * (rx_tryon_frame); several with the compute on the CPU go side by side (a
+ * try-on pool); both give the results of one step after the other, and the
+ * files and report entries are written in the order given. */
 static enum rx_status run_scene(struct rx_ctx *ctx, const struct run_opts *o,
                                 const struct rx_scene *s, struct rx_render *rd, const char *dir,
                                 cJSON *rep, cJSON *warn)
 {
-	static const char *const scene_stages[] = {"segment", "mesh", "geodesic"};
 	struct rx_map_scene *ms = NULL;
 	struct rx_tryon_pool *pool = NULL;
 	struct rx_render_params rp;
@@ -276,22 +290,43 @@ static enum rx_status run_scene(struct rx_ctx *ctx, const struct run_opts *o,
 	int w = 1;
 	enum rx_status st;
 
-	if ((st = rx_fs_mkdir_p(ctx, dir)) != RX_OK ||
-	    (st = rx_map_scene_create(ctx, s, &o->map, &ms)) != RX_OK)
+	if ((st = rx_fs_mkdir_p(ctx, dir)) != RX_OK)
 		return st;
-	if (o->n_garments > 1 && o->map.impl == RX_IMPL_CPU && rx_ctx_threads(ctx) > 1) {
+	rx_render_defaults(&rp);
+	if (o->n_garments == 1) {
+		/* One garment: its registration beside the scene's mesh and fields. */
+		struct rx_garment g = {0};
+		struct rx_tryon t = {0};
+		double t0 = rx_now_ms(), read_ms;
+		int garment_failed = 1;
+		if ((st = rx_garment_read(ctx, o->garments[0], &g)) == RX_OK) {
+			read_ms = rx_now_ms() - t0;
+			st = rx_tryon_frame(ctx, s, &g, o->method, &o->map, rd, &rp, &ms, &t,
+			                    &garment_failed);
+			t.stages_ms[RX_TRYON_SEGMENT_GARMENT] += read_ms;
+		}
+		if (st == RX_OK) {
+			cJSON *gj = cJSON_CreateObject();
+			scene_report(rep, s, ms, 1);
+			cJSON_AddItemToArray(cJSON_AddArrayToObject(rep, "garments"), gj);
+			st = garment_outputs(ctx, o, 0, dir, s, &g, ms, &t, gj, warn);
+		}
+		if (st != RX_OK && garment_failed)
+			rx_ctx_prefix_error(ctx, "%s: ", o->garments[0]);
+		rx_tryon_free(&t);
+		rx_garment_free(&g);
+		rx_map_scene_destroy(ms);
+		return st;
+	}
+	if ((st = rx_map_scene_create(ctx, s, &o->map, &ms)) != RX_OK)
+		return st;
+	if (o->map.impl == RX_IMPL_CPU && rx_ctx_threads(ctx) > 1) {
 		if ((st = rx_tryon_pool_create(ctx, 0, rd, &pool)) != RX_OK)
 			goto out;
 		w = rx_tryon_pool_workers(pool);
 	}
-	cJSON_AddNumberToObject(rep, "width", s->width);
-	cJSON_AddNumberToObject(rep, "height", s->height);
-	add_times(rep, scene_stages, rx_map_scene_times(ms), 3);
-	cJSON_AddNumberToObject(rep, "mesh_vertices", rx_map_scene_mesh(ms)->n_vertices);
-	cJSON_AddNumberToObject(rep, "mesh_triangles", rx_map_scene_mesh(ms)->n_triangles);
-	cJSON_AddNumberToObject(rep, "garments_side_by_side", w);
+	scene_report(rep, s, ms, w);
 	garments = cJSON_AddArrayToObject(rep, "garments");
-	rx_render_defaults(&rp);
 	for (int k0 = 0; k0 < o->n_garments && st == RX_OK; k0 += w) {
 		struct rx_garment g[RX_TRYON_MAX_WORKERS];
 		const struct rx_garment *gp[RX_TRYON_MAX_WORKERS];

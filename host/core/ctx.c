@@ -56,10 +56,13 @@ enum rx_status rx_ctx_create(struct rx_ctx **out)
 	return RX_OK;
 }
 
-void rx_ctx_set_threads(struct rx_ctx *ctx, int n)
+int rx_ctx_set_threads(struct rx_ctx *ctx, int n)
 {
+	int old = ctx ? ctx->threads : 0;
+
 	if (ctx)
 		ctx->threads = n > 0 ? n : 0;
+	return old;
 }
 
 int rx_ctx_threads(const struct rx_ctx *ctx)

@@ -61,7 +61,7 @@ void rx_ctx_clear_error(struct rx_ctx *ctx);
  * default) for the online CPUs. A caller that runs several contexts at once
  * (a try-on batch, render/tryon.h) gives each its share. Results never
  * depend on it. rx_ctx_threads: the number in effect (>= 1). */
-void rx_ctx_set_threads(struct rx_ctx *ctx, int n);
+int rx_ctx_set_threads(struct rx_ctx *ctx, int n); /* returns the setting it replaced */
 int rx_ctx_threads(const struct rx_ctx *ctx);
 
 /* Records an error and returns st, so call sites read

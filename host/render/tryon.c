@@ -1,6 +1,7 @@
 /* One garment on a scene: the pair part of the pipeline (see tryon.h). */
 #include <string.h>
 
+#include "core/par.h"
 #include "render/tryon.h"
 
 const char *const rx_tryon_stage_names[RX_TRYON_N_STAGES] = {
@@ -56,6 +57,99 @@ enum rx_status rx_tryon_garment(struct rx_ctx *ctx, struct rx_map_scene *ms,
 	enum rx_status st = rx_tryon_map(ctx, ms, g, method, o, out);
 
 	return st == RX_OK ? rx_tryon_render(rd, ms, s, g, rp, out) : st;
+}
+
+/* One side of a frame: the scene's second step (job 0, the caller's
+ * context, where its devices are) or the garment's contours and
+ * registration (job 1, a context of its own). */
+struct frame_job {
+	struct rx_ctx *ctx;
+	struct rx_map_scene *ms;
+	const struct rx_scene *s;
+	const struct rx_garment *g;
+	const struct rx_map_opts *o;
+	struct rx_tryon *out;
+	struct rx_map_warp *w;
+	enum rx_status st;
+};
+
+static void frame_scene(void *arg)
+{
+	struct frame_job *j = arg;
+
+	j->st = rx_map_scene_finish(j->ctx, j->ms, j->s, j->o);
+}
+
+static void frame_garment(void *arg)
+{
+	struct frame_job *j = arg;
+	double t0 = rx_now_ms();
+
+	if ((j->st = rx_map_garment_create(j->ctx, j->g, j->o, &j->out->mg)) != RX_OK)
+		return;
+	j->out->stages_ms[RX_TRYON_SEGMENT_GARMENT] = rx_now_ms() - t0;
+	j->st = rx_map_register(j->ctx, j->ms, j->out->mg, j->o, &j->w);
+}
+
+static void frame_side(void *arg)
+{
+	struct frame_job *j = arg;
+
+	if (j->out)
+		frame_garment(j);
+	else
+		frame_scene(j);
+}
+
+enum rx_status rx_tryon_frame(struct rx_ctx *ctx, const struct rx_scene *s,
+                              const struct rx_garment *g, enum rx_map_method method,
+                              const struct rx_map_opts *o, struct rx_render *rd,
+                              const struct rx_render_params *rp, struct rx_map_scene **ms,
+                              struct rx_tryon *out, int *garment_failed)
+{
+	struct frame_job jobs[2];
+	struct rx_ctx *wctx = NULL;
+	const int threads = rx_ctx_threads(ctx);
+	int saved, garment = 0;
+	enum rx_status st;
+
+	memset(out, 0, sizeof(*out));
+	if ((st = rx_map_scene_begin(ctx, s, o, ms)) != RX_OK)
+		return st;
+	if (threads < 2 || method == RX_MAP_CPD || method == RX_MAP_NRICP ||
+	    rx_ctx_create(&wctx) != RX_OK) {
+		if ((st = rx_map_scene_finish(ctx, *ms, s, o)) == RX_OK) {
+			st = rx_tryon_garment(ctx, *ms, s, g, method, o, rd, rp, out);
+			garment = 1;
+		}
+		goto done;
+	}
+	rx_ctx_set_threads(wctx, threads / 2);
+	saved = rx_ctx_set_threads(ctx, threads - threads / 2);
+	jobs[0] = (struct frame_job){ctx, *ms, s, g, o, NULL, NULL, RX_OK};
+	jobs[1] = (struct frame_job){wctx, *ms, s, g, o, out, NULL, RX_OK};
+	rx_par_run(2, frame_side, jobs, sizeof(jobs[0]));
+	rx_ctx_set_threads(ctx, saved);
+	garment = jobs[0].st == RX_OK;
+	if ((st = jobs[0].st) == RX_OK && (st = jobs[1].st) != RX_OK)
+		rx_error(ctx, st, "%s", rx_ctx_errmsg(wctx));
+	if (st == RX_OK && (st = rx_map_pair_warped(ctx, *ms, out->mg, method, o, jobs[1].w,
+	                                            &out->map)) == RX_OK) {
+		out->stages_ms[RX_TRYON_REGISTER] = out->map.register_ms;
+		out->stages_ms[RX_TRYON_TPS] = out->map.tps_ms;
+		st = rx_tryon_render(rd, *ms, s, g, rp, out);
+	}
+	rx_map_warp_destroy(jobs[1].w);
+done:
+	rx_ctx_destroy(wctx);
+	if (st != RX_OK) {
+		rx_tryon_free(out);
+		rx_map_scene_destroy(*ms);
+		*ms = NULL;
+		if (garment_failed)
+			*garment_failed = garment;
+	}
+	return st;
 }
 
 void rx_tryon_free(struct rx_tryon *t)

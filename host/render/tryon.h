@@ -40,6 +40,21 @@ enum rx_status rx_tryon_garment(struct rx_ctx *ctx, struct rx_map_scene *ms,
                                 struct rx_render *rd, const struct rx_render_params *rp,
                                 struct rx_tryon *out);
 void rx_tryon_free(struct rx_tryon *t); /* NULL is fine; zeroes *t */
+
+/* A frame with one garment, as rx_map_scene_create then rx_tryon_garment
+ * give it (the same bits), but the garment's contours and registration run
+ * beside the scene's mesh and geodesic fields, on another context with half
+ * of ctx's threads: the registration needs only the scene's contour. The
+ * scene's part goes to *ms (the caller destroys it; NULL on error). With one
+ * thread, or a baseline method, the steps run one after the other. Stage
+ * times are each part's own, so the scene's and the garment's overlap. On
+ * error *garment_failed (if not NULL) says whose part failed: 1 the
+ * garment's (its contours, registration, spline, render), 0 the scene's. */
+enum rx_status rx_tryon_frame(struct rx_ctx *ctx, const struct rx_scene *s,
+                              const struct rx_garment *g, enum rx_map_method method,
+                              const struct rx_map_opts *o, struct rx_render *rd,
+                              const struct rx_render_params *rp, struct rx_map_scene **ms,
+                              struct rx_tryon *out, int *garment_failed);
 /* Its two halves: the garment's contours, registration and spline into a
  * fresh *out (errors on ctx), then rendering into that *out with rd (errors
  * on rd's context). Either one empties *out when it fails. */

@@ -1,4 +1,5 @@
-/* The mapping pipeline: scene part, garment part, pair (see map.h). */
+/* The mapping pipeline: options, the scene part and the garment part (see
+ * map.h; the pair part is map_pair.c). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -8,28 +9,6 @@
 #include "segment/segment.h"
 #include "tps/map_baseline.h"
 #include "tps/map_impl.h"
-
-struct rx_map_scene {
-	struct rx_ctx *ctx;
-	struct rx_image mask;
-	struct rx_segment_contour reg;   /* reg_points, scene pixels */
-	struct rx_mesh mesh;             /* the component the contour lies on */
-	size_t n_src;                    /* inner contour points kept (distinct vertices) */
-	double (*src_px)[2];             /* their pixel positions, contour order */
-	uint32_t *src;                   /* their vertices */
-	double *x;                       /* mesh positions as doubles, n_vertices × 3 */
-	double *c_r;                     /* n_src × 3 */
-	struct rx_geodesic_table *table; /* geodesic fields from the sources */
-	float *euclid_nn, *euclid_nx;    /* straight distances, made on first use */
-	double times[3];
-};
-
-struct rx_map_garment {
-	struct rx_image mask;
-	struct rx_segment_contour full; /* every boundary pixel: the partners' polyline */
-	struct rx_segment_contour reg;  /* reg_points */
-	int32_t *nearest;               /* nearest mask pixel of each pixel (projection) */
-};
 
 static const char *const method_names[RX_MAP_N_METHODS] = {
         [RX_MAP_GEODESIC] = "geodesic",
@@ -89,10 +68,10 @@ static enum rx_status check_opts(struct rx_ctx *ctx, const struct rx_map_opts *o
 /* The mesh component most inner contour points snap to, kept; then each
  * contour point's vertex on it, dropping points whose vertex an earlier
  * point took (a spline needs distinct control points). */
-static enum rx_status scene_mesh(struct rx_map_scene *ms, const struct rx_segment_contour *inner,
-                                 const struct rx_mesh *all, int radius)
+static enum rx_status scene_mesh(struct rx_map_scene *ms, struct rx_ctx *ctx,
+                                 const struct rx_segment_contour *inner, const struct rx_mesh *all,
+                                 int radius)
 {
-	struct rx_ctx *ctx = ms->ctx;
 	uint32_t *label = NULL, *votes = NULL, nc = 0, best = 0, v;
 	unsigned char *used = NULL;
 	enum rx_status st;
@@ -157,15 +136,12 @@ out:
 	return st;
 }
 
-enum rx_status rx_map_scene_create(struct rx_ctx *ctx, const struct rx_scene *s,
-                                   const struct rx_map_opts *o, struct rx_map_scene **out)
+enum rx_status rx_map_scene_begin(struct rx_ctx *ctx, const struct rx_scene *s,
+                                  const struct rx_map_opts *o, struct rx_map_scene **out)
 {
 	struct rx_map_scene *ms = NULL;
 	struct rx_segment_opts so;
-	struct rx_segment_contour full = {0}, inner = {0};
-	struct rx_smooth *sm = NULL;
-	struct rx_geodesic *g = NULL;
-	struct rx_mesh all = {0};
+	struct rx_segment_contour full = {0};
 	enum rx_status st;
 	double t0 = rx_now_ms();
 
@@ -181,19 +157,37 @@ enum rx_status rx_map_scene_create(struct rx_ctx *ctx, const struct rx_scene *s,
 	if ((st = rx_segment_scene(ctx, s, &so, &ms->mask, NULL)) != RX_OK ||
 	    (st = rx_segment_contour(ctx, &ms->mask, &full)) != RX_OK ||
 	    (st = rx_segment_resample(ctx, &full, (size_t)o->reg_points, &ms->reg)) != RX_OK ||
-	    (st = rx_segment_resample(ctx, &full, (size_t)o->inner_points, &inner)) != RX_OK)
-		goto fail;
-	ms->times[0] = rx_now_ms() - t0;
-	t0 = rx_now_ms();
+	    (st = rx_segment_resample(ctx, &full, (size_t)o->inner_points, &ms->inner)) != RX_OK) {
+		rx_map_scene_destroy(ms);
+		ms = NULL;
+	}
+	rx_segment_contour_free(&full);
+	if (ms)
+		ms->times[0] = rx_now_ms() - t0;
+	*out = ms;
+	return st;
+}
+
+enum rx_status rx_map_scene_finish(struct rx_ctx *ctx, struct rx_map_scene *ms,
+                                   const struct rx_scene *s, const struct rx_map_opts *o)
+{
+	struct rx_smooth *sm = NULL;
+	struct rx_geodesic *g = NULL;
+	struct rx_mesh all = {0};
+	enum rx_status st;
+	double t0 = rx_now_ms();
+
+	if (!ms || ms->finished)
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "map: scene finished twice or not begun");
 	if ((st = rx_smooth_create(ctx, RX_IMPL_CPU, &sm)) != RX_OK ||
 	    (st = rx_mesh_from_depth(ctx, sm, s, &ms->mask, &o->mesh, &all)) != RX_OK ||
-	    (st = scene_mesh(ms, &inner, &all, o->snap_radius)) != RX_OK)
-		goto fail;
+	    (st = scene_mesh(ms, ctx, &ms->inner, &all, o->snap_radius)) != RX_OK)
+		goto done;
 	ms->x = rx_alloc_array((size_t)ms->mesh.n_vertices * 3, sizeof(double));
 	ms->c_r = rx_alloc_array(ms->n_src * 3, sizeof(double));
 	if (!ms->x || !ms->c_r) {
 		st = rx_error(ctx, RX_ERR_NOMEM, "map: out of memory");
-		goto fail;
+		goto done;
 	}
 	for (size_t i = 0; i < (size_t)ms->mesh.n_vertices * 3; i++)
 		ms->x[i] = ms->mesh.xyz[i];
@@ -203,18 +197,26 @@ enum rx_status rx_map_scene_create(struct rx_ctx *ctx, const struct rx_scene *s,
 	t0 = rx_now_ms();
 	if ((st = rx_geodesic_create_named(ctx, geodesic_name(o), &g)) != RX_OK ||
 	    (st = rx_geodesic_table_create(g, &ms->mesh, ms->src, ms->n_src, &ms->table)) != RX_OK)
-		goto fail;
+		goto done;
 	ms->times[2] = rx_now_ms() - t0;
-	*out = ms;
-	goto done;
-fail:
-	rx_map_scene_destroy(ms);
+	ms->finished = 1;
+	rx_segment_contour_free(&ms->inner);
 done:
 	rx_geodesic_destroy(g);
 	rx_smooth_destroy(sm);
 	rx_mesh_free(&all);
-	rx_segment_contour_free(&full);
-	rx_segment_contour_free(&inner);
+	return st;
+}
+
+enum rx_status rx_map_scene_create(struct rx_ctx *ctx, const struct rx_scene *s,
+                                   const struct rx_map_opts *o, struct rx_map_scene **out)
+{
+	enum rx_status st = rx_map_scene_begin(ctx, s, o, out);
+
+	if (st == RX_OK && (st = rx_map_scene_finish(ctx, *out, s, o)) != RX_OK) {
+		rx_map_scene_destroy(*out);
+		*out = NULL;
+	}
 	return st;
 }
 
@@ -224,6 +226,7 @@ void rx_map_scene_destroy(struct rx_map_scene *ms)
 		return;
 	rx_image_free(&ms->mask);
 	rx_segment_contour_free(&ms->reg);
+	rx_segment_contour_free(&ms->inner);
 	rx_mesh_free(&ms->mesh);
 	rx_geodesic_table_destroy(ms->table);
 	free(ms->src_px);
@@ -320,208 +323,4 @@ void rx_map_garment_destroy(struct rx_map_garment *mg)
 const struct rx_image *rx_map_garment_mask(const struct rx_map_garment *mg)
 {
 	return &mg->mask;
-}
-
-/* The kernel's distance tables for method: borrowed from the geodesic table
- * or the straight distances, made once per scene. */
-static enum rx_status tables(struct rx_map_scene *ms, enum rx_map_method method, const float **nn,
-                             const float **nx)
-{
-	size_t n = ms->n_src, nv = ms->mesh.n_vertices;
-	enum rx_status st;
-
-	if (method == RX_MAP_GEODESIC) {
-		*nn = rx_geodesic_table_sources(ms->table);
-		*nx = rx_geodesic_table_field(ms->table, NULL, NULL);
-		return RX_OK;
-	}
-	if (!ms->euclid_nn) {
-		float *a = rx_alloc_array(n * n, sizeof(float));
-		float *b = rx_alloc_array(nv * n, sizeof(float));
-		if (!a || !b) {
-			free(a);
-			free(b);
-			return rx_error(ms->ctx, RX_ERR_NOMEM, "map: out of memory");
-		}
-		if ((st = rx_tps_dist_table(ms->ctx, n, ms->c_r, n, ms->c_r, a)) != RX_OK ||
-		    (st = rx_tps_dist_table(ms->ctx, nv, ms->x, n, ms->c_r, b)) != RX_OK) {
-			free(a);
-			free(b);
-			return st;
-		}
-		ms->euclid_nn = a;
-		ms->euclid_nx = b;
-	}
-	*nn = ms->euclid_nn;
-	*nx = ms->euclid_nx;
-	return RX_OK;
-}
-
-enum rx_status rx_map_scene_prepare(struct rx_map_scene *ms, enum rx_map_method method)
-{
-	const float *nn, *nx;
-
-	if (!ms)
-		return RX_ERR_INVALID_ARG;
-	if (method != RX_MAP_GEODESIC && method != RX_MAP_EUCLIDEAN)
-		return RX_OK; /* the baselines build nothing on the scene */
-	return tables(ms, method, &nn, &nx);
-}
-
-/* Allocates out's arrays for ms and copies the scene points. */
-static enum rx_status result_alloc(struct rx_ctx *ctx, const struct rx_map_scene *ms,
-                                   struct rx_map_result *out)
-{
-	const struct rx_mesh *m = &ms->mesh;
-
-	memset(out, 0, sizeof(*out));
-	out->n_corr = ms->n_src;
-	out->n_vertices = m->n_vertices;
-	out->scene_pts = rx_alloc_array(ms->n_src, sizeof(*out->scene_pts));
-	out->garment_pts = rx_alloc_array(ms->n_src, sizeof(*out->garment_pts));
-	out->uv = rx_alloc_array((size_t)m->n_vertices * 2, sizeof(double));
-	if (!out->scene_pts || !out->garment_pts || !out->uv) {
-		rx_map_result_free(out);
-		return rx_error(ctx, RX_ERR_NOMEM, "map: out of memory");
-	}
-	memcpy(out->scene_pts, ms->src_px, ms->n_src * sizeof(*out->scene_pts));
-	return RX_OK;
-}
-
-/* The spline through out->garment_pts, evaluated into out->uv, the share
- * inside the flat mask measured, the optional projection, the mapping image. */
-static enum rx_status spline(struct rx_ctx *ctx, struct rx_map_scene *ms,
-                             const struct rx_map_garment *mg, enum rx_map_method method,
-                             const struct rx_map_opts *o, struct rx_map_result *out)
-{
-	struct rx_tps *tps = NULL;
-	const float *nn = NULL, *nx = NULL;
-	const struct rx_mesh *m = &ms->mesh;
-	enum rx_status st;
-	double t0 = rx_now_ms();
-
-	if ((st = tables(ms, method, &nn, &nx)) != RX_OK ||
-	    (st = rx_tps_create(ctx, o->impl, &tps)) != RX_OK ||
-	    (st = rx_tps_solve(tps, (int)ms->n_src, ms->c_r, &out->garment_pts[0][0], nn,
-	                       o->lambda_rel, &out->tps)) != RX_OK ||
-	    (st = rx_tps_eval(tps, m->n_vertices, ms->x, nx, out->uv)) != RX_OK)
-		goto done;
-	rx_map_project_inside(&mg->mask, mg->nearest, m->n_vertices, out->uv, o->project_inside,
-	                      &out->n_outside);
-	out->inside_raw =
-	        1.0 - (double)out->n_outside / (double)(m->n_vertices ? m->n_vertices : 1);
-	if ((st = rx_map_result_image(ctx, m, out)) != RX_OK)
-		goto done;
-	out->tps_ms = rx_now_ms() - t0;
-done:
-	rx_tps_destroy(tps);
-	return st;
-}
-
-/* The splines only: the baselines have their own path (map_baseline.c). */
-static enum rx_status check_method(struct rx_ctx *ctx, enum rx_map_method method)
-{
-	if (method != RX_MAP_GEODESIC && method != RX_MAP_EUCLIDEAN)
-		return rx_error(ctx, RX_ERR_INVALID_ARG, "map: %s is not a spline method",
-		                rx_map_method_name(method));
-	return RX_OK;
-}
-
-enum rx_status rx_map_pair(struct rx_ctx *ctx, struct rx_map_scene *ms,
-                           const struct rx_map_garment *mg, enum rx_map_method method,
-                           const struct rx_map_opts *o, struct rx_map_result *out)
-{
-	struct rx_register *reg = NULL;
-	enum rx_status st;
-	double t0 = rx_now_ms();
-
-	memset(out, 0, sizeof(*out));
-	if (method == RX_MAP_CPD || method == RX_MAP_NRICP)
-		return rx_map_baseline(ctx, ms, mg, method, out);
-	if ((st = check_method(ctx, method)) != RX_OK || (st = result_alloc(ctx, ms, out)) != RX_OK)
-		return st;
-	/* The scene contour (model) is warped onto the flat one (target). */
-	if ((st = rx_register_create(ctx, o->reg_impl, &reg)) != RX_OK ||
-	    (st = rx_register_run(reg, (const double(*)[2])ms->reg.pts, ms->reg.n,
-	                          (const double(*)[2])mg->reg.pts, mg->reg.n, &o->reg,
-	                          &out->reg)) != RX_OK ||
-	    (st = rx_register_correspond(reg, (const double(*)[2])ms->src_px, ms->n_src,
-	                                 (const double(*)[2])mg->full.pts, mg->full.n,
-	                                 out->garment_pts, NULL)) != RX_OK)
-		goto fail;
-	out->register_ms = rx_now_ms() - t0;
-	if ((st = spline(ctx, ms, mg, method, o, out)) != RX_OK)
-		goto fail;
-	goto done;
-fail:
-	rx_map_result_free(out);
-done:
-	rx_register_destroy(reg);
-	return st;
-}
-
-enum rx_status rx_map_spline(struct rx_ctx *ctx, struct rx_map_scene *ms,
-                             const struct rx_map_garment *mg, enum rx_map_method method,
-                             const struct rx_map_opts *o, const double (*garment_pts)[2],
-                             struct rx_map_result *out)
-{
-	enum rx_status st;
-
-	memset(out, 0, sizeof(*out));
-	if (!garment_pts)
-		return rx_error(ctx, RX_ERR_INVALID_ARG, "map spline: NULL partners");
-	if ((st = check_method(ctx, method)) != RX_OK || (st = result_alloc(ctx, ms, out)) != RX_OK)
-		return st;
-	memcpy(out->garment_pts, garment_pts, ms->n_src * sizeof(*out->garment_pts));
-	if ((st = spline(ctx, ms, mg, method, o, out)) != RX_OK)
-		rx_map_result_free(out);
-	return st;
-}
-
-void rx_map_result_free(struct rx_map_result *r)
-{
-	if (!r)
-		return;
-	free(r->scene_pts);
-	free(r->garment_pts);
-	free(r->uv);
-	rx_image_free(&r->mapping);
-	memset(r, 0, sizeof(*r));
-}
-
-enum rx_status rx_map_preview(struct rx_ctx *ctx, const struct rx_scene *s,
-                              const struct rx_image *photo, const struct rx_image *mapping,
-                              struct rx_image *out)
-{
-	enum rx_status st;
-
-	if (mapping->width != s->width || mapping->height != s->height || mapping->channels != 3 ||
-	    mapping->type != RX_PIX_F32 || photo->channels != 3 || photo->type != RX_PIX_U8)
-		return rx_error(ctx, RX_ERR_INVALID_ARG,
-		                "map preview: mapping or photo of wrong shape");
-	if ((st = rx_image_alloc(ctx, out, s->width, s->height, 3, RX_PIX_U8)) != RX_OK)
-		return st;
-	memcpy(out->data, s->color.data, rx_image_bytes(out));
-	for (int y = 0; y < s->height; y++)
-		for (int x = 0; x < s->width; x++) {
-			const float *m = rx_image_f32(mapping, x, y);
-			double u = m[0], v = m[1], fx, fy;
-			int x0, y0;
-			uint8_t *o = rx_image_u8(out, x, y);
-			if (m[2] != 1.0f || !isfinite(u) || !isfinite(v))
-				continue;
-			u = u < 0 ? 0 : u > photo->width - 1.001 ? photo->width - 1.001 : u;
-			v = v < 0 ? 0 : v > photo->height - 1.001 ? photo->height - 1.001 : v;
-			x0 = (int)u;
-			y0 = (int)v;
-			fx = u - x0;
-			fy = v - y0;
-			for (int c = 0; c < 3; c++)
-				o[c] = (uint8_t)lround(
-				        (1 - fx) * (1 - fy) * rx_image_u8(photo, x0, y0)[c] +
-				        fx * (1 - fy) * rx_image_u8(photo, x0 + 1, y0)[c] +
-				        (1 - fx) * fy * rx_image_u8(photo, x0, y0 + 1)[c] +
-				        fx * fy * rx_image_u8(photo, x0 + 1, y0 + 1)[c]);
-		}
-	return RX_OK;
 }

@@ -56,6 +56,17 @@ void rx_map_defaults(struct rx_map_opts *o);
 struct rx_map_scene; /* opaque: mask, contours, mesh, geodesic table */
 enum rx_status rx_map_scene_create(struct rx_ctx *ctx, const struct rx_scene *s,
                                    const struct rx_map_opts *o, struct rx_map_scene **out);
+/* rx_map_scene_create in two steps, so that a garment's registration (which
+ * needs the scene's contour only: rx_map_register) can run beside the
+ * second: begin segments the scene and traces its contours (*out on
+ * success, else NULL); finish builds the mesh, the sources and the geodesic
+ * table (s and o as given to begin; on error ms stays, for destroy). Until
+ * finish succeeds only rx_map_scene_mask and rx_map_scene_contour may be
+ * asked. */
+enum rx_status rx_map_scene_begin(struct rx_ctx *ctx, const struct rx_scene *s,
+                                  const struct rx_map_opts *o, struct rx_map_scene **out);
+enum rx_status rx_map_scene_finish(struct rx_ctx *ctx, struct rx_map_scene *ms,
+                                   const struct rx_scene *s, const struct rx_map_opts *o);
 void rx_map_scene_destroy(struct rx_map_scene *ms); /* NULL is fine */
 /* Makes what the scene's part builds on first use for method (the
  * Euclidean distance tables), so that pairs may then run on several
@@ -103,6 +114,19 @@ struct rx_map_result {
 enum rx_status rx_map_pair(struct rx_ctx *ctx, struct rx_map_scene *ms,
                            const struct rx_map_garment *mg, enum rx_map_method method,
                            const struct rx_map_opts *o, struct rx_map_result *out);
+/* rx_map_pair in two steps: the registration of the pair's contours
+ * (after rx_map_scene_begin; *out owned by the caller, errors on ctx), then
+ * with the finished scene the correspondences and the spline of method (a
+ * spline method). */
+struct rx_map_warp; /* opaque: a registration's warp */
+enum rx_status rx_map_register(struct rx_ctx *ctx, const struct rx_map_scene *ms,
+                               const struct rx_map_garment *mg, const struct rx_map_opts *o,
+                               struct rx_map_warp **out);
+enum rx_status rx_map_pair_warped(struct rx_ctx *ctx, struct rx_map_scene *ms,
+                                  const struct rx_map_garment *mg, enum rx_map_method method,
+                                  const struct rx_map_opts *o, const struct rx_map_warp *w,
+                                  struct rx_map_result *out);
+void rx_map_warp_destroy(struct rx_map_warp *w); /* NULL is fine */
 /* The spline part of rx_map_pair alone: garment_pts gives the partners
  * (photo pixels) of the scene's inner contour points (rx_map_scene_sources,
  * same order), e.g. from another registration or the ground truth; out->reg

@@ -2,7 +2,34 @@
 #ifndef RX_TPS_MAP_IMPL_H
 #define RX_TPS_MAP_IMPL_H
 
+#include "geodesic/geodesic.h"
+#include "segment/contour.h"
 #include "tps/map.h"
+
+/* The scene's and the garment's parts (map.c), read by the pair (map_pair.c). */
+struct rx_map_scene {
+	struct rx_ctx *ctx;
+	struct rx_image mask;
+	struct rx_segment_contour reg;   /* reg_points, scene pixels */
+	struct rx_segment_contour inner; /* inner_points, from begin until finish */
+	int finished;                    /* rx_map_scene_finish done */
+	struct rx_mesh mesh;             /* the component the contour lies on */
+	size_t n_src;                    /* inner contour points kept (distinct vertices) */
+	double (*src_px)[2];             /* their pixel positions, contour order */
+	uint32_t *src;                   /* their vertices */
+	double *x;                       /* mesh positions as doubles, n_vertices × 3 */
+	double *c_r;                     /* n_src × 3 */
+	struct rx_geodesic_table *table; /* geodesic fields from the sources */
+	float *euclid_nn, *euclid_nx;    /* straight distances, made on first use */
+	double times[3];
+};
+
+struct rx_map_garment {
+	struct rx_image mask;
+	struct rx_segment_contour full; /* every boundary pixel: the partners' polyline */
+	struct rx_segment_contour reg;  /* reg_points */
+	int32_t *nearest;               /* nearest mask pixel of each pixel (projection) */
+};
 
 /* For every pixel of mask (U8 × 1), the index y·w + x of its nearest set
  * pixel (itself when set). *out malloc'd, caller frees. An empty mask is
