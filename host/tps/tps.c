@@ -44,12 +44,11 @@ void rx_tps_eval_ref(const struct rx_tps_model *m, const struct rx_tps_job *job)
 	for (size_t i = 0; i < job->n_x; i++) {
 		const double *x = job->x + 3 * i;
 		const float *g = job->gamma + i * n;
-		double d[3], u, v;
+		double a[2], u, v;
 
-		for (int c = 0; c < 3; c++)
-			d[c] = x[c] - m->centre[c];
-		u = m->a0[0] + m->a[0][0] * d[0] + m->a[0][1] * d[1] + m->a[0][2] * d[2];
-		v = m->a0[1] + m->a[1][0] * d[0] + m->a[1][1] * d[1] + m->a[1][2] * d[2];
+		rx_tps_affine(m, x, a);
+		u = a[0];
+		v = a[1];
 		for (size_t j = 0; j < n; j++) {
 			/* κ(g/L) = (g/L)² (ln g − ln L); κ(0) = 0; NaN for a
 			 * negative or NaN g, which rx_tps_eval then reports. */

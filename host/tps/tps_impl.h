@@ -64,6 +64,18 @@ enum rx_status rx_tps_solve_model(struct rx_tps *t, int n, const double *c_r, co
 
 /* The reference evaluation, also used for the fit residual. */
 void rx_tps_eval_ref(const struct rx_tps_model *m, const struct rx_tps_job *job);
+
+/* The affine part of W at x (3 values): uv[0], uv[1]; every CPU path
+ * starts a vertex from it. */
+static inline void rx_tps_affine(const struct rx_tps_model *m, const double *x, double uv[2])
+{
+	double d[3];
+
+	for (int c = 0; c < 3; c++)
+		d[c] = x[c] - m->centre[c];
+	for (int k = 0; k < 2; k++)
+		uv[k] = m->a0[k] + m->a[k][0] * d[0] + m->a[k][1] * d[1] + m->a[k][2] * d[2];
+}
 /* tps_simd.c: whether this CPU runs rx_tps_eval_avx512, which evaluates as
  * the reference does with wu, wv the u and v columns of m->w (n each), to
  * rounding (lanes summed apart). */

@@ -74,7 +74,7 @@ __attribute__((target("avx512f,avx512vl"))) void rx_tps_eval_avx512(const struct
 		const double *x = job->x + 3 * i;
 		const float *g = job->gamma + i * n;
 		__m512d su = _mm512_setzero_pd(), sv = _mm512_setzero_pd();
-		double d[3], u, v;
+		double a[2];
 		int ok = 1;
 
 		for (size_t j = 0; j < n && ok; j += 8) {
@@ -91,12 +91,9 @@ __attribute__((target("avx512f,avx512vl"))) void rx_tps_eval_avx512(const struct
 			rx_tps_eval_ref(m, &row);
 			continue;
 		}
-		for (int c = 0; c < 3; c++)
-			d[c] = x[c] - m->centre[c];
-		u = m->a0[0] + m->a[0][0] * d[0] + m->a[0][1] * d[1] + m->a[0][2] * d[2];
-		v = m->a0[1] + m->a[1][0] * d[0] + m->a[1][1] * d[1] + m->a[1][2] * d[2];
-		job->out[2 * i] = u + _mm512_reduce_add_pd(su);
-		job->out[2 * i + 1] = v + _mm512_reduce_add_pd(sv);
+		rx_tps_affine(m, x, a);
+		job->out[2 * i] = a[0] + _mm512_reduce_add_pd(su);
+		job->out[2 * i + 1] = a[1] + _mm512_reduce_add_pd(sv);
 	}
 }
 #else
