@@ -83,6 +83,13 @@ target_compile_definitions(retexlib PUBLIC CL_TARGET_OPENCL_VERSION=120
 target_link_libraries(retexlib PUBLIC OpenCL::OpenCL Vulkan::Vulkan ${OpenCV_LIBS}
                       PkgConfig::CJSON PkgConfig::OPENNI2 ${LAPACKE_LIB} ${LBFGS_LIB} ${MATH_LIB})
 
+# Sanitizer builds: every executable keeps dlopen()ed drivers mapped until
+# exit, so LeakSanitizer names their frames (tests/sanitize/keep_mapped.c).
+if(RETEX_SANITIZE)
+  add_library(rx_keep_mapped OBJECT ${CMAKE_SOURCE_DIR}/tests/sanitize/keep_mapped.c)
+  target_sources(retexlib INTERFACE $<TARGET_OBJECTS:rx_keep_mapped>)
+endif()
+
 file(GLOB RX_CLI_C CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/cli/*.c)
 add_executable(retex ${RX_CLI_C})
 target_link_libraries(retex PRIVATE retexlib)

@@ -126,6 +126,32 @@ static void one_scene(struct rx_ctx *ctx, enum rx_garment_type type, uint64_t se
 	rx_synth_free(&o);
 }
 
+/* A frayed edge as ripped jeans have (shared photo 051827_1): threads one
+ * pixel wide, which the pixel outline runs out along and back over the same
+ * pixels. The contour conventions, the resampling's uniform spacing among
+ * them, must hold there too, without the shared photos. */
+static void frayed_mask(struct rx_ctx *ctx)
+{
+	struct rx_image m = {0};
+
+	RXT_OK(ctx, rx_image_alloc(ctx, &m, 200, 240, 1, RX_PIX_U8));
+	if (!m.data)
+		return;
+	for (int y = 40; y < 200; y++)
+		for (int x = 50; x < 150; x++)
+			*rx_image_u8(&m, x, y) = 255;
+	for (int k = 0; k < 8; k++) {
+		int x0 = 55 + 12 * k, len = 6 + 3 * k;
+		for (int y = 200; y < 200 + len; y++)
+			*rx_image_u8(&m, x0, y) = 255; /* a thread down from the hem */
+		for (int x = 150; x < 150 + len; x++)
+			*rx_image_u8(&m, x, 50 + 18 * k) = 255; /* and out from the side */
+	}
+	segchk_contour(ctx, &m, RX_SEGMENT_POINTS_REGISTER, "frayed mask");
+	segchk_contour(ctx, &m, RX_SEGMENT_POINTS_INNER, "frayed mask, inner count");
+	rx_image_free(&m);
+}
+
 int main(void)
 {
 	static const enum rx_garment_type types[] = {RX_GARMENT_TSHIRT, RX_GARMENT_LONGSLEEVE,
@@ -136,6 +162,7 @@ int main(void)
 	for (size_t t = 0; t < 3; t++)
 		for (uint64_t seed = 1; seed <= 3; seed++)
 			one_scene(ctx, types[t], seed * 7 + t, seed == 1);
+	frayed_mask(ctx);
 	rx_ctx_destroy(ctx);
 	return rxt_done();
 }

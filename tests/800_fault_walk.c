@@ -159,13 +159,22 @@ int main(void)
 	{
 		int rc = finish(start(0, 0));
 		char *err = slurp("stderr0", NULL);
-		RXT_REQUIRE(rc == 0, "clean run: exit %d: %s", rc, err ? err : "");
+		RXT_CHECK(rc == 0, "clean run: exit %d: %s", rc, err ? err : "");
 		/* Silent: this also holds the Vulkan renderer's run to no
 		 * validation message (RETEX_VK_VALIDATION=1 under ctest). */
-		RXT_CHECK(lines(err) == 0, "clean run: stderr says: %s", err ? err : "");
+		if (rc == 0)
+			RXT_CHECK(lines(err) == 0, "clean run: stderr says: %s", err ? err : "");
 		free(err);
+		/* Stop here, but with nothing of ours left allocated: a failing
+		 * test adds no leak report of its own to the one it shows. */
+		if (rc != 0) {
+			rx_fs_remove_tree(NULL, tmp);
+			return rxt_done();
+		}
 	}
 	cnt = slurp("count0", NULL);
+	if (!cnt)
+		rx_fs_remove_tree(NULL, tmp);
 	RXT_REQUIRE(cnt != NULL, "clean run wrote no RETEX_FAULT_COUNT file");
 	for (line = strtok_r(cnt, "\n", &save); line; line = strtok_r(NULL, "\n", &save)) {
 		unsigned long first, last, count;

@@ -51,44 +51,58 @@ static size_t segchk_crossings(const struct rx_segment_contour *c)
 
 /* Walks the full contour and finds where each resampled point lies on it
  * (arc length from the start); checks that each lies on it and that the
- * spacing is uniform within tol (relative) all round, wrap included. */
+ * spacing is uniform within tol (relative) all round, wrap included.
+ * A pixel outline can run out along a one-pixel spike and back over the
+ * same pixels (a frayed edge, a thread), so a point can lie on several
+ * segments at once: of the positions at or after the previous point's, the
+ * one nearest a uniform step on is taken. A non-uniform resampling still
+ * fails: no position of such a point is a uniform step on. */
 static void segchk_spacing(const struct rx_segment_contour *full,
                            const struct rx_segment_contour *r, double tol, const char *what)
 {
-	double total = 0, cum = 0, prev = 0, worst = 0, off = 0;
-	size_t seg = 0;
+	double total = 0, prev = 0, worst = 0, step;
+	size_t seg = 0, off = 0;
 
 	for (size_t i = 0; i < full->n; i++) {
 		const double *p = full->pts[i], *q = full->pts[(i + 1) % full->n];
 		total += hypot(q[0] - p[0], q[1] - p[1]);
 	}
+	step = total / (double)r->n;
 	for (size_t j = 0; j < r->n; j++) {
 		const double *x = r->pts[j];
-		double s = -1;
-		for (; seg < full->n; seg++) {
-			const double *p = full->pts[seg], *q = full->pts[(seg + 1) % full->n];
+		double s = -1, cum = 0, want = j ? prev + step : 0;
+		size_t best = seg;
+
+		for (size_t i = 0; i < full->n; i++) {
+			const double *p = full->pts[i], *q = full->pts[(i + 1) % full->n];
 			double len = hypot(q[0] - p[0], q[1] - p[1]);
 			double t = len > 0 ? ((x[0] - p[0]) * (q[0] - p[0]) +
 			                      (x[1] - p[1]) * (q[1] - p[1])) /
 			                             (len * len)
 			                   : 0;
 			double e[2] = {p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])};
-			if (t >= -1e-9 && t <= 1 + 1e-9 && hypot(e[0] - x[0], e[1] - x[1]) < 1e-6) {
-				s = cum + t * len;
-				break;
-			}
+			double at = cum + t * len;
+
 			cum += len;
+			if (i < seg || !(t >= -1e-9 && t <= 1 + 1e-9) ||
+			    !(hypot(e[0] - x[0], e[1] - x[1]) < 1e-6) || at < prev - 1e-9)
+				continue;
+			if (s < 0 || fabs(at - want) < fabs(s - want)) {
+				s = at;
+				best = i;
+			}
 		}
 		if (s < 0) {
 			off++;
 			break;
 		}
 		if (j > 0)
-			worst = fmax(worst, fabs((s - prev) / (total / r->n) - 1));
+			worst = fmax(worst, fabs((s - prev) / step - 1));
 		prev = s;
+		seg = best;
 	}
 	if (!off)
-		worst = fmax(worst, fabs((total - prev) / (total / r->n) - 1));
+		worst = fmax(worst, fabs((total - prev) / step - 1));
 	RXT_CHECK(off == 0, "%s: resampled points lie on the contour, in order", what);
 	RXT_CHECK(worst <= tol, "%s: arc-length spacing within %.0f%% of uniform (worst %.3f%%)",
 	          what, tol * 100, worst * 100);
