@@ -1,5 +1,5 @@
 /* retex bench pipeline: the whole pipeline as `retex run` does it (the
- * scene's part, rx_map_scene_create, then rx_tryon_garment per garment), on
+ * library's pipeline call, host/pipeline/pipeline.h), on
  * one synthetic 512x424 t-shirt scene, on a warm context (devices opened,
  * kernels built and the renderer made before the timing).
  *
@@ -14,7 +14,8 @@
  * medians over the runs.
  * case catalogue20: the same scene with 20 flat garments of other seeds;
  * the scene's part is made once outside the timing (scene_ms), each run
- * tries all 20 (rx_tryon_garment each): garments_per_s = 20 / median.
+ * tries all 20 (rx_pipeline_run_on: side by side on CPU compute, as run
+ * does): garments_per_s = 20 / median.
  * peak_rss_mb is the peak resident size during the case (the kernel's
  * high-water mark, reset at the case's start; frame: from opening the
  * devices on, so building kernels is in it): the inputs held for all cases
@@ -33,7 +34,7 @@
 #include <sys/resource.h>
 
 #include "bench/bench.h"
-#include "render/tryon.h"
+#include "pipeline/pipeline.h"
 #include "synth/synth.h"
 
 #define N_CATALOGUE  20
@@ -50,8 +51,8 @@ struct pipe_case {
 	const struct rx_garment *garments;
 	size_t n_garments;
 	struct rx_map_opts opts;
-	struct rx_render *rd;
-	struct rx_tryon_pool *pool;    /* catalogue, CPU compute: garments side by side */
+	struct rx_pipeline *pl;        /* as `retex run` schedules it */
+	const struct rx_garment **gp;  /* garments[k], for the pipeline */
 	struct rx_map_scene *ms;       /* catalogue: made once */
 	double (*stages)[N_FRAME_STG]; /* frame: per call, warm-up included */
 	size_t calls;
@@ -59,47 +60,37 @@ struct pipe_case {
 	double setup_rss_mb; /* peak after generating the inputs */
 };
 
+/* The frame case's record of one call. */
+static enum rx_status record_frame(void *arg, struct rx_ctx *ctx, size_t k,
+                                   const struct rx_garment *g, struct rx_map_scene *ms,
+                                   struct rx_tryon *t)
+{
+	struct pipe_case *c = arg;
+
+	(void)ctx, (void)k, (void)g;
+	if (c->calls < MAX_RECORDED) {
+		double *s = c->stages[c->calls++];
+		memcpy(s, rx_map_scene_times(ms), 3 * sizeof(double));
+		memcpy(s + 3, t->stages_ms, RX_TRYON_N_STAGES * sizeof(double));
+		c->vertices = rx_map_scene_mesh(ms)->n_vertices;
+	}
+	return RX_OK;
+}
+
 static enum rx_status run_frame(void *arg)
 {
 	struct pipe_case *c = arg;
-	struct rx_map_scene *ms = NULL;
-	struct rx_tryon t = {0};
-	enum rx_status st;
+	struct rx_pipeline_io io = {NULL, c->gp, record_frame, c};
 
-	st = rx_tryon_frame(c->ctx, c->scene, &c->garments[0], RX_MAP_GEODESIC, &c->opts, c->rd,
-	                    NULL, &ms, &t, NULL);
-	if (st == RX_OK && c->calls < MAX_RECORDED) {
-		double *s = c->stages[c->calls++];
-		memcpy(s, rx_map_scene_times(ms), 3 * sizeof(double));
-		memcpy(s + 3, t.stages_ms, RX_TRYON_N_STAGES * sizeof(double));
-		c->vertices = rx_map_scene_mesh(ms)->n_vertices;
-	}
-	rx_tryon_free(&t);
-	rx_map_scene_destroy(ms);
-	return st;
+	return rx_pipeline_run(c->pl, c->scene, 1, &io, NULL);
 }
 
 static enum rx_status run_catalogue(void *arg)
 {
 	struct pipe_case *c = arg;
-	enum rx_status st = RX_OK;
-	const size_t w = c->pool ? (size_t)rx_tryon_pool_workers(c->pool) : 1;
+	struct rx_pipeline_io io = {NULL, c->gp, NULL, NULL};
 
-	for (size_t k = 0; k < c->n_garments && st == RX_OK; k += w) {
-		struct rx_tryon t[RX_TRYON_MAX_WORKERS];
-		const struct rx_garment *g[RX_TRYON_MAX_WORKERS];
-		size_t n = c->n_garments - k < w ? c->n_garments - k : w;
-		memset(t, 0, sizeof(t));
-		for (size_t i = 0; i < n; i++)
-			g[i] = &c->garments[k + i];
-		st = c->pool ? rx_tryon_pool_run(c->pool, c->ms, c->scene, g, n, RX_MAP_GEODESIC,
-		                                 &c->opts, NULL, t, NULL)
-		             : rx_tryon_garment(c->ctx, c->ms, c->scene, g[0], RX_MAP_GEODESIC,
-		                                &c->opts, c->rd, NULL, &t[0]);
-		for (size_t i = 0; i < n; i++)
-			rx_tryon_free(&t[i]);
-	}
-	return st;
+	return rx_pipeline_run_on(c->pl, c->ms, c->scene, c->n_garments, &io, NULL);
 }
 
 static int cmp_double(const void *a, const void *b)
@@ -186,6 +177,7 @@ static enum rx_status run_impl(struct rx_bench *b, const struct pipe_impl *im, s
 	struct rx_ctx *ctx = rx_bench_ctx(b);
 	int runs = rx_bench_options(b)->runs > 0 ? rx_bench_options(b)->runs : 5;
 	struct rx_bench_result r;
+	struct rx_pipeline_opts po;
 	enum rx_status st;
 	double t0, before_mb;
 	int reset;
@@ -198,7 +190,11 @@ static enum rx_status run_impl(struct rx_bench *b, const struct pipe_impl *im, s
 	 * kernels (PoCL compiles with LLVM where its cache is cold). */
 	before_mb = proc_status_mb("VmRSS");
 	reset = peak_reset();
-	st = rx_render_create(ctx, im->render, &c->rd);
+	rx_pipeline_defaults(&po);
+	po.render = im->render;
+	po.render_fallback = 0; /* a missing device skips the impl instead */
+	po.map = c->opts;
+	st = rx_pipeline_create(ctx, &po, &c->pl);
 	if (st == RX_OK && im->compute == RX_IMPL_OPENCL) {
 		struct rx_tps *tps = NULL; /* the device opens here, not in the first run */
 		st = rx_tps_create(ctx, RX_IMPL_OPENCL, &tps);
@@ -234,8 +230,7 @@ static enum rx_status run_impl(struct rx_bench *b, const struct pipe_impl *im, s
 	reset = peak_reset();
 	/* As `retex run` does with several garments: side by side where the
 	 * compute is on the CPU. */
-	if (im->compute == RX_IMPL_CPU && rx_ctx_threads(ctx) > 1 &&
-	    (st = rx_tryon_pool_create(ctx, 0, c->rd, &c->pool)) != RX_OK)
+	if ((st = rx_pipeline_prepare(c->pl, c->n_garments)) != RX_OK)
 		goto out;
 	t0 = rx_now_ms();
 	if ((st = rx_map_scene_create(ctx, c->scene, &c->opts, &c->ms)) != RX_OK)
@@ -244,18 +239,16 @@ static enum rx_status run_impl(struct rx_bench *b, const struct pipe_impl *im, s
 	if ((st = rx_bench_time(b, run_catalogue, c, &r)) != RX_OK)
 		goto out;
 	rx_bench_metric(&r, "garments", (double)c->n_garments);
-	rx_bench_metric(&r, "side_by_side", c->pool ? rx_tryon_pool_workers(c->pool) : 1);
+	rx_bench_metric(&r, "side_by_side", rx_pipeline_side_by_side(c->pl));
 	rx_bench_metric(&r, "garments_per_s", (double)c->n_garments / (r.median_ms / 1000.0));
 	memory_metrics(&r, reset, before_mb);
 	rx_bench_metric(&r, "setup_peak_rss_mb", c->setup_rss_mb);
 	st = rx_bench_add(b, &r);
 out:
-	rx_tryon_pool_destroy(c->pool);
-	c->pool = NULL;
 	rx_map_scene_destroy(c->ms);
 	c->ms = NULL;
-	rx_render_destroy(c->rd);
-	c->rd = NULL;
+	rx_pipeline_destroy(c->pl);
+	c->pl = NULL;
 	return st;
 }
 
@@ -277,7 +270,8 @@ enum rx_status rx_bench_pipeline(struct rx_bench *b)
 	memset(&c, 0, sizeof(c));
 	garments = rx_alloc_array(N_CATALOGUE, sizeof(*garments));
 	c.stages = rx_alloc_array(MAX_RECORDED, sizeof(*c.stages));
-	if (!garments || !c.stages) {
+	c.gp = rx_alloc_array(N_CATALOGUE, sizeof(*c.gp));
+	if (!garments || !c.stages || !c.gp) {
 		st = rx_error(ctx, RX_ERR_NOMEM, "bench pipeline: out of memory");
 		goto done;
 	}
@@ -300,6 +294,8 @@ enum rx_status rx_bench_pipeline(struct rx_bench *b)
 	c.ctx = ctx;
 	c.scene = &so.scene;
 	c.garments = garments;
+	for (int k = 0; k < N_CATALOGUE; k++)
+		c.gp[k] = &garments[k];
 	c.n_garments = N_CATALOGUE;
 	rx_map_defaults(&c.opts);
 	c.opts.use_given_mask = 1;
@@ -311,6 +307,7 @@ done:
 		rx_garment_free(&garments[k]);
 	free(garments);
 	free(c.stages);
+	free(c.gp);
 	rx_synth_free(&so);
 	return st;
 }

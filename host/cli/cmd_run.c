@@ -19,6 +19,7 @@
 #include "io/oni.h"
 #include "render/render.h"
 #include "render/sheet.h"
+#include "pipeline/pipeline.h"
 #include "render/tryon.h"
 #include "tps/map.h"
 
@@ -274,104 +275,59 @@ static void scene_report(cJSON *rep, const struct rx_scene *s, const struct rx_m
 	cJSON_AddNumberToObject(rep, "garments_side_by_side", side_by_side);
 }
 
-/* One scene with every garment: files under dir (made), entries in rep.
- * One garment registers beside the scene's mesh and fields
- * (rx_tryon_frame); several with the compute on the CPU go side by side (a
- * try-on pool); both give the results of one step after the other, and the
- * files and report entries are written in the order given. */
+/* What the pipeline's callbacks of one scene need. */
+struct run_scene_io {
+	const struct run_opts *o;
+	struct rx_pipeline *p;
+	const struct rx_scene *s;
+	const char *dir;
+	cJSON *rep, *warn, *garments;
+};
+
+static enum rx_status load_garment(void *arg, struct rx_ctx *ctx, size_t k, struct rx_garment *g)
+{
+	const struct run_scene_io *r = arg;
+	return rx_garment_read(ctx, r->o->garments[k], g);
+}
+
+/* Garment k's files and report entry; the scene's entries come first. */
+static enum rx_status sink_garment(void *arg, struct rx_ctx *ctx, size_t k,
+                                   const struct rx_garment *g, struct rx_map_scene *ms,
+                                   struct rx_tryon *t)
+{
+	struct run_scene_io *r = arg;
+	cJSON *gj;
+
+	if (k == 0) {
+		scene_report(r->rep, r->s, ms, rx_pipeline_side_by_side(r->p));
+		r->garments = cJSON_AddArrayToObject(r->rep, "garments");
+	}
+	gj = cJSON_CreateObject();
+	cJSON_AddItemToArray(r->garments, gj);
+	return garment_outputs(ctx, r->o, (int)k, r->dir, r->s, g, ms, t, gj, r->warn);
+}
+
+/* One scene with every garment: files under dir (made), entries in rep, in
+ * the order given; the pipeline picks how they run (pipeline/pipeline.h). */
 static enum rx_status run_scene(struct rx_ctx *ctx, const struct run_opts *o,
-                                const struct rx_scene *s, struct rx_render *rd, const char *dir,
+                                const struct rx_scene *s, struct rx_pipeline *p, const char *dir,
                                 cJSON *rep, cJSON *warn)
 {
-	struct rx_map_scene *ms = NULL;
-	struct rx_tryon_pool *pool = NULL;
-	struct rx_render_params rp;
-	cJSON *garments;
-	int w = 1;
+	struct run_scene_io r = {o, p, s, dir, rep, warn, NULL};
+	struct rx_pipeline_io io = {load_garment, NULL, sink_garment, &r};
+	size_t failed = 0;
 	enum rx_status st;
 
 	if ((st = rx_fs_mkdir_p(ctx, dir)) != RX_OK)
 		return st;
-	rx_render_defaults(&rp);
-	if (o->n_garments == 1) {
-		/* One garment: its registration beside the scene's mesh and fields. */
-		struct rx_garment g = {0};
-		struct rx_tryon t = {0};
-		double t0 = rx_now_ms(), read_ms;
-		int garment_failed = 1;
-		if ((st = rx_garment_read(ctx, o->garments[0], &g)) == RX_OK) {
-			read_ms = rx_now_ms() - t0;
-			st = rx_tryon_frame(ctx, s, &g, o->method, &o->map, rd, &rp, &ms, &t,
-			                    &garment_failed);
-			t.stages_ms[RX_TRYON_SEGMENT_GARMENT] += read_ms;
-		}
-		if (st == RX_OK) {
-			cJSON *gj = cJSON_CreateObject();
-			scene_report(rep, s, ms, 1);
-			cJSON_AddItemToArray(cJSON_AddArrayToObject(rep, "garments"), gj);
-			st = garment_outputs(ctx, o, 0, dir, s, &g, ms, &t, gj, warn);
-		}
-		if (st != RX_OK && garment_failed)
-			rx_ctx_prefix_error(ctx, "%s: ", o->garments[0]);
-		rx_tryon_free(&t);
-		rx_garment_free(&g);
-		rx_map_scene_destroy(ms);
-		return st;
-	}
-	if ((st = rx_map_scene_create(ctx, s, &o->map, &ms)) != RX_OK)
-		return st;
-	if (o->map.impl == RX_IMPL_CPU && rx_ctx_threads(ctx) > 1) {
-		if ((st = rx_tryon_pool_create(ctx, 0, rd, &pool)) != RX_OK)
-			goto out;
-		w = rx_tryon_pool_workers(pool);
-	}
-	scene_report(rep, s, ms, w);
-	garments = cJSON_AddArrayToObject(rep, "garments");
-	for (int k0 = 0; k0 < o->n_garments && st == RX_OK; k0 += w) {
-		struct rx_garment g[RX_TRYON_MAX_WORKERS];
-		const struct rx_garment *gp[RX_TRYON_MAX_WORKERS];
-		struct rx_tryon t[RX_TRYON_MAX_WORKERS];
-		double read_ms[RX_TRYON_MAX_WORKERS];
-		size_t n = (size_t)(o->n_garments - k0 < w ? o->n_garments - k0 : w), bad = 0;
-
-		memset(g, 0, sizeof(g));
-		memset(t, 0, sizeof(t));
-		/* segment_garment includes reading the bundle, as it always has */
-		for (size_t i = 0; i < n && st == RX_OK; i++) {
-			double t0 = rx_now_ms();
-			if ((st = rx_garment_read(ctx, o->garments[k0 + (int)i], &g[i])) != RX_OK)
-				bad = i;
-			read_ms[i] = rx_now_ms() - t0;
-			gp[i] = &g[i];
-		}
-		if (st == RX_OK)
-			st = pool ? rx_tryon_pool_run(pool, ms, s, gp, n, o->method, &o->map, &rp,
-			                              t, &bad)
-			          : rx_tryon_garment(ctx, ms, s, gp[0], o->method, &o->map, rd, &rp,
-			                             &t[0]);
-		for (size_t i = 0; i < n && st == RX_OK; i++) {
-			cJSON *gj = cJSON_CreateObject();
-			cJSON_AddItemToArray(garments, gj);
-			t[i].stages_ms[RX_TRYON_SEGMENT_GARMENT] += read_ms[i];
-			if ((st = garment_outputs(ctx, o, k0 + (int)i, dir, s, &g[i], ms, &t[i], gj,
-			                          warn)) != RX_OK)
-				bad = i;
-		}
-		if (st != RX_OK)
-			rx_ctx_prefix_error(ctx, "%s: ", o->garments[k0 + (int)bad]);
-		for (size_t i = 0; i < n; i++) {
-			rx_tryon_free(&t[i]);
-			rx_garment_free(&g[i]);
-		}
-	}
-out:
-	rx_tryon_pool_destroy(pool);
-	rx_map_scene_destroy(ms);
+	st = rx_pipeline_run(p, s, (size_t)o->n_garments, &io, &failed);
+	if (st != RX_OK && failed != SIZE_MAX)
+		rx_ctx_prefix_error(ctx, "%s: ", o->garments[failed]);
 	return st;
 }
 
 /* --oni: every frame asked for, each a scene of its own. */
-static enum rx_status run_oni(struct rx_ctx *ctx, const struct run_opts *o, struct rx_render *rd,
+static enum rx_status run_oni(struct rx_ctx *ctx, const struct run_opts *o, struct rx_pipeline *p,
                               const char *stage, cJSON *report, cJSON *warn)
 {
 	struct rx_oni *oni = NULL;
@@ -400,7 +356,7 @@ static enum rx_status run_oni(struct rx_ctx *ctx, const struct run_opts *o, stru
 		snprintf(name, sizeof(name), "frame-%05ld", f);
 		if ((st = rx_oni_scene(ctx, oni, f, NULL, &s)) == RX_OK &&
 		    (st = rx_fs_join(ctx, dir, sizeof(dir), stage, name)) == RX_OK)
-			st = run_scene(ctx, o, &s, rd, dir, fr, warn);
+			st = run_scene(ctx, o, &s, p, dir, fr, warn);
 		if (st != RX_OK)
 			rx_ctx_prefix_error(ctx, "%s: frame %ld: ", o->oni, f);
 		rx_scene_free(&s);
@@ -420,7 +376,8 @@ int rx_cmd_run(struct rx_ctx *ctx, int argc, char **argv)
 {
 	struct run_opts o;
 	struct rx_scene s = {0};
-	struct rx_render *rd = NULL;
+	struct rx_pipeline *pl = NULL;
+	struct rx_pipeline_opts po;
 	struct rx_fs_stage stage = {{0}, {0}};
 	cJSON *report = NULL, *warn, *p, *d;
 	char *text = NULL, path[4096];
@@ -442,20 +399,20 @@ int rx_cmd_run(struct rx_ctx *ctx, int argc, char **argv)
 	if (!report)
 		return rx_cli_fail(ctx, rx_error(ctx, RX_ERR_NOMEM, "run: out of memory"));
 	warn = cJSON_AddArrayToObject(report, "warnings");
-	if (o.render == RX_IMPL_VULKAN && rx_vk_get(ctx, &vk) != RX_OK) {
-		char w[1024];
-		snprintf(w, sizeof(w), "no Vulkan device (%s): rendered on the CPU",
-		         rx_ctx_errmsg(ctx));
-		cJSON_AddItemToArray(warn, cJSON_CreateString(w));
-		rx_ctx_clear_error(ctx);
-		o.render = RX_IMPL_CPU;
-	}
+	rx_pipeline_defaults(&po);
+	po.render = o.render;
+	po.method = o.method;
+	po.map = o.map;
+	if ((st = rx_pipeline_create(ctx, &po, &pl)) != RX_OK)
+		goto out;
+	if (*rx_pipeline_warning(pl))
+		cJSON_AddItemToArray(warn, cJSON_CreateString(rx_pipeline_warning(pl)));
+	o.render = rx_pipeline_options(pl)->render;
 	if ((o.scene_dir && (st = rx_scene_read(ctx, o.scene_dir, &s)) != RX_OK) ||
-	    (st = rx_render_create(ctx, o.render, &rd)) != RX_OK ||
 	    (st = rx_fs_stage_begin(ctx, o.out_dir, &stage)) != RX_OK)
 		goto out;
 	d = cJSON_AddObjectToObject(report, "devices");
-	cJSON_AddStringToObject(d, "render", rx_render_name(rd));
+	cJSON_AddStringToObject(d, "render", rx_render_name(rx_pipeline_renderer(pl)));
 	/* --device opencl has no CPU fallback: a device that does not open is
 	 * the error (a later stage would only retry it). */
 	if (o.map.impl == RX_IMPL_OPENCL) {
@@ -474,10 +431,10 @@ int rx_cmd_run(struct rx_ctx *ctx, int argc, char **argv)
 	cJSON_AddNumberToObject(p, "inner_points", o.map.inner_points);
 	cJSON_AddBoolToObject(p, "use_given_mask", o.map.use_given_mask);
 	if (o.oni) {
-		st = run_oni(ctx, &o, rd, stage.tmp, report, warn);
+		st = run_oni(ctx, &o, pl, stage.tmp, report, warn);
 	} else {
 		cJSON_AddStringToObject(report, "scene", o.scene_dir);
-		st = run_scene(ctx, &o, &s, rd, stage.tmp, report, warn);
+		st = run_scene(ctx, &o, &s, pl, stage.tmp, report, warn);
 	}
 	if (st != RX_OK)
 		goto out;
@@ -496,7 +453,7 @@ out:
 	rx_fs_stage_abort(&stage);
 	free(text);
 	cJSON_Delete(report);
-	rx_render_destroy(rd);
+	rx_pipeline_destroy(pl);
 	rx_scene_free(&s);
 	return st == RX_OK ? 0 : rx_cli_fail(ctx, st);
 }
