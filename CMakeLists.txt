@@ -73,15 +73,35 @@ list(FILTER RX_HOST_C EXCLUDE REGEX "/host/cli/")
 file(GLOB RX_HOST_CXX CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/core/*.cpp)
 file(GLOB RX_BENCH_C CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.c)
 
-add_library(retexlib STATIC ${RX_HOST_C} ${RX_HOST_CXX} ${RX_BENCH_C}
-            ${RX_KERNEL_C} ${RX_SHADER_C})
-set_target_properties(retexlib PROPERTIES OUTPUT_NAME retex)
-target_include_directories(retexlib PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR}
-                           ${CMAKE_BINARY_DIR}/generated ${OpenCV_INCLUDE_DIRS})
-target_compile_definitions(retexlib PUBLIC CL_TARGET_OPENCL_VERSION=120
+# The library's objects are built once, position-independent, for the
+# static library the command and the tests link (everything, internals
+# included) and the shared library embedders link (include/retex.h only:
+# every other symbol is hidden). The benchmarks serve the command only.
+add_library(rx_usage INTERFACE)
+target_include_directories(rx_usage INTERFACE ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR}/host
+                           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(rx_usage INTERFACE CL_TARGET_OPENCL_VERSION=120
                            RETEX_VERSION="${PROJECT_VERSION}")
-target_link_libraries(retexlib PUBLIC OpenCL::OpenCL Vulkan::Vulkan ${OpenCV_LIBS}
+target_link_libraries(rx_usage INTERFACE OpenCL::OpenCL Vulkan::Vulkan ${OpenCV_LIBS}
                       PkgConfig::CJSON PkgConfig::OPENNI2 ${LAPACKE_LIB} ${LBFGS_LIB} ${MATH_LIB})
+add_library(rx_objs OBJECT ${RX_HOST_C} ${RX_HOST_CXX} ${RX_KERNEL_C} ${RX_SHADER_C})
+add_library(rx_bench_objs OBJECT ${RX_BENCH_C})
+foreach(t rx_objs rx_bench_objs)
+  set_target_properties(${t} PROPERTIES POSITION_INDEPENDENT_CODE ON C_VISIBILITY_PRESET hidden
+                        CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  target_link_libraries(${t} PRIVATE rx_usage)
+endforeach()
+add_library(retexlib STATIC $<TARGET_OBJECTS:rx_objs> $<TARGET_OBJECTS:rx_bench_objs>)
+set_target_properties(retexlib PROPERTIES OUTPUT_NAME retex)
+target_link_libraries(retexlib PUBLIC rx_usage)
+
+add_library(retex_shared SHARED $<TARGET_OBJECTS:rx_objs>)
+set_target_properties(retex_shared PROPERTIES OUTPUT_NAME retex EXPORT_NAME retex
+                      VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
+                      PUBLIC_HEADER ${CMAKE_SOURCE_DIR}/include/retex.h)
+target_link_libraries(retex_shared PRIVATE rx_usage)
+target_include_directories(retex_shared INTERFACE $<INSTALL_INTERFACE:include>)
+add_library(retex::retex ALIAS retex_shared)
 
 # Sanitizer builds: every executable keeps dlopen()ed drivers mapped until
 # exit, so LeakSanitizer names their frames (tests/sanitize/keep_mapped.c).
@@ -94,6 +114,8 @@ file(GLOB RX_CLI_C CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/cli/*.c)
 add_executable(retex ${RX_CLI_C})
 target_link_libraries(retex PRIVATE retexlib)
 set_target_properties(retex PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+include(cmake/install.cmake)
 
 enable_testing()
 add_subdirectory(tests)

@@ -1,6 +1,11 @@
 # Every tests/NNN_name.c is one test program and one ctest test (numbered as
 # in VkFFT's suite). A program exits 0 on pass, 77 to skip (with a message on
 # why), anything else on failure.
+# An embedder's program in a sanitizer build links the sanitized library.
+set(RX_EXAMPLE_CFLAGS "")
+if(RETEX_SANITIZE)
+  set(RX_EXAMPLE_CFLAGS "-fsanitize=address,undefined")
+endif()
 file(GLOB RX_TEST_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/[0-9][0-9][0-9]_*.c)
 set(RX_TEST_ENV
   "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl-cache"
@@ -8,6 +13,11 @@ set(RX_TEST_ENV
   "RETEX_SOURCE_DIR=${CMAKE_SOURCE_DIR}"
   "RETEX_PHOTOS=${CMAKE_SOURCE_DIR}/../shared/photos"
   "RETEX_VK_VALIDATION=1"
+  # 900_install: install into the build tree, build examples/ against it.
+  "RETEX_BUILD_DIR=${CMAKE_BINARY_DIR}"
+  "RETEX_CMAKE=${CMAKE_COMMAND}"
+  "RETEX_CC=${CMAKE_C_COMPILER}"
+  "RETEX_EXAMPLE_CFLAGS=${RX_EXAMPLE_CFLAGS}"
   # Only read by sanitizer builds: third-party driver leaks, see lsan.supp.
   "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 # The fuzz build (RETEX_FUZZ=ON, build-fuzz/) builds only the fuzz targets.

@@ -10,6 +10,7 @@
 #include <cjson/cJSON.h>
 
 #include "cli/cli.h"
+#include "cli/run_inputs.h"
 #include "core/cl.h"
 #include "core/fs.h"
 #include "core/limits.h"
@@ -20,15 +21,25 @@
 #include "render/render.h"
 #include "render/sheet.h"
 #include "pipeline/pipeline.h"
+#include "pipeline/report.h"
 #include "render/tryon.h"
 #include "tps/map.h"
 
-#define MAX_GARMENTS RX_RUN_MAX_GARMENTS /* core/limits.h */
-
 void rx_usage_run(void)
 {
-	printf("usage: retex run --scene DIR --garment DIR [--garment DIR ...] -o OUT [options]\n"
-	       "       retex run --oni FILE [--frames A-B] --garment DIR ... -o OUT [options]\n"
+	printf("usage: retex run --scene DIR --garment G [--garment G ...] -o OUT [options]\n"
+	       "       retex run --color F --depth F [--ir F] [--mask F] [--intrinsics "
+	       "fx,fy,cx,cy]\n"
+	       "                 [--depth-unit M] [--joints FILE] --garment G ... -o OUT "
+	       "[options]\n"
+	       "       retex run --oni FILE [--frames A-B] --garment G ... -o OUT [options]\n"
+	       "\n"
+	       "A garment G is a bundle folder or a photo (PNG or JPEG) with --type\n"
+	       "tshirt|longsleeve|pants (the last --type before it, or after the last photo).\n"
+	       "A scene from images: colour (8-bit), depth (16-bit PNG, --depth-unit metres a\n"
+	       "step, 0.001 by default), IR (16-bit) and mask (8-bit) of the same size;\n"
+	       "--intrinsics may be left out only for Kinect v2's 512x424; --joints FILE holds\n"
+	       "scene.json's \"joints\" object (docs/formats.md).\n"
 	       "\n"
 	       "Segments the scene and each garment, registers the contours, builds the depth\n"
 	       "mesh and its geodesic fields (once for all garments), solves the thin-plate\n"
@@ -47,7 +58,7 @@ void rx_usage_run(void)
 	       "                               mesh (docs/baselines.md; no correspondences)\n"
 	       "  --device cpu|opencl          geodesic fields and spline (cpu)\n"
 	       "  --render vulkan|cpu          renderer (vulkan; cpu with a warning if none)\n"
-	       "  --lambda X                   spline regulariser, relative (1; docs/tps.md)\n"
+	       "  --lambda X                   spline regulariser, relative (2; docs/tps.md)\n"
 	       "  --segment                    run GrabCut even where a bundle has a mask.png\n"
 	       "  --debug                      also write masks, correspondences.png, preview.png\n"
 	       "                               and geodesic.png (distance from a contour point)\n");
@@ -55,9 +66,9 @@ void rx_usage_run(void)
 
 struct run_opts {
 	const char *scene_dir, *out_dir, *oni;
-	long first, last; /* --frames A-B of --oni; last -1: to the end */
-	const char *garments[MAX_GARMENTS];
-	int n_garments, debug;
+	long first, last;     /* --frames A-B of --oni; last -1: to the end */
+	struct run_inputs in; /* --garment, --type and the scene's image options */
+	int debug;
 	enum rx_map_method method;
 	enum rx_impl render;
 	struct rx_map_opts map;
@@ -65,6 +76,8 @@ struct run_opts {
 
 static int parse(int argc, char **argv, struct run_opts *o)
 {
+	int taken;
+
 	memset(o, 0, sizeof(*o));
 	o->render = RX_IMPL_VULKAN;
 	o->last = -1;
@@ -82,7 +95,10 @@ static int parse(int argc, char **argv, struct run_opts *o)
 		if (!v)
 			return rx_cli_usage_error("run", "%s needs a value", a);
 		i++;
-		if (!strcmp(a, "--scene"))
+		if ((taken = rx_run_input_option(&o->in, a, v)) != 0) {
+			if (taken < 0)
+				return 2;
+		} else if (!strcmp(a, "--scene"))
 			o->scene_dir = v;
 		else if (!strcmp(a, "--oni"))
 			o->oni = v;
@@ -93,12 +109,7 @@ static int parse(int argc, char **argv, struct run_opts *o)
 			if (*end || o->first < 0 || o->last < o->first)
 				return rx_cli_usage_error("run",
 				                          "--frames takes A-B (0-based, A <= B)");
-		} else if (!strcmp(a, "--garment") && o->n_garments < MAX_GARMENTS)
-			o->garments[o->n_garments++] = v;
-		else if (!strcmp(a, "--garment"))
-			return rx_cli_usage_error(
-			        "run", "at most %d garments (RX_RUN_MAX_GARMENTS)", MAX_GARMENTS);
-		else if (!strcmp(a, "-o") || !strcmp(a, "--output"))
+		} else if (!strcmp(a, "-o") || !strcmp(a, "--output"))
 			o->out_dir = v;
 		else if (!strcmp(a, "--method") && !rx_map_method_parse(v, &o->method))
 			;
@@ -115,10 +126,11 @@ static int parse(int argc, char **argv, struct run_opts *o)
 		else
 			return rx_cli_usage_error("run", "bad option or value: %s %s", a, v);
 	}
-	if (!o->scene_dir == !o->oni || !o->n_garments || !o->out_dir)
+	if (!!o->scene_dir + !!o->oni + rx_run_scene_from_images(&o->in) != 1 ||
+	    !o->in.n_garments || !o->out_dir)
 		return rx_cli_usage_error("run",
-		                          "--scene or --oni, at least one --garment and -o are "
-		                          "required");
+		                          "one of --scene, --oni or --color with --depth, at least "
+		                          "one --garment and -o are required");
 	return 0;
 }
 
@@ -127,14 +139,14 @@ static enum rx_status garment_dir(struct rx_ctx *ctx, const struct run_opts *o, 
                                   const char *stage, char *out, size_t n)
 {
 	char name[512];
-	const char *base = strrchr(o->garments[k], '/');
+	const char *base = strrchr(o->in.garments[k], '/');
 	size_t len;
 
-	if (o->n_garments == 1) {
+	if (o->in.n_garments == 1) {
 		snprintf(out, n, "%s", stage);
 		return RX_OK;
 	}
-	base = base && base[1] ? base + 1 : o->garments[k];
+	base = base && base[1] ? base + 1 : o->in.garments[k];
 	len = strcspn(base, "/");
 	snprintf(name, sizeof(name), "%d-%.*s", k + 1, (int)(len < 200 ? len : 200), base);
 	if (rx_fs_join(ctx, out, n, stage, name) != RX_OK)
@@ -237,26 +249,12 @@ static enum rx_status garment_outputs(struct rx_ctx *ctx, const struct run_opts 
 		return st;
 	if (o->debug && (st = debug_pictures(ctx, gdir, s, g, ms, t->mg, &t->map)) != RX_OK)
 		return st;
-	inside = rx_eval_inside(&t->map.mapping, rx_map_garment_mask(t->mg));
+	cJSON_AddStringToObject(gj, "garment", o->in.garments[k]);
+	inside = rx_report_garment(gj, warn, t);
 	shading = t->info.shading;
-	cJSON_AddStringToObject(gj, "garment", o->garments[k]);
-	add_times(gj, rx_tryon_stage_names, t->stages_ms, RX_TRYON_N_STAGES);
-	cJSON_AddNumberToObject(gj, "correspondences", (double)t->map.n_corr);
-	if (t->map.n_corr) { /* the spline's; a baseline has neither */
-		cJSON_AddNumberToObject(gj, "tps_condition", t->map.tps.cond);
-		cJSON_AddNumberToObject(gj, "register_cost", t->map.reg.final_cost);
-	}
-	cJSON_AddNumberToObject(gj, "mapped_inside_garment", inside);
-	cJSON_AddStringToObject(gj, "shading", shading == RX_RENDER_SHADE_IR ? "ir" : "lambert");
-	if (shading != RX_RENDER_SHADE_IR)
-		cJSON_AddItemToArray(warn,
-		                     cJSON_CreateString("no usable IR: shaded from depth normals"));
-	if (inside < 0.95)
-		cJSON_AddItemToArray(warn, cJSON_CreateString("more than 5% of the garment maps "
-		                                              "outside the flat garment"));
 	if (!o->oni)
 		printf("retex run: %s: %s, %zu correspondences, %s shading, %.1f%% inside\n",
-		       o->garments[k], rx_map_method_name(o->method), t->map.n_corr,
+		       o->in.garments[k], rx_map_method_name(o->method), t->map.n_corr,
 		       shading == RX_RENDER_SHADE_IR ? "IR" : "Lambert", 100 * inside);
 	return RX_OK;
 }
@@ -287,7 +285,7 @@ struct run_scene_io {
 static enum rx_status load_garment(void *arg, struct rx_ctx *ctx, size_t k, struct rx_garment *g)
 {
 	const struct run_scene_io *r = arg;
-	return rx_garment_read(ctx, r->o->garments[k], g);
+	return rx_run_read_garment(ctx, &r->o->in, k, g);
 }
 
 /* Garment k's files and report entry; the scene's entries come first. */
@@ -320,9 +318,9 @@ static enum rx_status run_scene(struct rx_ctx *ctx, const struct run_opts *o,
 
 	if ((st = rx_fs_mkdir_p(ctx, dir)) != RX_OK)
 		return st;
-	st = rx_pipeline_run(p, s, (size_t)o->n_garments, &io, &failed);
+	st = rx_pipeline_run(p, s, (size_t)o->in.n_garments, &io, &failed);
 	if (st != RX_OK && failed != SIZE_MAX)
-		rx_ctx_prefix_error(ctx, "%s: ", o->garments[failed]);
+		rx_ctx_prefix_error(ctx, "%s: ", o->in.garments[failed]);
 	return st;
 }
 
@@ -409,6 +407,8 @@ int rx_cmd_run(struct rx_ctx *ctx, int argc, char **argv)
 		cJSON_AddItemToArray(warn, cJSON_CreateString(rx_pipeline_warning(pl)));
 	o.render = rx_pipeline_options(pl)->render;
 	if ((o.scene_dir && (st = rx_scene_read(ctx, o.scene_dir, &s)) != RX_OK) ||
+	    (rx_run_scene_from_images(&o.in) &&
+	     (st = rx_run_read_scene(ctx, &o.in, &s)) != RX_OK) ||
 	    (st = rx_fs_stage_begin(ctx, o.out_dir, &stage)) != RX_OK)
 		goto out;
 	d = cJSON_AddObjectToObject(report, "devices");
@@ -433,7 +433,8 @@ int rx_cmd_run(struct rx_ctx *ctx, int argc, char **argv)
 	if (o.oni) {
 		st = run_oni(ctx, &o, pl, stage.tmp, report, warn);
 	} else {
-		cJSON_AddStringToObject(report, "scene", o.scene_dir);
+		cJSON_AddStringToObject(report, "scene",
+		                        o.scene_dir ? o.scene_dir : o.in.scene.color.path);
 		st = run_scene(ctx, &o, &s, pl, stage.tmp, report, warn);
 	}
 	if (st != RX_OK)

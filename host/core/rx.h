@@ -1,7 +1,7 @@
 /*
- * retex core: the status codes shared by every stage and backend, the library
- * context that keeps the last error message, and the small helpers every stage
- * uses (checked sizes, timing).
+ * retex core, internal: what every stage uses beyond the public API
+ * (include/retex.h: status codes, the context): setting errors, checked
+ * sizes, the guarded allocator, timing. Embedders never include this.
  *
  * Conventions for the whole library:
  *  - every fallible call returns enum rx_status; RX_OK is 0, errors negative;
@@ -17,52 +17,9 @@
 
 #include "core/fault.h"
 
-enum rx_status {
-	RX_OK = 0,
-	RX_ERR_INVALID_ARG = -1,      /* caller passed something meaningless */
-	RX_ERR_NOMEM = -2,            /* allocation failed */
-	RX_ERR_IO = -3,               /* a file could not be read or written */
-	RX_ERR_FORMAT = -4,           /* an input file is malformed or inconsistent */
-	RX_ERR_LIMIT = -5,            /* an input is beyond a documented limit */
-	RX_ERR_UNSUPPORTED = -6,      /* valid, but not something retex handles */
-	RX_ERR_NO_DEVICE = -7,        /* no OpenCL / Vulkan device matches */
-	RX_ERR_OPENCL = -8,           /* an OpenCL call failed */
-	RX_ERR_VULKAN = -9,           /* a Vulkan call failed */
-	RX_ERR_NOT_CONVERGED = -10,   /* an iterative solver hit its cap */
-	RX_ERR_SINGULAR = -11,        /* a linear system has no unique solution */
-	RX_ERR_NOT_IMPLEMENTED = -12, /* a stage that is not there yet */
-	RX_ERR_INTERNAL = -13,        /* a bug in retex */
-};
-
-/* Static string for a status ("RX_ERR_IO: input/output error"). */
-const char *rx_status_str(enum rx_status st);
-
-/* Which implementation of a device stage to use. */
-enum rx_impl {
-	RX_IMPL_CPU = 0, /* the C reference */
-	RX_IMPL_OPENCL,
-	RX_IMPL_VULKAN,
-};
-const char *rx_impl_name(enum rx_impl impl);
-
-struct rx_ctx; /* opaque: last error, lazily opened devices */
-
-enum rx_status rx_ctx_create(struct rx_ctx **out);
-void rx_ctx_destroy(struct rx_ctx *ctx); /* NULL is fine */
-
-/* Last error message; "" when none. Owned by ctx, valid until the next call. */
-const char *rx_ctx_errmsg(const struct rx_ctx *ctx);
-/* Source place (file:line) of the last error; "" when none. */
-const char *rx_ctx_errplace(const struct rx_ctx *ctx);
-/* Status of the last error (RX_OK when none). */
-enum rx_status rx_ctx_errstatus(const struct rx_ctx *ctx);
-void rx_ctx_clear_error(struct rx_ctx *ctx);
-/* The threads a stage may split its work over under ctx: n >= 1, or 0 (the
- * default) for the online CPUs. A caller that runs several contexts at once
- * (a try-on batch, render/tryon.h) gives each its share. Results never
- * depend on it. rx_ctx_threads: the number in effect (>= 1). */
-int rx_ctx_set_threads(struct rx_ctx *ctx, int n); /* returns the setting it replaced */
-int rx_ctx_threads(const struct rx_ctx *ctx);
+/* The status codes, rx_impl, the context and its error and thread calls
+ * are the public API's (include/retex.h): one definition for both. */
+#include "retex.h"
 
 /* Records an error and returns st, so call sites read
  *	return rx_error(ctx, RX_ERR_FORMAT, "%s: width: must be > 0", path); */

@@ -109,6 +109,11 @@ enum rx_status rx_scene_write(struct rx_ctx *ctx, const char *dir, const struct 
 enum rx_status rx_garment_write(struct rx_ctx *ctx, const char *dir, const struct rx_garment *g);
 enum rx_status rx_truth_write(struct rx_ctx *ctx, const char *dir, const struct rx_truth *t);
 
+/* A scene made in memory against what the reader would accept (size,
+ * intrinsics, depth unit, joints, images): RX_ERR_INVALID_ARG with the
+ * field named. The writers check with it. */
+enum rx_status rx_scene_check(struct rx_ctx *ctx, const struct rx_scene *s);
+
 /* Free what a reader (or a caller) allocated and zero the struct. */
 void rx_scene_free(struct rx_scene *s);
 void rx_garment_free(struct rx_garment *g);

@@ -16,6 +16,10 @@
  * garment type into out (no allocation). file names the input. */
 enum rx_status rx_scene_parse_json(struct rx_ctx *ctx, const char *file, const cJSON *root,
                                    struct rx_scene *out);
+/* root's optional "joints" object into out's joints (the scene.json rules:
+ * known names, each once, finite [x, y]). */
+enum rx_status rx_scene_parse_joints(struct rx_ctx *ctx, const char *file, const cJSON *root,
+                                     struct rx_scene *out);
 /* garment.json without "image" and "mask": header, type, landmarks (out's
  * landmarks allocated; rx_garment_free frees them). */
 enum rx_status rx_garment_parse_json(struct rx_ctx *ctx, const char *file, const cJSON *root,

@@ -10,8 +10,8 @@
 #include "io/json.h"
 #include "io/names.h"
 
-static enum rx_status read_joints(struct rx_ctx *ctx, const char *file, const cJSON *root,
-                                  struct rx_scene *out)
+enum rx_status rx_scene_parse_joints(struct rx_ctx *ctx, const char *file, const cJSON *root,
+                                     struct rx_scene *out)
 {
 	const cJSON *joints, *it;
 	enum rx_status st = rx_json_get(ctx, file, root, NULL, "joints", cJSON_Object, 0, &joints);
@@ -62,7 +62,7 @@ enum rx_status rx_scene_parse_json(struct rx_ctx *ctx, const char *file, const c
 		return rx_error(ctx, RX_ERR_FORMAT,
 		                "%s: depth_unit_m: %g: must be at most 1 (metres)", file,
 		                out->depth_unit_m);
-	if ((st = read_joints(ctx, file, root, out)) != RX_OK ||
+	if ((st = rx_scene_parse_joints(ctx, file, root, out)) != RX_OK ||
 	    (st = rx_json_get(ctx, file, root, NULL, "garment_type", cJSON_String, 0, &gt)) !=
 	            RX_OK)
 		return st;
@@ -141,7 +141,7 @@ fail:
 	return st;
 }
 
-static enum rx_status check_scene(struct rx_ctx *ctx, const struct rx_scene *s)
+enum rx_status rx_scene_check(struct rx_ctx *ctx, const struct rx_scene *s)
 {
 	const struct rx_intrinsics *k = &s->intrinsics;
 	enum rx_status st;
@@ -240,7 +240,7 @@ enum rx_status rx_scene_write(struct rx_ctx *ctx, const char *dir, const struct 
 	stage.tmp[0] = '\0';
 	if (!dir || !s)
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "rx_scene_write: no folder or scene");
-	if ((st = check_scene(ctx, s)) != RX_OK)
+	if ((st = rx_scene_check(ctx, s)) != RX_OK)
 		return st;
 	root = scene_json(s);
 	if (!root)
