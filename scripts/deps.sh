@@ -13,6 +13,7 @@ libopenni2-dev
 liblapacke-dev libopenblas-dev
 liblbfgs-dev
 libcjson-dev
+libmicrohttpd-dev wrk
 libpng-dev
 clang-14 libclang-rt-14-dev"
 

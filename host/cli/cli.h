@@ -33,6 +33,8 @@ void rx_usage_capture(void);
 struct rx_synth_params;
 enum rx_status rx_cli_synth_oni(struct rx_ctx *ctx, const struct rx_synth_params *p,
                                 const char *path, long frames);
+int rx_cmd_serve(struct rx_ctx *ctx, int argc, char **argv);
+void rx_usage_serve(void);
 int rx_cmd_run(struct rx_ctx *ctx, int argc, char **argv);
 void rx_usage_run(void);
 int rx_cmd_map(struct rx_ctx *ctx, int argc, char **argv);

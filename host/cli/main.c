@@ -11,6 +11,7 @@ static const struct rx_cli_cmd commands[] = {
          rx_usage_demo},
         {"run", "retexture a scene's garment with one or more flat garments", rx_cmd_run,
          rx_usage_run},
+        {"serve", "serve try-ons over HTTP (docs/serving.md)", rx_cmd_serve, rx_usage_serve},
         {"synth", "write a synthetic scene, garment and ground truth", rx_cmd_synth,
          rx_usage_synth},
         {"capture", "read an RGB-D frame (.oni recording or OpenNI2 camera) as a scene",

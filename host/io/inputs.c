@@ -36,7 +36,7 @@ static enum rx_status read_checked(struct rx_ctx *ctx, const struct rx_blob *b, 
 
 	if (st == RX_OK)
 		st = rx_bundle_check_decoded(ctx, name, type, channels, w, h, size_from, out);
-	if (st != RX_OK)
+	if (st != RX_OK && name != what) /* else the message starts with what */
 		rx_ctx_prefix_error(ctx, "%s: ", what);
 	return st;
 }

@@ -1,0 +1,79 @@
+/* retex serve's insides, for host/serve only. */
+#ifndef RX_SERVE_IMPL_H
+#define RX_SERVE_IMPL_H
+
+#include <microhttpd.h>
+#include <pthread.h>
+#include <stdatomic.h>
+
+#include "serve/form.h"
+#include "serve/serve.h"
+
+enum route {
+	RT_HEALTHZ,
+	RT_READYZ,
+	RT_METRICS,
+	RT_GARMENTS_GET,
+	RT_GARMENTS_POST,
+	RT_TRYON,
+	RT_OTHER,
+	RT_COUNT
+};
+
+#define RX_SERVE_CODES   16 /* distinct status codes counted per route */
+#define RX_SERVE_BUCKETS 10
+
+struct worker {
+	struct rx_ctx *ctx;
+	struct rx_engine *e;
+	int busy;
+};
+
+struct rx_serve {
+	struct rx_serve_opts o;
+	char *token; /* owned copy; NULL: none */
+	struct MHD_Daemon *d;
+	int port;
+	atomic_int ready;
+	struct rx_store *store;
+	/* Admission: admitted = running + waiting, at most workers + queue. */
+	pthread_mutex_t lock;
+	pthread_cond_t free_worker;
+	struct worker *w;
+	int n_workers, admitted, running;
+	/* Metrics, under lock. */
+	int codes[RT_COUNT][RX_SERVE_CODES];
+	unsigned long counts[RT_COUNT][RX_SERVE_CODES];
+	unsigned long tryon_buckets[RX_SERVE_BUCKETS + 1];
+	double tryon_sum_s;
+	unsigned long tryon_n;
+	double stage_s[8];
+};
+
+struct request {
+	struct rx_serve *srv;
+	struct MHD_Connection *conn;
+	struct MHD_PostProcessor *pp;
+	struct rx_form form;
+	double t0;
+	int route, answered, pp_failed;
+	char *report_hdr; /* X-Retex-Report value, owned */
+};
+
+enum rx_status rx_serve_alloc(struct rx_ctx *ctx, const struct rx_serve_opts *o,
+                              struct rx_serve **out);
+enum rx_status rx_serve_workers(struct rx_ctx *ctx, struct rx_serve *s);
+void rx_serve_free(struct rx_serve *s);
+int rx_serve_in_flight(struct rx_serve *s);
+/* A worker for this request, waiting in the queue for one; NULL when the
+ * queue is full (the caller answers 503). */
+struct worker *rx_serve_admit(struct rx_serve *s);
+void rx_serve_release(struct rx_serve *s, struct worker *w);
+int rx_serve_http_status(enum rx_status st);
+void rx_serve_count(struct rx_serve *s, int route, int code, double ms);
+void rx_serve_stages(struct rx_serve *s, const char *report);
+char *rx_serve_metrics(struct rx_serve *s);
+enum MHD_Result rx_serve_error(struct request *rq, int code, const char *field, const char *msg);
+enum MHD_Result rx_serve_tryon(struct request *rq);
+
+#endif

@@ -1,0 +1,160 @@
+/* retex serve: POST /v1/tryon (serve_impl.h). */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/rx.h"
+#include "serve/serve_impl.h"
+#include "serve/store.h"
+
+/* The request field a capture's error message is about. */
+static const char *capture_field(const char *msg)
+{
+	static const char *const f[] = {"color",  "depth",      "ir",          "mask",
+	                                "joints", "intrinsics", "depth_unit_m"};
+
+	for (size_t i = 0; i < sizeof(f) / sizeof(f[0]); i++) {
+		size_t n = strlen(f[i]);
+		if (!strncmp(msg, f[i], n) && (msg[n] == ':' || msg[n] == ' '))
+			return f[i];
+	}
+	if (strstr(msg, "intrinsics"))
+		return "intrinsics";
+	if (strstr(msg, "depth_unit"))
+		return "depth_unit_m";
+	if (strstr(msg, "joint"))
+		return "joints";
+	return "";
+}
+
+/* The report header: [{"garment": id, "cached": 0|1, "report": {...}}, ...]. */
+static char *report_header(const char **ids, const int *hit, struct rx_result **res, size_t n)
+{
+	size_t cap = 64, len = 0;
+	char *s;
+
+	for (size_t k = 0; k < n; k++)
+		cap += strlen(rx_result_report(res[k])) + strlen(ids[k]) + 64;
+	if (!(s = rx_malloc_array(cap, 1)))
+		return NULL;
+	len += (size_t)snprintf(s, cap, "[");
+	for (size_t k = 0; k < n; k++)
+		len += (size_t)snprintf(s + len, cap - len,
+		                        "%s{\"garment\":\"%s\",\"cached\":%d,\"report\":%s}",
+		                        k ? "," : "", ids[k], hit[k], rx_result_report(res[k]));
+	snprintf(s + len, cap - len, "]");
+	return s;
+}
+
+/* One PNG, or multipart/mixed with one PNG part a garment in request order. */
+static enum MHD_Result send_pngs(struct request *rq, struct worker *w, const char **ids,
+                                 struct rx_result **res, size_t n)
+{
+	static const char boundary[] = "retex-0f3a9c5e-part";
+	void *png[RX_FORM_MAX_GARMENTS] = {0};
+	size_t sz[RX_FORM_MAX_GARMENTS], total = 64;
+	struct MHD_Response *r;
+	enum MHD_Result ok = MHD_NO;
+	char *body = NULL, type[96];
+	size_t len = 0;
+
+	for (size_t k = 0; k < n; k++) {
+		if (rx_result_png(w->ctx, res[k], &png[k], &sz[k]) != RX_OK) {
+			ok = rx_serve_error(rq, 500, "", rx_ctx_errmsg(w->ctx));
+			goto out;
+		}
+		total += sz[k] + strlen(ids[k]) + 200;
+	}
+	if (n == 1) {
+		body = png[0];
+		len = sz[0];
+		png[0] = NULL;
+		snprintf(type, sizeof(type), "image/png");
+	} else {
+		if (!(body = rx_malloc_array(total, 1))) {
+			ok = rx_serve_error(rq, 503, "", "out of memory");
+			goto out;
+		}
+		for (size_t k = 0; k < n; k++) {
+			len += (size_t)snprintf(
+			        body + len, total - len,
+			        "--%s\r\nContent-Type: image/png\r\nContent-Disposition: "
+			        "attachment; name=\"garment\"; filename=\"%s.png\"\r\n\r\n",
+			        boundary, ids[k]);
+			memcpy(body + len, png[k], sz[k]);
+			len += sz[k];
+			len += (size_t)snprintf(body + len, total - len, "\r\n");
+		}
+		len += (size_t)snprintf(body + len, total - len, "--%s--\r\n", boundary);
+		snprintf(type, sizeof(type), "multipart/mixed; boundary=%s", boundary);
+	}
+	if (!(r = MHD_create_response_from_buffer(len, body, MHD_RESPMEM_MUST_FREE))) {
+		free(body);
+		goto out;
+	}
+	MHD_add_response_header(r, "Content-Type", type);
+	if (rq->report_hdr)
+		MHD_add_response_header(r, "X-Retex-Report", rq->report_hdr);
+	ok = MHD_queue_response(rq->conn, 200, r);
+	MHD_destroy_response(r);
+	rx_serve_count(rq->srv, rq->route, 200, rx_now_ms() - rq->t0);
+	rq->answered = 1;
+out:
+	for (size_t k = 0; k < n; k++)
+		rx_free(png[k]);
+	return ok;
+}
+
+enum MHD_Result rx_serve_tryon(struct request *rq)
+{
+	struct rx_serve *s = rq->srv;
+	struct rx_capture_desc d;
+	struct rx_form_error fe;
+	const char *ids[RX_FORM_MAX_GARMENTS], *method;
+	const struct rx_item *items[RX_FORM_MAX_GARMENTS];
+	struct rx_result *res[RX_FORM_MAX_GARMENTS] = {0};
+	int hit[RX_FORM_MAX_GARMENTS] = {0}, report;
+	size_t n = 0, got = 0;
+	struct rx_capture *cap = NULL;
+	struct worker *w;
+	enum MHD_Result ok;
+	enum rx_status st;
+
+	if (rx_form_tryon(&rq->form, &d, ids, &n, &report, &method, &fe))
+		return rx_serve_error(rq, fe.http, fe.field, fe.msg);
+	if (method && strcmp(method, s->o.engine.method ? s->o.engine.method : "geodesic"))
+		return rx_serve_error(rq, 400, "method",
+		                      "method: this server maps with its --method only");
+	if (!(w = rx_serve_admit(s)))
+		return rx_serve_error(rq, 503, "", "the server is busy: try again");
+	if ((st = rx_capture_create(w->ctx, &d, &cap)) != RX_OK) {
+		ok = rx_serve_error(rq, rx_serve_http_status(st),
+		                    capture_field(rx_ctx_errmsg(w->ctx)), rx_ctx_errmsg(w->ctx));
+		goto out;
+	}
+	for (; got < n; got++)
+		if ((st = rx_store_get(s->store, w->ctx, ids[got], &items[got], &hit[got])) !=
+		    RX_OK) {
+			ok = rx_serve_error(
+			        rq, st == RX_ERR_INVALID_ARG ? 404 : rx_serve_http_status(st),
+			        "garment", rx_ctx_errmsg(w->ctx));
+			goto out;
+		}
+	if ((st = rx_engine_tryon(w->e, cap, items, n, res)) != RX_OK) {
+		ok = rx_serve_error(rq, rx_serve_http_status(st), "", rx_ctx_errmsg(w->ctx));
+		goto out;
+	}
+	for (size_t k = 0; k < n; k++)
+		rx_serve_stages(s, rx_result_report(res[k]));
+	if (report || MHD_lookup_connection_value(rq->conn, MHD_HEADER_KIND, "X-Retex-Report"))
+		rq->report_hdr = report_header(ids, hit, res, n);
+	ok = send_pngs(rq, w, ids, res, n);
+out:
+	for (size_t k = 0; k < n; k++)
+		rx_result_destroy(res[k]);
+	for (size_t k = 0; k < got; k++)
+		rx_store_put(s->store, ids[k]);
+	rx_capture_destroy(cap);
+	rx_serve_release(s, w);
+	return ok;
+}

@@ -1,0 +1,378 @@
+/* retex serve: routes, admission and responses (serve.h). */
+#include <arpa/inet.h>
+#include <microhttpd.h>
+#include <netinet/in.h>
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "core/rx.h"
+#include "serve/form.h"
+#include "serve/serve_impl.h"
+#include "serve/store.h"
+
+void rx_serve_defaults(struct rx_serve_opts *o)
+{
+	memset(o, 0, sizeof(*o));
+	o->host = "127.0.0.1";
+	o->port = 8080;
+	o->workers = 1;
+	o->queue = 8;
+	o->max_body = 64u << 20;
+	o->timeout_s = 15;
+	o->cache_bytes = 256u << 20;
+	rx_engine_defaults(&o->engine);
+}
+
+/* ---- responses ---------------------------------------------------------- */
+
+static enum MHD_Result send_buf(struct request *rq, int code, const char *type, void *buf,
+                                size_t len, int owned)
+{
+	struct MHD_Response *r =
+	        buf ? MHD_create_response_from_buffer(
+	                      len, buf, owned ? MHD_RESPMEM_MUST_FREE : MHD_RESPMEM_PERSISTENT)
+	            : NULL;
+	enum MHD_Result ok;
+
+	if (!r) {
+		if (owned)
+			free(buf);
+		return MHD_NO;
+	}
+	MHD_add_response_header(r, "Content-Type", type);
+	if (code == 503)
+		MHD_add_response_header(r, "Retry-After", "1");
+	if (rq->report_hdr)
+		MHD_add_response_header(r, "X-Retex-Report", rq->report_hdr);
+	ok = MHD_queue_response(rq->conn, (unsigned)code, r);
+	MHD_destroy_response(r);
+	rx_serve_count(rq->srv, rq->route, code, rx_now_ms() - rq->t0);
+	rq->answered = 1;
+	return ok;
+}
+
+static enum MHD_Result send_text(struct request *rq, int code, const char *type, const char *s)
+{
+	return send_buf(rq, code, type, (void *)s, strlen(s), 0);
+}
+
+/* {"error": msg, "field": field}, msg escaped. */
+enum MHD_Result rx_serve_error(struct request *rq, int code, const char *field, const char *msg)
+{
+	size_t n = strlen(msg), len = 0, cap = 2 * n + 96 + strlen(field);
+	char *s = rx_malloc_array(cap, 1);
+
+	if (!s)
+		return send_text(rq, 503, "application/json", "{\"error\":\"out of memory\"}");
+	len += (size_t)snprintf(s, cap, "{\"error\":\"");
+	for (size_t i = 0; i < n && len + 8 < cap; i++) {
+		unsigned char c = (unsigned char)msg[i];
+		if (c == '"' || c == '\\')
+			s[len++] = '\\', s[len++] = (char)c;
+		else if (c >= 0x20 && c < 0x7f)
+			s[len++] = (char)c;
+		else
+			s[len++] = ' '; /* control or non-ASCII: the message stays one line */
+	}
+	len += (size_t)snprintf(s + len, cap - len, "\",\"field\":\"%s\"}", field);
+	return send_buf(rq, code, "application/json", s, len, 1);
+}
+
+/* ---- routes ------------------------------------------------------------- */
+
+static int authorised(struct request *rq)
+{
+	const char *h;
+	size_t n;
+
+	if (!rq->srv->token)
+		return 1;
+	h = MHD_lookup_connection_value(rq->conn, MHD_HEADER_KIND, "Authorization");
+	n = strlen(rq->srv->token);
+	/* Compared in full, whatever differs first: no timing hint. */
+	if (!h || strncmp(h, "Bearer ", 7) || strlen(h + 7) != n)
+		return 0;
+	{
+		unsigned char d = 0;
+		for (size_t i = 0; i < n; i++)
+			d |= (unsigned char)(h[7 + i] ^ rq->srv->token[i]);
+		return d == 0;
+	}
+}
+
+static enum MHD_Result get_route(struct request *rq, const char *url)
+{
+	if (!strcmp(url, "/healthz"))
+		return send_text(rq, 200, "text/plain", "ok\n");
+	if (!strcmp(url, "/readyz"))
+		return atomic_load(&rq->srv->ready)
+		               ? send_text(rq, 200, "text/plain", "ready\n")
+		               : send_text(rq, 503, "text/plain", "starting\n");
+	if (!strcmp(url, "/metrics")) {
+		char *m = rx_serve_metrics(rq->srv);
+		return m ? send_buf(rq, 200, "text/plain; version=0.0.4", m, strlen(m), 1)
+		         : rx_serve_error(rq, 503, "", "out of memory");
+	}
+	if (!strcmp(url, "/v1/garments")) {
+		char *j;
+		if (!authorised(rq))
+			return rx_serve_error(rq, 401, "", "a bearer token is required");
+		j = rx_store_list_json(rq->srv->store);
+		return j ? send_buf(rq, 200, "application/json", j, strlen(j), 1)
+		         : rx_serve_error(rq, 503, "", "out of memory");
+	}
+	return rx_serve_error(rq, 404, "", "no such route (see docs/serving.md)");
+}
+
+static enum MHD_Result post_garment(struct request *rq)
+{
+	struct rx_blob photo, mask;
+	struct rx_form_error fe;
+	const char *type;
+	char id[24], body[64];
+	int created = 0;
+	struct worker *w;
+	enum rx_status st;
+	enum MHD_Result r;
+
+	if (rx_form_garment(&rq->form, &photo, &type, &mask, &fe))
+		return rx_serve_error(rq, fe.http, fe.field, fe.msg);
+	if (!(w = rx_serve_admit(rq->srv)))
+		return rx_serve_error(rq, 503, "", "the server is busy: try again");
+	st = rx_store_add(rq->srv->store, w->ctx, &photo, type, mask.data ? &mask : NULL, id,
+	                  &created);
+	if (st != RX_OK) {
+		const char *msg = rx_ctx_errmsg(w->ctx);
+		const char *f = !strncmp(msg, "mask", 4)                                  ? "mask"
+		                : !strncmp(msg, "type", 4) || strstr(msg, "garment type") ? "type"
+		                                                                          : "photo";
+		r = rx_serve_error(rq, rx_serve_http_status(st), f, msg);
+	} else {
+		snprintf(body, sizeof(body), "{\"id\":\"%s\"}", id);
+		r = send_buf(rq, created ? 201 : 200, "application/json", rx_strdup(body),
+		             strlen(body), 1);
+	}
+	rx_serve_release(rq->srv, w);
+	return r;
+}
+
+static enum MHD_Result post_route(struct request *rq, const char *url)
+{
+	if (rq->form.refused == 413)
+		return rx_serve_error(rq, 413, "", "the body is larger than the limit");
+	if (rq->form.refused || rq->pp_failed)
+		return rx_serve_error(rq, rq->form.refused == 503 ? 503 : 400, "",
+		                      "a malformed multipart/form-data body");
+	if (!authorised(rq))
+		return rx_serve_error(rq, 401, "", "a bearer token is required");
+	if (!strcmp(url, "/v1/garments"))
+		return post_garment(rq);
+	return rx_serve_tryon(rq);
+}
+
+/* ---- the connection's callbacks ----------------------------------------- */
+
+static enum MHD_Result on_field(void *cls, enum MHD_ValueKind kind, const char *key,
+                                const char *filename, const char *content_type,
+                                const char *transfer_encoding, const char *data, uint64_t off,
+                                size_t size)
+{
+	struct request *rq = cls;
+
+	(void)kind, (void)filename, (void)content_type, (void)transfer_encoding;
+	return rx_form_add(&rq->form, key, data, (size_t)off, size) ? MHD_NO : MHD_YES;
+}
+
+static int route_of(const char *method, const char *url)
+{
+	int post = !strcmp(method, "POST");
+
+	if (!strcmp(url, "/healthz"))
+		return RT_HEALTHZ;
+	if (!strcmp(url, "/readyz"))
+		return RT_READYZ;
+	if (!strcmp(url, "/metrics"))
+		return RT_METRICS;
+	if (!strcmp(url, "/v1/garments"))
+		return post ? RT_GARMENTS_POST : RT_GARMENTS_GET;
+	if (!strcmp(url, "/v1/tryon"))
+		return RT_TRYON;
+	return RT_OTHER;
+}
+
+static enum MHD_Result begin(struct rx_serve *s, struct MHD_Connection *c, const char *url,
+                             const char *method, void **con_cls)
+{
+	struct request *rq = rx_alloc_array(1, sizeof(*rq));
+	const char *ct, *cl;
+
+	if (!rq)
+		return MHD_NO;
+	rq->srv = s;
+	rq->conn = c;
+	rq->t0 = rx_now_ms();
+	rq->route = route_of(method, url);
+	rq->form.limit = s->o.max_body;
+	*con_cls = rq;
+	if (!strcmp(method, "GET") || !strcmp(method, "HEAD"))
+		return MHD_YES;
+	if (strcmp(method, "POST") || (rq->route != RT_TRYON && rq->route != RT_GARMENTS_POST))
+		return rx_serve_error(rq, rq->route == RT_OTHER ? 404 : 405, "",
+		                      "no such route or method (see docs/serving.md)");
+	cl = MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Content-Length");
+	if (cl && strtoull(cl, NULL, 10) > s->o.max_body)
+		return rx_serve_error(rq, 413, "", "the body is larger than the limit");
+	ct = MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Content-Type");
+	if (!ct || strncasecmp(ct, "multipart/form-data", 19))
+		return rx_serve_error(rq, 415, "", "the body must be multipart/form-data");
+	if (!(rq->pp = MHD_create_post_processor(c, 64 * 1024, on_field, rq)))
+		return rx_serve_error(rq, 400, "", "multipart/form-data without a boundary");
+	return MHD_YES;
+}
+
+static enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
+                                  const char *method, const char *version, const char *upload_data,
+                                  size_t *upload_data_size, void **con_cls)
+{
+	struct rx_serve *s = cls;
+	struct request *rq = *con_cls;
+
+	(void)version;
+	if (!rq)
+		return begin(s, c, url, method, con_cls);
+	if (rq->answered) {
+		*upload_data_size = 0; /* refused already: the rest is dropped */
+		return MHD_YES;
+	}
+	if (*upload_data_size) {
+		/* A client that sends a byte now and then has timeout_s for the
+		 * whole body, not per byte. */
+		if (rx_now_ms() - rq->t0 > 1000.0 * s->o.timeout_s) {
+			*upload_data_size = 0;
+			return rx_serve_error(rq, 408, "", "the body took too long");
+		}
+		if (rq->pp && MHD_post_process(rq->pp, upload_data, *upload_data_size) != MHD_YES) {
+			/* Answered now: the rest of a body that cannot parse is dropped. */
+			*upload_data_size = 0;
+			rq->pp_failed = 1;
+			return post_route(rq, url);
+		}
+		*upload_data_size = 0;
+		return MHD_YES;
+	}
+	if (!strcmp(method, "GET") || !strcmp(method, "HEAD"))
+		return get_route(rq, url);
+	return post_route(rq, url);
+}
+
+static void on_done(void *cls, struct MHD_Connection *c, void **con_cls,
+                    enum MHD_RequestTerminationCode toe)
+{
+	struct request *rq = *con_cls;
+
+	(void)cls, (void)c, (void)toe;
+	if (!rq)
+		return;
+	if (rq->pp)
+		MHD_destroy_post_processor(rq->pp);
+	rx_form_free(&rq->form);
+	free(rq->report_hdr);
+	free(rq);
+	*con_cls = NULL;
+}
+
+/* ---- start and stop ----------------------------------------------------- */
+
+static int loopback(const struct in_addr *a)
+{
+	return (ntohl(a->s_addr) >> 24) == 127;
+}
+
+enum rx_status rx_serve_start(struct rx_ctx *ctx, const struct rx_serve_opts *o,
+                              struct rx_serve **out)
+{
+	struct sockaddr_in sa;
+	struct rx_serve *s;
+	enum rx_status st;
+	unsigned limit;
+
+	*out = NULL;
+	memset(&sa, 0, sizeof(sa));
+	sa.sin_family = AF_INET;
+	sa.sin_port = htons((uint16_t)o->port);
+	if (o->port < 0 || o->port > 65535 || inet_pton(AF_INET, o->host, &sa.sin_addr) != 1)
+		return rx_error(ctx, RX_ERR_INVALID_ARG,
+		                "--listen %s:%d: an IPv4 address and a port", o->host, o->port);
+	/* Anyone who can reach the port can spend its CPUs and fill its store. */
+	if (!loopback(&sa.sin_addr) && !(o->token && o->token[0]))
+		return rx_error(ctx, RX_ERR_INVALID_ARG,
+		                "--listen %s: a non-loopback address needs --token-file", o->host);
+	if (o->workers < 1 || o->workers > 64 || o->queue < 0 || o->queue > 4096)
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "--workers 1..64, --queue 0..4096");
+	if ((st = rx_serve_alloc(ctx, o, &s)) != RX_OK)
+		return st;
+	if ((st = rx_store_open(ctx, o->catalogue, o->cache_bytes, &s->store)) != RX_OK)
+		goto fail;
+	/* Room for every admitted request, probes and refusals beside them. */
+	limit = (unsigned)(o->workers + o->queue) * 2 + 32;
+	s->d = MHD_start_daemon(MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_THREAD_PER_CONNECTION |
+	                                MHD_USE_POLL | MHD_USE_ITC,
+	                        0, NULL, NULL, on_request, s, MHD_OPTION_SOCK_ADDR, &sa,
+	                        MHD_OPTION_CONNECTION_TIMEOUT, (unsigned)o->timeout_s,
+	                        MHD_OPTION_CONNECTION_LIMIT, limit, MHD_OPTION_NOTIFY_COMPLETED,
+	                        on_done, s, MHD_OPTION_END);
+	if (!s->d) {
+		st = rx_error(ctx, RX_ERR_IO, "--listen %s:%d: cannot listen (in use?)", o->host,
+		              o->port);
+		goto fail;
+	}
+	{
+		const union MHD_DaemonInfo *i =
+		        MHD_get_daemon_info(s->d, MHD_DAEMON_INFO_BIND_PORT);
+		s->port = i ? i->port : o->port;
+	}
+	if ((st = rx_serve_workers(ctx, s)) != RX_OK)
+		goto fail;
+	atomic_store(&s->ready, 1);
+	*out = s;
+	return RX_OK;
+fail:
+	rx_serve_destroy(s);
+	return st;
+}
+
+int rx_serve_port(const struct rx_serve *s)
+{
+	return s ? s->port : 0;
+}
+
+int rx_serve_drain(struct rx_serve *s, int timeout_s)
+{
+	double end = rx_now_ms() + 1000.0 * timeout_s;
+	int left;
+
+	if (!s || !s->d)
+		return 0;
+	atomic_store(&s->ready, 0);
+	MHD_quiesce_daemon(s->d); /* no new connections; those open finish */
+	while ((left = rx_serve_in_flight(s)) > 0 && rx_now_ms() < end) {
+		struct timespec ts = {0, 20 * 1000 * 1000};
+		nanosleep(&ts, NULL);
+	}
+	MHD_stop_daemon(s->d);
+	s->d = NULL;
+	return left;
+}
+
+void rx_serve_destroy(struct rx_serve *s)
+{
+	if (!s)
+		return;
+	rx_serve_drain(s, 0);
+	rx_serve_free(s);
+}

@@ -1,0 +1,303 @@
+/* The server's garments (store.h). */
+#include <dirent.h>
+#include <pthread.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "api/api_impl.h"
+#include "core/rx.h"
+#include "serve/store.h"
+
+#define STORE_MAX 4096 /* garments, catalogue and uploads together */
+
+struct entry {
+	char id[72];
+	char type[16];
+	char *dir;            /* catalogue bundle; NULL for an upload */
+	struct rx_item *item; /* NULL while put out */
+	size_t bytes;
+	int refs;
+	unsigned long last_use;
+};
+
+struct rx_store {
+	pthread_mutex_t lock;
+	struct rx_ctx *ctx;
+	size_t budget, bytes;
+	unsigned long clock, hits, misses;
+	struct entry *e;
+	size_t n;
+};
+
+int rx_store_id_ok(const char *id)
+{
+	size_t n = 0;
+
+	for (; id && id[n]; n++)
+		if (!((id[n] >= 'a' && id[n] <= 'z') || (id[n] >= 'A' && id[n] <= 'Z') ||
+		      (id[n] >= '0' && id[n] <= '9') || id[n] == '_' || id[n] == '-'))
+			return 0;
+	return n >= 1 && n <= 64;
+}
+
+static size_t item_bytes(const struct rx_item *it)
+{
+	size_t px = (size_t)it->g.image.width * (size_t)it->g.image.height;
+	return px * 3 + (it->g.mask.data ? px : 0) + sizeof(*it);
+}
+
+/* Puts out least recently used catalogue items no request holds until the
+ * store is within budget (uploads stay). */
+static void evict(struct rx_store *st)
+{
+	while (st->budget && st->bytes > st->budget) {
+		struct entry *victim = NULL;
+		for (size_t i = 0; i < st->n; i++) {
+			struct entry *e = &st->e[i];
+			if (e->dir && e->item && !e->refs &&
+			    (!victim || e->last_use < victim->last_use))
+				victim = e;
+		}
+		if (!victim)
+			return;
+		st->bytes -= victim->bytes;
+		rx_item_destroy(victim->item);
+		victim->item = NULL;
+	}
+}
+
+static struct entry *find(struct rx_store *st, const char *id)
+{
+	for (size_t i = 0; i < st->n; i++)
+		if (!strcmp(st->e[i].id, id))
+			return &st->e[i];
+	return NULL;
+}
+
+static int by_id(const void *a, const void *b)
+{
+	return strcmp(((const struct entry *)a)->id, ((const struct entry *)b)->id);
+}
+
+/* Every bundle folder of dir with a well-formed name, read once for its type. */
+static enum rx_status scan(struct rx_store *st, const char *dir)
+{
+	DIR *d = opendir(dir);
+	struct dirent *de;
+	enum rx_status st_ = RX_OK;
+	size_t first = st->n;
+
+	if (!d)
+		return rx_error(st->ctx, RX_ERR_IO, "%s: cannot open the catalogue", dir);
+	while ((de = readdir(d)) && st_ == RX_OK) {
+		char path[4096], json[4200];
+		struct stat sb;
+		struct entry *e;
+		if (!rx_store_id_ok(de->d_name))
+			continue;
+		snprintf(path, sizeof(path), "%s/%s", dir, de->d_name);
+		snprintf(json, sizeof(json), "%s/garment.json", path);
+		if (stat(json, &sb) != 0 || !S_ISREG(sb.st_mode))
+			continue;
+		if (st->n >= STORE_MAX) {
+			st_ = rx_error(st->ctx, RX_ERR_LIMIT, "%s: more than %d garments", dir,
+			               STORE_MAX);
+			break;
+		}
+		e = &st->e[st->n];
+		memset(e, 0, sizeof(*e));
+		snprintf(e->id, sizeof(e->id), "%.64s", de->d_name);
+		if (!(e->dir = rx_strdup(path))) {
+			st_ = rx_error(st->ctx, RX_ERR_NOMEM, "catalogue: out of memory");
+			break;
+		}
+		st->n++;
+		if ((st_ = rx_item_load(st->ctx, path, &e->item)) != RX_OK)
+			break;
+		snprintf(e->type, sizeof(e->type), "%s", rx_item_type(e->item));
+		e->bytes = item_bytes(e->item);
+		e->last_use = ++st->clock;
+		st->bytes += e->bytes;
+		evict(st);
+	}
+	closedir(d);
+	qsort(st->e + first, st->n - first, sizeof(*st->e), by_id);
+	return st_;
+}
+
+enum rx_status rx_store_open(struct rx_ctx *ctx, const char *catalogue, size_t budget_bytes,
+                             struct rx_store **out)
+{
+	struct rx_store *st;
+	enum rx_status s;
+
+	*out = NULL;
+	if (!(st = rx_alloc_array(1, sizeof(*st))))
+		return rx_error(ctx, RX_ERR_NOMEM, "store: out of memory");
+	if (!(st->e = rx_alloc_array(STORE_MAX, sizeof(*st->e)))) {
+		free(st);
+		return rx_error(ctx, RX_ERR_NOMEM, "store: out of memory");
+	}
+	if (pthread_mutex_init(&st->lock, NULL)) {
+		free(st->e);
+		free(st);
+		return rx_error(ctx, RX_ERR_NOMEM, "store: no lock");
+	}
+	st->ctx = ctx;
+	st->budget = budget_bytes;
+	if (catalogue && (s = scan(st, catalogue)) != RX_OK) {
+		rx_store_close(st);
+		return s;
+	}
+	*out = st;
+	return RX_OK;
+}
+
+void rx_store_close(struct rx_store *st)
+{
+	if (!st)
+		return;
+	for (size_t i = 0; i < st->n; i++) {
+		rx_item_destroy(st->e[i].item);
+		free(st->e[i].dir);
+	}
+	pthread_mutex_destroy(&st->lock);
+	free(st->e);
+	free(st);
+}
+
+enum rx_status rx_store_get(struct rx_store *st, struct rx_ctx *ctx, const char *id,
+                            const struct rx_item **item, int *hit)
+{
+	struct entry *e;
+	enum rx_status s = RX_OK;
+
+	*item = NULL;
+	*hit = 0;
+	pthread_mutex_lock(&st->lock);
+	if (!(e = find(st, id))) {
+		pthread_mutex_unlock(&st->lock);
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "garment '%s': no such garment", id);
+	}
+	if (e->item) {
+		*hit = 1;
+		st->hits++;
+	} else {
+		/* Read under the lock: a miss is rare and two readers of one
+		 * bundle would only do the work twice. */
+		st->misses++;
+		if ((s = rx_item_load(ctx, e->dir, &e->item)) == RX_OK) {
+			e->bytes = item_bytes(e->item);
+			st->bytes += e->bytes;
+		}
+	}
+	if (s == RX_OK) {
+		e->refs++;
+		e->last_use = ++st->clock;
+		*item = e->item;
+		evict(st);
+	}
+	pthread_mutex_unlock(&st->lock);
+	return s;
+}
+
+void rx_store_put(struct rx_store *st, const char *id)
+{
+	struct entry *e;
+
+	pthread_mutex_lock(&st->lock);
+	if ((e = find(st, id)) && e->refs > 0)
+		e->refs--;
+	evict(st);
+	pthread_mutex_unlock(&st->lock);
+}
+
+/* FNV-1a, 64 bits: an id, not a defence (ids are not secrets). */
+static uint64_t fnv(uint64_t h, const void *p, size_t n)
+{
+	const unsigned char *b = p;
+
+	for (size_t i = 0; i < n; i++)
+		h = (h ^ b[i]) * 1099511628211ull;
+	return h;
+}
+
+enum rx_status rx_store_add(struct rx_store *st, struct rx_ctx *ctx, const struct rx_blob *photo,
+                            const char *type, const struct rx_blob *mask, char *id, int *created)
+{
+	uint64_t h = 1469598103934665603ull;
+	struct rx_item *it = NULL;
+	struct entry *e;
+	enum rx_status s;
+	size_t bytes;
+
+	*created = 0;
+	h = fnv(h, type, strlen(type) + 1);
+	h = fnv(h, photo->data, photo->size);
+	if (mask && mask->data)
+		h = fnv(h, mask->data, mask->size);
+	snprintf(id, 24, "u%016llx", (unsigned long long)h);
+	pthread_mutex_lock(&st->lock);
+	e = find(st, id);
+	pthread_mutex_unlock(&st->lock);
+	if (e)
+		return RX_OK;
+	/* Decoded outside the lock: a photo takes milliseconds. */
+	if ((s = rx_item_from_photo(ctx, photo, type, mask, &it)) != RX_OK)
+		return s;
+	bytes = item_bytes(it);
+	pthread_mutex_lock(&st->lock);
+	if (find(st, id)) {
+		s = RX_OK; /* a concurrent upload of the same photo won */
+	} else if (st->n >= STORE_MAX || (st->budget && st->bytes + bytes > st->budget &&
+	                                  (evict(st), st->bytes + bytes > st->budget))) {
+		s = rx_error(ctx, RX_ERR_LIMIT, "photo: the garment store is full (--cache-mb)");
+	} else {
+		e = &st->e[st->n++];
+		memset(e, 0, sizeof(*e));
+		snprintf(e->id, sizeof(e->id), "%s", id);
+		snprintf(e->type, sizeof(e->type), "%s", rx_item_type(it));
+		e->item = it;
+		e->bytes = bytes;
+		e->last_use = ++st->clock;
+		st->bytes += bytes;
+		it = NULL;
+		*created = 1;
+	}
+	pthread_mutex_unlock(&st->lock);
+	rx_item_destroy(it);
+	return s;
+}
+
+char *rx_store_list_json(struct rx_store *st)
+{
+	size_t cap, len = 0;
+	char *s;
+
+	pthread_mutex_lock(&st->lock);
+	cap = 32 + st->n * 128;
+	if ((s = rx_alloc_array(cap, 1))) {
+		len += (size_t)snprintf(s, cap, "{\"garments\":[");
+		for (size_t i = 0; i < st->n; i++)
+			len += (size_t)snprintf(s + len, cap - len,
+			                        "%s{\"id\":\"%s\",\"type\":\"%s\"}", i ? "," : "",
+			                        st->e[i].id, st->e[i].type);
+		snprintf(s + len, cap - len, "]}");
+	}
+	pthread_mutex_unlock(&st->lock);
+	return s;
+}
+
+void rx_store_stats(struct rx_store *st, unsigned long *hits, unsigned long *misses, size_t *bytes,
+                    size_t *n)
+{
+	pthread_mutex_lock(&st->lock);
+	*hits = st->hits;
+	*misses = st->misses;
+	*bytes = st->bytes;
+	*n = st->n;
+	pthread_mutex_unlock(&st->lock);
+}

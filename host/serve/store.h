@@ -1,0 +1,45 @@
+/*
+ * The server's garments (retex serve): the catalogue folder's garment
+ * bundles and the uploaded photos, kept decoded in memory within a budget
+ * (--cache-mb), least recently used out first. A catalogue garment that was
+ * put out is read again on its next use (a miss); an upload is kept as long
+ * as the server runs (its bytes are the only copy), so uploads beyond the
+ * budget are refused. An upload's id is its content's hash (type, photo and
+ * mask), so the same photo uploaded twice is one garment.
+ * Thread-safe: every call takes the store's lock; an item handed out by
+ * rx_store_get stays valid until its rx_store_put.
+ */
+#ifndef RX_SERVE_STORE_H
+#define RX_SERVE_STORE_H
+
+#include <stddef.h>
+
+#include "retex.h"
+
+struct rx_store;
+
+/* catalogue may be NULL (uploads only). budget_bytes 0: no bound. ctx
+ * (borrowed, outlives the store) makes the catalogue's items. */
+enum rx_status rx_store_open(struct rx_ctx *ctx, const char *catalogue, size_t budget_bytes,
+                             struct rx_store **out);
+void rx_store_close(struct rx_store *st);
+
+/* 1 when id is a well-formed garment id ([A-Za-z0-9_-], 1 to 64). */
+int rx_store_id_ok(const char *id);
+/* The item of id, made on ctx on a miss (*hit 0); RX_ERR_INVALID_ARG when
+ * there is no such garment. Give it back with rx_store_put. */
+enum rx_status rx_store_get(struct rx_store *st, struct rx_ctx *ctx, const char *id,
+                            const struct rx_item **item, int *hit);
+void rx_store_put(struct rx_store *st, const char *id);
+/* An uploaded garment: its id into id (>= 24 bytes). RX_ERR_LIMIT when the
+ * uploads would pass the budget. *created 0 when it was there already. */
+enum rx_status rx_store_add(struct rx_store *st, struct rx_ctx *ctx, const struct rx_blob *photo,
+                            const char *type, const struct rx_blob *mask, char *id, int *created);
+/* {"garments":[{"id","type"}...]} in catalogue then upload order: a
+ * malloc'ed string (NULL: no memory). */
+char *rx_store_list_json(struct rx_store *st);
+/* Counters for /metrics. */
+void rx_store_stats(struct rx_store *st, unsigned long *hits, unsigned long *misses, size_t *bytes,
+                    size_t *n);
+
+#endif
