@@ -3,7 +3,7 @@
 #    corpus/NAME) and registered as ctest 85x_fuzz_replay_NAME, so the
 #    corpora are regression tests under gcc and under ASan;
 #  - with RETEX_FUZZ=ON (clang) also as the libFuzzer program fuzz_NAME.
-set(RX_FUZZ_TARGETS scene_json garment_json truth_json png pfm ply obj oni cli)
+set(RX_FUZZ_TARGETS scene_json garment_json truth_json png pfm ply obj oni cli form)
 # The command-line target links the CLI's sources but not its main().
 file(GLOB RX_FUZZ_CLI_SRC CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/cli/*.c)
 list(FILTER RX_FUZZ_CLI_SRC EXCLUDE REGEX "/cli_main\\.c$")
