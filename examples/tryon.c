@@ -1,7 +1,7 @@
 /* An embedder of retex: include/retex.h alone, linked against the installed
  * library (tests/900_install.c builds it with pkg-config and with CMake).
  *
- *   tryon_example [--render cpu|vulkan] SCENE_DIR GARMENT_DIR OUT.png
+ *   tryon_example [--prepare] [--render cpu|vulkan] SCENE_DIR GARMENT_DIR OUT.png
  *       the scene and garment bundles (as `retex run --scene --garment`)
  *   tryon_example [--render ...] --images COLOR DEPTH IR MASK PHOTO TYPE PHOTO_MASK OUT.png
  *       the same from image files (IR, MASK, PHOTO_MASK may be "-": none)
@@ -41,12 +41,16 @@ int main(int argc, char **argv)
 	size_t size = 0;
 	FILE *f;
 	enum rx_status st;
-	int rc = 1, a = 1;
+	int rc = 1, a = 1, prepare = 0;
 
 	rx_engine_defaults(&eo);
-	if (argc > 2 && !strcmp(argv[1], "--render")) {
-		eo.render = !strcmp(argv[2], "cpu") ? RX_IMPL_CPU : RX_IMPL_VULKAN;
-		a = 3;
+	if (argc > a && !strcmp(argv[a], "--prepare")) {
+		prepare = 1; /* the item's own part made before the try-on */
+		a++;
+	}
+	if (argc > a + 1 && !strcmp(argv[a], "--render")) {
+		eo.render = !strcmp(argv[a + 1], "cpu") ? RX_IMPL_CPU : RX_IMPL_VULKAN;
+		a += 2;
 	}
 	if ((st = rx_ctx_create(&ctx)) != RX_OK)
 		return 1;
@@ -72,7 +76,8 @@ int main(int argc, char **argv)
 		rx_ctx_destroy(ctx);
 		return 2;
 	}
-	if ((st = rx_engine_create(ctx, &eo, &eng)) != RX_OK ||
+	if ((prepare && (st = rx_item_prepare(ctx, item, &eo)) != RX_OK) ||
+	    (st = rx_engine_create(ctx, &eo, &eng)) != RX_OK ||
 	    (st = rx_engine_tryon(eng, cap, (const struct rx_item *const *)&item, 1, &res)) !=
 	            RX_OK ||
 	    (st = rx_result_png(ctx, res, &png, &size)) != RX_OK)

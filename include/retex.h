@@ -123,8 +123,8 @@ struct rx_device_info {
 };
 /* The devices of impl (OpenCL or Vulkan): at most max into out, *n the
  * total. None is RX_ERR_NO_DEVICE (with a message saying why). */
-RX_API enum rx_status rx_device_list(struct rx_ctx *ctx, enum rx_impl impl, struct rx_device_info *out,
-                              size_t max, size_t *n);
+RX_API enum rx_status rx_device_list(struct rx_ctx *ctx, enum rx_impl impl,
+                                     struct rx_device_info *out, size_t max, size_t *n);
 
 /* ---- inputs ------------------------------------------------------------- */
 
@@ -158,7 +158,7 @@ struct rx_capture; /* opaque, immutable: one RGB-D scene */
 RX_API enum rx_status rx_capture_load(struct rx_ctx *ctx, const char *dir, struct rx_capture **out);
 /* From images (files or bytes; each member of d as documented above). */
 RX_API enum rx_status rx_capture_create(struct rx_ctx *ctx, const struct rx_capture_desc *d,
-                                 struct rx_capture **out);
+                                        struct rx_capture **out);
 RX_API void rx_capture_destroy(struct rx_capture *c); /* NULL is fine */
 RX_API void rx_capture_size(const struct rx_capture *c, int *width, int *height);
 
@@ -169,8 +169,9 @@ RX_API enum rx_status rx_item_load(struct rx_ctx *ctx, const char *dir, struct r
 /* A flat photo (8-bit gray, RGB or RGBA) of a garment of type ("tshirt",
  * "longsleeve", "pants") with an optional 8-bit mask of its size (mask NULL
  * or empty: segmented by GrabCut). */
-RX_API enum rx_status rx_item_from_photo(struct rx_ctx *ctx, const struct rx_blob *photo, const char *type,
-                                  const struct rx_blob *mask, struct rx_item **out);
+RX_API enum rx_status rx_item_from_photo(struct rx_ctx *ctx, const struct rx_blob *photo,
+                                         const char *type, const struct rx_blob *mask,
+                                         struct rx_item **out);
 RX_API void rx_item_destroy(struct rx_item *it);           /* NULL is fine */
 RX_API const char *rx_item_type(const struct rx_item *it); /* "tshirt", ... (owned by it) */
 
@@ -192,10 +193,21 @@ struct rx_engine; /* opaque: devices, kernels, renderer, try-on pool */
 /* Opens the devices o asks for and makes the renderer (o NULL: defaults).
  * Bound to ctx: its runs report there and use ctx's threads. */
 RX_API enum rx_status rx_engine_create(struct rx_ctx *ctx, const struct rx_engine_opts *o,
-                                struct rx_engine **out);
+                                       struct rx_engine **out);
 RX_API void rx_engine_destroy(struct rx_engine *e); /* NULL is fine */
 /* The renderer's fallback warning, "" when none (owned by e). */
 RX_API const char *rx_engine_warning(const struct rx_engine *e);
+
+/* Makes the item's own part now (its mask: given, or GrabCut on a photo;
+ * its contours; its nearest-pixel table), with the options of the engines
+ * that will try it on (o NULL: defaults; an engine with other options must
+ * not be given it). Try-ons then skip that work (their report says
+ * "garment_part": "prepared"); the results are the same bits. Not while
+ * the item is in use: prepare first, then share. */
+RX_API enum rx_status rx_item_prepare(struct rx_ctx *ctx, struct rx_item *it,
+                                      const struct rx_engine_opts *o);
+/* Bytes the item holds (photo, mask, prepared part): for a cache's budget. */
+RX_API size_t rx_item_bytes(const struct rx_item *it);
 
 struct rx_result; /* opaque: one garment's retextured frame and report */
 
@@ -205,8 +217,8 @@ struct rx_result; /* opaque: one garment's retextured frame and report */
  * bits never depend on it). On error every out[k] is NULL and the message
  * names the item (its index) whose part failed. */
 RX_API enum rx_status rx_engine_tryon(struct rx_engine *e, const struct rx_capture *c,
-                               const struct rx_item *const *items, size_t n,
-                               struct rx_result **out);
+                                      const struct rx_item *const *items, size_t n,
+                                      struct rx_result **out);
 RX_API void rx_result_destroy(struct rx_result *r); /* NULL is fine */
 
 /* The retextured frame: RGB, 8 bits a channel, rows top-down, width*3 bytes
@@ -215,7 +227,7 @@ RX_API const uint8_t *rx_result_pixels(const struct rx_result *r, int *width, in
 /* The frame as PNG bytes (the same bytes `retex run` writes to
  * retextured.png): *data allocated, free with rx_free. Errors on ctx. */
 RX_API enum rx_status rx_result_png(struct rx_ctx *ctx, const struct rx_result *r, void **data,
-                             size_t *size);
+                                    size_t *size);
 /* The garment's report as JSON text (stages_ms, correspondences, shading,
  * warnings, as in report.json's garment entries; owned by r). */
 RX_API const char *rx_result_report(const struct rx_result *r);

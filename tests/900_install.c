@@ -103,6 +103,12 @@ int main(void)
 	RXT_CHECK(sh(cmd) == 0, "example on the bundles: %s", log_text());
 	RXT_CHECK(same_file("b.png", "r/retextured.png"), "bundles: the PNG of retex run");
 	snprintf(cmd, sizeof(cmd),
+	         "'%s/ex_pc' --prepare --render cpu '%s/a/scene' '%s/a/garment' '%s/p.png'", tmp,
+	         tmp, tmp, tmp);
+	RXT_CHECK(sh(cmd) == 0 && strstr(log_text(), "\"garment_part\":\"prepared\""),
+	          "a prepared item: %s", log_text());
+	RXT_CHECK(same_file("p.png", "r/retextured.png"), "prepared: the PNG of retex run");
+	snprintf(cmd, sizeof(cmd),
 	         "'%s/cm/tryon_example' --render cpu --images '%s/a/scene/color.png' "
 	         "'%s/a/scene/depth.png' '%s/a/scene/ir.png' '%s/a/scene/mask.png' "
 	         "'%s/a/garment/image.png' tshirt '%s/a/garment/mask.png' '%s/i.png'",

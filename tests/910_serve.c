@@ -295,6 +295,9 @@ int main(void)
 	          "try-on: %d, %zu bytes (retex run: %zu)", r.code, r.len, nwant);
 	RXT_CHECK(r.head && strstr(r.head, "X-Retex-Report: [{\"garment\":\"shirt7\",\"cached\":1"),
 	          "the report header");
+	/* The garment's part was made when the store took it: skipped here. */
+	RXT_CHECK(r.head && strstr(r.head, "\"garment_part\":\"prepared\""),
+	          "a stored garment skips its part");
 	reply_free(&r);
 	/* Two garments: multipart/mixed, each part the same PNG. */
 	p[n++] = (struct part){"garment", "shirt7", 0};

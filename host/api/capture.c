@@ -87,10 +87,46 @@ enum rx_status rx_item_from_photo(struct rx_ctx *ctx, const struct rx_blob *phot
 	return st;
 }
 
+enum rx_status rx_item_prepare(struct rx_ctx *ctx, struct rx_item *it,
+                               const struct rx_engine_opts *o)
+{
+	struct rx_engine_opts def;
+	struct rx_pipeline_opts po;
+	enum rx_status st;
+
+	if (!ctx || !it)
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "rx_item_prepare: NULL argument");
+	if (!o) {
+		rx_engine_defaults(&def);
+		o = &def;
+	}
+	if ((st = rx_api_pipeline_opts(ctx, o, &po)) != RX_OK)
+		return st;
+	rx_map_garment_destroy(it->part);
+	it->part = NULL;
+	it->g.prepared = NULL;
+	if ((st = rx_map_garment_create(ctx, &it->g, &po.map, &it->part)) != RX_OK)
+		return st;
+	it->g.prepared = it->part;
+	return RX_OK;
+}
+
+size_t rx_item_bytes(const struct rx_item *it)
+{
+	size_t px;
+
+	if (!it)
+		return 0;
+	px = (size_t)it->g.image.width * (size_t)it->g.image.height;
+	/* photo RGB, its mask; the part's mask and nearest-pixel table */
+	return sizeof(*it) + px * 3 + (it->g.mask.data ? px : 0) + (it->part ? px * 5 : 0);
+}
+
 void rx_item_destroy(struct rx_item *it)
 {
 	if (!it)
 		return;
+	rx_map_garment_destroy(it->part);
 	rx_garment_free(&it->g);
 	free(it);
 }

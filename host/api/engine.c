@@ -38,8 +38,8 @@ void rx_engine_defaults(struct rx_engine_opts *o)
 	o->lambda_rel = mo.lambda_rel;
 }
 
-static enum rx_status engine_opts(struct rx_ctx *ctx, const struct rx_engine_opts *eo,
-                                  struct rx_pipeline_opts *po)
+enum rx_status rx_api_pipeline_opts(struct rx_ctx *ctx, const struct rx_engine_opts *eo,
+                                    struct rx_pipeline_opts *po)
 {
 	rx_pipeline_defaults(po);
 	if (eo->compute != RX_IMPL_CPU && eo->compute != RX_IMPL_OPENCL)
@@ -83,7 +83,7 @@ enum rx_status rx_engine_create(struct rx_ctx *ctx, const struct rx_engine_opts 
 		rx_engine_defaults(&def);
 		o = &def;
 	}
-	if ((st = engine_opts(ctx, o, &po)) != RX_OK)
+	if ((st = rx_api_pipeline_opts(ctx, o, &po)) != RX_OK)
 		return st;
 	/* OpenCL compute has no CPU fallback: a device that does not open is
 	 * the engine's error, now rather than at the first try-on. */

@@ -80,6 +80,11 @@ struct rx_garment {
 	struct rx_image mask;   /* U8 × 1; data NULL when none */
 	double (*landmarks)[2]; /* n_landmarks image-pixel x, y; owned, may be NULL */
 	size_t n_landmarks;
+	/* Optional, borrowed (never freed with the garment): the garment's own
+	 * part (mask, contours, nearest-pixel table: tps/map.h) made already by
+	 * rx_map_garment_create with the options of the try-ons that use it,
+	 * which then skip making it (render/tryon.h). NULL: made per try-on. */
+	const struct rx_map_garment *prepared;
 };
 
 struct rx_truth {

@@ -17,6 +17,8 @@ double rx_report_garment(cJSON *gj, cJSON *warn, const struct rx_tryon *t)
 	}
 	cJSON_AddNumberToObject(gj, "mapped_inside_garment", inside);
 	cJSON_AddStringToObject(gj, "shading", ir ? "ir" : "lambert");
+	/* "prepared": the garment's part came made (segment_garment skipped). */
+	cJSON_AddStringToObject(gj, "garment_part", t->mg_borrowed ? "prepared" : "made");
 	if (!ir)
 		cJSON_AddItemToArray(warn,
 		                     cJSON_CreateString("no usable IR: shaded from depth normals"));

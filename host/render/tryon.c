@@ -11,6 +11,19 @@ const char *const rx_tryon_stage_names[RX_TRYON_N_STAGES] = {
         [RX_TRYON_RENDER] = "render",
 };
 
+enum rx_status rx_tryon_garment_part(struct rx_ctx *ctx, const struct rx_garment *g,
+                                     const struct rx_map_opts *o, struct rx_tryon *out)
+{
+	if (g->prepared) {
+		/* Only read from here on (rx_map_pair takes it const). */
+		out->mg = (struct rx_map_garment *)g->prepared;
+		out->mg_borrowed = 1;
+		return RX_OK;
+	}
+	out->mg_borrowed = 0;
+	return rx_map_garment_create(ctx, g, o, &out->mg);
+}
+
 enum rx_status rx_tryon_map(struct rx_ctx *ctx, struct rx_map_scene *ms, const struct rx_garment *g,
                             enum rx_map_method method, const struct rx_map_opts *o,
                             struct rx_tryon *out)
@@ -19,7 +32,7 @@ enum rx_status rx_tryon_map(struct rx_ctx *ctx, struct rx_map_scene *ms, const s
 	double t0 = rx_now_ms();
 
 	memset(out, 0, sizeof(*out));
-	if ((st = rx_map_garment_create(ctx, g, o, &out->mg)) != RX_OK)
+	if ((st = rx_tryon_garment_part(ctx, g, o, out)) != RX_OK)
 		goto fail;
 	out->stages_ms[RX_TRYON_SEGMENT_GARMENT] = rx_now_ms() - t0;
 	if ((st = rx_map_pair(ctx, ms, out->mg, method, o, &out->map)) != RX_OK)
@@ -85,7 +98,7 @@ static void frame_garment(void *arg)
 	struct frame_job *j = arg;
 	double t0 = rx_now_ms();
 
-	if ((j->st = rx_map_garment_create(j->ctx, j->g, j->o, &j->out->mg)) != RX_OK)
+	if ((j->st = rx_tryon_garment_part(j->ctx, j->g, j->o, j->out)) != RX_OK)
 		return;
 	j->out->stages_ms[RX_TRYON_SEGMENT_GARMENT] = rx_now_ms() - t0;
 	j->st = rx_map_register(j->ctx, j->ms, j->out->mg, j->o, &j->w);
@@ -158,6 +171,7 @@ void rx_tryon_free(struct rx_tryon *t)
 		return;
 	rx_image_free(&t->image);
 	rx_map_result_free(&t->map);
-	rx_map_garment_destroy(t->mg);
+	if (!t->mg_borrowed)
+		rx_map_garment_destroy(t->mg);
 	memset(t, 0, sizeof(*t));
 }

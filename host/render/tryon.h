@@ -25,12 +25,18 @@ extern const char *const rx_tryon_stage_names[RX_TRYON_N_STAGES];
 
 /* What one garment gives; every member owned, freed by rx_tryon_free. */
 struct rx_tryon {
-	struct rx_map_garment *mg;
+	struct rx_map_garment *mg; /* the garment's part: owned, or g->prepared (mg_borrowed) */
+	int mg_borrowed;
 	struct rx_map_result map;
 	struct rx_image image; /* RGB U8, scene size: the retextured frame */
 	struct rx_render_info info;
 	double stages_ms[RX_TRYON_N_STAGES];
 };
+
+/* out->mg for garment g: g->prepared borrowed, or made with o (errors on
+ * ctx). Every try-on below takes the garment's part this way. */
+enum rx_status rx_tryon_garment_part(struct rx_ctx *ctx, const struct rx_garment *g,
+                                     const struct rx_map_opts *o, struct rx_tryon *out);
 
 /* Tries garment g on scene s (whose part is ms, made with the same o): rd
  * renders it with params rp (NULL = defaults). On error *out is empty. */

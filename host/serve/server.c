@@ -316,7 +316,7 @@ enum rx_status rx_serve_start(struct rx_ctx *ctx, const struct rx_serve_opts *o,
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "--workers 1..64, --queue 0..4096");
 	if ((st = rx_serve_alloc(ctx, o, &s)) != RX_OK)
 		return st;
-	if ((st = rx_store_open(ctx, o->catalogue, o->cache_bytes, &s->store)) != RX_OK)
+	if ((st = rx_store_open(ctx, o->catalogue, o->cache_bytes, &o->engine, &s->store)) != RX_OK)
 		goto fail;
 	/* Room for every admitted request, probes and refusals beside them. */
 	limit = (unsigned)(o->workers + o->queue) * 2 + 32;

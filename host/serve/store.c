@@ -7,7 +7,6 @@
 #include <string.h>
 #include <sys/stat.h>
 
-#include "api/api_impl.h"
 #include "core/rx.h"
 #include "serve/store.h"
 
@@ -26,6 +25,7 @@ struct entry {
 struct rx_store {
 	pthread_mutex_t lock;
 	struct rx_ctx *ctx;
+	struct rx_engine_opts eo;
 	size_t budget, bytes;
 	unsigned long clock, hits, misses;
 	struct entry *e;
@@ -45,8 +45,19 @@ int rx_store_id_ok(const char *id)
 
 static size_t item_bytes(const struct rx_item *it)
 {
-	size_t px = (size_t)it->g.image.width * (size_t)it->g.image.height;
-	return px * 3 + (it->g.mask.data ? px : 0) + sizeof(*it);
+	return rx_item_bytes(it);
+}
+
+/* An item read or decoded, then prepared; NULL (and errors on ctx) if not. */
+static enum rx_status prepared(struct rx_store *st, struct rx_ctx *ctx, struct rx_item **it)
+{
+	enum rx_status s = rx_item_prepare(ctx, *it, &st->eo);
+
+	if (s != RX_OK) {
+		rx_item_destroy(*it);
+		*it = NULL;
+	}
+	return s;
 }
 
 /* Puts out least recently used catalogue items no request holds until the
@@ -115,7 +126,8 @@ static enum rx_status scan(struct rx_store *st, const char *dir)
 			break;
 		}
 		st->n++;
-		if ((st_ = rx_item_load(st->ctx, path, &e->item)) != RX_OK)
+		if ((st_ = rx_item_load(st->ctx, path, &e->item)) != RX_OK ||
+		    (st_ = prepared(st, st->ctx, &e->item)) != RX_OK)
 			break;
 		snprintf(e->type, sizeof(e->type), "%s", rx_item_type(e->item));
 		e->bytes = item_bytes(e->item);
@@ -129,7 +141,7 @@ static enum rx_status scan(struct rx_store *st, const char *dir)
 }
 
 enum rx_status rx_store_open(struct rx_ctx *ctx, const char *catalogue, size_t budget_bytes,
-                             struct rx_store **out)
+                             const struct rx_engine_opts *eo, struct rx_store **out)
 {
 	struct rx_store *st;
 	enum rx_status s;
@@ -147,6 +159,7 @@ enum rx_status rx_store_open(struct rx_ctx *ctx, const char *catalogue, size_t b
 		return rx_error(ctx, RX_ERR_NOMEM, "store: no lock");
 	}
 	st->ctx = ctx;
+	st->eo = *eo;
 	st->budget = budget_bytes;
 	if (catalogue && (s = scan(st, catalogue)) != RX_OK) {
 		rx_store_close(st);
@@ -189,7 +202,8 @@ enum rx_status rx_store_get(struct rx_store *st, struct rx_ctx *ctx, const char 
 		/* Read under the lock: a miss is rare and two readers of one
 		 * bundle would only do the work twice. */
 		st->misses++;
-		if ((s = rx_item_load(ctx, e->dir, &e->item)) == RX_OK) {
+		if ((s = rx_item_load(ctx, e->dir, &e->item)) == RX_OK &&
+		    (s = prepared(st, ctx, &e->item)) == RX_OK) {
 			e->bytes = item_bytes(e->item);
 			st->bytes += e->bytes;
 		}
@@ -246,7 +260,8 @@ enum rx_status rx_store_add(struct rx_store *st, struct rx_ctx *ctx, const struc
 	if (e)
 		return RX_OK;
 	/* Decoded outside the lock: a photo takes milliseconds. */
-	if ((s = rx_item_from_photo(ctx, photo, type, mask, &it)) != RX_OK)
+	if ((s = rx_item_from_photo(ctx, photo, type, mask, &it)) != RX_OK ||
+	    (s = prepared(st, ctx, &it)) != RX_OK)
 		return s;
 	bytes = item_bytes(it);
 	pthread_mutex_lock(&st->lock);

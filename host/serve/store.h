@@ -20,8 +20,10 @@ struct rx_store;
 
 /* catalogue may be NULL (uploads only). budget_bytes 0: no bound. ctx
  * (borrowed, outlives the store) makes the catalogue's items. */
+/* Every garment is kept prepared (rx_item_prepare with eo: the options of
+ * the engines that use the store), so a try-on skips its garment's part. */
 enum rx_status rx_store_open(struct rx_ctx *ctx, const char *catalogue, size_t budget_bytes,
-                             struct rx_store **out);
+                             const struct rx_engine_opts *eo, struct rx_store **out);
 void rx_store_close(struct rx_store *st);
 
 /* 1 when id is a well-formed garment id ([A-Za-z0-9_-], 1 to 64). */
