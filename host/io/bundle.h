@@ -80,6 +80,11 @@ struct rx_garment {
 	struct rx_image mask;   /* U8 × 1; data NULL when none */
 	double (*landmarks)[2]; /* n_landmarks image-pixel x, y; owned, may be NULL */
 	size_t n_landmarks;
+	/* Optional, borrowed (never freed with the garment): the garment's own
+	 * part (mask, contours, nearest-pixel table: tps/map.h) made already by
+	 * rx_map_garment_create with the options of the try-ons that use it,
+	 * which then skip making it (render/tryon.h). NULL: made per try-on. */
+	const struct rx_map_garment *prepared;
 };
 
 struct rx_truth {
@@ -108,6 +113,11 @@ enum rx_status rx_truth_read(struct rx_ctx *ctx, const char *dir, int width, int
 enum rx_status rx_scene_write(struct rx_ctx *ctx, const char *dir, const struct rx_scene *s);
 enum rx_status rx_garment_write(struct rx_ctx *ctx, const char *dir, const struct rx_garment *g);
 enum rx_status rx_truth_write(struct rx_ctx *ctx, const char *dir, const struct rx_truth *t);
+
+/* A scene made in memory against what the reader would accept (size,
+ * intrinsics, depth unit, joints, images): RX_ERR_INVALID_ARG with the
+ * field named. The writers check with it. */
+enum rx_status rx_scene_check(struct rx_ctx *ctx, const struct rx_scene *s);
 
 /* Free what a reader (or a caller) allocated and zero the struct. */
 void rx_scene_free(struct rx_scene *s);
