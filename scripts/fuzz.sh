@@ -10,7 +10,7 @@ set -eu
 cd "$(dirname "$0")/.."
 secs=${1:-60}
 [ $# -gt 0 ] && shift
-targets=${*:-"scene_json garment_json truth_json png pfm ply obj oni cli"}
+targets=${*:-"scene_json garment_json truth_json png pfm ply obj oni cli form"}
 jobs=$(nproc 2>/dev/null || echo 2)
 
 # Debian's clang-14 package installs clang-14; the clang package adds clang.
