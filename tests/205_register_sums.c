@@ -1,9 +1,14 @@
-/* The CPU Gaussian sums (register_impl.h) against a plain exact sum: every
- * pair, libm's exp, long double accumulation, no cut-off. The fast paths
- * (vector exp, skipped far pairs) must agree to 1e-9 relative per sum,
- * scaled by that sum's largest magnitude over the points, as the issue asks
- * of any two implementations; and bit for bit the same on a thread pool of
- * any size. */
+/* The CPU Gaussian sums (register_impl.h) at every SIMD level this machine
+ * has (core/simd.h; a missing one is a printed SKIP line) against a plain
+ * exact sum: every pair, libm's exp, long double accumulation, no cut-off.
+ * Every level, the scalar reference and the vector kernels (vector exp,
+ * skipped far pairs), must agree to 1e-9 relative per sum, scaled by that
+ * sum's largest magnitude over the points, as the issue asks of any two
+ * implementations; bit for bit the same on a thread pool of any size; and
+ * the fused vector levels (AVX-512, AVX2, NEON: the same operations on 8
+ * lane sums a block) bit for bit the same as each other. The K products
+ * likewise against a long double product, to 1e-13 relative. */
+#include <stdio.h>
 #include <string.h>
 
 #include "bench/reg_shapes.h"
@@ -54,42 +59,113 @@ static void compare(const char *what, double sigma)
 	}
 }
 
-int main(void)
+static void run_level(enum rx_simd lv, double (*mod)[2], double *keep)
 {
 	const double sigmas[] = {0.5, 0.2, 0.1, 0.05, 0.02};
 	static double again[NM * RX_GSUM_N];
+	char what[64];
+
+	for (size_t s = 0; s < sizeof(sigmas) / sizeof(sigmas[0]); s++) {
+		rx_register_cpu_sums(lv, NULL, &mod[0][0], NM, &target[0][0], NT, sigmas[s], got);
+		exact_sums(&mod[0][0], NM, &target[0][0], NT, sigmas[s], want);
+		snprintf(what, sizeof(what), "%s %s", rx_simd_name(lv),
+		         mod == model ? "shirt" : "stretched");
+		compare(what, sigmas[s]);
+		if (keep)
+			memcpy(keep + s * NM * RX_GSUM_N, got, sizeof(got));
+		/* The same inputs give the same bits, on one thread or a pool of
+		 * any size (threads only take whole tasks). */
+		for (size_t nt = 1; nt <= 3 && mod == model; nt++) {
+			struct rx_register_pool *pool = rx_register_pool_create(nt);
+			RXT_CHECK(nt == 1 ? !pool : pool && rx_register_pool_threads(pool) == nt,
+			          "a pool of %zu threads", nt);
+			memset(again, 0, sizeof(again));
+			rx_register_cpu_sums(lv, pool, &mod[0][0], NM, &target[0][0], NT, sigmas[s],
+			                     again);
+			RXT_CHECK(!memcmp(got, again, sizeof(got)),
+			          "%s sigma %.3f, %zu threads: not the same bits", rx_simd_name(lv),
+			          sigmas[s], nt);
+			rx_register_pool_destroy(pool);
+		}
+	}
+}
+
+/* K (NM × NM, the TPS kernel of the model) times two vectors, rows split
+ * in two ranges, against a long double product. */
+static void check_kmul(enum rx_simd lv, double *keep)
+{
+	const struct rx_gmm_kernels *k = rx_gmm_kernels(lv);
+	static double kmat[NM * NM], vx[NM], vy[NM], ox[NM], oy[NM];
+	double d = 0, s = 0;
+
+	for (size_t i = 0; i < NM; i++) {
+		vx[i] = sin(0.3 * (double)i);
+		vy[i] = cos(0.7 * (double)i) - 0.2;
+		for (size_t j = 0; j < NM; j++) {
+			double dx = model[i][0] - model[j][0], dy = model[i][1] - model[j][1];
+			kmat[i * NM + j] = rx_register_tps_u(dx * dx + dy * dy);
+		}
+	}
+	if (!k) {
+		RXT_CHECK(lv == RX_SIMD_SCALAR, "%s: supported but no kernels", rx_simd_name(lv));
+		return;
+	}
+	k->kmul(kmat, NM, 0, 101, vx, vy, ox, oy);
+	k->kmul(kmat, NM, 101, NM, vx, vy, ox, oy);
+	for (size_t i = 0; i < NM; i++) {
+		long double x = 0, y = 0;
+		for (size_t j = 0; j < NM; j++) {
+			x += (long double)kmat[i * NM + j] * vx[j];
+			y += (long double)kmat[i * NM + j] * vy[j];
+		}
+		d = fmax(d, fmax(fabs(ox[i] - (double)x), fabs(oy[i] - (double)y)));
+		s = fmax(s, fmax(fabs((double)x), fabs((double)y)));
+	}
+	RXT_CHECK(d <= 1e-13 * s, "%s kmul: max diff %g of %g", rx_simd_name(lv), d, s);
+	memcpy(keep, ox, sizeof(ox));
+	memcpy(keep + NM, oy, sizeof(oy));
+}
+
+int main(void)
+{
+	static double stretched[NM][2];
+	static double fused[5 * NM * RX_GSUM_N], mine[5 * NM * RX_GSUM_N];
+	static double kfused[2 * NM], kmine[2 * NM];
+	enum rx_simd first_fused = RX_SIMD_COUNT;
 
 	shirt_sample(NM, 0.0, model);
 	shirt_sample(NT, 0.37, target);
 	for (size_t j = 0; j < NT; j++)
 		known_warp(target[j], target[j]);
-	for (size_t s = 0; s < sizeof(sigmas) / sizeof(sigmas[0]); s++) {
-		rx_register_cpu_sums(NULL, &model[0][0], NM, &target[0][0], NT, sigmas[s], got);
-		exact_sums(&model[0][0], NM, &target[0][0], NT, sigmas[s], want);
-		compare("shirt", sigmas[s]);
-		/* The same inputs give the same bits, on one thread or a pool of
-		 * any size (threads only take whole tasks). */
-		for (size_t nt = 1; nt <= 3; nt++) {
-			struct rx_register_pool *pool = rx_register_pool_create(nt);
-			RXT_CHECK(nt == 1 ? !pool : pool && rx_register_pool_threads(pool) == nt,
-			          "a pool of %zu threads", nt);
-			memset(again, 0, sizeof(again));
-			rx_register_cpu_sums(pool, &model[0][0], NM, &target[0][0], NT, sigmas[s],
-			                     again);
-			RXT_CHECK(!memcmp(got, again, sizeof(got)),
-			          "sigma %.3f, %zu threads: not the same bits", sigmas[s], nt);
-			rx_register_pool_destroy(pool);
-		}
-	}
 	/* Points off [0,1] and clumped (a diverging line search sees such). */
 	for (size_t i = 0; i < NM; i++) {
-		model[i][0] = 3.0 * model[i][0] - 1.0;
-		model[i][1] = 0.01 * model[i][1] + 0.5;
+		stretched[i][0] = 3.0 * model[i][0] - 1.0;
+		stretched[i][1] = 0.01 * model[i][1] + 0.5;
 	}
-	for (size_t s = 0; s < sizeof(sigmas) / sizeof(sigmas[0]); s++) {
-		rx_register_cpu_sums(NULL, &model[0][0], NM, &target[0][0], NT, sigmas[s], got);
-		exact_sums(&model[0][0], NM, &target[0][0], NT, sigmas[s], want);
-		compare("stretched", sigmas[s]);
+	for (int l = 0; l < RX_SIMD_COUNT; l++) {
+		const enum rx_simd lv = (enum rx_simd)l;
+		const int is_fused =
+		        lv == RX_SIMD_AVX512 || lv == RX_SIMD_AVX2 || lv == RX_SIMD_NEON;
+		if (!rx_simd_supported(lv)) {
+			fprintf(stderr, "SKIP: simd level %s: not on this CPU or build\n",
+			        rx_simd_name(lv));
+			continue;
+		}
+		run_level(lv, model, is_fused ? mine : NULL);
+		check_kmul(lv, kmine);
+		run_level(lv, stretched, NULL);
+		if (!is_fused)
+			continue;
+		if (first_fused == RX_SIMD_COUNT) {
+			first_fused = lv;
+			memcpy(fused, mine, sizeof(fused));
+			memcpy(kfused, kmine, sizeof(kfused));
+			continue;
+		}
+		RXT_CHECK(!memcmp(fused, mine, sizeof(fused)) &&
+		                  !memcmp(kfused, kmine, sizeof(kfused)),
+		          "%s and %s: not the same bits", rx_simd_name(first_fused),
+		          rx_simd_name(lv));
 	}
 	return rxt_done();
 }

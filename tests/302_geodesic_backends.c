@@ -8,6 +8,7 @@
 
 #include "geodesic/geodesic.h"
 #include "geodesic/shapes.h"
+#include "core/simd.h"
 #include "rxtest.h"
 
 /* More than one chunk of the CPU sweep (16 lanes), the second one partial. */
@@ -173,6 +174,47 @@ static void degenerate(struct rx_ctx *ctx, struct rx_geodesic *g)
 	rx_mesh_free(&m);
 }
 
+/* The sweep at every SIMD level this machine has (others: a printed skip)
+ * gives the bits of its one-lane scalar instantiation: no level fuses or
+ * reorders an operation (the pass is one source, written once). */
+static void sweep_levels(struct rx_ctx *ctx, struct rx_geodesic *sw)
+{
+	struct rx_mesh m = {0};
+	uint32_t src[N_SOURCES];
+	float *ref = NULL, *got = NULL;
+	const enum rx_simd saved = rx_ctx_simd(ctx);
+
+	RXT_OK(ctx, shape_mesh(ctx, RX_SHAPE_SPHERE_CAP, &m));
+	for (int j = 0; j < N_SOURCES; j++)
+		src[j] = (uint32_t)(((uint64_t)m.n_vertices * (2 * j + 1)) / (2 * N_SOURCES));
+	ref = calloc((size_t)m.n_vertices * N_SOURCES, sizeof(float));
+	got = calloc((size_t)m.n_vertices * N_SOURCES, sizeof(float));
+	RXT_CHECK(m.n_vertices && ref && got, "memory");
+	if (m.n_vertices && ref && got) {
+		RXT_OK(ctx, rx_ctx_set_simd(ctx, RX_SIMD_SCALAR));
+		RXT_OK(ctx, rx_geodesic_fields(sw, &m, src, N_SOURCES, ref));
+		for (int l = 1; l < RX_SIMD_COUNT; l++) {
+			const enum rx_simd lv = (enum rx_simd)l;
+			if (!rx_simd_supported(lv)) {
+				fprintf(stderr, "SKIP cpu-sweep %s: not on this CPU or build\n",
+				        rx_simd_name(lv));
+				continue;
+			}
+			RXT_OK(ctx, rx_ctx_set_simd(ctx, lv));
+			memset(got, 0, (size_t)m.n_vertices * N_SOURCES * sizeof(float));
+			RXT_OK(ctx, rx_geodesic_fields(sw, &m, src, N_SOURCES, got));
+			RXT_CHECK(
+			        !memcmp(ref, got, (size_t)m.n_vertices * N_SOURCES * sizeof(float)),
+			        "cpu-sweep %s: not the bits of scalar", rx_simd_name(lv));
+			fprintf(stderr, "cpu-sweep %s: the bits of scalar\n", rx_simd_name(lv));
+		}
+	}
+	rx_ctx_set_simd(ctx, saved);
+	free(ref);
+	free(got);
+	rx_mesh_free(&m);
+}
+
 int main(void)
 {
 	struct rx_ctx *ctx = NULL;
@@ -191,6 +233,7 @@ int main(void)
 	          "unknown name");
 	degenerate(ctx, dev);
 	compare_shapes(ctx, cpu, dev);
+	sweep_levels(ctx, dev);
 	rx_geodesic_destroy(dev);
 	dev = NULL;
 	st = rx_geodesic_create(ctx, RX_IMPL_OPENCL, &dev);

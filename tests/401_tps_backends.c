@@ -4,11 +4,13 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/simd.h"
 #include "rxtest.h"
 #include "tps/tps.h"
 #include "tps_fixtures.h"
 
-#define TOL 1e-5 /* max |W − W_ref| / max |W_ref| */
+#define TOL     1e-5  /* max |W − W_ref| / max |W_ref| */
+#define CPU_TOL 1e-13 /* the same for the CPU's vector rows */
 
 struct scene {
 	const char *label;
@@ -37,7 +39,7 @@ static double rel_err(size_t n, const double *got, const double *ref)
 }
 
 static int run_impl(struct rx_ctx *ctx, enum rx_impl impl, const char *label, struct scene *sc,
-                    size_t n_sc)
+                    size_t n_sc, double tol)
 {
 	struct rx_tps *t = NULL;
 	enum rx_status st = rx_tps_create(ctx, impl, &t);
@@ -68,8 +70,8 @@ static int run_impl(struct rx_ctx *ctx, enum rx_impl impl, const char *label, st
 			RXT_CHECK(st == RX_OK, "%s %s: eval: %s", label, sc[s].label,
 			          rx_ctx_errmsg(ctx));
 			e = rel_err(sc[s].n_x, uv, sc[s].ref);
-			RXT_CHECK(e <= TOL, "%s %s: relative error %.3g > %g", label, sc[s].label,
-			          e, TOL);
+			RXT_CHECK(e <= tol, "%s %s: relative error %.3g > %g", label, sc[s].label,
+			          e, tol);
 			if (pass == 0)
 				fprintf(stderr, "%s %s: max rel err %.3g (n %d, N %zu)\n", label,
 				        sc[s].label, e, sc[s].n, sc[s].n_x);
@@ -214,9 +216,10 @@ int main(void)
 	RXT_OK(ctx, rx_tps_dist_table(ctx, PN, p_cr, PN, p_cr, p_nn));
 	RXT_OK(ctx, rx_tps_dist_table(ctx, PX, p_x, PN, p_cr, p_xn));
 	sc[4] = (struct scene){"planar, n 36", PN, PX, p_cr, p_cf, p_x, p_nn, p_xn, 0.01, NULL};
-	/* The reference is the plain C evaluation; "cpu" then runs the
-	 * vector path where the CPU has one (tps_simd.c). */
-	setenv("RETEX_TPS_SIMD", "0", 1);
+	/* The reference is the plain C evaluation (SIMD level scalar); "cpu"
+	 * then runs the vector rows (tps_simd.c) at every level this machine
+	 * has, each within CPU_TOL of it (lane sums apart: rounding only). */
+	RXT_OK(ctx, rx_ctx_set_simd(ctx, RX_SIMD_SCALAR));
 	RXT_OK(ctx, rx_tps_create(ctx, RX_IMPL_CPU, &cpu));
 	for (size_t s = 0; cpu && s < 5; s++) {
 		sc[s].ref = calloc(sc[s].n_x * 2, sizeof(double));
@@ -227,12 +230,21 @@ int main(void)
 		                         sc[s].lambda, NULL));
 		RXT_OK(ctx, rx_tps_eval(cpu, sc[s].n_x, sc[s].x, sc[s].g_xn, sc[s].ref));
 	}
-	unsetenv("RETEX_TPS_SIMD");
-	run_impl(ctx, RX_IMPL_CPU, "cpu", sc, 5);
-	devices += run_impl(ctx, RX_IMPL_OPENCL, "opencl", sc, 5);
+	for (int l = 1; l < RX_SIMD_COUNT; l++) {
+		char label[32];
+		snprintf(label, sizeof(label), "cpu %s", rx_simd_name((enum rx_simd)l));
+		if (!rx_simd_supported((enum rx_simd)l)) {
+			fprintf(stderr, "SKIP %s: not on this CPU or build\n", label);
+			continue;
+		}
+		RXT_OK(ctx, rx_ctx_set_simd(ctx, (enum rx_simd)l));
+		run_impl(ctx, RX_IMPL_CPU, label, sc, 5, CPU_TOL);
+	}
+	RXT_OK(ctx, rx_ctx_set_simd(ctx, rx_simd_best()));
+	devices += run_impl(ctx, RX_IMPL_OPENCL, "opencl", sc, 5, TOL);
 	/* The float path, which devices without fp64 take. */
 	setenv("RETEX_TPS_FP32", "1", 1);
-	devices += run_impl(ctx, RX_IMPL_OPENCL, "opencl fp32", sc, 5);
+	devices += run_impl(ctx, RX_IMPL_OPENCL, "opencl fp32", sc, 5, TOL);
 	unsetenv("RETEX_TPS_FP32");
 done:
 	rx_tps_destroy(cpu);

@@ -5,6 +5,7 @@
 #include <errno.h>
 
 #include "cli/cli.h"
+#include "core/simd.h"
 
 static const struct rx_cli_cmd commands[] = {
         {"demo", "generate scenes, retexture them, write a picture sheet", rx_cmd_demo,
@@ -43,6 +44,9 @@ static void usage(FILE *f)
 	           "  RETEX_CL_DEVICE  OpenCL device: index (as 'retex devices' lists) or name "
 	           "substring\n"
 	           "  RETEX_VK_DEVICE  Vulkan device: index or name substring\n"
+	           "  RETEX_SIMD       CPU vector level: scalar, sse2, avx2, avx512, neon\n"
+	           "                   (default: the widest this CPU has; --simd LEVEL, an\n"
+	           "                   option of every command, sets it too)\n"
 	           "\nexit codes: 0 success, 1 failure, 2 bad usage or bad input, 3 no usable "
 	           "device\n");
 }
@@ -113,6 +117,34 @@ int rx_cli_parse_double(const char *s, double *out)
 
 int rx_cli_parse_only;
 
+/* --simd LEVEL (or --simd=LEVEL) anywhere after the command: taken out of
+ * argv and put in RETEX_SIMD, so every context the command creates (a
+ * try-on pool's too) reads the same level. 0, or 2 on a usage error. */
+static int take_simd(const char *cmd, int *argc, char **argv)
+{
+	for (int a = 2; a < *argc; a++) {
+		const char *v = NULL;
+		int used = 1;
+		if (!strcmp(argv[a], "--simd")) {
+			if (a + 1 >= *argc)
+				return rx_cli_usage_error(cmd, "--simd needs a level");
+			v = argv[a + 1];
+			used = 2;
+		} else if (!strncmp(argv[a], "--simd=", 7)) {
+			v = argv[a] + 7;
+		} else {
+			continue;
+		}
+		if (setenv("RETEX_SIMD", v, 1))
+			return rx_cli_usage_error(cmd, "--simd: cannot set it");
+		for (int b = a; b + used <= *argc; b++)
+			argv[b] = argv[b + used]; /* argv[argc] is NULL: moved too */
+		*argc -= used;
+		a--;
+	}
+	return 0;
+}
+
 int rx_cli_main(int argc, char **argv)
 {
 	struct rx_ctx *ctx = NULL;
@@ -138,6 +170,17 @@ int rx_cli_main(int argc, char **argv)
 				commands[i].usage();
 				return 0;
 			}
+		}
+		enum rx_simd simd;
+		enum rx_status st;
+		char msg[160];
+		if ((rc = take_simd(argv[1], &argc, argv)) != 0)
+			return rc;
+		/* A level the CPU lacks is the user's to fix: say so, not "out of
+		 * memory". */
+		if ((st = rx_simd_from_env(&simd, msg, sizeof(msg))) != RX_OK) {
+			fprintf(stderr, "retex %s: error: %s\n", argv[1], msg);
+			return st == RX_ERR_INVALID_ARG ? 2 : 3;
 		}
 		if (rx_ctx_create(&ctx) != RX_OK) {
 			fprintf(stderr, "retex: error: out of memory\n");

@@ -39,13 +39,18 @@ enum rx_status rx_ctx_create(struct rx_ctx **out)
 	cJSON_Hooks hooks = {json_malloc, free};
 
 	struct rx_ctx *ctx;
+	enum rx_simd simd;
+	enum rx_status st;
 
 	if (!out)
 		return RX_ERR_INVALID_ARG;
 	*out = NULL;
+	if ((st = rx_simd_from_env(&simd, NULL, 0)) != RX_OK)
+		return st;
 	ctx = rx_alloc_array(1, sizeof(*ctx));
 	if (!ctx)
 		return RX_ERR_NOMEM;
+	ctx->simd = simd;
 	/* retex's systems are small (≤ ~500 unknowns, banded or dense) and its
 	 * own stages keep the CPUs busy: OpenBLAS's worker threads only
 	 * spin-wait against them (NRICP's solves 1.4x slower with them). */

@@ -3,6 +3,7 @@
 #define RX_CORE_CTX_IMPL_H
 
 #include "core/rx.h"
+#include "core/simd.h"
 
 #define RX_MSG_MAX 8192 /* room for an OpenCL build log excerpt */
 
@@ -11,7 +12,8 @@ struct rx_vk;
 
 struct rx_ctx {
 	enum rx_status status;
-	int threads; /* rx_ctx_set_threads; 0: the online CPUs */
+	int threads;       /* rx_ctx_set_threads; 0: the online CPUs */
+	enum rx_simd simd; /* read from RETEX_SIMD by rx_ctx_create */
 	char msg[RX_MSG_MAX];
 	char place[128];
 	/* Devices are opened on first use and closed with the context. */

@@ -47,6 +47,8 @@ const char *rx_impl_name(enum rx_impl impl);
 
 struct rx_ctx; /* opaque: last error, lazily opened devices */
 
+/* rx_ctx_create reads RETEX_SIMD (core/simd.h) once: an unknown level is
+ * RX_ERR_INVALID_ARG, one this CPU lacks RX_ERR_UNSUPPORTED (no context). */
 enum rx_status rx_ctx_create(struct rx_ctx **out);
 void rx_ctx_destroy(struct rx_ctx *ctx); /* NULL is fine */
 

@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "core/par.h"
+#include "core/simd.h"
 #include "geodesic/geodesic_impl.h"
 
 /* One chunk of sources: 16 floats, a 64-byte line a vertex; a chunk's field
@@ -202,6 +203,9 @@ enum rx_status rx_geo_sweep_build(struct rx_ctx *ctx, const struct rx_mesh *m,
 #pragma STDC FP_CONTRACT OFF
 #endif
 
+/* Each SIMD level (core/simd.h) its instantiation of the one pass; the
+ * scalar level one lane a vector, the reference the others are tested
+ * against (test 302: the same bits on every level). */
 #if defined(__x86_64__) && SW_LANES == 16
 #include <immintrin.h>
 
@@ -220,13 +224,14 @@ enum rx_status rx_geo_sweep_build(struct rx_ctx *ctx, const struct rx_mesh *m,
 #include "geodesic/geodesic_sweep_pass.h"
 
 #define SW_TARGET
-#define SW_PASS    sw_pass_generic
+#define SW_PASS    sw_pass_w4
 #define SW_W       4
 #define SW_SQRT(p) _mm_storeu_ps((float *)(p), _mm_sqrt_ps(_mm_loadu_ps((float *)(p))))
 #include "geodesic/geodesic_sweep_pass.h"
 #else
+/* AArch64: four floats a vector are NEON's width. */
 #define SW_TARGET
-#define SW_PASS sw_pass_generic
+#define SW_PASS sw_pass_w4
 #define SW_W    4
 #define SW_SQRT(p)                                                                                 \
 	do {                                                                                       \
@@ -236,19 +241,32 @@ enum rx_status rx_geo_sweep_build(struct rx_ctx *ctx, const struct rx_mesh *m,
 #include "geodesic/geodesic_sweep_pass.h"
 #endif
 
-static uint32_t sw_pass(const struct rx_geo_order *o, uint32_t nv, int backward, float *restrict uc,
-                        uint8_t *restrict dirty, const uint16_t *restrict fixed, float tol)
+#define SW_TARGET
+#define SW_PASS    sw_pass_scalar
+#define SW_W       1
+#define SW_SQRT(p) ((*(p))[0] = sqrtf((*(p))[0]))
+#include "geodesic/geodesic_sweep_pass.h"
+
+typedef uint32_t (*sw_pass_fn)(const struct rx_geo_order *o, uint32_t nv, int backward,
+                               float *restrict uc, uint8_t *restrict dirty,
+                               const uint16_t *restrict fixed, float tol);
+
+static sw_pass_fn sw_pass_for(enum rx_simd s)
 {
+	switch (s) {
 #if defined(__x86_64__) && SW_LANES == 16
-	if (__builtin_cpu_supports("avx512f"))
-		return sw_pass_avx512(o, nv, backward, uc, dirty, fixed, tol);
-	if (__builtin_cpu_supports("avx2"))
-		return sw_pass_avx2(o, nv, backward, uc, dirty, fixed, tol);
+	case RX_SIMD_AVX512: return sw_pass_avx512;
+	case RX_SIMD_AVX2: return sw_pass_avx2;
+	case RX_SIMD_SSE2: return sw_pass_w4;
+#else
+	case RX_SIMD_NEON: return sw_pass_w4;
 #endif
-	return sw_pass_generic(o, nv, backward, uc, dirty, fixed, tol);
+	default: return sw_pass_scalar;
+	}
 }
 
 struct sw_shared {
+	sw_pass_fn pass;
 	const struct rx_mesh *m;
 	const struct rx_geo_topo *t;
 	const struct rx_geo_sweep *s;
@@ -302,8 +320,8 @@ static int sw_chunk(struct sw_shared *sh, struct rx_geo_fmm *f, size_t c, float 
 			return -1;
 		}
 		/* s1 up, s2 up, s1 down, s2 down */
-		changed = sw_pass(&s->ord[sweeps & 1], nv, sweeps >> 1 & 1, uc, dirty, fixed,
-		                  sh->tol);
+		changed = sh->pass(&s->ord[sweeps & 1], nv, sweeps >> 1 & 1, uc, dirty, fixed,
+		                   sh->tol);
 		sweeps++;
 	}
 	for (uint32_t k = 0; k < nv; k++) {
@@ -369,7 +387,8 @@ static enum rx_status sw_fields(struct rx_geodesic *g, const struct rx_mesh *m,
 
 	if ((st = rx_geo_sweep_build(g->ctx, m, t, &s)) != RX_OK)
 		return st;
-	sh = (struct sw_shared){m,
+	sh = (struct sw_shared){sw_pass_for(rx_ctx_simd(g->ctx)),
+	                        m,
 	                        t,
 	                        &s,
 	                        sources,

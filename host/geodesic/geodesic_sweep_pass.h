@@ -8,11 +8,11 @@
  * their values. Returns the number of vertices that changed.
  *
  * Included once per target by geodesic_sweep.c with SW_PASS (the function's
- * name), SW_TARGET (its target attribute), SW_W (floats a vector: 16, 8, 4; SW_LANES / SW_W vectors
- * a vertex), SW_SQRT(p) (the target's square root of the vector at p; correctly rounded on all, so
- * every target gives the same bits) defined: generic vectors are lowered for the target of the
- * function they are written in (wider than the target, their comparisons become scalar code), so
- * the body cannot be an inline function shared by the targets. */
+ * name), SW_TARGET (its target attribute), SW_W (floats a vector: 16, 8, 4, 1; SW_LANES / SW_W
+ * vectors a vertex), SW_SQRT(p) (the target's square root of the vector at p; correctly rounded on
+ * all, so every target gives the same bits) defined: generic vectors are lowered for the target of
+ * the function they are written in (wider than the target, their comparisons become scalar code),
+ * so the body cannot be an inline function shared by the targets. */
 #define SW_N (SW_LANES / SW_W)
 
 SW_TARGET static uint32_t SW_PASS(const struct rx_geo_order *o, uint32_t nv, int backward,

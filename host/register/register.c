@@ -218,8 +218,8 @@ enum rx_status rx_register_cost(struct rx_register *r, const double *param,
 		double *tmp = rx_alloc_array(RX_GSUM_N * n, sizeof(double)), sum = 0;
 		if (!tmp)
 			return rx_error(r->ctx, RX_ERR_NOMEM, "register: out of memory");
-		rx_register_cpu_sums(rx_register_cpu_pool(r), r->target, n, r->target, n,
-		                     level->sigma, tmp);
+		rx_register_cpu_sums(rx_ctx_simd(r->ctx), rx_register_cpu_pool(r), r->target, n,
+		                     r->target, n, level->sigma, tmp);
 		for (size_t j = 0; j < n; j++)
 			sum += tmp[j * RX_GSUM_N + RX_GSUM_SELF];
 		free(tmp);

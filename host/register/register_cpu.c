@@ -1,13 +1,13 @@
-/* The CPU reference of the registration's Gaussian sums (register_impl.h)
- * and its K products, in double, on a persistent pool of the online CPUs.
- * Three paths, picked per call by what the CPU has: plain loops in index
- * order with libm's exp (what kernels/gmm.cl mirrors term for term); AVX2 +
- * FMA, four pairs at a time; AVX-512F, eight at a time, the self term once
- * per pair and whole blocks of 8 points skipped when beyond the cut-off
- * (kernels in register_simd.c). The vector paths sum in another (fixed)
- * order and round exp within ~2 ulp, so they differ from the plain path by
- * ~1e-15 relative (tests/205 checks 1e-9 against an exact sum); each gives
- * the same bits whatever the pool. */
+/* The CPU Gaussian sums of the registration (register_impl.h) and its K
+ * products, in double, on a persistent pool of the online CPUs. Two paths,
+ * by the context's SIMD level (core/simd.h): at "scalar" the reference,
+ * plain loops in index order with libm's exp (what kernels/gmm.cl mirrors
+ * term for term); at every vector level the same algorithm, written once
+ * (register_gmm_kern.h): the self term once per pair, whole blocks of 8
+ * points skipped when beyond the cut-off, exp by a table. The vector paths
+ * sum in another (fixed) order and round exp within ~2 ulp, so they differ
+ * from the reference by ~1e-15 relative (tests/205 checks 1e-9 against an
+ * exact sum, every level); each gives the same bits whatever the pool. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -34,40 +34,17 @@ void rx_gmm_point_scalar(double ax, double ay, const double *b, size_t n, double
 	out[2] = sy;
 }
 
-/* Which vector path runs: decided once per call of rx_register_cpu_sums;
- * every path gives the same sums to ~1e-15 relative.
- * RETEX_REGISTER_SIMD=avx2|scalar caps it (for measurements). */
-enum simd { SIMD_SCALAR, SIMD_AVX2, SIMD_AVX512 };
-
-static enum simd pick_simd(void)
-{
-#if RX_GMM_X86
-	const char *cap = getenv("RETEX_REGISTER_SIMD");
-	int avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-	int avx512 = avx2 && __builtin_cpu_supports("avx512f");
-
-	if (cap && !strcmp(cap, "scalar"))
-		return SIMD_SCALAR;
-	if (cap && !strcmp(cap, "avx2"))
-		avx512 = 0;
-	return avx512 ? SIMD_AVX512 : avx2 ? SIMD_AVX2 : SIMD_SCALAR;
-#else
-	return SIMD_SCALAR;
-#endif
-}
-
 /* Tasks per call: more than threads, so a late worker costs little; the
  * split never changes a result. */
 #define RX_GMM_TASKS 16
 
-/* The plain and AVX2 paths: each point's sums in index order, tasks are
- * ranges of points. */
+/* The reference: each point's sums in index order, tasks are ranges of
+ * points. */
 struct rows_job {
 	const double *t, *y;
 	size_t m, n;
 	double inv_s2;
 	double *out;
-	enum simd simd;
 };
 
 static void rows_task(void *arg, size_t task)
@@ -77,15 +54,6 @@ static void rows_task(void *arg, size_t task)
 
 	for (size_t i = lo; i < hi; i++) {
 		double *o = j->out + i * RX_GSUM_N;
-#if RX_GMM_X86
-		if (j->simd == SIMD_AVX2) {
-			rx_gmm_point_avx2(j->t[2 * i], j->t[2 * i + 1], j->t, j->m, j->inv_s2,
-			                  &o[RX_GSUM_SELF]);
-			rx_gmm_point_avx2(j->t[2 * i], j->t[2 * i + 1], j->y, j->n, j->inv_s2,
-			                  &o[RX_GSUM_CROSS]);
-			continue;
-		}
-#endif
 		rx_gmm_point_scalar(j->t[2 * i], j->t[2 * i + 1], j->t, j->m, j->inv_s2,
 		                    &o[RX_GSUM_SELF]);
 		rx_gmm_point_scalar(j->t[2 * i], j->t[2 * i + 1], j->y, j->n, j->inv_s2,
@@ -93,14 +61,14 @@ static void rows_task(void *arg, size_t task)
 	}
 }
 
-#if RX_GMM_X86
 /*
- * The AVX-512 path. The self term once per pair (rx_gmm_self_avx512):
+ * The vector path. The self term once per pair (kernels' self):
  * column sums go to the buffer of the row's slab, one of RX_GMM_TASKS slabs
  * of about equal work whoever runs them; the buffers are added in slab
  * order at the end, so the result does not depend on the threads.
  */
 struct sym_job {
+	const struct rx_gmm_kernels *k;
 	struct rx_gmm_set t, y;
 	size_t m;
 	const size_t *slab_lo; /* RX_GMM_TASKS + 1 block boundaries */
@@ -119,10 +87,10 @@ static void sym_task(void *arg, size_t s)
 	for (size_t bi = j->slab_lo[s]; bi < j->slab_lo[s + 1]; bi++)
 		for (size_t i = 8 * bi; i < 8 * bi + 8 && i < j->m; i++) {
 			double *o = j->out + i * RX_GSUM_N;
-			rx_gmm_self_avx512(j->t.x[i], j->t.y[i], &j->t, bi, j->inv_s2, j->tbl, col,
-			                   &o[RX_GSUM_SELF]);
-			rx_gmm_cross_avx512(j->t.x[i], j->t.y[i], &j->y, j->inv_s2, j->tbl,
-			                    &o[RX_GSUM_CROSS]);
+			j->k->self(j->t.x[i], j->t.y[i], &j->t, bi, j->inv_s2, j->tbl, col,
+			           &o[RX_GSUM_SELF]);
+			j->k->cross(j->t.x[i], j->t.y[i], &j->y, j->inv_s2, j->tbl,
+			            &o[RX_GSUM_CROSS]);
 		}
 }
 
@@ -157,8 +125,8 @@ static struct rx_gmm_set split_set(const double *p, size_t n, double *buf)
 
 /* 0 when done, −1 when out of memory (the caller then takes another path,
  * the same sums to rounding). */
-static int sums_sym(struct rx_register_pool *pool, const double *t, size_t m, const double *y,
-                    size_t n, double inv_s2, double *out)
+static int sums_sym(const struct rx_gmm_kernels *k, struct rx_register_pool *pool, const double *t,
+                    size_t m, const double *y, size_t n, double inv_s2, double *out)
 {
 	double tbl[16]; /* 2^(i/16), for the exp of the kernels */
 	const size_t nb = (m + 7) / 8, nyb = (n + 7) / 8;
@@ -186,6 +154,7 @@ static int sums_sym(struct rx_register_pool *pool, const double *t, size_t m, co
 	}
 	while (s <= RX_GMM_TASKS)
 		slab_lo[s++] = nb;
+	job.k = k;
 	job.m = m;
 	job.slab_lo = slab_lo;
 	job.inv_s2 = inv_s2;
@@ -204,23 +173,17 @@ static int sums_sym(struct rx_register_pool *pool, const double *t, size_t m, co
 	free(buf);
 	return 0;
 }
-#endif
 
-void rx_register_cpu_sums(struct rx_register_pool *pool, const double *t, size_t m, const double *y,
-                          size_t n, double sigma, double *out)
+void rx_register_cpu_sums(enum rx_simd simd, struct rx_register_pool *pool, const double *t,
+                          size_t m, const double *y, size_t n, double sigma, double *out)
 {
 	const double inv_s2 = 1.0 / (sigma * sigma);
-	enum simd simd = pick_simd();
+	const struct rx_gmm_kernels *k = rx_gmm_kernels(simd);
 	struct rows_job job;
 
-#if RX_GMM_X86
-	if (simd == SIMD_AVX512) {
-		if (sums_sym(pool, t, m, y, n, inv_s2, out) == 0)
-			return;
-		simd = SIMD_AVX2;
-	}
-#endif
-	job = (struct rows_job){t, y, m, n, inv_s2, out, simd};
+	if (k && sums_sym(k, pool, t, m, y, n, inv_s2, out) == 0)
+		return;
+	job = (struct rows_job){t, y, m, n, inv_s2, out};
 	rx_register_pool_run(pool, rows_task, &job, RX_GMM_TASKS);
 }
 
@@ -291,8 +254,8 @@ static enum rx_status cpu_sums(struct rx_register *r, const double *t, size_t m,
 {
 	struct reg_cpu *p = r->priv;
 
-	rx_register_cpu_sums(m * (m + p->n) >= 20000 ? p->pool : NULL, t, m, p->y, p->n, sigma,
-	                     out);
+	rx_register_cpu_sums(rx_ctx_simd(r->ctx), m * (m + p->n) >= 20000 ? p->pool : NULL, t, m,
+	                     p->y, p->n, sigma, out);
 	return RX_OK;
 }
 

@@ -3,6 +3,7 @@
 #ifndef RX_REGISTER_REGISTER_IMPL_H
 #define RX_REGISTER_REGISTER_IMPL_H
 
+#include "core/simd.h"
 #include "register/register.h"
 
 /* Per moving point i, the sums an implementation writes (RX_GSUM_N doubles):
@@ -80,11 +81,12 @@ void rx_register_pool_run(struct rx_register_pool *p, void (*fn)(void *, size_t)
 size_t rx_register_pool_threads(const struct rx_register_pool *p); /* 1 for NULL */
 void rx_register_pool_destroy(struct rx_register_pool *p);         /* NULL is fine */
 
-/* The CPU reference sums (register_cpu.c), also used for the constant
- * target term; on pool's threads (NULL: the caller's only). The result does
- * not depend on the pool or its thread count, bit for bit. */
-void rx_register_cpu_sums(struct rx_register_pool *pool, const double *t, size_t m, const double *y,
-                          size_t n, double sigma, double *out);
+/* The CPU sums (register_cpu.c) at SIMD level simd (a supported one; the
+ * reference at RX_SIMD_SCALAR), also used for the constant target term; on
+ * pool's threads (NULL: the caller's only). The result does not depend on
+ * the pool or its thread count, bit for bit. */
+void rx_register_cpu_sums(enum rx_simd simd, struct rx_register_pool *pool, const double *t,
+                          size_t m, const double *y, size_t n, double sigma, double *out);
 /* The CPU implementation's pool (NULL for another implementation, or with
  * one thread): other CPU work of a registration can run on it too. */
 struct rx_register_pool *rx_register_cpu_pool(const struct rx_register *r);
@@ -93,19 +95,11 @@ struct rx_register_pool *rx_register_cpu_pool(const struct rx_register *r);
  * term (>= 1): skipped, by every implementation alike (kernels/gmm.cl too). */
 #define RX_GMM_CUTOFF 40.0
 
-#if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
-#define RX_GMM_X86 1
-#else
-#define RX_GMM_X86 0
-#endif
-
-/* One point's sums against n interleaved points b (register_cpu.c: libm's
- * exp, index order; register_simd.c: AVX2): out = Σ G, Σ (a − b) G (x, y). */
+/* One point's sums against n interleaved points b in index order with
+ * libm's exp (register_cpu.c, the reference): out = Σ G, Σ (a − b) G. */
 void rx_gmm_point_scalar(double ax, double ay, const double *b, size_t n, double inv_s2,
                          double out[3]);
-void rx_gmm_point_avx2(double ax, double ay, const double *b, size_t n, double inv_s2,
-                       double out[3]);
-/* A point set for the AVX-512 kernels: x and y apart, padded to nb blocks
+/* A point set for the vector kernels: x and y apart, padded to nb blocks
  * of 8 (padding lanes masked by last, the valid lanes of the final block);
  * per block the box of its real points, x min, x max, y min, y max, each
  * array padded to a multiple of 8 blocks with empty boxes (+inf, −inf). */
@@ -114,13 +108,22 @@ struct rx_gmm_set {
 	size_t nb;
 	unsigned last;
 };
-/* tbl: 16 doubles 2^(i/16). cross: one point against all of y; self: row
- * point a of block bi against t's blocks bi.., adding the pairs of blocks
- * > bi to col (24 doubles per block). */
-void rx_gmm_cross_avx512(double ax, double ay, const struct rx_gmm_set *y, double inv_s2,
-                         const double *tbl, double out[3]);
-void rx_gmm_self_avx512(double ax, double ay, const struct rx_gmm_set *t, size_t bi, double inv_s2,
-                        const double *tbl, double *col, double row[3]);
+/* The vector kernels of one SIMD level (register_simd.c, written once in
+ * register_gmm_kern.h). tbl: 16 doubles 2^(i/16). cross: one point against
+ * all of y; self: row point a of block bi against t's blocks bi.., adding
+ * the pairs of blocks > bi to col (24 doubles a block). kmul: rows lo..hi−1
+ * of K (m × m) times vx and vy. */
+struct rx_gmm_kernels {
+	void (*cross)(double ax, double ay, const struct rx_gmm_set *y, double inv_s2,
+	              const double *tbl, double out[3]);
+	void (*self)(double ax, double ay, const struct rx_gmm_set *t, size_t bi, double inv_s2,
+	             const double *tbl, double *col, double row[3]);
+	void (*kmul)(const double *kmat, size_t m, size_t lo, size_t hi, const double *vx,
+	             const double *vy, double *ox, double *oy);
+};
+/* The level's kernels; NULL for RX_SIMD_SCALAR (the plain loops) or a level
+ * this build has none for. The caller checks rx_simd_supported. */
+const struct rx_gmm_kernels *rx_gmm_kernels(enum rx_simd s);
 
 /* register_tps.c: builds K and the QR of [1 c] from r->ctrl (r->m points). */
 enum rx_status rx_register_build_basis(struct rx_register *r);

@@ -78,133 +78,19 @@ void rx_register_apply_q(const struct rx_register *r, int transpose, double *x)
 		reflect(r, transpose ? s : 2 - s, x);
 }
 
-#if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
-#include <immintrin.h>
-/* K v four columns of K at a time (AVX2 + FMA): the two products were a
- * quarter of an evaluation once the Gaussian sums were vectorised. Lanes hold
- * partial sums over k ≡ lane (mod 4), added in a fixed order: the result
- * depends on the data only. */
-__attribute__((target("avx2,fma"))) static void kmul_avx2(const double *kmat, size_t m, size_t lo,
-                                                          size_t hi, const double *vx,
-                                                          const double *vy, double *ox, double *oy)
-{
-	for (size_t i = lo; i < hi; i++) {
-		const double *row = kmat + i * m;
-		__m256d ax = _mm256_setzero_pd(), ay = ax;
-		double lx[4], ly[4], x, y;
-		size_t k = 0;
-		for (; k + 4 <= m; k += 4) {
-			__m256d kr = _mm256_loadu_pd(row + k);
-			ax = _mm256_fmadd_pd(kr, _mm256_loadu_pd(vx + k), ax);
-			ay = _mm256_fmadd_pd(kr, _mm256_loadu_pd(vy + k), ay);
-		}
-		_mm256_storeu_pd(lx, ax);
-		_mm256_storeu_pd(ly, ay);
-		x = (lx[0] + lx[1]) + (lx[2] + lx[3]);
-		y = (ly[0] + ly[1]) + (ly[2] + ly[3]);
-		for (; k < m; k++) {
-			x += row[k] * vx[k];
-			y += row[k] * vy[k];
-		}
-		ox[i] = x;
-		oy[i] = y;
-	}
-}
-/* The same eight columns at a time (AVX-512F), four rows per pass: each
- * chunk of v is loaded once for four rows, and eight independent
- * accumulators hide the FMA latency (one row alone was latency-bound).
- * Every row still sums over k ≡ lane (mod 8) in order, then the lanes in a
- * fixed order: the same bits as one row at a time. */
-__attribute__((target("avx512f"))) static double hsum8(__m512d v)
-{
-	double l[8];
-
-	_mm512_storeu_pd(l, v);
-	return ((l[0] + l[1]) + (l[2] + l[3])) + ((l[4] + l[5]) + (l[6] + l[7]));
-}
-
-__attribute__((target("avx512f"))) static void kmul_avx512(const double *kmat, size_t m, size_t lo,
-                                                           size_t hi, const double *vx,
-                                                           const double *vy, double *ox, double *oy)
-{
-	const size_t m8 = m / 8 * 8;
-	size_t i = lo;
-
-	for (; i + 4 <= hi; i += 4) {
-		const double *r0 = kmat + i * m, *r1 = r0 + m, *r2 = r1 + m, *r3 = r2 + m;
-		__m512d x0 = _mm512_setzero_pd(), x1 = x0, x2 = x0, x3 = x0;
-		__m512d y0 = x0, y1 = x0, y2 = x0, y3 = x0;
-		for (size_t k = 0; k < m8; k += 8) {
-			__m512d a = _mm512_loadu_pd(vx + k), b = _mm512_loadu_pd(vy + k), kr;
-			kr = _mm512_loadu_pd(r0 + k);
-			x0 = _mm512_fmadd_pd(kr, a, x0);
-			y0 = _mm512_fmadd_pd(kr, b, y0);
-			kr = _mm512_loadu_pd(r1 + k);
-			x1 = _mm512_fmadd_pd(kr, a, x1);
-			y1 = _mm512_fmadd_pd(kr, b, y1);
-			kr = _mm512_loadu_pd(r2 + k);
-			x2 = _mm512_fmadd_pd(kr, a, x2);
-			y2 = _mm512_fmadd_pd(kr, b, y2);
-			kr = _mm512_loadu_pd(r3 + k);
-			x3 = _mm512_fmadd_pd(kr, a, x3);
-			y3 = _mm512_fmadd_pd(kr, b, y3);
-		}
-		ox[i] = hsum8(x0), ox[i + 1] = hsum8(x1), ox[i + 2] = hsum8(x2),
-		ox[i + 3] = hsum8(x3);
-		oy[i] = hsum8(y0), oy[i + 1] = hsum8(y1), oy[i + 2] = hsum8(y2),
-		oy[i + 3] = hsum8(y3);
-		for (size_t k = m8; k < m; k++)
-			for (int q = 0; q < 4; q++) {
-				ox[i + (size_t)q] += r0[(size_t)q * m + k] * vx[k];
-				oy[i + (size_t)q] += r0[(size_t)q * m + k] * vy[k];
-			}
-	}
-	for (; i < hi; i++) {
-		const double *row = kmat + i * m;
-		__m512d ax = _mm512_setzero_pd(), ay = ax;
-		double x, y;
-		for (size_t k = 0; k < m8; k += 8) {
-			__m512d kr = _mm512_loadu_pd(row + k);
-			ax = _mm512_fmadd_pd(kr, _mm512_loadu_pd(vx + k), ax);
-			ay = _mm512_fmadd_pd(kr, _mm512_loadu_pd(vy + k), ay);
-		}
-		x = hsum8(ax);
-		y = hsum8(ay);
-		for (size_t k = m8; k < m; k++) {
-			x += row[k] * vx[k];
-			y += row[k] * vy[k];
-		}
-		ox[i] = x;
-		oy[i] = y;
-	}
-}
-#define RX_KMUL_X86 1
-#else
-#define RX_KMUL_X86 0
-#endif
-
 void rx_register_kmul_rows(const struct rx_register *r, size_t lo, size_t hi, const double *vx,
                            const double *vy, double *ox, double *oy)
 {
 	const size_t m = r->m;
+	/* At a vector level the kernels of register_simd.c (the two products
+	 * were a quarter of an evaluation once the sums were vectorised); the
+	 * plain loop is their reference. */
+	const struct rx_gmm_kernels *k = rx_gmm_kernels(rx_ctx_simd(r->ctx));
 
-#if RX_KMUL_X86
-	/* The CPU's answer never changes; a race between threads on the first
-	 * call writes the same value. */
-	static _Atomic int have = -1;
-	if (have < 0)
-		have = !__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma") ? 0
-		       : __builtin_cpu_supports("avx512f")                               ? 2
-		                                                                         : 1;
-	if (have == 2) {
-		kmul_avx512(r->kmat, m, lo, hi, vx, vy, ox, oy);
+	if (k) {
+		k->kmul(r->kmat, m, lo, hi, vx, vy, ox, oy);
 		return;
 	}
-	if (have == 1) {
-		kmul_avx2(r->kmat, m, lo, hi, vx, vy, ox, oy);
-		return;
-	}
-#endif
 	for (size_t i = lo; i < hi; i++) {
 		const double *row = r->kmat + i * m;
 		double x = 0, y = 0;

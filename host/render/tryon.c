@@ -2,6 +2,7 @@
 #include <string.h>
 
 #include "core/par.h"
+#include "core/simd.h"
 #include "render/tryon.h"
 
 const char *const rx_tryon_stage_names[RX_TRYON_N_STAGES] = {
@@ -125,6 +126,7 @@ enum rx_status rx_tryon_frame(struct rx_ctx *ctx, const struct rx_scene *s,
 		goto done;
 	}
 	rx_ctx_set_threads(wctx, threads / 2);
+	rx_ctx_set_simd(wctx, rx_ctx_simd(ctx)); /* supported: ctx runs it */
 	saved = rx_ctx_set_threads(ctx, threads - threads / 2);
 	jobs[0] = (struct frame_job){ctx, *ms, s, g, o, NULL, NULL, RX_OK};
 	jobs[1] = (struct frame_job){wctx, *ms, s, g, o, out, NULL, RX_OK};

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "core/par.h"
+#include "core/simd.h"
 #include "render/tryon.h"
 
 struct rx_tryon_pool {
@@ -39,6 +40,8 @@ enum rx_status rx_tryon_pool_create(struct rx_ctx *ctx, int n_workers, struct rx
 		if (rx_ctx_create(&p->wctx[p->n]) != RX_OK) {
 			rx_tryon_pool_destroy(p);
 			return rx_error(ctx, RX_ERR_NOMEM, "try-on pool: out of memory");
+		} else {
+			rx_ctx_set_simd(p->wctx[p->n], rx_ctx_simd(ctx)); /* ctx runs it */
 		}
 	*out = p;
 	return RX_OK;

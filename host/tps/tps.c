@@ -83,15 +83,16 @@ static enum rx_status cpu_load(struct rx_tps *t)
 struct cpu_slice {
 	const struct rx_tps_model *m;
 	struct rx_tps_job job;
-	const double *wu, *wv; /* NULL: the reference */
+	rx_tps_rows_fn rows; /* NULL: the reference */
+	const double *wu, *wv;
 };
 
 static void cpu_slice_run(void *arg)
 {
 	struct cpu_slice *s = arg;
 
-	if (s->wu)
-		rx_tps_eval_avx512(s->m, &s->job, s->wu, s->wv);
+	if (s->rows)
+		s->rows(s->m, &s->job, s->wu, s->wv);
 	else
 		rx_tps_eval_ref(s->m, &s->job);
 }
@@ -102,12 +103,10 @@ static enum rx_status cpu_eval(struct rx_tps *t, const struct rx_tps_job *job)
 {
 	struct cpu_slice sl[RX_PAR_MAX_THREADS];
 	const size_t nt = rx_par_threads(t->ctx, job->n_x / CPU_MIN_ROWS), n = (size_t)t->m.n;
-	/* The vector path wants ω's columns apart; without them (no AVX-512,
-	 * RETEX_TPS_SIMD=0, out of memory) the reference runs. */
-	const char *simd = getenv("RETEX_TPS_SIMD");
-	double *wuv = rx_tps_have_avx512() && !(simd && !strcmp(simd, "0"))
-	                      ? rx_malloc_array(2 * n, sizeof(double))
-	                      : NULL;
+	/* The vector rows want ω's columns apart; without them (the context's
+	 * level is scalar, out of memory) the reference runs. */
+	rx_tps_rows_fn rows = rx_tps_rows(rx_ctx_simd(t->ctx));
+	double *wuv = rows ? rx_malloc_array(2 * n, sizeof(double)) : NULL;
 
 	for (size_t j = 0; wuv && j < n; j++) {
 		wuv[j] = t->m.w[2 * j];
@@ -118,6 +117,7 @@ static enum rx_status cpu_eval(struct rx_tps *t, const struct rx_tps_job *job)
 		sl[k] = (struct cpu_slice){
 		        &t->m,
 		        {hi - lo, job->x + 3 * lo, job->gamma + n * lo, job->out + 2 * lo},
+		        wuv ? rows : NULL,
 		        wuv,
 		        wuv ? wuv + n : NULL};
 	}

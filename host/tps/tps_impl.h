@@ -4,6 +4,7 @@
 
 #include <math.h>
 
+#include "core/simd.h"
 #include "tps/tps.h"
 
 /* The solved spline in the form every implementation evaluates:
@@ -76,11 +77,11 @@ static inline void rx_tps_affine(const struct rx_tps_model *m, const double *x, 
 	for (int k = 0; k < 2; k++)
 		uv[k] = m->a0[k] + m->a[k][0] * d[0] + m->a[k][1] * d[1] + m->a[k][2] * d[2];
 }
-/* tps_simd.c: whether this CPU runs rx_tps_eval_avx512, which evaluates as
- * the reference does with wu, wv the u and v columns of m->w (n each), to
- * rounding (lanes summed apart). */
-int rx_tps_have_avx512(void);
-void rx_tps_eval_avx512(const struct rx_tps_model *m, const struct rx_tps_job *job,
-                        const double *wu, const double *wv);
+/* tps_simd.c: the rows at a SIMD level (core/simd.h; NULL for scalar or a
+ * level this build lacks), which evaluate as the reference does with wu, wv
+ * the u and v columns of m->w (n each), to rounding (lanes summed apart). */
+typedef void (*rx_tps_rows_fn)(const struct rx_tps_model *m, const struct rx_tps_job *job,
+                               const double *wu, const double *wv);
+rx_tps_rows_fn rx_tps_rows(enum rx_simd s);
 
 #endif

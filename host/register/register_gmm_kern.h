@@ -1,0 +1,326 @@
+/* The vector kernels of the registration (register_simd.c includes this
+ * once per instruction set; no include guard): the Gaussian sums of
+ * register_impl.h by blocks of 8 points and the K products, written once for
+ * every vector width. GCC's generic vectors are lowered for the target of
+ * the function they are written in, so the bodies cannot be inline functions
+ * shared by the targets.
+ *
+ * Defined by the includer: GK_SFX (the names' suffix), GK_TARGET (the target
+ * attribute), GK_W (doubles a vector: 8, 4, 2; a block of 8 is 8 / GK_W
+ * vectors), GK_FMA(a, b, c) (a·b + c, fused where the target has it),
+ * GK_LOOKUP(tbl, idx) (the 16-entry table at lanes idx, 0..15), GK_KROWS
+ * (rows of K a pass: as many as the registers hold).
+ *
+ * Every level keeps 8 partial sums a block lane (lane l sums the points
+ * j ≡ l mod 8, in order) added in one fixed order at the end, and computes
+ * the exp by the same operations: the fused levels (AVX-512, AVX2, NEON)
+ * give the same bits; SSE2 (no FMA) differs from them by rounding. */
+#define GK_CAT2(a, b) a##_##b
+#define GK_CAT(a, b)  GK_CAT2(a, b)
+#define GK(name)      GK_CAT(name, GK_SFX)
+#define GK_N          (8 / GK_W)
+/* The block's vectors unrolled, so that their sums stay in registers. */
+#define GK_UNROLL _Pragma("GCC unroll 8")
+
+typedef double GK(vd) __attribute__((vector_size(8 * GK_W)));
+typedef int64_t GK(vi) __attribute__((vector_size(8 * GK_W)));
+typedef uint64_t GK(vu) __attribute__((vector_size(8 * GK_W)));
+
+GK_TARGET static inline __attribute__((always_inline)) GK(vd) GK(ld)(const double *p)
+{
+	GK(vd) v;
+
+	memcpy(&v, p, sizeof(v));
+	return v;
+}
+
+GK_TARGET static inline __attribute__((always_inline)) void GK(st)(double *p, GK(vd) v)
+{
+	memcpy(p, &v, sizeof(v));
+}
+
+GK_TARGET static inline __attribute__((always_inline)) GK(vd) GK(splat)(double x)
+{
+	GK(vd) v;
+
+	for (int l = 0; l < GK_W; l++)
+		v[l] = x;
+	return v;
+}
+
+/* The table at lanes idx, one lane at a time (a level without a permute or
+ * gather that takes 16 entries). */
+GK_TARGET static inline __attribute__((always_inline)) GK(vd)
+        GK(lookup)(const double *tbl, GK(vi) idx)
+{
+	GK(vd) v;
+
+	for (int l = 0; l < GK_W; l++)
+		v[l] = tbl[idx[l]];
+	return v;
+}
+
+/* Lanes of a where m is set, else b (m: all ones or zero per lane). */
+GK_TARGET static inline __attribute__((always_inline)) GK(vd) GK(sel)(GK(vi) m, GK(vd) a, GK(vd) b)
+{
+	return (GK(vd))(((GK(vi))a & m) | ((GK(vi))b & ~m));
+}
+
+/* The max of a and b, b where either is NaN (as maxpd). */
+GK_TARGET static inline __attribute__((always_inline)) GK(vd) GK(max)(GK(vd) a, GK(vd) b)
+{
+	return GK(sel)(a > b, a, b);
+}
+
+/*
+ * G = exp(−d²/σ²) for one point against a vector of lanes, masked by valid.
+ * k = round(16 x / ln 2) (1.5·2^52 added: its low mantissa bits are then k),
+ * r = x − k ln2/16 (ln 2 in two parts, exact to ~1e-19), |r| <= ln2/32;
+ * e^r by Taylor to r^7 (truncation (ln2/32)^8 / 8! ≈ 1.2e-18 relative),
+ * times 2^((k mod 16)/16) from the table and 2^floor(k/16) built in the
+ * exponent bits (exact: no subnormal for x >= −40). ≈ 2 ulp. Lanes beyond
+ * the cut-off (x < −40; a NaN is kept, so a diverged point poisons its sums
+ * as exp(NaN) does in the reference) and invalid lanes give 0.
+ */
+struct GK(gc) {
+	GK(vd) ninv, nt16, l16hi, l16lo, magic, cut;
+	const double *tbl;
+};
+
+GK_TARGET static inline __attribute__((always_inline)) struct GK(gc)
+        GK(consts)(double inv_s2, const double *tbl)
+{
+	struct GK(gc) c;
+
+	c.ninv = GK(splat)(-inv_s2);
+	c.nt16 = GK(splat)(-inv_s2 * (16.0 * 1.4426950408889634));
+	c.l16hi = GK(splat)(6.93147180369123816490e-01 / 16);
+	c.l16lo = GK(splat)(1.90821492927058770002e-10 / 16);
+	c.magic = GK(splat)(6755399441055744.0); /* 1.5 · 2^52 */
+	c.cut = GK(splat)(-RX_GMM_CUTOFF);
+	c.tbl = tbl;
+	return c;
+}
+
+GK_TARGET static inline __attribute__((always_inline)) GK(vd)
+        GK(gauss)(const struct GK(gc) * c, GK(vd) dx, GK(vd) dy, GK(vi) valid)
+{
+	const GK(vd) d2 = GK_FMA(dx, dx, dy * dy);
+	const GK(vd) x = d2 * c->ninv;
+	const GK(vd) t = d2 * c->nt16 + c->magic;
+	const GK(vd) k = t - c->magic;
+	const GK(vd) r = GK_FMA(-k, c->l16lo, GK_FMA(-k, c->l16hi, x));
+	/* k >= −16384 in range: biased, floor(k / 16) + 1024 by a logical
+	 * shift (AVX2 has no 64-bit arithmetic one). */
+	const GK(vu) kb = (GK(vu))t - (GK(vu))c->magic + 16384;
+	const GK(vu) ebits = ((kb >> 4) - 1) << 52;
+	const GK(vi) keep = ~(GK(vi))(x < c->cut) & valid;
+	GK(vd) p = GK(splat)(1.0 / 5040.0);
+
+	p = GK_FMA(p, r, GK(splat)(1.0 / 720.0));
+	p = GK_FMA(p, r, GK(splat)(1.0 / 120.0));
+	p = GK_FMA(p, r, GK(splat)(1.0 / 24.0));
+	p = GK_FMA(p, r, GK(splat)(1.0 / 6.0));
+	p = GK_FMA(p, r, GK(splat)(0.5));
+	p = GK_FMA(p, r, GK(splat)(1.0));
+	p = GK_FMA(p, r, GK(splat)(1.0));
+	p = p * GK_LOOKUP(c->tbl, (GK(vi))(kb & 15));
+	return (GK(vd))((GK(vi))(p * (GK(vd))ebits) & keep);
+}
+
+/* The lanes of a block: all, or those set in last for the final block. */
+GK_TARGET static inline __attribute__((always_inline)) void GK(valid)(const struct rx_gmm_set *s,
+                                                                      size_t b, GK(vi) v[GK_N])
+{
+	const unsigned bits = b + 1 == s->nb ? s->last : 0xffu;
+
+	for (int q = 0; q < GK_N; q++)
+		for (int l = 0; l < GK_W; l++)
+			v[q][l] = -(int64_t)((bits >> (q * GK_W + l)) & 1);
+}
+
+/* The blocks of s from first on whose boxes are not wholly beyond the
+ * cut-off of (ax, ay), as bits (block b: bit b % 64 of near[b / 64]), eight
+ * boxes a step: a scalar test per block cost as much as the pairs. The
+ * margin covers the box test's rounding against the lanes' (fma): a skipped
+ * block's lanes would all have been masked. A NaN point is near every block
+ * (ordered compare), so it still poisons its sums. */
+GK_TARGET static void GK(near_blocks)(const struct rx_gmm_set *s, size_t first, double ax,
+                                      double ay, double inv_s2, unsigned long long *near)
+{
+	const GK(vd) vax = GK(splat)(ax), vay = GK(splat)(ay), zero = GK(splat)(0.0);
+	const GK(vd) vinv = GK(splat)(inv_s2), cut = GK(splat)(RX_GMM_CUTOFF * (1 + 1e-9));
+
+	memset(near, 0, (s->nb + 63) / 64 * sizeof(*near));
+	for (size_t g = first / 8; 8 * g < s->nb; g++) {
+		unsigned bits = 0;
+		for (int q = 0; q < GK_N; q++) {
+			const size_t o = 8 * g + (size_t)(q * GK_W);
+			GK(vd)
+			ex = GK(max)(GK(max)(GK(ld)(s->bx0 + o) - vax, vax - GK(ld)(s->bx1 + o)),
+			             zero);
+			GK(vd)
+			ey = GK(max)(GK(max)(GK(ld)(s->by0 + o) - vay, vay - GK(ld)(s->by1 + o)),
+			             zero);
+			GK(vi) far = (ex * ex + ey * ey) * vinv > cut;
+			for (int l = 0; l < GK_W; l++)
+				bits |= (unsigned)(far[l] == 0) << (q * GK_W + l);
+		}
+		if (8 * g < first)
+			bits &= 0xffu << (first - 8 * g);
+		if (8 * g + 8 > s->nb) /* the boxes past the last block are padding */
+			bits &= 0xffu >> (8 * g + 8 - s->nb);
+		near[g / 8] |= (unsigned long long)bits << (8 * (g % 8));
+	}
+}
+
+GK_TARGET static inline __attribute__((always_inline)) double GK(hsum8)(const GK(vd) v[GK_N])
+{
+	double l[8];
+
+	for (int q = 0; q < GK_N; q++)
+		GK(st)(l + q * GK_W, v[q]);
+	return ((l[0] + l[1]) + (l[2] + l[3])) + ((l[4] + l[5]) + (l[6] + l[7]));
+}
+
+/* One point against all of y's near blocks: out = Σ G, Σ (a − y) G. */
+GK_TARGET static void GK(cross)(double ax, double ay, const struct rx_gmm_set *y, double inv_s2,
+                                const double *tbl, double out[3])
+{
+	const struct GK(gc) c = GK(consts)(inv_s2, tbl);
+	const GK(vd) vax = GK(splat)(ax), vay = GK(splat)(ay);
+	GK(vd) vs[GK_N], vx[GK_N], vy[GK_N];
+	GK(vi) valid[GK_N];
+	unsigned long long near[RX_REGISTER_MAX_POINTS / 8 / 64];
+
+	for (int q = 0; q < GK_N; q++)
+		vs[q] = vx[q] = vy[q] = GK(splat)(0.0);
+	GK(near_blocks)(y, 0, ax, ay, inv_s2, near);
+	for (size_t w = 0; 64 * w < y->nb; w++)
+		for (unsigned long long bits = near[w]; bits; bits &= bits - 1) {
+			const size_t b = 64 * w + (size_t)__builtin_ctzll(bits);
+			GK(valid)(y, b, valid);
+			GK_UNROLL
+			for (int q = 0; q < GK_N; q++) {
+				const size_t o = 8 * b + (size_t)(q * GK_W);
+				GK(vd) dx = vax - GK(ld)(y->x + o), dy = vay - GK(ld)(y->y + o);
+				GK(vd) g = GK(gauss)(&c, dx, dy, valid[q]);
+				vs[q] += g;
+				vx[q] = GK_FMA(dx, g, vx[q]);
+				vy[q] = GK_FMA(dy, g, vy[q]);
+			}
+		}
+	out[0] = GK(hsum8)(vs);
+	out[1] = GK(hsum8)(vx);
+	out[2] = GK(hsum8)(vy);
+}
+
+/* The self term once per pair: row point a of block bi takes blocks k > bi
+ * as lanes, adds them to its own sums and to k's column sums (col, 24
+ * doubles a block: sums, x, y of its 8 points); block bi itself whole. */
+GK_TARGET static void GK(self)(double ax, double ay, const struct rx_gmm_set *t, size_t bi,
+                               double inv_s2, const double *tbl, double *col, double row[3])
+{
+	const struct GK(gc) c = GK(consts)(inv_s2, tbl);
+	const GK(vd) vax = GK(splat)(ax), vay = GK(splat)(ay);
+	GK(vd) vs[GK_N], vx[GK_N], vy[GK_N];
+	GK(vi) valid[GK_N];
+	unsigned long long near[RX_REGISTER_MAX_POINTS / 8 / 64];
+
+	for (int q = 0; q < GK_N; q++)
+		vs[q] = vx[q] = vy[q] = GK(splat)(0.0);
+	GK(near_blocks)(t, bi, ax, ay, inv_s2, near);
+	for (size_t w = bi / 64; 64 * w < t->nb; w++)
+		for (unsigned long long bits = near[w]; bits; bits &= bits - 1) {
+			const size_t k = 64 * w + (size_t)__builtin_ctzll(bits);
+			double *cc = col + 24 * k;
+			GK(valid)(t, k, valid);
+			GK_UNROLL
+			for (int q = 0; q < GK_N; q++) {
+				const size_t o = 8 * k + (size_t)(q * GK_W);
+				GK(vd) dx = vax - GK(ld)(t->x + o), dy = vay - GK(ld)(t->y + o);
+				GK(vd) g = GK(gauss)(&c, dx, dy, valid[q]);
+				vs[q] += g;
+				vx[q] = GK_FMA(dx, g, vx[q]);
+				vy[q] = GK_FMA(dy, g, vy[q]);
+				if (k > bi) {
+					/* k's points see a at −(dx, dy). */
+					double *p = cc + q * GK_W;
+					GK(st)(p, GK(ld)(p) + g);
+					GK(st)(p + 8, GK_FMA(-dx, g, GK(ld)(p + 8)));
+					GK(st)(p + 16, GK_FMA(-dy, g, GK(ld)(p + 16)));
+				}
+			}
+		}
+	row[0] = GK(hsum8)(vs);
+	row[1] = GK(hsum8)(vx);
+	row[2] = GK(hsum8)(vy);
+}
+
+/* Rows lo..hi−1 of (ox, oy) = K (vx, vy), GK_KROWS rows a pass (each chunk
+ * of v loaded once for them; independent accumulators hide the FMA
+ * latency). Every row sums over k ≡ lane (mod 8) in order, then the lanes
+ * in a fixed order, then the tail k >= m8 in order: the same bits whatever
+ * the rows a pass or the split into ranges. */
+GK_TARGET static void GK(kmul)(const double *kmat, size_t m, size_t lo, size_t hi, const double *vx,
+                               const double *vy, double *ox, double *oy)
+{
+	const size_t m8 = m / 8 * 8;
+	size_t i = lo;
+
+	for (; i < hi; i += GK_KROWS) {
+		const size_t nr = hi - i < GK_KROWS ? hi - i : GK_KROWS;
+		GK(vd) ax[GK_KROWS][GK_N], ay[GK_KROWS][GK_N];
+
+		for (size_t r = 0; r < GK_KROWS; r++)
+			for (int q = 0; q < GK_N; q++)
+				ax[r][q] = ay[r][q] = GK(splat)(0.0);
+		if (nr == GK_KROWS) {
+			for (size_t k = 0; k < m8; k += 8)
+				GK_UNROLL
+			for (int q = 0; q < GK_N; q++) {
+				const size_t o = k + (size_t)(q * GK_W);
+				const GK(vd) a = GK(ld)(vx + o), b = GK(ld)(vy + o);
+				for (size_t r = 0; r < GK_KROWS; r++) {
+					const GK(vd) kr = GK(ld)(kmat + (i + r) * m + o);
+					ax[r][q] = GK_FMA(kr, a, ax[r][q]);
+					ay[r][q] = GK_FMA(kr, b, ay[r][q]);
+				}
+			}
+		} else {
+			for (size_t r = 0; r < nr; r++)
+				for (size_t k = 0; k < m8; k += 8)
+					GK_UNROLL
+			for (int q = 0; q < GK_N; q++) {
+				const size_t o = k + (size_t)(q * GK_W);
+				const GK(vd) kr = GK(ld)(kmat + (i + r) * m + o);
+				ax[r][q] = GK_FMA(kr, GK(ld)(vx + o), ax[r][q]);
+				ay[r][q] = GK_FMA(kr, GK(ld)(vy + o), ay[r][q]);
+			}
+		}
+		for (size_t r = 0; r < nr; r++) {
+			const double *row = kmat + (i + r) * m;
+			double x = GK(hsum8)(ax[r]), y = GK(hsum8)(ay[r]);
+			for (size_t k = m8; k < m; k++) {
+				x += row[k] * vx[k];
+				y += row[k] * vy[k];
+			}
+			ox[i + r] = x;
+			oy[i + r] = y;
+		}
+	}
+}
+
+static const struct rx_gmm_kernels GK(kernels) = {GK(cross), GK(self), GK(kmul)};
+
+#undef GK_N
+#undef GK_UNROLL
+#undef GK
+#undef GK_CAT
+#undef GK_CAT2
+#undef GK_SFX
+#undef GK_TARGET
+#undef GK_W
+#undef GK_FMA
+#undef GK_LOOKUP
+#undef GK_KROWS
