@@ -9,6 +9,7 @@
 
 #include "bench/bench.h"
 #include "core/cl.h"
+#include "core/simd.h"
 #include "core/vk.h"
 
 struct rx_bench {
@@ -153,6 +154,14 @@ static enum rx_status print_json(struct rx_bench *b, const char *stage, const ch
 	cJSON_AddStringToObject(dev, "opencl", cl);
 	cJSON_AddStringToObject(dev, "vulkan", vk);
 	cJSON_AddNumberToObject(dev, "cpus", (double)sysconf(_SC_NPROCESSORS_ONLN));
+	{
+		char cpu[128];
+		rx_simd_cpu_model(cpu, sizeof(cpu));
+		cJSON_AddStringToObject(dev, "cpu", cpu);
+		/* The level the context ran (RETEX_SIMD, --simd; bench simd sets
+		 * each in turn and puts it back). */
+		cJSON_AddStringToObject(dev, "simd", rx_simd_name(rx_ctx_simd(b->ctx)));
+	}
 	res = cJSON_AddArrayToObject(root, "results");
 	for (size_t i = 0; i < b->n; i++) {
 		const struct rx_bench_result *r = &b->results[i];
@@ -189,9 +198,12 @@ enum rx_status rx_bench_main(struct rx_ctx *ctx, const char *stage, const struct
 		return rx_error(ctx, RX_ERR_INVALID_ARG,
 		                "bench: no benchmark '%s' (see 'retex bench --help')", stage);
 	device_names(ctx, cl, sizeof(cl), vk, sizeof(vk));
-	if (!b.opts.json)
-		printf("bench %s (OpenCL: %s; Vulkan: %s; %ld CPUs)\n", stage, cl, vk,
-		       sysconf(_SC_NPROCESSORS_ONLN));
+	if (!b.opts.json) {
+		char cpu[128];
+		rx_simd_cpu_model(cpu, sizeof(cpu));
+		printf("bench %s (OpenCL: %s; Vulkan: %s; %ld CPUs: %s, SIMD %s)\n", stage, cl, vk,
+		       sysconf(_SC_NPROCESSORS_ONLN), cpu, rx_simd_name(rx_ctx_simd(ctx)));
+	}
 	st = def->run(&b);
 	if (st == RX_OK && b.opts.impl && !b.n)
 		fprintf(stderr, "retex bench %s: no implementation called '%s' ran\n", stage,

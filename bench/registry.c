@@ -8,6 +8,7 @@ enum rx_status rx_bench_geodesic(struct rx_bench *b);
 enum rx_status rx_bench_tps(struct rx_bench *b);
 enum rx_status rx_bench_render(struct rx_bench *b);
 enum rx_status rx_bench_pipeline(struct rx_bench *b);
+enum rx_status rx_bench_simd(struct rx_bench *b);
 
 const struct rx_bench_def rx_bench_defs[] = {
         {"synth", "generate one scene (cases tshirt, longsleeve, pants)", rx_bench_synth},
@@ -21,5 +22,7 @@ const struct rx_bench_def rx_bench_defs[] = {
          rx_bench_render},
         {"pipeline", "end to end without GrabCut: one 512x424 frame, one scene x 20 garments",
          rx_bench_pipeline},
+        {"simd", "each vector kernel at every SIMD level this CPU has, beside scalar (1 thread)",
+         rx_bench_simd},
         {0, 0, 0},
 };

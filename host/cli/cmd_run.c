@@ -13,6 +13,7 @@
 #include "core/cl.h"
 #include "core/fs.h"
 #include "core/limits.h"
+#include "core/simd.h"
 #include "core/vk.h"
 #include "eval/eval.h"
 #include "io/imageio.h"
@@ -467,6 +468,12 @@ int rx_cmd_run(struct rx_ctx *ctx, int argc, char **argv)
 	}
 	if (o.render == RX_IMPL_VULKAN && rx_vk_get(ctx, &vk) == RX_OK)
 		cJSON_AddStringToObject(d, "vulkan", rx_vk_info(vk)->name);
+	{
+		char cpu[128];
+		rx_simd_cpu_model(cpu, sizeof(cpu));
+		cJSON_AddStringToObject(d, "cpu", cpu);
+		cJSON_AddStringToObject(d, "simd", rx_simd_name(rx_ctx_simd(ctx)));
+	}
 	p = cJSON_AddObjectToObject(report, "params");
 	cJSON_AddStringToObject(p, "method", rx_map_method_name(o.method));
 	cJSON_AddNumberToObject(p, "lambda_rel", o.map.lambda_rel);

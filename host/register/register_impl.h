@@ -135,6 +135,9 @@ void rx_register_kmul(const struct rx_register *r, const double *vx, const doubl
                       double *oy);
 void rx_register_kmul_rows(const struct rx_register *r, size_t lo, size_t hi, const double *vx,
                            const double *vy, double *ox, double *oy);
+/* The reference of the kernels' kmul: plain loops, k in order. */
+void rx_register_kmul_plain(const double *kmat, size_t m, size_t lo, size_t hi, const double *vx,
+                            const double *vy, double *ox, double *oy);
 /* w = Q2 t for param (m × 2 interleaved) into r->w (uses r->wq). */
 enum rx_status rx_register_make_w(struct rx_register *r, const double *param);
 /* U(r) = r² log r from a squared distance, U(0) = 0. */

@@ -78,6 +78,21 @@ void rx_register_apply_q(const struct rx_register *r, int transpose, double *x)
 		reflect(r, transpose ? s : 2 - s, x);
 }
 
+void rx_register_kmul_plain(const double *kmat, size_t m, size_t lo, size_t hi, const double *vx,
+                            const double *vy, double *ox, double *oy)
+{
+	for (size_t i = lo; i < hi; i++) {
+		const double *row = kmat + i * m;
+		double x = 0, y = 0;
+		for (size_t k = 0; k < m; k++) {
+			x += row[k] * vx[k];
+			y += row[k] * vy[k];
+		}
+		ox[i] = x;
+		oy[i] = y;
+	}
+}
+
 void rx_register_kmul_rows(const struct rx_register *r, size_t lo, size_t hi, const double *vx,
                            const double *vy, double *ox, double *oy)
 {
@@ -87,20 +102,10 @@ void rx_register_kmul_rows(const struct rx_register *r, size_t lo, size_t hi, co
 	 * plain loop is their reference. */
 	const struct rx_gmm_kernels *k = rx_gmm_kernels(rx_ctx_simd(r->ctx));
 
-	if (k) {
+	if (k)
 		k->kmul(r->kmat, m, lo, hi, vx, vy, ox, oy);
-		return;
-	}
-	for (size_t i = lo; i < hi; i++) {
-		const double *row = r->kmat + i * m;
-		double x = 0, y = 0;
-		for (size_t k = 0; k < m; k++) {
-			x += row[k] * vx[k];
-			y += row[k] * vy[k];
-		}
-		ox[i] = x;
-		oy[i] = y;
-	}
+	else
+		rx_register_kmul_plain(r->kmat, m, lo, hi, vx, vy, ox, oy);
 }
 
 void rx_register_kmul(const struct rx_register *r, const double *vx, const double *vy, double *ox,

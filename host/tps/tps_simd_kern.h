@@ -7,7 +7,10 @@
  *
  * Defined by the includer: TK_SFX (the names' suffix), TK_TARGET (the target
  * attribute), TK_W (doubles a vector: 8, 4, 2), TK_GATHER(tab, idx) (the
- * doubles tab[idx] for a vector of int64 indices).
+ * doubles tab[idx] for a vector of int64 indices); optionally TK_F2D,
+ * TK_I2D, TK_I2Q(v, q) (lanes q·W.. of an 8-lane float or int32 vector as
+ * doubles or int64: the target's conversions), TK_PAIRS(tab, idx, a, b)
+ * (a = tab[idx], b = tab[idx + 1] by another route than two gathers).
  *
  * No fused operation and 8 lane sums a block added in one fixed order: every
  * level gives the same bits, and differs from the reference's in-order sum
@@ -19,8 +22,11 @@
 
 typedef double TK(vd) __attribute__((vector_size(8 * TK_W)));
 typedef int64_t TK(vi) __attribute__((vector_size(8 * TK_W)));
-typedef int32_t TK(vi32) __attribute__((vector_size(4 * TK_W)));
-typedef float TK(vf) __attribute__((vector_size(4 * TK_W)));
+typedef int32_t TK(vi8) __attribute__((vector_size(32)));
+typedef uint32_t TK(vu8) __attribute__((vector_size(32)));
+typedef float TK(vf8) __attribute__((vector_size(32)));
+/* The block's vectors unrolled, so that their sums stay in registers. */
+#define TK_UNROLL _Pragma("GCC unroll 8")
 
 TK_TARGET static inline __attribute__((always_inline)) TK(vd) TK(splat)(double x)
 {
@@ -41,59 +47,90 @@ TK_TARGET static inline __attribute__((always_inline)) TK(vd)
 	return v;
 }
 
+/* Lanes q·W.. of an 8-lane vector as W doubles or int64 (TK_F2D, TK_I2D,
+ * TK_I2Q), unless the includer has a target's conversion. */
+#ifndef TK_F2D
+#define TK_F2D(v, q) TK(lanes_f)((v), (q))
+#define TK_I2D(v, q) TK(lanes_i)((v), (q))
+#define TK_I2Q(v, q) TK(lanes_q)((v), (q))
+#endif
+
+TK_TARGET static inline __attribute__((always_inline)) TK(vd) TK(lanes_f)(TK(vf8) v, int q)
+{
+	TK(vd) r;
+
+	for (int l = 0; l < TK_W; l++)
+		r[l] = (double)v[q * TK_W + l];
+	return r;
+}
+
+TK_TARGET static inline __attribute__((always_inline)) TK(vd) TK(lanes_i)(TK(vi8) v, int q)
+{
+	TK(vd) r;
+
+	for (int l = 0; l < TK_W; l++)
+		r[l] = (double)v[q * TK_W + l];
+	return r;
+}
+
+TK_TARGET static inline __attribute__((always_inline)) TK(vi) TK(lanes_q)(TK(vi8) v, int q)
+{
+	TK(vi) r;
+
+	for (int l = 0; l < TK_W; l++)
+		r[l] = v[q * TK_W + l];
+	return r;
+}
+
 /* Adds κ(g_j) w_j for the 8 distances g and weights wu, wv to su, sv;
  * 0 when one is not a positive normal float or zero (subnormal, negative,
- * NaN, infinite: the reference takes the row). */
+ * NaN, infinite: the reference takes the row). The bit work on all 8
+ * lanes at once, the doubles W at a time. */
 TK_TARGET static inline __attribute__((always_inline)) int
 TK(block)(const struct rx_tps_model *m, const float *g, const double *wu, const double *wv,
           double ln_inv_l, TK(vd) su[TK_N], TK(vd) sv[TK_N])
 {
-	float gf[8];
-	uint32_t b[8];
-	unsigned bad = 0;
+	TK(vf8) gf, mf;
+	TK(vi8) b, pos, bad, e32, k32, mb, ki;
+	int any = 0;
 
-	memcpy(gf, g, sizeof(gf));
-	memcpy(b, gf, sizeof(b));
+	memcpy(&gf, g, sizeof(gf));
+	memcpy(&b, g, sizeof(b));
 	/* Positive normal floats: bits in [0x00800000, 0x7f800000) (unsigned,
 	 * after subtracting the low end); zero: +0 or −0. */
+	pos = (TK(vi8))((b & 0x7fffffff) != 0);
+	bad = (TK(vi8))((TK(vu8))(b - 0x00800000) >= (uint32_t)(0x7f800000 - 0x00800000)) & pos;
 	for (int l = 0; l < 8; l++)
-		bad |= (unsigned)(b[l] - 0x00800000u >= 0x7f800000u - 0x00800000u &&
-		                  (b[l] & 0x7fffffffu) != 0);
-	if (bad)
+		any |= bad[l];
+	if (any)
 		return 0;
+	e32 = ((b >> 23) & 0xff) - 127;
+	k32 = (b >> (23 - RX_TPS_LN_BITS)) & (RX_TPS_LN_TAB - 1);
+	mb = (b & 0x7fffff) | 0x3f800000;
+	memcpy(&mf, &mb, sizeof(mf));
+	/* Table entries 2k and 2k + 1; zero lanes read entry 0. */
+	ki = (k32 & pos) * 2;
+	TK_UNROLL
 	for (int q = 0; q < TK_N; q++) {
-		TK(vi32) bq, e32, k32, pos;
-		TK(vf) fq, mf;
-		TK(vd) gd, e, k2, lnc, inv_c, c, r, p, ln, s, k, u, v;
-		TK(vi) ki;
-
-		memcpy(&bq, b + q * TK_W, sizeof(bq));
-		memcpy(&fq, gf + q * TK_W, sizeof(fq));
-		pos = (TK(vi32))((bq & 0x7fffffff) != 0);
-		e32 = (TK(vi32))((bq >> 23) & 0xff) - 127;
-		k32 = (TK(vi32))(bq >> (23 - RX_TPS_LN_BITS)) & (RX_TPS_LN_TAB - 1);
-		{
-			TK(vi32) mb = (bq & 0x7fffff) | 0x3f800000;
-			memcpy(&mf, &mb, sizeof(mf));
-		}
-		gd = __builtin_convertvector(fq, TK(vd));
-		k2 = __builtin_convertvector(k32, TK(vd));
-		/* Table entries 2k and 2k + 1; zero lanes read entry 0. */
-		ki = __builtin_convertvector(k32 & pos, TK(vi)) * 2;
-		lnc = TK_GATHER(m->ln_tab, ki);
-		inv_c = TK_GATHER(m->ln_tab, ki + 1);
+		const TK(vi) kq = TK_I2Q(ki, q);
+#ifdef TK_PAIRS
+		TK(vd) lnc, inv_c;
+		TK_PAIRS(m->ln_tab, kq, lnc, inv_c);
+#else
+		const TK(vd) lnc = TK_GATHER(m->ln_tab, kq), inv_c = TK_GATHER(m->ln_tab, kq + 1);
+#endif
 		/* c_k = 1 + k/4096, exact; r as the reference computes it. */
-		c = TK(splat)(1.0) + k2 * TK(splat)(1.0 / RX_TPS_LN_TAB);
-		r = (__builtin_convertvector(mf, TK(vd)) - c) * inv_c;
+		const TK(vd) c = TK(splat)(1.0) + TK_I2D(k32, q) * TK(splat)(1.0 / RX_TPS_LN_TAB);
+		const TK(vd) r = (TK_F2D(mf, q) - c) * inv_c;
+		const TK(vd) s = TK_F2D(gf, q) * TK(splat)(m->inv_l);
+		TK(vd) p, ln, k, u, v;
+
 		p = TK(splat)(0.25) - r * TK(splat)(0.2);
 		p = TK(splat)(1.0 / 3) - r * p;
 		p = TK(splat)(0.5) - r * p;
 		p = TK(splat)(1.0) - r * p;
-		e = __builtin_convertvector(e32, TK(vd));
-		ln = (e * TK(splat)(0.69314718055994530942) + lnc) + r * p;
-		s = gd * TK(splat)(m->inv_l);
-		k = (TK(vd))((TK(vi))((s * s) * (ln + TK(splat)(ln_inv_l))) &
-		             __builtin_convertvector(pos, TK(vi)));
+		ln = (TK_I2D(e32, q) * TK(splat)(0.69314718055994530942) + lnc) + r * p;
+		k = (TK(vd))((TK(vi))((s * s) * (ln + TK(splat)(ln_inv_l))) & TK_I2Q(pos, q));
 		memcpy(&u, wu + q * TK_W, sizeof(u));
 		memcpy(&v, wv + q * TK_W, sizeof(v));
 		su[q] += k * u;
@@ -157,3 +194,8 @@ TK_TARGET static void TK(rx_tps_rows)(const struct rx_tps_model *m, const struct
 #undef TK_TARGET
 #undef TK_W
 #undef TK_GATHER
+#undef TK_PAIRS
+#undef TK_F2D
+#undef TK_I2D
+#undef TK_I2Q
+#undef TK_UNROLL
