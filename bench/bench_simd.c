@@ -192,12 +192,12 @@ enum rx_status rx_bench_simd(struct rx_bench *b)
 	                       .c = &c,
 	                       .mesh = &mesh,
 	                       .src = src};
-	/* The schedule's sigmas run from ~0.3 (every pair near) to ~0.02. */
-	k.sigma = 0.3;
-	if ((st = levels(b, "gmm-sums-400-s0.3", run_sums, &k)) != RX_OK)
+	/* The default schedule's sigmas (docs/register.md): 0.2, then 0.1. */
+	k.sigma = 0.2;
+	if ((st = levels(b, "gmm-sums-400-s0.2", run_sums, &k)) != RX_OK)
 		goto done;
-	k.sigma = 0.05;
-	if ((st = levels(b, "gmm-sums-400-s0.05", run_sums, &k)) != RX_OK ||
+	k.sigma = 0.1;
+	if ((st = levels(b, "gmm-sums-400-s0.1", run_sums, &k)) != RX_OK ||
 	    (st = levels(b, "kmul-400", run_kmul, &k)) != RX_OK)
 		goto done;
 	if ((st = rx_tps_create(ctx, RX_IMPL_CPU, &k.tps)) != RX_OK ||
