@@ -74,7 +74,8 @@ GK_TARGET static inline __attribute__((always_inline)) GK(vd) GK(max)(GK(vd) a, 
 
 /*
  * G = exp(−d²/σ²) for one point against a vector of lanes, masked by valid.
- * k = round(16 x / ln 2) (1.5·2^52 added: its low mantissa bits are then k),
+ * k = round(16 x / ln 2) (1.5·2^52 added, fused: its low mantissa bits are
+ * then k),
  * r = x − k ln2/16 (ln 2 in two parts, exact to ~1e-19), |r| <= ln2/32;
  * e^r by Taylor to r^7 (truncation (ln2/32)^8 / 8! ≈ 1.2e-18 relative),
  * times 2^((k mod 16)/16) from the table and 2^floor(k/16) built in the
@@ -107,13 +108,14 @@ GK_TARGET static inline __attribute__((always_inline)) GK(vd)
 {
 	const GK(vd) d2 = GK_FMA(dx, dx, dy * dy);
 	const GK(vd) x = d2 * c->ninv;
-	const GK(vd) t = d2 * c->nt16 + c->magic;
+	const GK(vd) t = GK_FMA(d2, c->nt16, c->magic);
 	const GK(vd) k = t - c->magic;
 	const GK(vd) r = GK_FMA(-k, c->l16lo, GK_FMA(-k, c->l16hi, x));
-	/* k >= −16384 in range: biased, floor(k / 16) + 1024 by a logical
-	 * shift (AVX2 has no 64-bit arithmetic one). */
-	const GK(vu) kb = (GK(vu))t - (GK(vu))c->magic + 16384;
-	const GK(vu) ebits = ((kb >> 4) - 1) << 52;
+	/* t's bits are those of 1.5·2^52 plus k: bits 0..3 are k mod 16, bits
+	 * 4..15 floor(k / 16) mod 2^12; shifted into the exponent field of the
+	 * table's entry (mod 2^64), that is 2^((k mod 16)/16) · 2^floor(k/16)
+	 * in one integer add (exact: a power of two, no subnormal in range). */
+	const GK(vu) tb = (GK(vu))t;
 	const GK(vi) keep = ~(GK(vi))(x < c->cut) & valid;
 	GK(vd) p = GK(splat)(1.0 / 5040.0);
 
@@ -124,8 +126,8 @@ GK_TARGET static inline __attribute__((always_inline)) GK(vd)
 	p = GK_FMA(p, r, GK(splat)(0.5));
 	p = GK_FMA(p, r, GK(splat)(1.0));
 	p = GK_FMA(p, r, GK(splat)(1.0));
-	p = p * GK_LOOKUP(c->tbl, (GK(vi))(kb & 15));
-	return (GK(vd))((GK(vi))(p * (GK(vd))ebits) & keep);
+	p = p * (GK(vd))((GK(vu))GK_LOOKUP(c->tbl, (GK(vi))(tb & 15)) + ((tb >> 4) << 52));
+	return (GK(vd))((GK(vi))p & keep);
 }
 
 /* The lanes of a block: all, or those set in last for the final block. */
