@@ -99,7 +99,8 @@ TK(block)(const struct rx_tps_model *m, const float *g, const double *wu, const 
 	/* Positive normal floats: bits in [0x00800000, 0x7f800000) (unsigned,
 	 * after subtracting the low end); zero: +0 or −0. */
 	pos = (TK(vi8))((b & 0x7fffffff) != 0);
-	bad = (TK(vi8))((TK(vu8))(b - 0x00800000) >= (uint32_t)(0x7f800000 - 0x00800000)) & pos;
+	/* unsigned: a negative float's bits minus the low end would overflow int32 */
+	bad = (TK(vi8))((TK(vu8))b - 0x00800000u >= 0x7f800000u - 0x00800000u) & pos;
 	for (int l = 0; l < 8; l++)
 		any |= bad[l];
 	if (any)
