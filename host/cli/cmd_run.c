@@ -46,7 +46,9 @@ void rx_usage_run(void)
 	       "                               the masks' points or non-rigid ICP of a template\n"
 	       "                               mesh (docs/baselines.md; no correspondences)\n"
 	       "  --device cpu|opencl          geodesic fields and spline (cpu)\n"
-	       "  --render vulkan|cpu          renderer (vulkan; cpu with a warning if none)\n"
+	       "  --render auto|vulkan|cpu     renderer (auto: Vulkan on a GPU, the CPU raster\n"
+	       "                               when the only Vulkan device is a CPU one or there\n"
+	       "                               is none; vulkan: cpu with a warning if none)\n"
 	       "  --lambda X                   spline regulariser, relative (1; docs/tps.md)\n"
 	       "  --segment                    run GrabCut even where a bundle has a mask.png\n"
 	       "  --debug                      also write masks, correspondences.png, preview.png\n"
@@ -60,6 +62,7 @@ struct run_opts {
 	int n_garments, debug;
 	enum rx_map_method method;
 	enum rx_impl render;
+	int render_auto; /* --render auto (the default): the rule in run_render_rule */
 	struct rx_map_opts map;
 };
 
@@ -67,6 +70,7 @@ static int parse(int argc, char **argv, struct run_opts *o)
 {
 	memset(o, 0, sizeof(*o));
 	o->render = RX_IMPL_VULKAN;
+	o->render_auto = 1;
 	o->last = -1;
 	rx_map_defaults(&o->map);
 	for (int i = 1; i < argc; i++) {
@@ -107,9 +111,11 @@ static int parse(int argc, char **argv, struct run_opts *o)
 		else if (!strcmp(a, "--device") && !strcmp(v, "opencl"))
 			o->map.impl = RX_IMPL_OPENCL;
 		else if (!strcmp(a, "--render") && !strcmp(v, "cpu"))
-			o->render = RX_IMPL_CPU;
+			o->render = RX_IMPL_CPU, o->render_auto = 0;
 		else if (!strcmp(a, "--render") && !strcmp(v, "vulkan"))
-			o->render = RX_IMPL_VULKAN;
+			o->render = RX_IMPL_VULKAN, o->render_auto = 0;
+		else if (!strcmp(a, "--render") && !strcmp(v, "auto"))
+			o->render = RX_IMPL_VULKAN, o->render_auto = 1;
 		else if (!strcmp(a, "--lambda") && !rx_cli_parse_double(v, &o->map.lambda_rel))
 			;
 		else
@@ -426,8 +432,9 @@ int rx_cmd_run(struct rx_ctx *ctx, int argc, char **argv)
 	cJSON *report = NULL, *warn, *p, *d;
 	char *text = NULL, path[4096];
 	enum rx_status st;
-	struct rx_vk *vk;
+	struct rx_vk *vk = NULL;
 	struct rx_cl *cl;
+	const char *render_rule = "given (--render)";
 	double t_all = rx_now_ms();
 	unsigned long json_fails;
 	int rc;
@@ -443,6 +450,26 @@ int rx_cmd_run(struct rx_ctx *ctx, int argc, char **argv)
 	if (!report)
 		return rx_cli_fail(ctx, rx_error(ctx, RX_ERR_NOMEM, "run: out of memory"));
 	warn = cJSON_AddArrayToObject(report, "warnings");
+	/* --render auto: a Vulkan device that is a CPU (lavapipe) rasterises
+	 * slower than the CPU renderer (bench render: 20.3 vs 7.4 ms a frame on
+	 * an AVX2 EPYC, docs/render.md), and with none the CPU renders too:
+	 * Vulkan only on a GPU. Both give the same picture to the tolerance
+	 * test 500 checks. */
+	if (o.render_auto) {
+		const char *why = "auto: no Vulkan device";
+		if (rx_vk_get(ctx, &vk) == RX_OK)
+			why = rx_vk_info(vk)->type == VK_PHYSICAL_DEVICE_TYPE_CPU
+			              ? "auto: the Vulkan device is a CPU device, the CPU raster "
+			                "is faster"
+			              : "auto: a Vulkan GPU";
+		else
+			vk = NULL;
+		rx_ctx_clear_error(ctx);
+		render_rule = why;
+		o.render = vk && rx_vk_info(vk)->type != VK_PHYSICAL_DEVICE_TYPE_CPU
+		                   ? RX_IMPL_VULKAN
+		                   : RX_IMPL_CPU;
+	}
 	if (o.render == RX_IMPL_VULKAN && rx_vk_get(ctx, &vk) != RX_OK) {
 		char w[1024];
 		snprintf(w, sizeof(w), "no Vulkan device (%s): rendered on the CPU",
@@ -457,6 +484,7 @@ int rx_cmd_run(struct rx_ctx *ctx, int argc, char **argv)
 		goto out;
 	d = cJSON_AddObjectToObject(report, "devices");
 	cJSON_AddStringToObject(d, "render", rx_render_name(rd));
+	cJSON_AddStringToObject(d, "render_rule", render_rule);
 	/* --device opencl has no CPU fallback: a device that does not open is
 	 * the error (a later stage would only retry it). */
 	if (o.map.impl == RX_IMPL_OPENCL) {
