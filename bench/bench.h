@@ -2,7 +2,8 @@
  * Benchmarks: `retex bench STAGE [--json]`. Each benchmark runs every
  * implementation of its cases several times after a warm-up and reports the
  * median; with --json one object goes to stdout:
- *   {"bench": STAGE, "device": {"opencl": name, "vulkan": name, "cpus": n},
+ *   {"bench": STAGE, "device": {"opencl": name, "vulkan": name, "cpus": n,
+ *    "cpu": model name, "simd": level (core/simd.h)},
  *    "results": [{"case": str, "impl": str, "median_ms": f, "runs": n, ...}]}
  * A benchmark measures and never asserts a speed.
  */

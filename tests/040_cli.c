@@ -10,6 +10,7 @@
 #include <cjson/cJSON.h>
 
 #include "core/fs.h"
+#include "core/simd.h"
 #include "rxtest.h"
 #include "rxtest_cli.h"
 
@@ -93,6 +94,36 @@ int main(void)
 		}
 	}
 
+	/* --simd: an unknown level is a usage error (2), one the CPU lacks a
+	 * device error (3), each with one line; a level it has is reported in
+	 * the bench JSON, as RETEX_SIMD's. */
+	RXT_CHECK(run("bench synth --json --runs 1 --warmup 0 --simd nope") == 2 &&
+	                  (err = slurp("err", NULL)) && strstr(err, "unknown level"),
+	          "--simd nope: exit 2 and a message");
+	free(err);
+	for (int l = 0; l < RX_SIMD_COUNT; l++) {
+		const enum rx_simd lv = (enum rx_simd)l;
+		int rc;
+		snprintf(args, sizeof(args), "bench synth --json --runs 1 --warmup 0 --simd %s",
+		         rx_simd_name(lv));
+		rc = run(args);
+		if (!rx_simd_supported(lv)) {
+			RXT_CHECK(rc == 3, "--simd %s on a CPU without it: exit %d, want 3",
+			          rx_simd_name(lv), rc);
+			continue;
+		}
+		out = slurp("out", NULL);
+		{
+			cJSON *j = rc == 0 && out ? cJSON_Parse(out) : NULL;
+			cJSON *sv = cJSON_GetObjectItemCaseSensitive(
+			        cJSON_GetObjectItemCaseSensitive(j, "device"), "simd");
+			RXT_CHECK(cJSON_IsString(sv) && !strcmp(sv->valuestring, rx_simd_name(lv)),
+			          "--simd %s: device.simd in the JSON", rx_simd_name(lv));
+			cJSON_Delete(j);
+		}
+		free(out);
+	}
+
 	/* Bench JSON has the documented shape. */
 	RXT_CHECK(run("bench synth --json --runs 1 --warmup 0") == 0, "bench synth");
 	out = slurp("out", NULL);
@@ -104,7 +135,9 @@ int main(void)
 		RXT_CHECK(cJSON_IsString(cJSON_GetObjectItemCaseSensitive(j, "bench")), "bench");
 		RXT_CHECK(cJSON_IsString(cJSON_GetObjectItemCaseSensitive(dev, "opencl")) &&
 		                  cJSON_IsString(cJSON_GetObjectItemCaseSensitive(dev, "vulkan")) &&
-		                  cJSON_IsNumber(cJSON_GetObjectItemCaseSensitive(dev, "cpus")),
+		                  cJSON_IsNumber(cJSON_GetObjectItemCaseSensitive(dev, "cpus")) &&
+		                  cJSON_IsString(cJSON_GetObjectItemCaseSensitive(dev, "cpu")) &&
+		                  cJSON_IsString(cJSON_GetObjectItemCaseSensitive(dev, "simd")),
 		          "device");
 		RXT_CHECK(cJSON_GetArraySize(res) == 6, "6 results");
 		for (int i = 0; i < cJSON_GetArraySize(res); i++) {

@@ -11,11 +11,13 @@ void rx_usage_bench(void)
 	       "\n"
 	       "Runs each implementation of the stage's cases --warmup times untimed, then --runs\n"
 	       "times, and prints the median. With --json: one JSON object on stdout,\n"
-	       "{\"bench\", \"device\": {\"opencl\", \"vulkan\", \"cpus\"}, \"results\": "
-	       "[{\"case\",\n"
-	       "\"impl\", \"median_ms\", \"runs\", ...}]}. Benchmarks measure; they never judge.\n"
-	       "--impl NAME times only the implementation called NAME (as the report names\n"
-	       "it, e.g. cpu, opencl, cpu+vulkan): for a profiler.\n"
+	       "{\"bench\", \"device\": {\"opencl\", \"vulkan\", \"cpus\", \"cpu\", \"simd\"},\n"
+	       "\"results\": [{\"case\", \"impl\", \"median_ms\", \"runs\", ...}]} (cpu: the "
+	       "CPU's\n"
+	       "model name; simd: the vector level, RETEX_SIMD or --simd). Benchmarks measure;\n"
+	       "they never judge. --impl NAME times only the implementation called NAME (as the\n"
+	       "report names it, e.g. cpu, opencl, cpu+vulkan; in bench simd a level): for a\n"
+	       "profiler.\n"
 	       "\n"
 	       "stages:\n");
 	for (const struct rx_bench_def *d = rx_bench_defs; d->stage; d++)
