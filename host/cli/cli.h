@@ -54,6 +54,17 @@ int rx_cli_main(int argc, char **argv);
  * returns 0 right after parsing and checking its options, before any work. */
 extern int rx_cli_parse_only;
 
+/* retex run's renderer (run_devices.c, docs/render.md): with autopick
+ * (--render auto) Vulkan on a GPU, else the CPU raster; else asked, the CPU
+ * with a warning added to warn (a cJSON array) when asked is Vulkan and
+ * there is no device. *why: the rule's sentence for report.json (static). */
+struct cJSON;
+enum rx_impl rx_cli_run_renderer(struct rx_ctx *ctx, enum rx_impl asked, int autopick,
+                                 struct cJSON *warn, const char **why);
+/* Adds "cpu" (the model name) and "simd" (the context's level) to a
+ * report's devices object. */
+void rx_cli_report_cpu(struct rx_ctx *ctx, struct cJSON *devices);
+
 /* Option parsing helpers: parse a whole string as a number or fail. */
 int rx_cli_parse_long(const char *s, long lo, long hi, long *out);
 int rx_cli_parse_double(const char *s, double *out);

@@ -13,7 +13,6 @@
 #include "core/cl.h"
 #include "core/fs.h"
 #include "core/limits.h"
-#include "core/simd.h"
 #include "core/vk.h"
 #include "eval/eval.h"
 #include "io/imageio.h"
@@ -434,7 +433,7 @@ int rx_cmd_run(struct rx_ctx *ctx, int argc, char **argv)
 	enum rx_status st;
 	struct rx_vk *vk = NULL;
 	struct rx_cl *cl;
-	const char *render_rule = "given (--render)";
+	const char *render_rule;
 	double t_all = rx_now_ms();
 	unsigned long json_fails;
 	int rc;
@@ -450,34 +449,7 @@ int rx_cmd_run(struct rx_ctx *ctx, int argc, char **argv)
 	if (!report)
 		return rx_cli_fail(ctx, rx_error(ctx, RX_ERR_NOMEM, "run: out of memory"));
 	warn = cJSON_AddArrayToObject(report, "warnings");
-	/* --render auto: a Vulkan device that is a CPU (lavapipe) rasterises
-	 * slower than the CPU renderer (bench render: 20.3 vs 7.4 ms a frame on
-	 * an AVX2 EPYC, docs/render.md), and with none the CPU renders too:
-	 * Vulkan only on a GPU. Both give the same picture to the tolerance
-	 * test 500 checks. */
-	if (o.render_auto) {
-		const char *why = "auto: no Vulkan device";
-		if (rx_vk_get(ctx, &vk) == RX_OK)
-			why = rx_vk_info(vk)->type == VK_PHYSICAL_DEVICE_TYPE_CPU
-			              ? "auto: the Vulkan device is a CPU device, the CPU raster "
-			                "is faster"
-			              : "auto: a Vulkan GPU";
-		else
-			vk = NULL;
-		rx_ctx_clear_error(ctx);
-		render_rule = why;
-		o.render = vk && rx_vk_info(vk)->type != VK_PHYSICAL_DEVICE_TYPE_CPU
-		                   ? RX_IMPL_VULKAN
-		                   : RX_IMPL_CPU;
-	}
-	if (o.render == RX_IMPL_VULKAN && rx_vk_get(ctx, &vk) != RX_OK) {
-		char w[1024];
-		snprintf(w, sizeof(w), "no Vulkan device (%s): rendered on the CPU",
-		         rx_ctx_errmsg(ctx));
-		cJSON_AddItemToArray(warn, cJSON_CreateString(w));
-		rx_ctx_clear_error(ctx);
-		o.render = RX_IMPL_CPU;
-	}
+	o.render = rx_cli_run_renderer(ctx, o.render, o.render_auto, warn, &render_rule);
 	if ((o.scene_dir && (st = rx_scene_read(ctx, o.scene_dir, &s)) != RX_OK) ||
 	    (st = rx_render_create(ctx, o.render, &rd)) != RX_OK ||
 	    (st = rx_fs_stage_begin(ctx, o.out_dir, &stage)) != RX_OK)
@@ -496,12 +468,7 @@ int rx_cmd_run(struct rx_ctx *ctx, int argc, char **argv)
 	}
 	if (o.render == RX_IMPL_VULKAN && rx_vk_get(ctx, &vk) == RX_OK)
 		cJSON_AddStringToObject(d, "vulkan", rx_vk_info(vk)->name);
-	{
-		char cpu[128];
-		rx_simd_cpu_model(cpu, sizeof(cpu));
-		cJSON_AddStringToObject(d, "cpu", cpu);
-		cJSON_AddStringToObject(d, "simd", rx_simd_name(rx_ctx_simd(ctx)));
-	}
+	rx_cli_report_cpu(ctx, d);
 	p = cJSON_AddObjectToObject(report, "params");
 	cJSON_AddStringToObject(p, "method", rx_map_method_name(o.method));
 	cJSON_AddNumberToObject(p, "lambda_rel", o.map.lambda_rel);
