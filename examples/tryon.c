@@ -50,6 +50,7 @@ int main(int argc, char **argv)
 	}
 	if (argc > a + 1 && !strcmp(argv[a], "--render")) {
 		eo.render = !strcmp(argv[a + 1], "cpu") ? RX_IMPL_CPU : RX_IMPL_VULKAN;
+		eo.render_auto = 0; /* as given */
 		a += 2;
 	}
 	if ((st = rx_ctx_create(&ctx)) != RX_OK)

@@ -96,6 +96,9 @@ RX_API void rx_free(void *p);
 
 struct rx_ctx; /* opaque: the last error, lazily opened devices */
 
+/* Reads RETEX_SIMD once (scalar, sse2, avx2, avx512, neon; unset: the
+ * widest this CPU runs): an unknown level is RX_ERR_INVALID_ARG, one this
+ * CPU lacks RX_ERR_UNSUPPORTED, and no context is made. */
 RX_API enum rx_status rx_ctx_create(struct rx_ctx **out);
 RX_API void rx_ctx_destroy(struct rx_ctx *ctx); /* NULL is fine */
 
@@ -112,6 +115,14 @@ RX_API void rx_ctx_clear_error(struct rx_ctx *ctx);
  * number in effect (>= 1). */
 RX_API int rx_ctx_set_threads(struct rx_ctx *ctx, int n); /* returns the setting it replaced */
 RX_API int rx_ctx_threads(const struct rx_ctx *ctx);
+/* The vector width the context's kernels run at, by name as RETEX_SIMD
+ * takes it. Every level gives the same results within each kernel's stated
+ * tolerance (docs/architecture.md); the choice is only about speed. An
+ * unknown name: RX_ERR_INVALID_ARG; a level this CPU lacks:
+ * RX_ERR_UNSUPPORTED; the setting is then unchanged. Contexts a try-on
+ * makes for its workers take this level. */
+RX_API enum rx_status rx_ctx_set_simd_name(struct rx_ctx *ctx, const char *level);
+RX_API const char *rx_ctx_simd_name(const struct rx_ctx *ctx); /* "avx2", ... (static) */
 
 /* ---- devices ------------------------------------------------------------ */
 
@@ -179,8 +190,10 @@ RX_API const char *rx_item_type(const struct rx_item *it); /* "tshirt", ... (own
 
 struct rx_engine_opts {
 	enum rx_impl compute; /* geodesic fields and spline: RX_IMPL_CPU or RX_IMPL_OPENCL */
-	enum rx_impl render;  /* RX_IMPL_VULKAN (default) or RX_IMPL_CPU */
+	enum rx_impl render;  /* RX_IMPL_VULKAN or RX_IMPL_CPU, when render_auto is 0 */
 	int render_fallback;  /* 1 (default): no Vulkan device -> CPU render, a warning */
+	int render_auto;      /* 1 (default): Vulkan only on a GPU, else the CPU raster,
+	                         the faster there (render ignored); 0: render as given */
 	const char *method;   /* "geodesic" (default), "euclidean", "cpd", "nricp" */
 	double lambda_rel;    /* spline regulariser, relative (2: docs/tps.md) */
 	int segment;          /* 1: GrabCut even where a mask is given (0) */

@@ -6,6 +6,7 @@
 
 #include <cjson/cJSON.h>
 
+#include "core/vk.h"
 #include "rxtest.h"
 #include "rxtest_cli.h"
 
@@ -84,6 +85,46 @@ int main(void)
 			free(a);
 			free(b);
 		}
+	}
+
+	/* No --render: the pipeline's rule (docs/render.md), Vulkan only on a
+	 * GPU, reported with its reason. What this machine should pick is read
+	 * off the Vulkan device this process opens (the same RETEX_VK_DEVICE). */
+	snprintf(args, sizeof(args),
+	         "run --scene '%s/a/scene' --garment '%s/a/garment' -o '%s/auto'", tmp, tmp, tmp);
+	{
+		int rc = run(args);
+		char *msg = slurp("err", NULL);
+		RXT_CHECK(rc == 0, "run, renderer by the rule: %s", msg ? msg : "");
+		free(msg);
+	}
+	{
+		struct rx_ctx *vctx = NULL;
+		struct rx_vk *vk = NULL;
+		int gpu = 0, have = 0;
+		cJSON *d, *r, *why;
+
+		if (rx_ctx_create(&vctx) == RX_OK && rx_vk_get(vctx, &vk) == RX_OK) {
+			have = 1;
+			gpu = rx_vk_info(vk)->type != VK_PHYSICAL_DEVICE_TYPE_CPU;
+		}
+		rx_ctx_destroy(vctx);
+		out = slurp("auto/report.json", NULL);
+		j = out ? cJSON_Parse(out) : NULL;
+		d = cJSON_GetObjectItemCaseSensitive(j, "devices");
+		r = cJSON_GetObjectItemCaseSensitive(d, "render");
+		why = cJSON_GetObjectItemCaseSensitive(d, "render_rule");
+		printf("auto renderer: %s (%s)\n", cJSON_IsString(r) ? r->valuestring : "?",
+		       cJSON_IsString(why) ? why->valuestring : "?");
+		RXT_CHECK(cJSON_IsString(r) && !strcmp(r->valuestring, gpu ? "vulkan" : "cpu"),
+		          "auto picks %s (Vulkan device: %s)", gpu ? "vulkan" : "cpu",
+		          !have ? "none"
+		          : gpu ? "a GPU"
+		                : "a CPU device");
+		RXT_CHECK(cJSON_IsString(why) && !strncmp(why->valuestring, "auto: ", 6),
+		          "the rule is reported");
+		cJSON_Delete(j);
+		free(out);
 	}
 
 	/* The video case: a frame read from a recording gives what the same frame

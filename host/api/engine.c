@@ -34,6 +34,7 @@ void rx_engine_defaults(struct rx_engine_opts *o)
 	o->compute = RX_IMPL_CPU;
 	o->render = RX_IMPL_VULKAN;
 	o->render_fallback = 1;
+	o->render_auto = 1;
 	o->method = "geodesic";
 	o->lambda_rel = mo.lambda_rel;
 }
@@ -63,6 +64,7 @@ enum rx_status rx_api_pipeline_opts(struct rx_ctx *ctx, const struct rx_engine_o
 	po->map.use_given_mask = !eo->segment;
 	po->render = eo->render;
 	po->render_fallback = eo->render_fallback;
+	po->render_auto = eo->render_auto;
 	po->workers = eo->workers;
 	return RX_OK;
 }
@@ -139,6 +141,7 @@ static char *report_text(const struct rx_engine *e, const struct rx_scene *s,
 	if (*rx_engine_warning(e))
 		cJSON_AddItemToArray(warn, cJSON_CreateString(rx_engine_warning(e)));
 	cJSON_AddStringToObject(root, "render", rx_render_name(rx_pipeline_renderer(e->p)));
+	cJSON_AddStringToObject(root, "render_rule", rx_pipeline_render_rule(e->p));
 	scene = cJSON_AddObjectToObject(root, "scene");
 	cJSON_AddNumberToObject(scene, "width", s->width);
 	cJSON_AddNumberToObject(scene, "height", s->height);

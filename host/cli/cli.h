@@ -56,6 +56,11 @@ int rx_cli_main(int argc, char **argv);
  * returns 0 right after parsing and checking its options, before any work. */
 extern int rx_cli_parse_only;
 
+struct cJSON;
+/* Adds "cpu" (the model name) and "simd" (the context's level) to a
+ * report's devices object. */
+void rx_cli_report_cpu(struct rx_ctx *ctx, struct cJSON *devices);
+
 /* Option parsing helpers: parse a whole string as a number or fail. */
 int rx_cli_parse_long(const char *s, long lo, long hi, long *out);
 int rx_cli_parse_double(const char *s, double *out);

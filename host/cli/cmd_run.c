@@ -57,7 +57,9 @@ void rx_usage_run(void)
 	       "                               the masks' points or non-rigid ICP of a template\n"
 	       "                               mesh (docs/baselines.md; no correspondences)\n"
 	       "  --device cpu|opencl          geodesic fields and spline (cpu)\n"
-	       "  --render vulkan|cpu          renderer (vulkan; cpu with a warning if none)\n"
+	       "  --render auto|vulkan|cpu     renderer (auto: Vulkan on a GPU, the CPU raster\n"
+	       "                               when the only Vulkan device is a CPU one or there\n"
+	       "                               is none; vulkan: cpu with a warning if none)\n"
 	       "  --lambda X                   spline regulariser, relative (2; docs/tps.md)\n"
 	       "  --segment                    run GrabCut even where a bundle has a mask.png\n"
 	       "  --debug                      also write masks, correspondences.png, preview.png\n"
@@ -71,6 +73,7 @@ struct run_opts {
 	int debug;
 	enum rx_map_method method;
 	enum rx_impl render;
+	int render_auto; /* --render auto (the default): the pipeline's rule */
 	struct rx_map_opts map;
 };
 
@@ -80,6 +83,7 @@ static int parse(int argc, char **argv, struct run_opts *o)
 
 	memset(o, 0, sizeof(*o));
 	o->render = RX_IMPL_VULKAN;
+	o->render_auto = 1;
 	o->last = -1;
 	rx_map_defaults(&o->map);
 	for (int i = 1; i < argc; i++) {
@@ -118,9 +122,11 @@ static int parse(int argc, char **argv, struct run_opts *o)
 		else if (!strcmp(a, "--device") && !strcmp(v, "opencl"))
 			o->map.impl = RX_IMPL_OPENCL;
 		else if (!strcmp(a, "--render") && !strcmp(v, "cpu"))
-			o->render = RX_IMPL_CPU;
+			o->render = RX_IMPL_CPU, o->render_auto = 0;
 		else if (!strcmp(a, "--render") && !strcmp(v, "vulkan"))
-			o->render = RX_IMPL_VULKAN;
+			o->render = RX_IMPL_VULKAN, o->render_auto = 0;
+		else if (!strcmp(a, "--render") && !strcmp(v, "auto"))
+			o->render = RX_IMPL_VULKAN, o->render_auto = 1;
 		else if (!strcmp(a, "--lambda") && !rx_cli_parse_double(v, &o->map.lambda_rel))
 			;
 		else
@@ -380,7 +386,7 @@ int rx_cmd_run(struct rx_ctx *ctx, int argc, char **argv)
 	cJSON *report = NULL, *warn, *p, *d;
 	char *text = NULL, path[4096];
 	enum rx_status st;
-	struct rx_vk *vk;
+	struct rx_vk *vk = NULL;
 	struct rx_cl *cl;
 	double t_all = rx_now_ms();
 	unsigned long json_fails;
@@ -399,6 +405,7 @@ int rx_cmd_run(struct rx_ctx *ctx, int argc, char **argv)
 	warn = cJSON_AddArrayToObject(report, "warnings");
 	rx_pipeline_defaults(&po);
 	po.render = o.render;
+	po.render_auto = o.render_auto;
 	po.method = o.method;
 	po.map = o.map;
 	if ((st = rx_pipeline_create(ctx, &po, &pl)) != RX_OK)
@@ -413,6 +420,7 @@ int rx_cmd_run(struct rx_ctx *ctx, int argc, char **argv)
 		goto out;
 	d = cJSON_AddObjectToObject(report, "devices");
 	cJSON_AddStringToObject(d, "render", rx_render_name(rx_pipeline_renderer(pl)));
+	cJSON_AddStringToObject(d, "render_rule", rx_pipeline_render_rule(pl));
 	/* --device opencl has no CPU fallback: a device that does not open is
 	 * the error (a later stage would only retry it). */
 	if (o.map.impl == RX_IMPL_OPENCL) {
@@ -424,6 +432,7 @@ int rx_cmd_run(struct rx_ctx *ctx, int argc, char **argv)
 	}
 	if (o.render == RX_IMPL_VULKAN && rx_vk_get(ctx, &vk) == RX_OK)
 		cJSON_AddStringToObject(d, "vulkan", rx_vk_info(vk)->name);
+	rx_cli_report_cpu(ctx, d);
 	p = cJSON_AddObjectToObject(report, "params");
 	cJSON_AddStringToObject(p, "method", rx_map_method_name(o.method));
 	cJSON_AddNumberToObject(p, "lambda_rel", o.map.lambda_rel);

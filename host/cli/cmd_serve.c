@@ -16,7 +16,7 @@ void rx_usage_serve(void)
 	       "N]\n"
 	       "                   [--token-file F] [--cache-mb N] [--max-body-mb N] [--timeout "
 	       "S]\n"
-	       "                   [--device cpu|opencl] [--render vulkan|cpu] [--method M]\n"
+	       "                   [--device cpu|opencl] [--render auto|vulkan|cpu] [--method M]\n"
 	       "\n"
 	       "Serves try-ons over HTTP (docs/serving.md): GET /healthz, /readyz, /metrics,\n"
 	       "GET and POST /v1/garments, POST /v1/tryon. --listen 127.0.0.1:8080 by default\n"
@@ -106,9 +106,11 @@ int rx_cmd_serve(struct rx_ctx *ctx, int argc, char **argv)
 			o.timeout_s = (int)mb;
 		else if (!strcmp(a, "--device") && (!strcmp(v, "cpu") || !strcmp(v, "opencl")))
 			o.engine.compute = !strcmp(v, "cpu") ? RX_IMPL_CPU : RX_IMPL_OPENCL;
-		else if (!strcmp(a, "--render") && (!strcmp(v, "cpu") || !strcmp(v, "vulkan")))
+		else if (!strcmp(a, "--render") &&
+		         (!strcmp(v, "cpu") || !strcmp(v, "vulkan") || !strcmp(v, "auto"))) {
+			o.engine.render_auto = !strcmp(v, "auto");
 			o.engine.render = !strcmp(v, "cpu") ? RX_IMPL_CPU : RX_IMPL_VULKAN;
-		else if (!strcmp(a, "--method"))
+		} else if (!strcmp(a, "--method"))
 			o.engine.method = v;
 		else
 			return rx_cli_usage_error("serve", "bad option or value: %s %s", a, v);

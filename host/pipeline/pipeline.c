@@ -13,6 +13,7 @@ struct rx_pipeline {
 	struct rx_render *rd;
 	struct rx_tryon_pool *pool; /* made on the first run that can use it */
 	int side_by_side;
+	const char *render_rule; /* static: why this renderer */
 	char warning[1024];
 };
 
@@ -44,13 +45,32 @@ enum rx_status rx_pipeline_create(struct rx_ctx *ctx, const struct rx_pipeline_o
 	else
 		rx_pipeline_defaults(&p->o);
 	p->side_by_side = 1;
-	/* A missing Vulkan device is a configuration a CPU-only host has, not
-	 * an error of the request: render on the CPU and say so. */
-	if (p->o.render == RX_IMPL_VULKAN && p->o.render_fallback && rx_vk_get(ctx, &vk) != RX_OK) {
+	p->render_rule = "given";
+	if (p->o.render_auto) {
+		/* A Vulkan device that is a CPU (lavapipe) rasterises slower than
+		 * the CPU renderer (bench render: 20.3 vs 7.4 ms a frame on an
+		 * AVX2 EPYC, docs/render.md), and with none the CPU renders too:
+		 * Vulkan only on a GPU. Both give the same picture to test 500's
+		 * tolerance. */
+		int have = rx_vk_get(ctx, &vk) == RX_OK;
+		int gpu = have && rx_vk_info(vk)->type != VK_PHYSICAL_DEVICE_TYPE_CPU;
+
+		rx_ctx_clear_error(ctx);
+		p->o.render = gpu ? RX_IMPL_VULKAN : RX_IMPL_CPU;
+		p->render_rule =
+		        !have ? "auto: no Vulkan device"
+		        : gpu ? "auto: a Vulkan GPU"
+		              : "auto: the Vulkan device is a CPU device, the CPU raster is "
+		                "faster";
+	} else if (p->o.render == RX_IMPL_VULKAN && p->o.render_fallback &&
+	           rx_vk_get(ctx, &vk) != RX_OK) {
+		/* A missing Vulkan device is a configuration a CPU-only host
+		 * has, not an error of the request: render on the CPU, say so. */
 		snprintf(p->warning, sizeof(p->warning),
 		         "no Vulkan device (%s): rendered on the CPU", rx_ctx_errmsg(ctx));
 		rx_ctx_clear_error(ctx);
 		p->o.render = RX_IMPL_CPU;
+		p->render_rule = "given, no Vulkan device: the CPU";
 	}
 	if ((st = rx_render_create(ctx, p->o.render, &p->rd)) != RX_OK) {
 		free(p);
@@ -72,6 +92,11 @@ void rx_pipeline_destroy(struct rx_pipeline *p)
 const struct rx_pipeline_opts *rx_pipeline_options(const struct rx_pipeline *p)
 {
 	return p ? &p->o : NULL;
+}
+
+const char *rx_pipeline_render_rule(const struct rx_pipeline *p)
+{
+	return p ? p->render_rule : "";
 }
 
 struct rx_render *rx_pipeline_renderer(const struct rx_pipeline *p)

@@ -8,7 +8,7 @@
  *    the scene's part once, then the garments side by side on a try-on pool;
  *  - otherwise: the scene's part once, then the garments one by one;
  *  - a Vulkan renderer that does not open falls back to the CPU renderer
- *    with a warning (when asked to).
+ *    with a warning (when asked to); asked for "auto", Vulkan only on a GPU.
  * Every policy gives the same bits as one step after the other (tests 600,
  * 630), so the choice is only about speed.
  *
@@ -21,8 +21,11 @@
 #include "render/tryon.h"
 
 struct rx_pipeline_opts {
-	enum rx_impl render;        /* RX_IMPL_VULKAN (default) or RX_IMPL_CPU */
-	int render_fallback;        /* 1 (default): no Vulkan device -> the CPU renderer */
+	enum rx_impl render; /* RX_IMPL_VULKAN (default) or RX_IMPL_CPU */
+	int render_fallback; /* 1 (default): no Vulkan device -> the CPU renderer */
+	/* 1: render ignored, Vulkan only on a GPU, else the CPU raster (the
+	 * faster of the two there, docs/render.md). 0 (default): as given. */
+	int render_auto;
 	enum rx_map_method method;  /* RX_MAP_GEODESIC */
 	struct rx_map_opts map;     /* rx_map_defaults */
 	struct rx_render_params rp; /* rx_render_defaults */
@@ -58,6 +61,9 @@ const struct rx_pipeline_opts *rx_pipeline_options(const struct rx_pipeline *p);
 /* The renderer in use (borrowed) and the fallback's warning ("" if none). */
 struct rx_render *rx_pipeline_renderer(const struct rx_pipeline *p);
 const char *rx_pipeline_warning(const struct rx_pipeline *p);
+/* Why that renderer, for the report ("auto: a Vulkan GPU", "given", ...):
+ * a static string. */
+const char *rx_pipeline_render_rule(const struct rx_pipeline *p);
 /* Garments tried side by side in the last run (1: one at a time). */
 int rx_pipeline_side_by_side(const struct rx_pipeline *p);
 
