@@ -249,6 +249,27 @@ static void scene_cases(struct rx_ctx *ctx)
 	SCENE(RX_ERR_FORMAT, "scene.json", "files.ir: must be a string");
 	SJSON("\"SpineShoulder\"", "\"Foo\"");
 	SCENE(RX_ERR_FORMAT, "scene.json", "joints.Foo: unknown joint (known: SpineShoulder,");
+	/* A Kinect v2 skeleton as the SDK writes it: all 25 joints, the 13 retex
+	 * does not use read and dropped (a misspelt one is still refused). */
+	SJSON("\"SpineShoulder\"",
+	      "\"SpineMid\": [1, 2], \"Neck\": [1, 2], \"Head\": [1, 2], \"HandLeft\": [1, 2], "
+	      "\"HandRight\": [1, 2], \"AnkleLeft\": [1, 2], \"FootLeft\": [1, 2], "
+	      "\"AnkleRight\": [1, 2], \"FootRight\": [1, 2], \"HandTipLeft\": [1, 2], "
+	      "\"ThumbLeft\": [1, 2], \"HandTipRight\": [1, 2], \"ThumbRight\": [1, 2], "
+	      "\"ShoulderLeft\": [3, 4], \"WristLeft\": [5, 6], \"ShoulderRight\": [7, 8], "
+	      "\"ElbowRight\": [9, 10], \"WristRight\": [11, 12], \"SpineBase\": [13, 14], "
+	      "\"HipLeft\": [15, 16], \"HipRight\": [17, 18], \"KneeLeft\": [19, 20], "
+	      "\"KneeRight\": [21, 22], \"SpineShoulder\"");
+	RXT_OK(ctx, rx_scene_read(ctx, sdir, &s));
+	RXT_CHECK(s.joints_present == (1u << RX_JOINT_COUNT) - 1 &&
+	                  s.joints[RX_JOINT_KNEE_RIGHT][0] == 21 &&
+	                  s.joints[RX_JOINT_SPINE_SHOULDER][1] == 20,
+	          "all 25 Kinect v2 joints: used ones 0x%x", s.joints_present);
+	rx_scene_free(&s);
+	SJSON("\"SpineShoulder\"", "\"Neck\": [1, 2], \"Neck\": [1, 2], \"SpineShoulder\"");
+	SCENE(RX_ERR_FORMAT, "scene.json", "joints.Neck: given twice");
+	SJSON("\"SpineShoulder\"", "\"Neck\": [1], \"SpineShoulder\"");
+	SCENE(RX_ERR_FORMAT, "scene.json", "joints.Neck");
 	SJSON("\"SpineShoulder\"", "\"spineshoulder\"");
 	SCENE(RX_ERR_FORMAT, "scene.json", "joints.spineshoulder: unknown joint");
 	SJSON("[10, 20]", "[10, 20, 30]");

@@ -20,14 +20,15 @@
 #pragma GCC diagnostic ignored "-Wmissing-field-initializers"
 
 enum op {
-	SET,     /* JSON key (dotted) set to raw JSON text (NULL: deleted) */
-	RAW,     /* the JSON file replaced by value */
-	CUT,     /* the JSON file cut to half its length */
-	WRITE,   /* file replaced by value's bytes */
-	REMOVE,  /* file removed */
-	IMAGE,   /* file replaced by a w×h image, channels, 8/16-bit, fill */
-	LINK,    /* file replaced by a link to value */
-	NOJOINTS /* SET on scene.json and the scene mask dropped, so GrabCut runs */
+	SET,      /* JSON key (dotted) set to raw JSON text (NULL: deleted) */
+	RAW,      /* the JSON file replaced by value */
+	CUT,      /* the JSON file cut to half its length */
+	WRITE,    /* file replaced by value's bytes */
+	REMOVE,   /* file removed */
+	IMAGE,    /* file replaced by a w×h image, channels, 8/16-bit, fill */
+	LINK,     /* file replaced by a link to value */
+	NOJOINTS, /* SET on scene.json and the scene mask dropped, so GrabCut runs */
+	BARE      /* a capture as it comes: no joints, no IR, no mask */
 };
 
 enum fill { BLANK, FULL, ONE, STRIPES };
@@ -92,7 +93,10 @@ static const struct bad_case cases[] = {
         {"joints a string", 's', SET, SJ, "joints", "\"none\""},
         {"joint of the wrong type", 's', SET, SJ, "joints.ElbowLeft", "{\"x\": 1}"},
         {"joint with one number", 's', SET, SJ, "joints.ShoulderLeft", "[12]"},
-        {"joint unknown name", 's', SET, SJ, "joints.Head", "[10, 10]"},
+        {"joint unknown name", 's', SET, SJ, "joints.Hed", "[10, 10]"},
+        {"joint Kinect v2 but unused: ignored", 's', SET, SJ, "joints.Head", "[10, 10]", 0, 0, 0, 0,
+         BLANK, 1},
+        {"joint unused, malformed", 's', SET, SJ, "joints.HandTipLeft", "[10]"},
         {"garment_type unknown", 's', SET, SJ, "garment_type", "\"hat\""},
         {"garment_type a number", 's', SET, SJ, "garment_type", "3"},
         {"garment.json missing", 'g', REMOVE, GJ},
@@ -116,6 +120,7 @@ static const struct bad_case cases[] = {
          "{\"ShoulderLeft\": [-500, -500], \"ShoulderRight\": [-400, -500], \"HipLeft\": "
          "[-500, -300], \"HipRight\": [-400, -300]}",
          0, 0, 0, 0, BLANK, 1},
+        {"no joints, no ir, no mask", 's', BARE, SJ, NULL, NULL, 0, 0, 0, 0, BLANK, 1},
         {"no garment mask: border seeds", 'g', SET, GJ, "mask", NULL, 0, 0, 0, 0, BLANK, 1},
 };
 
@@ -235,6 +240,10 @@ static int apply(const char *dir, const struct bad_case *c)
 	case NOJOINTS:
 		return set_key(p, "files.mask", NULL) || set_key(p, c->key, c->value) ||
 		       unlink(at(dir, "mask.png")) != 0;
+	case BARE:
+		return set_key(p, "files.mask", NULL) || set_key(p, "files.ir", NULL) ||
+		       set_key(p, "joints", NULL) || unlink(at(dir, "mask.png")) != 0 ||
+		       unlink(at(dir, "ir.png")) != 0;
 	}
 	return 1;
 }
@@ -331,6 +340,14 @@ int main(void)
 			RXT_CHECK(lines(err) == 1, "%s: %d lines on stderr, want one: %s", c->name,
 			          lines(err), err ? err : "");
 			RXT_CHECK(!exists(out), "%s: OUT written", c->name);
+			/* The message names the input it is about, and only that one. */
+			RXT_CHECK(err &&
+			                  strstr(err, c->bundle == 's' ? "case/scene"
+			                                               : "case/garment") &&
+			                  !strstr(err,
+			                          c->bundle == 's' ? "case/garment" : "case/scene"),
+			          "%s: the message names the %s's folder only: %s", c->name,
+			          c->bundle == 's' ? "scene" : "garment", err ? err : "");
 			n_refused++;
 		}
 		RXT_CHECK(!leftovers(tmp), "%s: a temporary file left", c->name);

@@ -27,6 +27,9 @@
 
 void rx_usage_eval(void)
 {
+	struct rx_map_opts d; /* the defaults the help states are the ones used */
+
+	rx_map_defaults(&d);
 	printf("usage: retex eval [--garment-types T,T] [--seeds A-B] [--methods M,M] [options]\n"
 	       "       retex eval --set DIR [--set DIR ...] [--methods M,M] [options]\n"
 	       "\n"
@@ -58,14 +61,15 @@ void rx_usage_eval(void)
 	       "the table\n"
 	       "  --chart FILE           the chart's PNG (" DEFAULT_CHART ")\n"
 	       "  --device cpu|opencl    geodesic fields and spline (cpu)\n"
-	       "  --lambda X             spline regulariser, relative (2; docs/tps.md)\n"
+	       "  --lambda X             spline regulariser, relative (%g; docs/tps.md)\n"
 	       "  --stop-delta D         registration's stopping rule, as `retex register`\n"
-	       "                         takes it (1e-3)\n"
-	       "  --reg-points N         contour points in the registration (400)\n"
+	       "                         takes it (%g)\n"
+	       "  --reg-points N         contour points in the registration (%d)\n"
 	       "  --segment              GrabCut masks instead of the bundles' given masks\n"
 	       "\n"
 	       "exit codes: 0 done (even with failed scenes: they are in the table), 1 no method\n"
-	       "gave a result, 2 bad usage or unreadable --set input.\n");
+	       "gave a result, 2 bad usage or unreadable --set input.\n",
+	       d.lambda_rel, d.reg.stop_delta, d.reg_points);
 }
 
 struct eval_opts {

@@ -9,6 +9,9 @@
 
 void rx_usage_map(void)
 {
+	struct rx_map_opts d; /* the defaults the help states are the ones used */
+
+	rx_map_defaults(&d);
 	printf("usage: retex map --scene DIR --garment DIR -o OUT [options]\n"
 	       "\n"
 	       "Segments both, registers the contours, builds the depth mesh and its geodesic\n"
@@ -20,10 +23,11 @@ void rx_usage_map(void)
 	       "  --method geodesic|euclidean  the spline's distance (geodesic, the paper)\n"
 	       "  --method cpd|nricp           a baseline instead of the spline "
 	       "(docs/baselines.md)\n"
-	       "  --lambda X                   regulariser, relative to the kernel (1; "
+	       "  --lambda X                   regulariser, relative to the kernel (%g; "
 	       "docs/tps.md)\n"
 	       "  --device cpu|opencl          geodesic fields and spline (cpu)\n"
-	       "  --segment                    run GrabCut even where a bundle has a mask.png\n");
+	       "  --segment                    run GrabCut even where a bundle has a mask.png\n",
+	       d.lambda_rel);
 }
 
 int rx_cmd_map(struct rx_ctx *ctx, int argc, char **argv)

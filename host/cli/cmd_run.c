@@ -26,6 +26,9 @@
 
 void rx_usage_run(void)
 {
+	struct rx_map_opts d; /* the defaults the help states are the ones used */
+
+	rx_map_defaults(&d);
 	printf("usage: retex run --scene DIR --garment DIR [--garment DIR ...] -o OUT [options]\n"
 	       "       retex run --oni FILE [--frames A-B] --garment DIR ... -o OUT [options]\n"
 	       "\n"
@@ -46,10 +49,11 @@ void rx_usage_run(void)
 	       "                               mesh (docs/baselines.md; no correspondences)\n"
 	       "  --device cpu|opencl          geodesic fields and spline (cpu)\n"
 	       "  --render vulkan|cpu          renderer (vulkan; cpu with a warning if none)\n"
-	       "  --lambda X                   spline regulariser, relative (1; docs/tps.md)\n"
+	       "  --lambda X                   spline regulariser, relative (%g; docs/tps.md)\n"
 	       "  --segment                    run GrabCut even where a bundle has a mask.png\n"
 	       "  --debug                      also write masks, correspondences.png, preview.png\n"
-	       "                               and geodesic.png (distance from a contour point)\n");
+	       "                               and geodesic.png (distance from a contour point)\n",
+	       d.lambda_rel);
 }
 
 struct run_opts {
@@ -311,15 +315,22 @@ static enum rx_status run_scene(struct rx_ctx *ctx, const struct run_opts *o,
 			cJSON_AddItemToArray(cJSON_AddArrayToObject(rep, "garments"), gj);
 			st = garment_outputs(ctx, o, 0, dir, s, &g, ms, &t, gj, warn);
 		}
+		/* The input the problem is about: the garment's folder, or the
+		 * scene's (an --oni frame is named by run_oni). */
 		if (st != RX_OK && garment_failed)
 			rx_ctx_prefix_error(ctx, "%s: ", o->garments[0]);
+		else if (st != RX_OK && o->scene_dir)
+			rx_ctx_prefix_error(ctx, "%s: ", o->scene_dir);
 		rx_tryon_free(&t);
 		rx_garment_free(&g);
 		rx_map_scene_destroy(ms);
 		return st;
 	}
-	if ((st = rx_map_scene_create(ctx, s, &o->map, &ms)) != RX_OK)
+	if ((st = rx_map_scene_create(ctx, s, &o->map, &ms)) != RX_OK) {
+		if (o->scene_dir)
+			rx_ctx_prefix_error(ctx, "%s: ", o->scene_dir);
 		return st;
+	}
 	if (o->map.impl == RX_IMPL_CPU && rx_ctx_threads(ctx) > 1) {
 		if ((st = rx_tryon_pool_create(ctx, 0, rd, &pool)) != RX_OK)
 			goto out;

@@ -19,18 +19,32 @@ const char *rx_joint_name(enum rx_joint j)
 	return joint_names[j];
 }
 
+/* The Kinect v2 joints retex has no use for: a skeleton as the SDK writes
+ * it has all 25, and a capture must not be refused for carrying them. */
+static const char *const unused_names[] = {
+        "SpineMid",  "Neck",         "Head",       "HandLeft",  "HandRight",
+        "AnkleLeft", "FootLeft",     "AnkleRight", "FootRight", "HandTipLeft",
+        "ThumbLeft", "HandTipRight", "ThumbRight",
+};
+#define UNUSED_COUNT ((int)(sizeof(unused_names) / sizeof(unused_names[0])))
+
 int rx_joint_lookup(const char *s)
 {
 	for (int j = 0; j < RX_JOINT_COUNT; j++)
 		if (strcmp(s, joint_names[j]) == 0)
 			return j;
+	for (int j = 0; j < UNUSED_COUNT; j++)
+		if (strcmp(s, unused_names[j]) == 0)
+			return RX_JOINT_COUNT + j;
 	return -1;
 }
 
 const char *rx_joint_names_list(void)
 {
 	return "SpineShoulder, ShoulderLeft, ElbowLeft, WristLeft, ShoulderRight, ElbowRight, "
-	       "WristRight, SpineBase, HipLeft, HipRight, KneeLeft, KneeRight";
+	       "WristRight, SpineBase, HipLeft, HipRight, KneeLeft, KneeRight; read and "
+	       "ignored: SpineMid, Neck, Head, HandLeft, HandRight, AnkleLeft, FootLeft, "
+	       "AnkleRight, FootRight, HandTipLeft, ThumbLeft, HandTipRight, ThumbRight";
 }
 
 const char *rx_garment_type_name(enum rx_garment_type t)

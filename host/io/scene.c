@@ -14,6 +14,7 @@ static enum rx_status read_joints(struct rx_ctx *ctx, const char *file, const cJ
                                   struct rx_scene *out)
 {
 	const cJSON *joints, *it;
+	uint32_t seen = 0; /* every Kinect v2 name, used or not, at most once */
 	enum rx_status st = rx_json_get(ctx, file, root, NULL, "joints", cJSON_Object, 0, &joints);
 
 	if (st != RX_OK || !joints)
@@ -23,15 +24,20 @@ static enum rx_status read_joints(struct rx_ctx *ctx, const char *file, const cJ
 		char field[128];
 		int j = rx_joint_lookup(it->string);
 		snprintf(field, sizeof(field), "joints.%.100s", it->string);
+		double xy[2];
 		if (j < 0)
 			return rx_error(ctx, RX_ERR_FORMAT, "%s: %s: unknown joint (known: %s)",
 			                file, field, rx_joint_names_list());
-		if (out->joints_present & (1u << j))
+		if (seen & (1u << j))
 			return rx_error(ctx, RX_ERR_FORMAT, "%s: %s: given twice", file, field);
-		st = rx_json_vec(ctx, file, field, it, 2, out->joints[j]);
+		seen |= 1u << j;
+		/* A joint retex does not use is checked like the others (a
+		 * malformed file is one) and then dropped. */
+		st = rx_json_vec(ctx, file, field, it, 2, j < RX_JOINT_COUNT ? out->joints[j] : xy);
 		if (st != RX_OK)
 			return st;
-		out->joints_present |= 1u << j;
+		if (j < RX_JOINT_COUNT)
+			out->joints_present |= 1u << j;
 	}
 	return RX_OK;
 }

@@ -114,6 +114,8 @@ enum rx_status rx_tryon_frame(struct rx_ctx *ctx, const struct rx_scene *s,
 	enum rx_status st;
 
 	memset(out, 0, sizeof(*out));
+	if (garment_failed)
+		*garment_failed = 0;
 	if ((st = rx_map_scene_begin(ctx, s, o, ms)) != RX_OK)
 		return st;
 	if (threads < 2 || method == RX_MAP_CPD || method == RX_MAP_NRICP ||

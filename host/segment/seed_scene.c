@@ -346,6 +346,55 @@ static size_t count_far(const struct rx_image *lab)
 	return n;
 }
 
+/* A frame pre-masked to the person (depth and colour set to 0 round it, as
+ * many RGB-D data sets ship frames) has no wall behind the body to tell it
+ * apart: there the readings that are missing are the background. Missing
+ * depth reached from the frame border through missing depth is certain
+ * background when it is over PREMASK_SHARE of the frame; a sensor's own
+ * holes (dark cloth, the shadow beside an arm) are a few per cent of a
+ * frame and, inside the body, not reached from the border at all. */
+#define PREMASK_SHARE 0.2
+
+static enum rx_status premasked(struct rx_ctx *ctx, const struct rx_scene *s, struct rx_image *lab,
+                                int *is)
+{
+	const int w = s->width, h = s->height;
+	size_t n = (size_t)w * (size_t)h, zeros = 0, head = 0, tail = 0;
+	uint32_t *q;
+
+	*is = 0;
+	for (size_t i = 0; i < n; i++)
+		zeros += ((const uint16_t *)s->depth.data)[i] == 0;
+	if ((double)zeros < PREMASK_SHARE * (double)n)
+		return RX_OK;
+	if (!(q = rx_alloc_array(n, sizeof(*q))))
+		return rx_error(ctx, RX_ERR_NOMEM, "scene seeds: out of memory");
+	/* Breadth-first from the border; a pixel is marked when queued. */
+	for (int y = 0; y < h; y++)
+		for (int x = 0; x < w; x++)
+			if ((x == 0 || y == 0 || x == w - 1 || y == h - 1) &&
+			    *rx_image_u16(&s->depth, x, y) == 0) {
+				*rx_image_u8(lab, x, y) = RX_SEGMENT_FAR;
+				q[tail++] = (uint32_t)((size_t)y * (size_t)w + (size_t)x);
+			}
+	while (head < tail) {
+		int x = (int)(q[head] % (uint32_t)w), y = (int)(q[head] / (uint32_t)w);
+		static const int dx[4] = {1, -1, 0, 0}, dy[4] = {0, 0, 1, -1};
+		head++;
+		for (int k = 0; k < 4; k++) {
+			int u = x + dx[k], v = y + dy[k];
+			if (u < 0 || v < 0 || u >= w || v >= h || *rx_image_u16(&s->depth, u, v) ||
+			    *rx_image_u8(lab, u, v) == RX_SEGMENT_FAR)
+				continue;
+			*rx_image_u8(lab, u, v) = RX_SEGMENT_FAR;
+			q[tail++] = (uint32_t)((size_t)v * (size_t)w + (size_t)u);
+		}
+	}
+	free(q);
+	*is = 1;
+	return RX_OK;
+}
+
 /* Body depth: from the torso joints when there are joints, else the nearer
  * part of the middle of the frame (the body covers about a third of it; the
  * wall behind is farther, the floor is lower). */
@@ -392,6 +441,7 @@ enum rx_status rx_segment_seed_scene(struct rx_ctx *ctx, const struct rx_scene *
 	memcpy(k.j, s->joints, sizeof(k.j));
 	k.have = s->joints_present;
 	for (int attempt = 0; attempt < 2; attempt++) {
+		int pre = 0;
 		st = body_depth(ctx, s, &k, joints, &z_body);
 		if (st != RX_OK)
 			return st;
@@ -427,9 +477,11 @@ enum rx_status rx_segment_seed_scene(struct rx_ctx *ctx, const struct rx_scene *
 				if (z > 0 && (z > z_body + BEHIND_MM || z < z_body - FRONT_MM))
 					*rx_image_u8(labels, x, y) = RX_SEGMENT_FAR;
 			}
+		if ((st = premasked(ctx, s, labels, &pre)) != RX_OK)
+			return st;
 		/* Without joints the body is only a body if something is behind
 		 * it: a frame all at one depth (a wall, a close-up) has no figure. */
-		if (!joints && count_far(labels) < n / 20)
+		if (!joints && !pre && count_far(labels) < n / 20)
 			return rx_error(
 			        ctx, RX_ERR_FORMAT,
 			        "scene: no person in front of a background (under 5%% of the "
