@@ -75,8 +75,7 @@ static void one(struct rx_ctx *ctx, struct rx_render *rd, enum rx_garment_type t
 	fprintf(stderr, "%s seed %d pre-masked: seed %d, IoU %.4f\n", name, seed, (int)info.seed,
 	        iou);
 	RXT_CHECK(info.seed == RX_SEGMENT_SEED_DEPTH, "%s: depth seeds", name);
-	/* Measured 0.987 and 0.985 (tshirt and longsleeve seed 1); with joints the
-	 * same scenes give about the same. */
+	/* Measured 0.987 and 0.985 (tshirt and longsleeve seed 1). */
 	RXT_CHECK(iou >= 0.93, "%s: IoU %.4f >= 0.93", name, iou);
 
 	rx_map_defaults(&o);
@@ -94,7 +93,7 @@ static void one(struct rx_ctx *ctx, struct rx_render *rd, enum rx_garment_type t
 		fprintf(stderr, "%s: %zu of %zu garment pixels mapped, landmarks %.2f px (%zu)\n",
 		        name, covered, truth_px, lm.mean_px, lm.n);
 		RXT_CHECK(covered >= 0.9 * (double)truth_px, "%s: garment mapped", name);
-		/* Measured 10.5 and 11.2 px: the same as with joints and mask. */
+		/* Measured 10.5 and 11.2 px. */
 		RXT_CHECK(lm.n >= 4 && lm.mean_px < 20, "%s: landmarks %.2f px", name, lm.mean_px);
 		RXT_CHECK(t.image.width == so.scene.width && t.image.height == so.scene.height,
 		          "%s: retextured frame", name);
