@@ -234,7 +234,7 @@ static void check_isometry(const struct rx_synth_out *o, const char *what)
 	free(d2);
 }
 
-static void check_truth(const struct rx_synth_out *o, const char *what)
+static void check_truth(const struct rx_synth_out *o, const char *what, int min_visible)
 {
 	int visible = 0, tested = 0;
 	double worst = 0;
@@ -258,7 +258,7 @@ static void check_truth(const struct rx_synth_out *o, const char *what)
 	}
 	fprintf(stderr, "%s: %d landmarks visible, %d checked against uv, worst %.3f px\n", what,
 	        visible, tested, worst);
-	RXT_CHECK(visible >= 12, "%s: only %d landmarks visible", what, visible);
+	RXT_CHECK(visible >= min_visible, "%s: only %d landmarks visible", what, visible);
 	/* Landmarks on fold flanks or tube sides seen obliquely are skipped above;
 	 * most must remain. */
 	RXT_CHECK(2 * tested >= visible, "%s: %d of %d visible landmarks checked", what, tested,
@@ -325,7 +325,7 @@ int main(void)
 		RXT_CHECK(!images_equal(&a.scene.depth, &b.scene.depth), "%s: seed matters", what);
 		rx_synth_free(&b);
 
-		check_truth(&a, what);
+		check_truth(&a, what, 12);
 		check_isometry(&a, what);
 		check_physics(&a, what);
 
@@ -353,6 +353,48 @@ int main(void)
 		rx_truth_free(&rt);
 		rx_synth_free(&a);
 	}
+	for (int l = RX_SYNTH_LAYOUT_ALONG; l <= RX_SYNTH_LAYOUT_SPREAD; l++) {
+		/* The shop layouts, worn in the varied pose: deterministic, the
+		 * truth consistent, the frame sensible. */
+		struct rx_synth_params p;
+		struct rx_synth_out a, b;
+		char what[64];
+		rx_synth_defaults(&p, RX_GARMENT_LONGSLEEVE, seed0 + (uint64_t)l);
+		p.layout = (enum rx_synth_layout)l;
+		p.pose = RX_SYNTH_POSE_VARIED;
+		snprintf(what, sizeof(what), "longsleeve %s varied",
+		         rx_synth_layout_name(p.layout));
+		RXT_OK(ctx, rx_synth_generate(ctx, &p, &a));
+		RXT_OK(ctx, rx_synth_generate(ctx, &p, &b));
+		check_same(&a, &b, what);
+		rx_synth_free(&b);
+		/* Arms up to 60 deg and bent elbows hide more of the sleeves and the
+		 * shoulders (11 of 16 on beside, seed 13). */
+		check_truth(&a, what, 10);
+		check_physics(&a, what);
+		if (l == RX_SYNTH_LAYOUT_ALONG) {
+			/* Sleeves touching the torso: the middle rows of the flat mask
+			 * are one run each (no notch at the armpit, as in shop photos). */
+			const struct rx_image *m = &a.garment.mask;
+			int y0 = m->height, y1 = -1, split = 0;
+			for (int y = 0; y < m->height; y++)
+				for (int x = 0; x < m->width; x++)
+					if (*rx_image_u8(m, x, y)) {
+						y0 = y < y0 ? y : y0;
+						y1 = y;
+					}
+			for (int y = y0 + (y1 - y0) / 5; y < y1 - (y1 - y0) / 5; y++) {
+				int runs = 0;
+				for (int x = 0; x < m->width; x++)
+					runs += *rx_image_u8(m, x, y) &&
+					        (x == 0 || !*rx_image_u8(m, x - 1, y));
+				split += runs != 1;
+			}
+			RXT_CHECK(split == 0, "%s: %d middle rows of the flat mask split", what,
+			          split);
+		}
+		rx_synth_free(&a);
+	}
 	{
 		/* Knobs out of range are refused with a message. */
 		struct rx_synth_params p;
@@ -368,7 +410,7 @@ int main(void)
 		p.noise_scale = 0;
 		p.fold_scale = 0;
 		RXT_OK(ctx, rx_synth_generate(ctx, &p, &o));
-		check_truth(&o, "tshirt ideal");
+		check_truth(&o, "tshirt ideal", 12);
 		check_isometry(&o, "tshirt ideal");
 		rx_synth_free(&o);
 	}

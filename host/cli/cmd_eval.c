@@ -51,6 +51,8 @@ void rx_usage_eval(void)
 	       "  --garment-types T,T    tshirt, longsleeve, pants (tshirt,longsleeve)\n"
 	       "  --seeds LIST           seeds: A-B, N or a comma list of them (1-20)\n"
 	       "  --methods M,M          geodesic, euclidean, cpd, nricp (all four)\n"
+	       "  --layout L, --pose P   the generated scenes' flat sleeves and worn pose, as\n"
+	       "                         'retex synth' takes them (classic, classic)\n"
 	       "  --set DIR              an existing scene/garment/truth triple (repeatable;\n"
 	       "                         replaces --garment-types and --seeds)\n"
 	       "  --json                 print {\"results\": [{\"garment_type\", \"method\", "
@@ -82,6 +84,8 @@ struct eval_opts {
 	const char *sets[MAX_SETS];
 	int n_sets;
 	const char *chart;
+	enum rx_synth_layout layout; /* of the generated scenes */
+	enum rx_synth_pose pose;
 	struct rx_map_opts map;
 };
 
@@ -211,6 +215,11 @@ static int parse(struct rx_ctx *ctx, int argc, char **argv, struct eval_opts *o)
 				        "and truth inside (as 'retex synth' writes)",
 				        v);
 			o->sets[o->n_sets++] = v;
+		} else if (!strcmp(a, "--layout") || !strcmp(a, "--pose")) {
+			if (a[2] == 'l' ? rx_synth_layout_parse(v, &o->layout)
+			                : rx_synth_pose_parse(v, &o->pose))
+				return rx_cli_usage_error(
+				        "eval", "%s: as 'retex synth' takes it, not '%s'", a, v);
 		} else if (!strcmp(a, "--chart")) {
 			o->chart = v;
 		} else if (!strcmp(a, "--lambda")) {
@@ -291,6 +300,8 @@ static enum rx_status case_load(struct rx_ctx *ctx, const struct eval_opts *o, s
 		c->type = rx_garment_type_name(type);
 		snprintf(c->label, sizeof(c->label), "%s seed %ld", c->type, seed);
 		rx_synth_defaults(&sp, type, (uint64_t)seed);
+		sp.layout = o->layout;
+		sp.pose = o->pose;
 		if ((st = rx_synth_generate(ctx, &sp, &c->syn)) != RX_OK)
 			return st;
 		c->s = &c->syn.scene;

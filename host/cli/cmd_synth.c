@@ -20,6 +20,12 @@ void rx_usage_synth(void)
 	       "options (default: drawn from the seed in the range shown):\n"
 	       "  --distance M         camera to body front in metres (1.4-2.2)\n"
 	       "  --arm-angle DEG      arms from straight down (12-40)\n"
+	       "  --layout L           the photo's sleeves: classic (35/58 deg below horizontal),\n"
+	       "                       along (down the torso, touching it), beside (hanging\n"
+	       "                       3-8 deg off it), spread (5-25 deg), seeded (one of the\n"
+	       "                       three, from the seed) (classic)\n"
+	       "  --pose P             classic, or varied: arms 5-60 deg, elbows bent 0-45 deg\n"
+	       "                       (classic)\n"
 	       "  --person-height M    height of the person (1.60-1.90)\n"
 	       "  --folds X            fold amplitude scale, 0 = no folds (1)\n"
 	       "  --noise X            sensor noise scale, 0 = ideal sensor (1)\n"
@@ -86,6 +92,15 @@ int rx_cmd_synth(struct rx_ctx *ctx, int argc, char **argv)
 		} else if (!strcmp(a, "--arm-angle")) {
 			if (rx_cli_parse_double(v, &p.arm_angle_deg))
 				return rx_cli_usage_error("synth", "--arm-angle takes degrees");
+		} else if (!strcmp(a, "--layout")) {
+			if (rx_synth_layout_parse(v, &p.layout))
+				return rx_cli_usage_error(
+				        "synth",
+				        "--layout takes classic, along, beside, spread or seeded");
+		} else if (!strcmp(a, "--pose")) {
+			if (rx_synth_pose_parse(v, &p.pose))
+				return rx_cli_usage_error("synth",
+				                          "--pose takes classic or varied");
 		} else if (!strcmp(a, "--person-height")) {
 			if (rx_cli_parse_double(v, &p.height_m))
 				return rx_cli_usage_error("synth", "--person-height takes metres");

@@ -205,7 +205,7 @@ static sx_v3 top_point(struct sx_drape *d, double x, double y)
 	 * the body first; only within the sleeve's width (c). */
 	double edge = 0.03 * d->b->k;
 	double wt = sx_smoothstep((a + d->blend) / (2 * d->blend)) *
-	            (1 - sx_smoothstep((c - w / 2) / edge)) *
+	            (1 - sx_smoothstep((c - w / 2) / s->inner_edge)) *
 	            (1 - sx_smoothstep((-c - w / 2) / edge));
 	sx_v3 panel = panel_point(d, x, y);
 

@@ -28,14 +28,32 @@ static void set2(double *d, double x, double y)
 	d[1] = y;
 }
 
-static void make_top(struct sx_flat *f, const struct sx_body *b, double ease)
+/* The sleeve axis angle of a layout. Along the torso, the inner edge (from
+ * the underarm to the inner cuff corner, u len + n (w1 - w0) / 2) is
+ * vertical, so it lies on the panel's side: tan phi = 2 len / (w1 - w0)
+ * measured from the far side, a little past 90 degrees for a tapering
+ * sleeve. Beside it, that edge leans 3-8 degrees out. */
+static double sleeve_phi(const struct sx_sleeve *s, int longs, enum rx_synth_layout layout,
+                         double t)
+{
+	double vertical = SX_PI - atan2(2 * s->len, s->w0 - s->w1);
+
+	switch (layout) {
+	case RX_SYNTH_LAYOUT_ALONG: return vertical;
+	case RX_SYNTH_LAYOUT_BESIDE: return vertical - (3 + 5 * t) * SX_PI / 180;
+	case RX_SYNTH_LAYOUT_SPREAD: return (5 + 20 * t) * SX_PI / 180;
+	default: return (longs ? 58.0 : 35.0) * SX_PI / 180;
+	}
+}
+
+static void make_top(struct sx_flat *f, const struct sx_body *b, double ease,
+                     enum rx_synth_layout layout, double spread_t)
 {
 	int longs = f->type == RX_GARMENT_LONGSLEEVE;
 	double k = f->k, ag = fmax(b->a_chest, b->a_hip) + 0.012 * k;
 	double bg = fmax(b->b_chest, b->b_hip) + 0.012 * k;
-	double phi = (longs ? 58.0 : 35.0) * SX_PI / 180;
 	struct sx_sleeve *s = &f->sleeve;
-	double mid[2], cuff[2], ys = 0.045 * k;
+	double mid[2], cuff[2], ys = 0.045 * k, phi;
 
 	f->W = ellipse_perimeter(ag, bg) / 2 * (1 + ease);
 	f->L = (longs ? 0.66 : 0.68) * k;
@@ -44,6 +62,12 @@ static void make_top(struct sx_flat *f, const struct sx_body *b, double ease)
 	s->w0 = 0.21 * k;
 	s->len = (longs ? 0.60 : 0.19) * k;
 	s->w1 = (longs ? 0.095 : 0.165) * k;
+	phi = s->phi = sleeve_phi(s, longs, layout, spread_t);
+	/* A sleeve that lies on the panel's side is not sewn to it there: the
+	 * drape parts them within a grid cell instead of over 3 cm. */
+	s->inner_edge = layout == RX_SYNTH_LAYOUT_ALONG || layout == RX_SYNTH_LAYOUT_BESIDE
+	                        ? 0.002
+	                        : 0.03 * k;
 	set2(s->u, cos(phi), sin(phi));
 	set2(s->n, -sin(phi), cos(phi));
 	set2(s->ps, f->W / 2 + s->w0 * sin(phi), ys);
@@ -165,7 +189,7 @@ static void make_pants(struct sx_flat *f, const struct sx_body *b, double ease)
 }
 
 void sx_flat_make(struct sx_flat *f, const struct sx_body *b, enum rx_garment_type type,
-                  double ease, int long_side)
+                  double ease, int long_side, enum rx_synth_layout layout, double spread_t)
 {
 	double lo[2] = {1e9, 1e9}, hi[2] = {-1e9, -1e9}, margin, ext;
 
@@ -175,7 +199,7 @@ void sx_flat_make(struct sx_flat *f, const struct sx_body *b, enum rx_garment_ty
 	if (type == RX_GARMENT_PANTS)
 		make_pants(f, b, ease);
 	else
-		make_top(f, b, ease);
+		make_top(f, b, ease, layout, spread_t);
 	for (int i = 0; i < f->n_outline; i++)
 		for (int c = 0; c < 2; c++) {
 			lo[c] = fmin(lo[c], f->outline[i][c]);

@@ -38,6 +38,9 @@ static enum rx_status check_params(struct rx_ctx *ctx, const struct rx_synth_par
 	if (!isnan(p->distance_m) && !(p->distance_m >= 0.8 && p->distance_m <= 4.0))
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "synth: distance %g m: must be 0.8..4.0",
 		                p->distance_m);
+	if ((unsigned)p->layout >= RX_SYNTH_N_LAYOUTS || (unsigned)p->pose >= RX_SYNTH_N_POSES)
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "synth: layout %d or pose %d unknown",
+		                (int)p->layout, (int)p->pose);
 	if (!isnan(p->arm_angle_deg) && !(p->arm_angle_deg >= 0 && p->arm_angle_deg <= 80))
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "synth: arm angle %g deg: must be 0..80",
 		                p->arm_angle_deg);
@@ -135,6 +138,62 @@ static int flat_inside(const struct sx_flat *f, double x, double y)
 	return in;
 }
 
+/* Where a sleeve lies on the panel's side in the photo (along, beside) the
+ * two touch there but are not sewn together: worn, one is on the arm and
+ * the other on the body. Grid edges with an end on the garment stretched to
+ * over 3 times their flat length are that parting (a cell half outside the
+ * outline is drawn too, alpha-tested); their vertices are skipped, so no
+ * cloth is drawn across it (the truth is what is drawn, so it stays exact).
+ * *skip NULL when nothing parts. */
+static enum rx_status cut_grid(struct rx_ctx *ctx, const struct sx_flat *f,
+                               const struct sx_vertex *v, int gw, int gh, const double org[2],
+                               double step, unsigned char **skip)
+{
+	unsigned char *sk = rx_alloc_array(1, (size_t)gw * gh), *in = NULL;
+	size_t cut = 0;
+
+	*skip = NULL;
+	if (sk)
+		in = rx_alloc_array(1, (size_t)gw * gh);
+	if (!sk || !in) {
+		free(sk);
+		return rx_error(ctx, RX_ERR_NOMEM, "synth: out of memory");
+	}
+	for (int j = 0; j < gh; j++)
+		for (int i = 0; i < gw; i++)
+			in[(size_t)j * gw + i] =
+			        (unsigned char)flat_inside(f, org[0] + i * step, org[1] + j * step);
+	for (int j = 0; j < gh; j++)
+		for (int i = 0; i < gw; i++) {
+			/* The cell's sides and both diagonals (flat lengths 1, 1, √2, √2). */
+			size_t k = (size_t)j * gw + i, g = (size_t)gw;
+			size_t from[4] = {k, k, k, k + 1}, to[4] = {k + 1, k + g, k + g + 1, k + g};
+			int ok[4] = {i + 1 < gw, j + 1 < gh, i + 1 < gw && j + 1 < gh,
+			             i + 1 < gw && j + 1 < gh};
+			for (int e = 0; e < 4; e++) {
+				const float *a, *b;
+				double dx, dy, dz, flat2 = (e < 2 ? 1 : 2) * step * step;
+				if (!ok[e] || (!in[from[e]] && !in[to[e]]))
+					continue;
+				a = v[from[e]].p;
+				b = v[to[e]].p;
+				dx = a[0] - b[0];
+				dy = a[1] - b[1];
+				dz = a[2] - b[2];
+				if (dx * dx + dy * dy + dz * dz > 9 * flat2) {
+					sk[from[e]] = sk[to[e]] = 1;
+					cut++;
+				}
+			}
+		}
+	free(in);
+	if (cut)
+		*skip = sk;
+	else
+		free(sk);
+	return RX_OK;
+}
+
 /* For a trousers scene: a plain shirt, tucked in at the waistband. */
 static enum rx_status render_shirt(struct rx_ctx *ctx, struct sx_frame *fr, const struct sx_body *b,
                                    const struct rx_synth_params *p, double cut_h)
@@ -152,7 +211,7 @@ static enum rx_status render_shirt(struct rx_ctx *ctx, struct sx_frame *fr, cons
 		st = rx_error(ctx, RX_ERR_NOMEM, "synth: out of memory");
 		goto out;
 	}
-	sx_flat_make(f, b, RX_GARMENT_TSHIRT, 0.05, 256);
+	sx_flat_make(f, b, RX_GARMENT_TSHIRT, 0.05, 256, RX_SYNTH_LAYOUT_CLASSIC, 0);
 	sx_drape_init(d, b, f, p->fold_scale, &r);
 	st = garment_grid(ctx, d, f, step, &v, &gw, &gh, org);
 	if (st != RX_OK)
@@ -251,6 +310,7 @@ enum rx_status rx_synth_generate(struct rx_ctx *ctx, const struct rx_synth_param
 	struct sx_drape *d = NULL;
 	struct sx_frame fr;
 	struct sx_vertex *v = NULL;
+	unsigned char *skip = NULL;
 	struct rx_image coverage, worn;
 	struct rx_rng r = rx_rng_stream(p->seed, 2);
 	enum rx_status st;
@@ -275,7 +335,17 @@ enum rx_status rx_synth_generate(struct rx_ctx *ctx, const struct rx_synth_param
 	ease = rx_rng_range(&r, 0.04, 0.10);
 	tuck = p->type == RX_GARMENT_PANTS ? 0 : rx_rng_range(&r, 0.0, 0.03) * b->k;
 	wall = b->front + rx_rng_range(&r, 1.0, 1.6);
-	sx_flat_make(f, b, p->type, ease, p->garment_long_side);
+	{
+		/* Its own stream, so the classic layout's bytes stay as they were. */
+		struct rx_rng lr = rx_rng_stream(p->seed, 22);
+		enum rx_synth_layout layout = p->layout;
+		double t;
+		if (layout == RX_SYNTH_LAYOUT_SEEDED)
+			layout = (enum rx_synth_layout)(RX_SYNTH_LAYOUT_ALONG +
+			                                (int)(3 * rx_rng_unit(&lr)) % 3);
+		t = rx_rng_unit(&lr);
+		sx_flat_make(f, b, p->type, ease, p->garment_long_side, layout, t);
+	}
 	st = sx_flat_render(ctx, f, p->seed, p->noise_scale, &out->garment.image, &coverage);
 	if (st == RX_OK && p->other_texture) {
 		struct rx_image cov2;
@@ -309,7 +379,11 @@ enum rx_status rx_synth_generate(struct rx_ctx *ctx, const struct rx_synth_param
 	st = garment_grid(ctx, d, f, step, &v, &gw, &gh, org);
 	if (st != RX_OK)
 		goto fail;
-	sx_raster_grid(&fr, v, gw, gh, NULL, SX_MAT_GARMENT);
+	if (f->type != RX_GARMENT_PANTS && f->sleeve.inner_edge < 0.01)
+		st = cut_grid(ctx, f, v, gw, gh, org, step, &skip);
+	if (st != RX_OK)
+		goto fail;
+	sx_raster_grid(&fr, v, gw, gh, skip, SX_MAT_GARMENT);
 
 	{
 		struct rx_scene *sc = &out->scene;
@@ -351,6 +425,7 @@ enum rx_status rx_synth_generate(struct rx_ctx *ctx, const struct rx_synth_param
 fail:
 	rx_synth_free(out);
 out:
+	free(skip);
 	free(v);
 	sx_frame_free(&fr);
 	rx_image_free(&coverage);

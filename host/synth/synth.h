@@ -11,6 +11,28 @@
 
 #include "io/bundle.h"
 
+/* How the flat garment's sleeves lie in its photo (tops only). */
+enum rx_synth_layout {
+	RX_SYNTH_LAYOUT_CLASSIC = 0, /* 35 deg (t-shirt) or 58 deg (long sleeve) below horizontal */
+	RX_SYNTH_LAYOUT_ALONG,       /* down along the torso, the inner edge touching its side */
+	RX_SYNTH_LAYOUT_BESIDE,      /* hanging beside the torso, 3-8 deg away from it */
+	RX_SYNTH_LAYOUT_SPREAD,      /* spread out, 5-25 deg below horizontal */
+	RX_SYNTH_LAYOUT_SEEDED,      /* one of the three above, drawn from the seed */
+	RX_SYNTH_N_LAYOUTS,
+};
+/* "classic", "along", "beside", "spread", "seeded"; -1 for an unknown name. */
+const char *rx_synth_layout_name(enum rx_synth_layout l);
+int rx_synth_layout_parse(const char *name, enum rx_synth_layout *l);
+
+/* The worn pose. */
+enum rx_synth_pose {
+	RX_SYNTH_POSE_CLASSIC = 0, /* arms 12-40 deg from the body, elbows nearly straight */
+	RX_SYNTH_POSE_VARIED,      /* arms 5-60 deg, elbows bent outward 0-45 deg */
+	RX_SYNTH_N_POSES,
+};
+const char *rx_synth_pose_name(enum rx_synth_pose p);
+int rx_synth_pose_parse(const char *name, enum rx_synth_pose *p);
+
 struct rx_synth_params {
 	enum rx_garment_type type; /* tshirt, longsleeve or pants */
 	uint64_t seed;
@@ -26,6 +48,8 @@ struct rx_synth_params {
 	int other_texture;               /* 1: the worn garment wears another texture */
 	int supersample;                 /* colour samples per pixel side (3) */
 	int frame; /* frame of a slowly swaying sequence at 30 fps (0: the still pose) */
+	enum rx_synth_layout layout; /* the flat sleeves (classic) */
+	enum rx_synth_pose pose;     /* the worn pose's ranges (classic) */
 };
 
 /* Defaults above for type and seed. */

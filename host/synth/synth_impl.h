@@ -86,6 +86,7 @@ struct sx_body {
 	double zc;                       /* depth of the torso's central vertical axis */
 	double front;                    /* depth of the garment front at the chest */
 	double arm_angle, forearm_angle; /* radians from straight down */
+	double elbow_bend;               /* forearm from the upper arm (varied pose; else 0) */
 	double leg_angle;
 	/* Heights above the floor. */
 	double h_shoulder, h_chest, h_waist, h_hip, h_knee, h_ankle, h_neck, h_head;
@@ -118,6 +119,8 @@ void sx_torso_size(const struct sx_body *b, double h, double *a, double *bb);
 #define SX_LANDMARKS   16
 
 struct sx_sleeve {
+	double phi;          /* axis below horizontal, radians */
+	double inner_edge;   /* how softly the inner edge joins the panel in the drape, m */
 	double ps[2], pu[2]; /* armhole: shoulder point, underarm point (right side) */
 	double u[2], n[2];   /* sleeve axis and its normal, flat, right side */
 	double len, w0, w1;  /* length along u; width at armhole and cuff */
@@ -140,8 +143,10 @@ struct sx_flat {
 	int img_w, img_h;
 };
 
+/* layout: not SEEDED (the caller draws it). spread_t in [0, 1) places the
+ * sleeves inside the layout's range. */
 void sx_flat_make(struct sx_flat *f, const struct sx_body *b, enum rx_garment_type type,
-                  double ease, int long_side);
+                  double ease, int long_side, enum rx_synth_layout layout, double spread_t);
 static inline void sx_flat_to_px(const struct sx_flat *f, double x, double y, double *px,
                                  double *py)
 {
