@@ -50,7 +50,8 @@ void rx_usage_eval(void)
 	       "options:\n"
 	       "  --garment-types T,T    tshirt, longsleeve, pants (tshirt,longsleeve)\n"
 	       "  --seeds LIST           seeds: A-B, N or a comma list of them (1-20)\n"
-	       "  --methods M,M          geodesic, euclidean, cpd, nricp (all four)\n"
+	       "  --methods M,M          geodesic, euclidean, cpd, nricp, region (= default)\n"
+	       "                         (all five)\n"
 	       "  --layout L, --pose P   the generated scenes' flat sleeves and worn pose, as\n"
 	       "                         'retex synth' takes them (classic, classic)\n"
 	       "  --set DIR              an existing scene/garment/truth triple (repeatable;\n"
@@ -203,7 +204,7 @@ static int parse(struct rx_ctx *ctx, int argc, char **argv, struct eval_opts *o)
 				return rx_cli_usage_error(
 				        "eval",
 				        "--methods takes a comma list of geodesic, "
-				        "euclidean, cpd, nricp, not '%s'",
+				        "euclidean, cpd, nricp, region, default, not '%s'",
 				        v);
 		} else if (!strcmp(a, "--set")) {
 			if (o->n_sets == MAX_SETS)

@@ -20,20 +20,22 @@ void rx_usage_map(void)
 	       "OUT/preview.png (the photo pulled through the mapping, no shading).\n"
 	       "\n"
 	       "options:\n"
-	       "  --method geodesic|euclidean  the spline's distance (geodesic, the paper)\n"
+	       "  --method region|default      the default (%s): the straight-distance spline\n"
+	       "                               through CPD's partners (docs/eval.md)\n"
+	       "  --method geodesic|euclidean  the paper's spline (GM-TPS) or its straight twin\n"
 	       "  --method cpd|nricp           a baseline instead of the spline "
 	       "(docs/baselines.md)\n"
 	       "  --lambda X                   regulariser, relative to the kernel (%g; "
 	       "docs/tps.md)\n"
 	       "  --device cpu|opencl          geodesic fields and spline (cpu)\n"
 	       "  --segment                    run GrabCut even where a bundle has a mask.png\n",
-	       d.lambda_rel);
+	       rx_map_method_name(RX_MAP_DEFAULT), d.lambda_rel);
 }
 
 int rx_cmd_map(struct rx_ctx *ctx, int argc, char **argv)
 {
 	const char *scene_dir = NULL, *garment_dir = NULL, *out_dir = NULL;
-	enum rx_map_method method = RX_MAP_GEODESIC;
+	enum rx_map_method method = RX_MAP_DEFAULT;
 	struct rx_map_opts o;
 	struct rx_scene s = {0};
 	struct rx_garment g = {0};

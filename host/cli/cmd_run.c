@@ -43,7 +43,10 @@ void rx_usage_run(void)
 	       "what OUT holds for one scene, and OUT/report.json lists the frames.\n"
 	       "\n"
 	       "options:\n"
-	       "  --method geodesic|euclidean  the spline's distance (geodesic, the paper)\n"
+	       "  --method region|default      the default (%s): the straight-distance spline\n"
+	       "                               through the partners CPD of the masks' regions\n"
+	       "                               gives (docs/eval.md; most accurate measured here)\n"
+	       "  --method geodesic|euclidean  the paper's spline (GM-TPS) or its straight twin\n"
 	       "  --method cpd|nricp           a baseline instead of the spline: non-rigid CPD of\n"
 	       "                               the masks' points or non-rigid ICP of a template\n"
 	       "                               mesh (docs/baselines.md; no correspondences)\n"
@@ -53,7 +56,7 @@ void rx_usage_run(void)
 	       "  --segment                    run GrabCut even where a bundle has a mask.png\n"
 	       "  --debug                      also write masks, correspondences.png, preview.png\n"
 	       "                               and geodesic.png (distance from a contour point)\n",
-	       d.lambda_rel);
+	       rx_map_method_name(RX_MAP_DEFAULT), d.lambda_rel);
 }
 
 struct run_opts {
@@ -70,6 +73,7 @@ static int parse(int argc, char **argv, struct run_opts *o)
 {
 	memset(o, 0, sizeof(*o));
 	o->render = RX_IMPL_VULKAN;
+	o->method = RX_MAP_DEFAULT;
 	o->last = -1;
 	rx_map_defaults(&o->map);
 	for (int i = 1; i < argc; i++) {
@@ -480,6 +484,8 @@ int rx_cmd_run(struct rx_ctx *ctx, int argc, char **argv)
 		cJSON_AddStringToObject(d, "vulkan", rx_vk_info(vk)->name);
 	p = cJSON_AddObjectToObject(report, "params");
 	cJSON_AddStringToObject(p, "method", rx_map_method_name(o.method));
+	/* Which method "default" was, so a report stays readable when it changes. */
+	cJSON_AddBoolToObject(p, "method_is_default", o.method == RX_MAP_DEFAULT);
 	cJSON_AddNumberToObject(p, "lambda_rel", o.map.lambda_rel);
 	cJSON_AddNumberToObject(p, "reg_points", o.map.reg_points);
 	cJSON_AddNumberToObject(p, "inner_points", o.map.inner_points);

@@ -118,7 +118,8 @@ enum rx_status rx_tryon_frame(struct rx_ctx *ctx, const struct rx_scene *s,
 		*garment_failed = 0;
 	if ((st = rx_map_scene_begin(ctx, s, o, ms)) != RX_OK)
 		return st;
-	if (threads < 2 || method == RX_MAP_CPD || method == RX_MAP_NRICP ||
+	/* The split needs a contour registration: only the plain splines have one. */
+	if (threads < 2 || (method != RX_MAP_GEODESIC && method != RX_MAP_EUCLIDEAN) ||
 	    rx_ctx_create(&wctx) != RX_OK) {
 		if ((st = rx_map_scene_finish(ctx, *ms, s, o)) == RX_OK) {
 			st = rx_tryon_garment(ctx, *ms, s, g, method, o, rd, rp, out);

@@ -11,10 +11,8 @@
 #include "tps/map_impl.h"
 
 static const char *const method_names[RX_MAP_N_METHODS] = {
-        [RX_MAP_GEODESIC] = "geodesic",
-        [RX_MAP_EUCLIDEAN] = "euclidean",
-        [RX_MAP_CPD] = "cpd",
-        [RX_MAP_NRICP] = "nricp",
+        [RX_MAP_GEODESIC] = "geodesic", [RX_MAP_EUCLIDEAN] = "euclidean", [RX_MAP_CPD] = "cpd",
+        [RX_MAP_NRICP] = "nricp",       [RX_MAP_REGION] = "region",
 };
 
 const char *rx_map_method_name(enum rx_map_method m)
@@ -24,6 +22,10 @@ const char *rx_map_method_name(enum rx_map_method m)
 
 int rx_map_method_parse(const char *name, enum rx_map_method *m)
 {
+	if (name && !strcmp(name, "default")) {
+		*m = RX_MAP_DEFAULT;
+		return 0;
+	}
 	for (int i = 0; i < RX_MAP_N_METHODS; i++)
 		if (name && !strcmp(name, method_names[i])) {
 			*m = (enum rx_map_method)i;

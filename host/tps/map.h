@@ -24,11 +24,17 @@ enum rx_map_method {
 	RX_MAP_EUCLIDEAN,    /* the same spline with straight 3D distances */
 	RX_MAP_CPD,          /* baseline: non-rigid Coherent Point Drift of the masks */
 	RX_MAP_NRICP,        /* baseline: optimal-step non-rigid ICP of a template mesh */
+	RX_MAP_REGION,       /* beyond the paper, the default: the Euclidean spline through
+	                        partners that CPD of the masks' regions gives (docs/eval.md) */
 	RX_MAP_N_METHODS,
 };
-/* "geodesic", "euclidean", "cpd", "nricp". */
+/* What `retex run`, map, eval and bench do without --method ("default" names
+ * it too): the most accurate method measured here (docs/eval.md). */
+#define RX_MAP_DEFAULT RX_MAP_REGION
+/* "geodesic", "euclidean", "cpd", "nricp", "region". */
 const char *rx_map_method_name(enum rx_map_method m);
-/* The method of that name into *m; -1 (and *m untouched) for an unknown one. */
+/* The method of that name ("default": RX_MAP_DEFAULT) into *m; -1 (and *m
+ * untouched) for an unknown one. */
 int rx_map_method_parse(const char *name, enum rx_map_method *m);
 
 struct rx_map_opts {

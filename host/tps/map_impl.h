@@ -49,4 +49,9 @@ void rx_map_project_inside(const struct rx_image *mask, const int32_t *nearest, 
 enum rx_status rx_map_result_image(struct rx_ctx *ctx, const struct rx_mesh *m,
                                    struct rx_map_result *out);
 
+/* rx_map_pair for RX_MAP_REGION (map_region.c). */
+enum rx_status rx_map_region(struct rx_ctx *ctx, struct rx_map_scene *ms,
+                             const struct rx_map_garment *mg, const struct rx_map_opts *o,
+                             struct rx_map_result *out);
+
 #endif

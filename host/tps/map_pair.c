@@ -190,6 +190,8 @@ enum rx_status rx_map_pair(struct rx_ctx *ctx, struct rx_map_scene *ms,
 	memset(out, 0, sizeof(*out));
 	if (method == RX_MAP_CPD || method == RX_MAP_NRICP)
 		return rx_map_baseline(ctx, ms, mg, method, out);
+	if (method == RX_MAP_REGION)
+		return rx_map_region(ctx, ms, mg, o, out);
 	if ((st = check_method(ctx, method)) != RX_OK ||
 	    (st = rx_map_register(ctx, ms, mg, o, &w)) != RX_OK)
 		return st;

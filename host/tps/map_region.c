@@ -1,0 +1,46 @@
+/* The default method, "region" (docs/eval.md): a thin-plate spline on
+ * straight 3D distances, as the paper's Euclidean variant, but through
+ * partners that a registration of the masks' regions gives (non-rigid CPD
+ * of the mask points, map_baseline.c) instead of the outer contours' TPS-L2
+ * registration. A flat photo whose sleeves lie along the torso has no
+ * armpit notch in its outline while the worn garment has one; the contour
+ * registration then fans a third of the scene points onto a sleeve end. The
+ * regions know which pixels are sleeve. Each contour source's partner is
+ * where CPD puts it, left where it lands: a silhouette point's partner lies
+ * inside the flat outline by the width the wrap hides (snapping it onto the
+ * outline measured worse: 17.5 against 12.2 px, long sleeves along the
+ * torso). The geodesic kernel measured worse than the straight one with
+ * these partners (docs/eval.md). */
+#include <stdlib.h>
+#include <string.h>
+
+#include "tps/map_baseline.h"
+#include "tps/map_impl.h"
+
+enum rx_status rx_map_region(struct rx_ctx *ctx, struct rx_map_scene *ms,
+                             const struct rx_map_garment *mg, const struct rx_map_opts *o,
+                             struct rx_map_result *out)
+{
+	struct rx_map_result cpd;
+	double(*partners)[2] = NULL;
+	enum rx_status st;
+
+	memset(out, 0, sizeof(*out));
+	if ((st = rx_map_baseline(ctx, ms, mg, RX_MAP_CPD, &cpd)) != RX_OK)
+		return st;
+	if (!(partners = rx_alloc_array(ms->n_src, sizeof(*partners)))) {
+		st = rx_error(ctx, RX_ERR_NOMEM, "map: out of memory");
+		goto out;
+	}
+	for (size_t i = 0; i < ms->n_src; i++) {
+		partners[i][0] = cpd.uv[2 * (size_t)ms->src[i]];
+		partners[i][1] = cpd.uv[2 * (size_t)ms->src[i] + 1];
+	}
+	if ((st = rx_map_spline(ctx, ms, mg, RX_MAP_EUCLIDEAN, o, (const double(*)[2])partners,
+	                        out)) == RX_OK)
+		out->register_ms = cpd.register_ms + cpd.tps_ms;
+out:
+	free(partners);
+	rx_map_result_free(&cpd);
+	return st;
+}
