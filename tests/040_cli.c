@@ -10,6 +10,8 @@
 #include <cjson/cJSON.h>
 
 #include "core/fs.h"
+#include "core/image.h"
+#include "io/imageio.h"
 #include "rxtest.h"
 #include "rxtest_cli.h"
 
@@ -181,8 +183,9 @@ int main(void)
 	snprintf(args, sizeof(args), "demo -o '%s/demo' --render cpu", tmp);
 	RXT_CHECK(run(args) == 0, "demo");
 	out = slurp("out", NULL);
-	RXT_CHECK(out && strstr(out, "sheet.png") && strstr(out, "landmark error"), "demo says: %s",
-	          out ? out : "");
+	RXT_CHECK(out && strstr(out, "sheet.png") && strstr(out, "landmark error") &&
+	                  strstr(out, "the paper's geodesic spline"),
+	          "demo says: %s", out ? out : "");
 	free(out);
 	{
 		char p[4096];
@@ -190,6 +193,23 @@ int main(void)
 		RXT_CHECK(stat(p, &sb) == 0 && sb.st_size > 10000, "sheet written");
 		snprintf(p, sizeof(p), "%s/demo/longsleeve/retextured.png", tmp);
 		RXT_CHECK(stat(p, &sb) == 0, "retextured written");
+		/* The last column: the scene in another garment, not its own again. */
+		snprintf(p, sizeof(p), "%s/demo/tshirt/other-garment.png", tmp);
+		RXT_CHECK(stat(p, &sb) == 0, "another garment written");
+		snprintf(p, sizeof(p), "%s/demo/tshirt", tmp);
+		{
+			struct rx_image a = {0}, b = {0};
+			char q[4200];
+			snprintf(q, sizeof(q), "%s/retextured.png", p);
+			rx_png_read(NULL, q, &a);
+			snprintf(q, sizeof(q), "%s/other-garment.png", p);
+			rx_png_read(NULL, q, &b);
+			RXT_CHECK(a.data && b.data && rx_image_bytes(&a) == rx_image_bytes(&b) &&
+			                  memcmp(a.data, b.data, rx_image_bytes(&a)) != 0,
+			          "another garment differs from the scene's own");
+			rx_image_free(&a);
+			rx_image_free(&b);
+		}
 	}
 	rx_fs_remove_tree(NULL, tmp);
 	return rxt_done();

@@ -24,16 +24,57 @@ void rx_usage_demo(void)
 	       "\n"
 	       "Generates a t-shirt and a long-sleeve scene with 'retex synth' into DIR (default\n"
 	       "out/demo), retextures each through the whole pipeline and writes\n"
-	       "DIR/TYPE/retextured.png and DIR/sheet.png: per scene the colour frame, the flat\n"
-	       "garment, the contour correspondences and the result. Prints the landmark error\n"
-	       "against the ground truth. --render picks the renderer (vulkan where a Vulkan\n"
+	       "DIR/TYPE/retextured.png, DIR/TYPE/other-garment.png and DIR/sheet.png: per scene\n"
+	       "the colour frame, the flat garment, the contour correspondences, the result and\n"
+	       "the scene in another garment of its type (sleeves laid as shops lay them), all\n"
+	       "by the default method. Prints its landmark error against the ground truth beside\n"
+	       "the paper's geodesic spline's. --render picks the renderer (vulkan where a Vulkan\n"
 	       "device opens, else cpu).\n");
 }
 
 struct scene_run {
-	struct rx_synth_out syn;
-	struct rx_image corr, result;
+	struct rx_synth_out syn, other; /* other: another garment of the same type */
+	struct rx_image corr, result, retextured;
 };
+
+/* The landmark error of method on the pair (own garment: the truth applies). */
+static enum rx_status lm_error(struct rx_ctx *ctx, struct rx_map_scene *ms,
+                               const struct rx_map_garment *mg, const struct rx_synth_out *syn,
+                               enum rx_map_method method, const struct rx_map_opts *o,
+                               struct rx_eval_landmarks *lm)
+{
+	struct rx_map_result r;
+	enum rx_status st = rx_map_pair(ctx, ms, mg, method, o, &r);
+
+	if (st == RX_OK)
+		st = rx_eval_landmarks(ctx, &r.mapping, &syn->garment, &syn->truth, 20, lm);
+	rx_map_result_free(&r);
+	return st;
+}
+
+/* The scene worn in another garment: the point of a retexturing. */
+static enum rx_status other_garment(struct rx_ctx *ctx, struct rx_map_scene *ms,
+                                    const struct rx_map_opts *o, struct rx_render *rd,
+                                    const struct rx_render_params *rp, enum rx_garment_type type,
+                                    uint64_t seed, struct scene_run *sr)
+{
+	struct rx_synth_params p;
+	struct rx_map_garment *mg = NULL;
+	struct rx_map_result r = {0};
+	struct rx_render_info info;
+	enum rx_status st;
+
+	rx_synth_defaults(&p, type, seed);
+	p.layout = RX_SYNTH_LAYOUT_SEEDED; /* the sleeves as shops lay them */
+	if ((st = rx_synth_generate(ctx, &p, &sr->other)) == RX_OK &&
+	    (st = rx_map_garment_create(ctx, &sr->other.garment, o, &mg)) == RX_OK &&
+	    (st = rx_map_pair(ctx, ms, mg, RX_MAP_DEFAULT, o, &r)) == RX_OK &&
+	    (st = rx_render_set_garment(rd, &sr->other.garment.image)) == RX_OK)
+		st = rx_render_mapping(rd, &sr->syn.scene, ms, &r, rp, &sr->retextured, &info);
+	rx_map_result_free(&r);
+	rx_map_garment_destroy(mg);
+	return st;
+}
 
 static enum rx_status one(struct rx_ctx *ctx, enum rx_garment_type type, uint64_t seed,
                           const char *dir, enum rx_impl render_impl, struct scene_run *sr)
@@ -46,7 +87,7 @@ static enum rx_status one(struct rx_ctx *ctx, enum rx_garment_type type, uint64_
 	struct rx_render *rd = NULL;
 	struct rx_render_info info;
 	struct rx_render_params rp;
-	struct rx_eval_landmarks lm;
+	struct rx_eval_landmarks lm, paper;
 	const struct rx_mesh *m;
 	char sub[2048], path[4096];
 	const double(*sc)[2], (*gc)[2];
@@ -64,7 +105,8 @@ static enum rx_status one(struct rx_ctx *ctx, enum rx_garment_type type, uint64_
 	o.use_given_mask = 0; /* segment for real: the synthetic mask is ground truth */
 	if ((st = rx_map_scene_create(ctx, &sr->syn.scene, &o, &ms)) != RX_OK ||
 	    (st = rx_map_garment_create(ctx, &sr->syn.garment, &o, &mg)) != RX_OK ||
-	    (st = rx_map_pair(ctx, ms, mg, RX_MAP_GEODESIC, &o, &r)) != RX_OK)
+	    (st = rx_map_pair(ctx, ms, mg, RX_MAP_DEFAULT, &o, &r)) != RX_OK ||
+	    (st = lm_error(ctx, ms, mg, &sr->syn, RX_MAP_GEODESIC, &o, &paper)) != RX_OK)
 		goto out;
 	m = rx_map_scene_mesh(ms);
 	rx_render_defaults(&rp);
@@ -86,8 +128,15 @@ static enum rx_status one(struct rx_ctx *ctx, enum rx_garment_type type, uint64_
 	       "%s\n",
 	       rx_garment_type_name(type), m->n_vertices, r.n_corr, rx_render_name(rd),
 	       info.shading == RX_RENDER_SHADE_IR ? "IR" : "Lambert", rx_now_ms() - t0, path);
-	printf("  %-10s landmark error against the ground truth: mean %.1f px over %zu landmarks\n",
-	       "", lm.mean_px, lm.n);
+	printf("  %-10s landmark error against the ground truth: mean %.1f px over %zu landmarks "
+	       "(%s, the default); the paper's geodesic spline %.1f px over %zu\n",
+	       "", lm.mean_px, lm.n, rx_map_method_name(RX_MAP_DEFAULT), paper.mean_px, paper.n);
+	if ((st = other_garment(ctx, ms, &o, rd, &rp, type, seed + 100, sr)) != RX_OK ||
+	    (st = rx_fs_join(ctx, path, sizeof(path), sub, "other-garment.png")) != RX_OK ||
+	    (st = rx_png_write(ctx, path, &sr->retextured)) != RX_OK)
+		goto out;
+	printf("  %-10s retextured with another %s (seed %llu, no truth for it): %s\n", "",
+	       rx_garment_type_name(type), (unsigned long long)(seed + 100), path);
 out:
 	rx_render_destroy(rd);
 	rx_map_result_free(&r);
@@ -101,7 +150,7 @@ int rx_cmd_demo(struct rx_ctx *ctx, int argc, char **argv)
 	static const enum rx_garment_type types[2] = {RX_GARMENT_TSHIRT, RX_GARMENT_LONGSLEEVE};
 	struct scene_run sr[2];
 	struct rx_image sheet = {0};
-	const struct rx_image *cells[8];
+	const struct rx_image *cells[10];
 	const char *dir = "out/demo";
 	enum rx_impl render_impl = RX_IMPL_VULKAN;
 	struct rx_vk *vk;
@@ -132,22 +181,26 @@ int rx_cmd_demo(struct rx_ctx *ctx, int argc, char **argv)
 	printf("retex demo\n");
 	for (int t = 0; t < 2 && st == RX_OK; t++) {
 		st = one(ctx, types[t], (uint64_t)(t + 1), dir, render_impl, &sr[t]);
-		cells[4 * t + 0] = &sr[t].syn.scene.color;
-		cells[4 * t + 1] = &sr[t].syn.garment.image;
-		cells[4 * t + 2] = &sr[t].corr;
-		cells[4 * t + 3] = &sr[t].result;
+		cells[5 * t + 0] = &sr[t].syn.scene.color;
+		cells[5 * t + 1] = &sr[t].syn.garment.image;
+		cells[5 * t + 2] = &sr[t].corr;
+		cells[5 * t + 3] = &sr[t].result;
+		cells[5 * t + 4] = &sr[t].retextured;
 	}
 	if (st == RX_OK)
-		st = rx_sheet_compose(ctx, cells, 2, 4, 424, &sheet);
+		st = rx_sheet_compose(ctx, cells, 2, 5, 424, &sheet);
 	if (st == RX_OK)
 		st = rx_fs_join(ctx, path, sizeof(path), dir, "sheet.png");
 	if (st == RX_OK)
 		st = rx_png_write(ctx, path, &sheet);
 	if (st == RX_OK)
-		printf("  sheet (original | flat garment | correspondences | retextured): %s\n",
+		printf("  sheet (original | flat garment | correspondences | retextured | another "
+		       "garment): %s\n",
 		       path);
 	for (int t = 0; t < 2; t++) {
 		rx_synth_free(&sr[t].syn);
+		rx_synth_free(&sr[t].other);
+		rx_image_free(&sr[t].retextured);
 		rx_image_free(&sr[t].corr);
 		rx_image_free(&sr[t].result);
 	}
