@@ -396,6 +396,28 @@ int main(void)
 		rx_synth_free(&a);
 	}
 	{
+		/* A photo as the garment (retex synth --photo), here a procedural
+		 * one with its own mask so the test needs no files: the bundle is
+		 * the photo, the truth consistent with it, the bytes repeatable. */
+		struct rx_synth_params p;
+		struct rx_synth_out src, a, b;
+		rx_synth_defaults(&p, RX_GARMENT_LONGSLEEVE, 5);
+		RXT_OK(ctx, rx_synth_generate(ctx, &p, &src));
+		rx_synth_defaults(&p, RX_GARMENT_LONGSLEEVE, 6);
+		p.layout = RX_SYNTH_LAYOUT_ALONG;
+		p.photo = &src.garment;
+		RXT_OK(ctx, rx_synth_generate(ctx, &p, &a));
+		RXT_OK(ctx, rx_synth_generate(ctx, &p, &b));
+		check_same(&a, &b, "photo garment");
+		RXT_CHECK(images_equal(&a.garment.image, &src.garment.image),
+		          "photo garment: the bundle's image is the photo");
+		check_truth(&a, "photo garment", 10);
+		check_physics(&a, "photo garment");
+		rx_synth_free(&b);
+		rx_synth_free(&a);
+		rx_synth_free(&src);
+	}
+	{
 		/* Knobs out of range are refused with a message. */
 		struct rx_synth_params p;
 		struct rx_synth_out o;

@@ -3,6 +3,7 @@
 #define RX_CLI_CLI_H
 
 #include "core/rx.h"
+#include "io/bundle.h"
 
 struct rx_cli_cmd {
 	const char *name;
@@ -31,6 +32,10 @@ void rx_usage_capture(void);
 
 /* retex synth --oni: writes frames of a slowly swaying scene (synth_oni.c). */
 struct rx_synth_params;
+/* A flat photo (PNG or JPEG, RGB) as a garment of type: its mask from
+ * rx_segment_garment. *g owned by the caller (rx_garment_free). */
+enum rx_status rx_cli_photo_garment(struct rx_ctx *ctx, const char *file, enum rx_garment_type type,
+                                    struct rx_garment *g);
 enum rx_status rx_cli_synth_oni(struct rx_ctx *ctx, const struct rx_synth_params *p,
                                 const char *path, long frames);
 int rx_cmd_run(struct rx_ctx *ctx, int argc, char **argv);

@@ -21,7 +21,8 @@
 #define MAX_SEEDS     10000
 #define MAX_SETS      1024
 #define MAX_TYPES     8
-#define MAX_ROWS      (MAX_TYPES * RX_MAP_N_METHODS)
+#define MAX_ROWS      (2 * MAX_TYPES * RX_MAP_N_METHODS) /* procedural and photo rows */
+#define MAX_PHOTOS    64
 #define MAX_MISS      20.0 /* a landmark no mapped pixel comes this near to is not reached */
 #define DEFAULT_CHART "out/eval/landmarks.png"
 
@@ -52,6 +53,9 @@ void rx_usage_eval(void)
 	       "  --seeds LIST           seeds: A-B, N or a comma list of them (1-20)\n"
 	       "  --methods M,M          geodesic, euclidean, cpd, nricp, region (= default)\n"
 	       "                         (all five)\n"
+	       "  --photo FILE:TYPE[:L]  also a real flat photo worn by the synthetic body, with\n"
+	       "                         each seed, its sleeves laid as L (repeatable; rows\n"
+	       "                         'TYPE photo'; 'retex synth --photo')\n"
 	       "  --layout L, --pose P   the generated scenes' flat sleeves and worn pose, as\n"
 	       "                         'retex synth' takes them (classic, classic)\n"
 	       "  --set DIR              an existing scene/garment/truth triple (repeatable;\n"
@@ -86,6 +90,12 @@ struct eval_opts {
 	int n_sets;
 	const char *chart;
 	enum rx_synth_layout layout; /* of the generated scenes */
+	struct {
+		const char *file;
+		enum rx_garment_type type;
+		enum rx_synth_layout layout;
+	} photos[MAX_PHOTOS]; /* --photo FILE:TYPE[:LAYOUT], each worn with every seed */
+	int n_photos;
 	enum rx_synth_pose pose;
 	struct rx_map_opts map;
 };
@@ -149,6 +159,40 @@ static int parse_methods(const char *v, struct eval_opts *o)
 			o->methods[o->n_methods++] = m;
 	}
 	return o->n_methods ? 0 : -1;
+}
+
+/* FILE:TYPE[:LAYOUT]; the file name may hold ':' itself (the type is found
+ * from the end). */
+static int parse_photo(struct rx_ctx *ctx, const char *v, struct eval_opts *o)
+{
+	const char *c1 = strrchr(v, ':'), *c2;
+	char tname[32];
+	enum rx_garment_type t;
+	enum rx_synth_layout l = RX_SYNTH_LAYOUT_CLASSIC;
+
+	if (!c1 || c1 == v)
+		return -1;
+	if (!rx_synth_layout_parse(c1 + 1, &l)) {
+		for (c2 = c1 - 1; c2 > v && *c2 != ':'; c2--)
+			;
+		if (c2 == v)
+			return -1;
+		snprintf(tname, sizeof(tname), "%.*s", (int)(c1 - c2 - 1), c2 + 1);
+		c1 = c2;
+	} else {
+		snprintf(tname, sizeof(tname), "%s", c1 + 1);
+	}
+	if (rx_garment_type_parse(ctx, tname, &t) != RX_OK) {
+		rx_ctx_clear_error(ctx);
+		return -1;
+	}
+	o->photos[o->n_photos].file = strndup(v, (size_t)(c1 - v));
+	if (!o->photos[o->n_photos].file)
+		return -1;
+	o->photos[o->n_photos].type = t;
+	o->photos[o->n_photos].layout = l;
+	o->n_photos++;
+	return 0;
 }
 
 static int is_dir(const char *dir, const char *sub)
@@ -216,6 +260,14 @@ static int parse(struct rx_ctx *ctx, int argc, char **argv, struct eval_opts *o)
 				        "and truth inside (as 'retex synth' writes)",
 				        v);
 			o->sets[o->n_sets++] = v;
+		} else if (!strcmp(a, "--photo")) {
+			if (o->n_photos == MAX_PHOTOS || parse_photo(ctx, v, o))
+				return rx_cli_usage_error("eval",
+				                          "--photo takes FILE:TYPE[:LAYOUT] (TYPE "
+				                          "tshirt, longsleeve or "
+				                          "pants; LAYOUT as 'retex synth "
+				                          "--layout'; %d at most), not '%s'",
+				                          MAX_PHOTOS, v);
 		} else if (!strcmp(a, "--layout") || !strcmp(a, "--pose")) {
 			if (a[2] == 'l' ? rx_synth_layout_parse(v, &o->layout)
 			                : rx_synth_pose_parse(v, &o->pose))
@@ -248,6 +300,8 @@ static int parse(struct rx_ctx *ctx, int argc, char **argv, struct eval_opts *o)
 			return rx_cli_usage_error("eval", "bad option or value: %s %s", a, v);
 		}
 	}
+	if (o->n_sets && o->n_photos)
+		return rx_cli_usage_error("eval", "--set and --photo do not mix");
 	if (o->n_sets && (o->types_given || o->seeds_given))
 		return rx_cli_usage_error("eval",
 		                          "--set replaces --garment-types and --seeds: give one or "
@@ -294,6 +348,28 @@ static enum rx_status case_load(struct rx_ctx *ctx, const struct eval_opts *o, s
 		                                       : c->scene.garment_type);
 		if (!c->type[0])
 			c->type = "untyped";
+	} else if (k >= (size_t)o->n_types * o->n_seeds) {
+		/* A photo worn: the row is the type's photo row. */
+		static const char *const rows[] = {"", "tshirt photo", "longsleeve photo",
+		                                   "pants photo"};
+		size_t q = k - (size_t)o->n_types * o->n_seeds;
+		const char *file = o->photos[q / o->n_seeds].file, *base = strrchr(file, '/');
+		struct rx_synth_params sp;
+		long seed = o->seeds[q % o->n_seeds];
+		enum rx_garment_type type = o->photos[q / o->n_seeds].type;
+		c->type = rows[type];
+		snprintf(c->label, sizeof(c->label), "%s seed %ld", base ? base + 1 : file, seed);
+		if ((st = rx_cli_photo_garment(ctx, file, type, &c->garment)) != RX_OK)
+			return st;
+		rx_synth_defaults(&sp, type, (uint64_t)seed);
+		sp.layout = o->photos[q / o->n_seeds].layout;
+		sp.pose = o->pose;
+		sp.photo = &c->garment;
+		if ((st = rx_synth_generate(ctx, &sp, &c->syn)) != RX_OK)
+			return st;
+		c->s = &c->syn.scene;
+		c->g = &c->syn.garment;
+		c->t = &c->syn.truth;
 	} else {
 		struct rx_synth_params sp;
 		enum rx_garment_type type = o->types[k / o->n_seeds];
@@ -499,7 +575,8 @@ int rx_cmd_eval(struct rx_ctx *ctx, int argc, char **argv)
 	if ((rc = parse(ctx, argc, argv, &o)) != 0 || rx_cli_parse_only)
 		goto out;
 	e->tty = isatty(fileno(stderr));
-	n_cases = o.n_sets ? (size_t)o.n_sets : (size_t)o.n_types * o.n_seeds;
+	n_cases =
+	        o.n_sets ? (size_t)o.n_sets : ((size_t)o.n_types + (size_t)o.n_photos) * o.n_seeds;
 	/* rows in the order asked for, so the table reads type by type */
 	for (int t = 0; !o.n_sets && t < o.n_types; t++)
 		for (int k = 0; k < o.n_methods; k++)
@@ -545,5 +622,7 @@ out:
 	}
 	free(e);
 	free(o.seeds);
+	for (int i = 0; i < o.n_photos; i++)
+		free((char *)o.photos[i].file);
 	return rc;
 }

@@ -26,6 +26,9 @@ void rx_usage_synth(void)
 	       "                       three, from the seed) (classic)\n"
 	       "  --pose P             classic, or varied: arms 5-60 deg, elbows bent 0-45 deg\n"
 	       "                       (classic)\n"
+	       "  --photo FILE         a real flat photo (RGB PNG or JPEG) as the garment, of\n"
+	       "                       --garment's type: its mask from the garment segmentation;\n"
+	       "                       give --layout as its sleeves lie (docs/synth.md)\n"
 	       "  --person-height M    height of the person (1.60-1.90)\n"
 	       "  --folds X            fold amplitude scale, 0 = no folds (1)\n"
 	       "  --noise X            sensor noise scale, 0 = ideal sensor (1)\n"
@@ -65,7 +68,8 @@ int rx_cmd_synth(struct rx_ctx *ctx, int argc, char **argv)
 	struct rx_synth_params p;
 	struct rx_synth_out out;
 	enum rx_garment_type type = RX_GARMENT_NONE;
-	const char *dir = NULL, *oni = NULL;
+	const char *dir = NULL, *oni = NULL, *photo = NULL;
+	struct rx_garment pg = {0};
 	long seed = -1, n, frames = 10;
 	enum rx_status st;
 	double t0;
@@ -92,6 +96,10 @@ int rx_cmd_synth(struct rx_ctx *ctx, int argc, char **argv)
 		} else if (!strcmp(a, "--arm-angle")) {
 			if (rx_cli_parse_double(v, &p.arm_angle_deg))
 				return rx_cli_usage_error("synth", "--arm-angle takes degrees");
+		} else if (!strcmp(a, "--photo")) {
+			if (!v || !*v)
+				return rx_cli_usage_error("synth", "--photo takes an image file");
+			photo = v;
 		} else if (!strcmp(a, "--layout")) {
 			if (rx_synth_layout_parse(v, &p.layout))
 				return rx_cli_usage_error(
@@ -158,16 +166,25 @@ int rx_cmd_synth(struct rx_ctx *ctx, int argc, char **argv)
 		return 0;
 	p.type = type;
 	p.seed = (uint64_t)seed;
+	if (photo) {
+		if ((st = rx_cli_photo_garment(ctx, photo, type, &pg)) != RX_OK)
+			return rx_cli_fail(ctx, st);
+		p.photo = &pg;
+	}
 
 	t0 = rx_now_ms();
 	if (oni) {
 		st = rx_cli_synth_oni(ctx, &p, oni, frames);
-		if (st != RX_OK)
+		if (st != RX_OK) {
+			rx_garment_free(&pg);
 			return rx_cli_fail(ctx, st);
+		}
 		printf("retex synth: %s seed %ld -> %s (%ld frames, %.0f ms)\n",
 		       rx_garment_type_name(type), seed, oni, frames, rx_now_ms() - t0);
-		if (!dir)
+		if (!dir) {
+			rx_garment_free(&pg);
 			return 0;
+		}
 	}
 	st = rx_synth_generate(ctx, &p, &out);
 	if (st == RX_OK)
@@ -182,5 +199,6 @@ int rx_cmd_synth(struct rx_ctx *ctx, int argc, char **argv)
 		       rx_now_ms() - t0);
 	}
 	rx_synth_free(&out);
+	rx_garment_free(&pg);
 	return st == RX_OK ? 0 : rx_cli_fail(ctx, st);
 }

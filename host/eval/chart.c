@@ -15,16 +15,17 @@
 
 static const uint8_t black[3] = {0, 0, 0}, grid[3] = {220, 220, 220}, white[3] = {255, 255, 255};
 
-/* The paper's colours are not given; these tell four methods apart. */
+/* The paper's colours are not given; these tell the methods apart. */
 static const uint8_t *method_colour(const char *m)
 {
 	static const uint8_t geo[3] = {31, 119, 180}, euc[3] = {255, 127, 14},
 	                     cpd[3] = {44, 160, 44}, nricp[3] = {214, 39, 40},
-	                     other[3] = {127, 127, 127};
+	                     region[3] = {148, 103, 189}, other[3] = {127, 127, 127};
 	return !strcmp(m, "geodesic")    ? geo
 	       : !strcmp(m, "euclidean") ? euc
 	       : !strcmp(m, "cpd")       ? cpd
 	       : !strcmp(m, "nricp")     ? nricp
+	       : !strcmp(m, "region")    ? region
 	                                 : other;
 }
 

@@ -268,7 +268,8 @@ static void set_joints(struct rx_scene *sc, const struct sx_body *b)
  * sees it (the garment is the nearest surface there). */
 static enum rx_status set_landmarks(struct rx_ctx *ctx, struct sx_drape *d, const struct sx_flat *f,
                                     const struct sx_frame *fr, const struct rx_scene *sc,
-                                    struct rx_garment *g, struct rx_truth *t)
+                                    const struct sx_photo *pm, struct rx_garment *g,
+                                    struct rx_truth *t)
 {
 	g->landmarks = rx_alloc_array(SX_LANDMARKS, sizeof(*g->landmarks));
 	t->landmarks = rx_alloc_array(SX_LANDMARKS, sizeof(*t->landmarks));
@@ -281,6 +282,9 @@ static enum rx_status set_landmarks(struct rx_ctx *ctx, struct sx_drape *d, cons
 		int vis = 0, si, sj;
 		sx_flat_to_px(f, f->lm[i][0], f->lm[i][1], &g->landmarks[i][0],
 		              &g->landmarks[i][1]);
+		if (pm)
+			sx_photo_apply(pm, g->landmarks[i][0], g->landmarks[i][1],
+			               &g->landmarks[i][0], &g->landmarks[i][1]);
 		project(&sc->intrinsics, p, &u, &v);
 		si = (int)floor(u * fr->ss + fr->ss / 2 + 0.5);
 		sj = (int)floor(v * fr->ss + fr->ss / 2 + 0.5);
@@ -289,7 +293,7 @@ static enum rx_status set_landmarks(struct rx_ctx *ctx, struct sx_drape *d, cons
 			/* The garment there must be this landmark's own cloth, not a
 			 * sleeve or fold in front of it: its garment coordinate must
 			 * be within one scene pixel's worth of the landmark's. */
-			double tol = f->px_per_m * p.z / sc->intrinsics.fx;
+			double tol = f->px_per_m * (pm ? pm->scale : 1) * p.z / sc->intrinsics.fx;
 			vis = fr->mat[k] == SX_MAT_GARMENT && fabs(fr->z[k] - p.z) < 0.01 &&
 			      g->landmarks[i][1] <= fr->uv_cut_y &&
 			      hypot(fr->uv[2 * k] - g->landmarks[i][0],
@@ -311,6 +315,7 @@ enum rx_status rx_synth_generate(struct rx_ctx *ctx, const struct rx_synth_param
 	struct sx_frame fr;
 	struct sx_vertex *v = NULL;
 	unsigned char *skip = NULL;
+	struct sx_photo pm = {0};
 	struct rx_image coverage, worn;
 	struct rx_rng r = rx_rng_stream(p->seed, 2);
 	enum rx_status st;
@@ -361,13 +366,16 @@ enum rx_status rx_synth_generate(struct rx_ctx *ctx, const struct rx_synth_param
 		((uint8_t *)out->garment.mask.data)[i] =
 		        ((uint8_t *)coverage.data)[i] >= 128 ? 255 : 0;
 	out->garment.type = p->type;
+	if (p->photo &&
+	    (st = sx_photo_garment(ctx, p->photo, &coverage, &pm, &out->garment)) != RX_OK)
+		goto fail;
 
 	sx_drape_init(d, b, f, p->fold_scale, &r);
 	st = sx_frame_init(ctx, &fr, p->width, p->height, p->supersample, &p->intrinsics);
 	if (st != RX_OK)
 		goto fail;
 	fr.coverage = &coverage;
-	if (tuck > 0)
+	if (tuck > 0 && !p->photo) /* a photo's hem is where the photo has it */
 		fr.uv_cut_y = (f->L - 0.01 * b->k - tuck - f->origin[1]) * f->px_per_m;
 	sx_frame_background(&fr, wall, b->cam_h);
 	st = sx_render_body(ctx, &fr, b, p->type == RX_GARMENT_PANTS);
@@ -379,10 +387,23 @@ enum rx_status rx_synth_generate(struct rx_ctx *ctx, const struct rx_synth_param
 	st = garment_grid(ctx, d, f, step, &v, &gw, &gh, org);
 	if (st != RX_OK)
 		goto fail;
+	for (size_t k = 0; p->photo && k < (size_t)gw * gh; k++) {
+		double qx, qy;
+		sx_photo_apply(&pm, v[k].uv[0], v[k].uv[1], &qx, &qy);
+		v[k].uv[0] = (float)qx;
+		v[k].uv[1] = (float)qy;
+	}
 	if (f->type != RX_GARMENT_PANTS && f->sleeve.inner_edge < 0.01)
 		st = cut_grid(ctx, f, v, gw, gh, org, step, &skip);
+	if (st == RX_OK && p->photo && !skip && !(skip = rx_alloc_array(1, (size_t)gw * gh)))
+		st = rx_error(ctx, RX_ERR_NOMEM, "synth: out of memory");
 	if (st != RX_OK)
 		goto fail;
+	/* A photo's mask is only its alpha test where the procedural garment
+	 * is: past the procedural outline the drape has no cloth to put it on. */
+	for (size_t k = 0; p->photo && k < (size_t)gw * gh; k++)
+		skip[k] |= !flat_inside(f, org[0] + (double)(k % (size_t)gw) * step,
+		                        org[1] + (double)(k / (size_t)gw) * step);
 	sx_raster_grid(&fr, v, gw, gh, skip, SX_MAT_GARMENT);
 
 	{
@@ -398,7 +419,8 @@ enum rx_status rx_synth_generate(struct rx_ctx *ctx, const struct rx_synth_param
 		if (st != RX_OK)
 			goto fail;
 		set_joints(sc, b);
-		st = set_landmarks(ctx, d, f, &fr, sc, &out->garment, &out->truth);
+		st = set_landmarks(ctx, d, f, &fr, sc, p->photo ? &pm : NULL, &out->garment,
+		                   &out->truth);
 		if (st != RX_OK)
 			goto fail;
 	}
@@ -407,7 +429,7 @@ enum rx_status rx_synth_generate(struct rx_ctx *ctx, const struct rx_synth_param
 	out->grid_w = gw;
 	out->grid_h = gh;
 	out->grid_step_px = step * f->px_per_m;
-	out->garment_px_per_m = f->px_per_m;
+	out->garment_px_per_m = f->px_per_m * (p->photo ? pm.scale : 1);
 	out->grid_origin_px[0] = (org[0] - f->origin[0]) * f->px_per_m;
 	out->grid_origin_px[1] = (org[1] - f->origin[1]) * f->px_per_m;
 	out->grid_xyz = rx_alloc_array((size_t)gw * gh * 3, sizeof(float));
@@ -425,6 +447,7 @@ enum rx_status rx_synth_generate(struct rx_ctx *ctx, const struct rx_synth_param
 fail:
 	rx_synth_free(out);
 out:
+	sx_photo_free(&pm);
 	free(skip);
 	free(v);
 	sx_frame_free(&fr);

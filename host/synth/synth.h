@@ -50,6 +50,11 @@ struct rx_synth_params {
 	int frame; /* frame of a slowly swaying sequence at 30 fps (0: the still pose) */
 	enum rx_synth_layout layout; /* the flat sleeves (classic) */
 	enum rx_synth_pose pose;     /* the worn pose's ranges (classic) */
+	/* A real flat photo as the garment (NULL: the procedural photo): its RGB
+	 * image and its mask (U8, non-zero = garment; from rx_segment_garment),
+	 * borrowed for the call. Its type is type; lay the procedural sleeves
+	 * as the photo's lie (layout). The garment bundle is the photo. */
+	const struct rx_garment *photo;
 };
 
 /* Defaults above for type and seed. */

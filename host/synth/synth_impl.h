@@ -158,6 +158,26 @@ static inline void sx_flat_to_px(const struct sx_flat *f, double x, double y, do
 enum rx_status sx_flat_render(struct rx_ctx *ctx, const struct sx_flat *f, uint64_t texture_seed,
                               double noise, struct rx_image *img, struct rx_image *coverage);
 
+/* ---- a real photo as the garment (photo.c) ---- */
+
+/* B: procedural garment-image pixel -> photo pixel. */
+struct sx_photo {
+	size_t m;
+	double (*y)[2]; /* procedural points */
+	double (*d)[2]; /* their displacement onto the photo */
+	double scale;   /* photo pixels per procedural pixel, about */
+};
+/* B from the procedural coverage (0..255) onto the photo's mask (non-zero). */
+enum rx_status sx_photo_map(struct rx_ctx *ctx, const struct rx_image *coverage,
+                            const struct rx_image *photo_mask, struct sx_photo *out);
+void sx_photo_apply(const struct sx_photo *pm, double px, double py, double *qx, double *qy);
+void sx_photo_free(struct sx_photo *pm);
+/* B onto photo (image and mask checked), then g's image and mask replaced by
+ * copies of the photo's (mask 0/255) and coverage by the mask. */
+enum rx_status sx_photo_garment(struct rx_ctx *ctx, const struct rx_garment *photo,
+                                struct rx_image *coverage, struct sx_photo *pm,
+                                struct rx_garment *g);
+
 /* ---- drape (drape.c): flat garment point -> worn 3D point ---- */
 
 #define SX_ROW_N 257
