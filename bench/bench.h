@@ -33,6 +33,9 @@ struct rx_bench_opts {
 	/* Only the implementation of this name (NULL: all). Not owned; must
 	 * outlive the call. */
 	const char *impl;
+	/* The pipeline stage's method (enum rx_map_method); -1: the paper's
+	 * geodesic spline, as docs/benchmarks.md measured it. */
+	int method;
 };
 
 /* Whether opts->impl lets implementation impl run. */

@@ -50,6 +50,7 @@ struct pipe_case {
 	const struct rx_garment *garments;
 	size_t n_garments;
 	struct rx_map_opts opts;
+	enum rx_map_method method;
 	struct rx_render *rd;
 	struct rx_tryon_pool *pool;    /* catalogue, CPU compute: garments side by side */
 	struct rx_map_scene *ms;       /* catalogue: made once */
@@ -66,8 +67,8 @@ static enum rx_status run_frame(void *arg)
 	struct rx_tryon t = {0};
 	enum rx_status st;
 
-	st = rx_tryon_frame(c->ctx, c->scene, &c->garments[0], RX_MAP_GEODESIC, &c->opts, c->rd,
-	                    NULL, &ms, &t, NULL);
+	st = rx_tryon_frame(c->ctx, c->scene, &c->garments[0], c->method, &c->opts, c->rd, NULL,
+	                    &ms, &t, NULL);
 	if (st == RX_OK && c->calls < MAX_RECORDED) {
 		double *s = c->stages[c->calls++];
 		memcpy(s, rx_map_scene_times(ms), 3 * sizeof(double));
@@ -92,10 +93,10 @@ static enum rx_status run_catalogue(void *arg)
 		memset(t, 0, sizeof(t));
 		for (size_t i = 0; i < n; i++)
 			g[i] = &c->garments[k + i];
-		st = c->pool ? rx_tryon_pool_run(c->pool, c->ms, c->scene, g, n, RX_MAP_GEODESIC,
+		st = c->pool ? rx_tryon_pool_run(c->pool, c->ms, c->scene, g, n, c->method,
 		                                 &c->opts, NULL, t, NULL)
-		             : rx_tryon_garment(c->ctx, c->ms, c->scene, g[0], RX_MAP_GEODESIC,
-		                                &c->opts, c->rd, NULL, &t[0]);
+		             : rx_tryon_garment(c->ctx, c->ms, c->scene, g[0], c->method, &c->opts,
+		                                c->rd, NULL, &t[0]);
 		for (size_t i = 0; i < n; i++)
 			rx_tryon_free(&t[i]);
 	}
@@ -303,6 +304,9 @@ enum rx_status rx_bench_pipeline(struct rx_bench *b)
 	c.n_garments = N_CATALOGUE;
 	rx_map_defaults(&c.opts);
 	c.opts.use_given_mask = 1;
+	c.method = rx_bench_options(b)->method >= 0
+	                   ? (enum rx_map_method)rx_bench_options(b)->method
+	                   : RX_MAP_GEODESIC;
 	c.setup_rss_mb = peak_rss_mb();
 	for (size_t i = 0; i < sizeof(impls) / sizeof(impls[0]) && st == RX_OK; i++)
 		st = run_impl(b, &impls[i], &c);

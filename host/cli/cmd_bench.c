@@ -4,10 +4,12 @@
 
 #include "bench/bench.h"
 #include "cli/cli.h"
+#include "tps/map.h"
 
 void rx_usage_bench(void)
 {
 	printf("usage: retex bench STAGE [--json] [--runs N] [--warmup N] [--impl NAME]\n"
+	       "                   [--method M]\n"
 	       "\n"
 	       "Runs each implementation of the stage's cases --warmup times untimed, then --runs\n"
 	       "times, and prints the median. With --json: one JSON object on stdout,\n"
@@ -15,7 +17,8 @@ void rx_usage_bench(void)
 	       "[{\"case\",\n"
 	       "\"impl\", \"median_ms\", \"runs\", ...}]}. Benchmarks measure; they never judge.\n"
 	       "--impl NAME times only the implementation called NAME (as the report names\n"
-	       "it, e.g. cpu, opencl, cpu+vulkan): for a profiler.\n"
+	       "it, e.g. cpu, opencl, cpu+vulkan): for a profiler. --method M: the pipeline\n"
+	       "stage's method ('default' as retex run's; geodesic, the paper's, without it).\n"
 	       "\n"
 	       "stages:\n");
 	for (const struct rx_bench_def *d = rx_bench_defs; d->stage; d++)
@@ -24,7 +27,7 @@ void rx_usage_bench(void)
 
 int rx_cmd_bench(struct rx_ctx *ctx, int argc, char **argv)
 {
-	struct rx_bench_opts o = {5, 1, 0, NULL};
+	struct rx_bench_opts o = {5, 1, 0, NULL, -1};
 	const char *stage = NULL;
 	long n;
 	enum rx_status st;
@@ -41,6 +44,14 @@ int rx_cmd_bench(struct rx_ctx *ctx, int argc, char **argv)
 			if (rx_cli_parse_long(i + 1 < argc ? argv[i + 1] : NULL, 0, 100, &n))
 				return rx_cli_usage_error("bench", "--warmup takes 0..100");
 			o.warmup = (int)n;
+			i++;
+		} else if (!strcmp(argv[i], "--method")) {
+			enum rx_map_method m;
+			if (i + 1 >= argc || rx_map_method_parse(argv[i + 1], &m))
+				return rx_cli_usage_error("bench",
+				                          "--method takes a method as 'retex "
+				                          "run' does (default, geodesic, ...)");
+			o.method = (int)m;
 			i++;
 		} else if (!strcmp(argv[i], "--impl")) {
 			if (i + 1 >= argc || !argv[i + 1][0])

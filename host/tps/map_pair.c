@@ -49,6 +49,8 @@ enum rx_status rx_map_scene_prepare(struct rx_map_scene *ms, enum rx_map_method 
 
 	if (!ms)
 		return RX_ERR_INVALID_ARG;
+	if (method == RX_MAP_REGION) /* its spline is the straight one */
+		method = RX_MAP_EUCLIDEAN;
 	if (method != RX_MAP_GEODESIC && method != RX_MAP_EUCLIDEAN)
 		return RX_OK; /* the baselines build nothing on the scene */
 	return tables(ms, method, &nn, &nx);
