@@ -361,9 +361,11 @@ int main(void)
 		char what[64];
 		rx_synth_defaults(&p, RX_GARMENT_LONGSLEEVE, seed0 + (uint64_t)l);
 		p.layout = (enum rx_synth_layout)l;
-		p.pose = RX_SYNTH_POSE_VARIED;
-		snprintf(what, sizeof(what), "longsleeve %s varied",
-		         rx_synth_layout_name(p.layout));
+		/* The turned pose on one layout: the person turned about the
+		 * vertical, drawn turned, the truth turned with it. */
+		p.pose = l == RX_SYNTH_LAYOUT_BESIDE ? RX_SYNTH_POSE_TURNED : RX_SYNTH_POSE_VARIED;
+		snprintf(what, sizeof(what), "longsleeve %s %s", rx_synth_layout_name(p.layout),
+		         rx_synth_pose_name(p.pose));
 		RXT_OK(ctx, rx_synth_generate(ctx, &p, &a));
 		RXT_OK(ctx, rx_synth_generate(ctx, &p, &b));
 		check_same(&a, &b, what);

@@ -1,10 +1,11 @@
 /* The default method (RX_MAP_DEFAULT, "region": docs/eval.md) on the data
  * that broke the paper's spline (issue 15): long sleeves lying along the
- * torso in the flat photo, worn with lowered arms, and the varied pose
- * (arms 5-60 deg, elbows bent). Each scene is mapped by the default under a
- * landmark bound, and over the fixed seed set the default is ahead of CPD
- * and NRICP (the better baselines there) and of the paper's geodesic
- * spline. Bounds measured on this machine, stated with the checks. */
+ * torso in the flat photo, worn with lowered arms, in the varied pose (arms
+ * 5-60 deg, elbows bent) and in that pose turned up to 25 deg. Each scene is
+ * mapped by the default under a landmark bound, and over the fixed seed set
+ * the default is ahead of CPD and NRICP (the better baselines there) and of
+ * the paper's geodesic spline. Bounds measured on this machine, stated with
+ * the checks. */
 #include <math.h>
 #include <string.h>
 
@@ -71,7 +72,7 @@ static void report(const char *what, const struct pool *pl)
 int main(void)
 {
 	struct rx_ctx *ctx = NULL;
-	struct pool along = {{0}, {0}}, varied = {{0}, {0}};
+	struct pool along = {{0}, {0}}, varied = {{0}, {0}}, turned = {{0}, {0}};
 
 	RXT_REQUIRE(rx_ctx_create(&ctx) == RX_OK, "context");
 	RXT_CHECK(!strcmp(rx_map_method_name(RX_MAP_DEFAULT), "region"), "the default's name");
@@ -96,7 +97,15 @@ int main(void)
 		fprintf(stderr, "longsleeve along, varied pose, seed %d: default %.2f px\n", seed,
 		        e);
 		RXT_CHECK(e < 32.5, "varied seed %d: default %.2f px < 32.5", seed, e);
+		/* The person turned -25..25 deg as well. Measured 11.9-32.2 px
+		 * (seeds 1-3; pooled 19.60, geodesic 40.90, CPD 22.53, NRICP 24.23). */
+		p.pose = RX_SYNTH_POSE_TURNED;
+		e = one(ctx, &p, &turned);
+		fprintf(stderr, "longsleeve along, turned pose, seed %d: default %.2f px\n", seed,
+		        e);
+		RXT_CHECK(e < 40, "turned seed %d: default %.2f px < 40", seed, e);
 	}
+	report("longsleeve along, turned pose, seeds 1-3", &turned);
 	report("longsleeve along, arms 10 deg, seeds 1-3", &along);
 	report("longsleeve along, varied pose, seeds 1-3", &varied);
 	rx_ctx_destroy(ctx);

@@ -85,13 +85,15 @@ void sx_body_make(struct sx_body *b, const struct rx_synth_params *p)
 	b->front = isnan(p->distance_m) ? rx_rng_range(&r, 1.4, 2.2) : p->distance_m;
 	b->arm_angle = (isnan(p->arm_angle_deg) ? rx_rng_range(&r, 12, 40) : p->arm_angle_deg) *
 	               SX_PI / 180;
-	if (p->pose == RX_SYNTH_POSE_VARIED) {
+	if (p->pose == RX_SYNTH_POSE_VARIED || p->pose == RX_SYNTH_POSE_TURNED) {
 		/* Its own stream, so the classic draws above and below stay. */
 		struct rx_rng v = rx_rng_stream(p->seed, 21);
 		double arm = rx_rng_range(&v, 5, 60);
 		if (isnan(p->arm_angle_deg))
 			b->arm_angle = arm * SX_PI / 180;
 		b->elbow_bend = rx_rng_range(&v, 0, 45) * SX_PI / 180;
+		if (p->pose == RX_SYNTH_POSE_TURNED)
+			b->turn = rx_rng_range(&v, -25, 25) * SX_PI / 180;
 	}
 	if (p->frame) {
 		/* Recorded sequences sway slowly: 3 cm sideways over 4 s, the arms
@@ -101,7 +103,7 @@ void sx_body_make(struct sx_body *b, const struct rx_synth_params *p)
 		b->arm_angle += 3 * SX_PI / 180 * sin(2 * SX_PI * t / 3);
 	}
 	b->forearm_angle = b->arm_angle + rx_rng_range(&r, -0.05, 0.30);
-	if (p->pose == RX_SYNTH_POSE_VARIED)
+	if (p->pose != RX_SYNTH_POSE_CLASSIC)
 		b->forearm_angle = b->arm_angle + b->elbow_bend; /* outward: clear of the torso */
 	b->leg_angle = rx_rng_range(&r, 0.02, 0.08);
 

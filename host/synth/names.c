@@ -5,7 +5,7 @@
 
 static const char *const layout_names[RX_SYNTH_N_LAYOUTS] = {"classic", "along", "beside", "spread",
                                                              "seeded"};
-static const char *const pose_names[RX_SYNTH_N_POSES] = {"classic", "varied"};
+static const char *const pose_names[RX_SYNTH_N_POSES] = {"classic", "varied", "turned"};
 
 const char *rx_synth_layout_name(enum rx_synth_layout l)
 {

@@ -81,10 +81,35 @@ static double coverage_at(const struct rx_image *c, double x, double y)
 	return v;
 }
 
+static void turn_vertex(const struct sx_frame *fr, const struct sx_vertex *in,
+                        struct sx_vertex *out)
+{
+	sx_v3 p = sx_turned(fr, v3(in->p[0], in->p[1], in->p[2]), 0);
+	sx_v3 n = sx_turned(fr, v3(in->n[0], in->n[1], in->n[2]), 1);
+
+	*out = *in;
+	out->p[0] = (float)p.x;
+	out->p[1] = (float)p.y;
+	out->p[2] = (float)p.z;
+	out->n[0] = (float)n.x;
+	out->n[1] = (float)n.y;
+	out->n[2] = (float)n.z;
+}
+
 static void raster_tri(struct sx_frame *fr, const struct sx_vertex *a, const struct sx_vertex *b,
                        const struct sx_vertex *c, enum sx_material mat)
 {
+	struct sx_vertex t[3];
 	const struct sx_vertex *v[3] = {a, b, c};
+
+	if (fr->turn != 0) {
+		turn_vertex(fr, a, &t[0]);
+		turn_vertex(fr, b, &t[1]);
+		turn_vertex(fr, c, &t[2]);
+		a = v[0] = &t[0];
+		b = v[1] = &t[1];
+		c = v[2] = &t[2];
+	}
 	double sx[3], sy[3], iz[3], area;
 	int x0, x1, y0, y1;
 

@@ -242,7 +242,7 @@ static void project(const struct rx_intrinsics *K, sx_v3 p, double *u, double *v
 	*v = K->fy * p.y / p.z + K->cy;
 }
 
-static void set_joints(struct rx_scene *sc, const struct sx_body *b)
+static void set_joints(struct rx_scene *sc, const struct sx_body *b, const struct sx_frame *fr)
 {
 	/* Kinect names are the wearer's sides: the wearer's left is image right. */
 	const sx_v3 *pts[RX_JOINT_COUNT] = {
@@ -260,7 +260,8 @@ static void set_joints(struct rx_scene *sc, const struct sx_body *b)
 	        [RX_JOINT_KNEE_RIGHT] = &b->knee[SX_LEFT],
 	};
 	for (int j = 0; j < RX_JOINT_COUNT; j++)
-		project(&sc->intrinsics, *pts[j], &sc->joints[j][0], &sc->joints[j][1]);
+		project(&sc->intrinsics, sx_turned(fr, *pts[j], 0), &sc->joints[j][0],
+		        &sc->joints[j][1]);
 	sc->joints_present = (1u << RX_JOINT_COUNT) - 1;
 }
 
@@ -277,7 +278,7 @@ static enum rx_status set_landmarks(struct rx_ctx *ctx, struct sx_drape *d, cons
 		return rx_error(ctx, RX_ERR_NOMEM, "synth: out of memory");
 	g->n_landmarks = t->n_landmarks = SX_LANDMARKS;
 	for (int i = 0; i < SX_LANDMARKS; i++) {
-		sx_v3 p = sx_drape_point(d, f->lm[i][0], f->lm[i][1]);
+		sx_v3 p = sx_turned(fr, sx_drape_point(d, f->lm[i][0], f->lm[i][1]), 0);
 		double u, v;
 		int vis = 0, si, sj;
 		sx_flat_to_px(f, f->lm[i][0], f->lm[i][1], &g->landmarks[i][0],
@@ -377,6 +378,9 @@ enum rx_status rx_synth_generate(struct rx_ctx *ctx, const struct rx_synth_param
 	fr.coverage = &coverage;
 	if (tuck > 0 && !p->photo) /* a photo's hem is where the photo has it */
 		fr.uv_cut_y = (f->L - 0.01 * b->k - tuck - f->origin[1]) * f->px_per_m;
+	fr.turn = b->turn;
+	fr.turn_x = b->x0;
+	fr.turn_z = b->zc;
 	sx_frame_background(&fr, wall, b->cam_h);
 	st = sx_render_body(ctx, &fr, b, p->type == RX_GARMENT_PANTS);
 	if (st == RX_OK && p->type == RX_GARMENT_PANTS)
@@ -418,7 +422,7 @@ enum rx_status rx_synth_generate(struct rx_ctx *ctx, const struct rx_synth_param
 		st = sx_sensor(ctx, &fr, &lk, sc, &out->truth);
 		if (st != RX_OK)
 			goto fail;
-		set_joints(sc, b);
+		set_joints(sc, b, &fr);
 		st = set_landmarks(ctx, d, f, &fr, sc, p->photo ? &pm : NULL, &out->garment,
 		                   &out->truth);
 		if (st != RX_OK)

@@ -28,6 +28,7 @@ int rx_synth_layout_parse(const char *name, enum rx_synth_layout *l);
 enum rx_synth_pose {
 	RX_SYNTH_POSE_CLASSIC = 0, /* arms 12-40 deg from the body, elbows nearly straight */
 	RX_SYNTH_POSE_VARIED,      /* arms 5-60 deg, elbows bent outward 0-45 deg */
+	RX_SYNTH_POSE_TURNED, /* varied, and the person turned -25..25 deg about the vertical */
 	RX_SYNTH_N_POSES,
 };
 const char *rx_synth_pose_name(enum rx_synth_pose p);

@@ -87,6 +87,7 @@ struct sx_body {
 	double front;                    /* depth of the garment front at the chest */
 	double arm_angle, forearm_angle; /* radians from straight down */
 	double elbow_bend;               /* forearm from the upper arm (varied pose; else 0) */
+	double turn; /* the whole person about the vertical through (x0, zc), radians (turned) */
 	double leg_angle;
 	/* Heights above the floor. */
 	double h_shoulder, h_chest, h_waist, h_hip, h_knee, h_ankle, h_neck, h_head;
@@ -246,7 +247,24 @@ struct sx_frame {
 	 * and a hem line (garment-image y) below which the garment is tucked in. */
 	const struct rx_image *coverage;
 	double uv_cut_y;
+	/* The person turned about the vertical (sx_frame_turn): every vertex
+	 * drawn is first rotated by turn about (turn_x, turn_z); 0: as built. */
+	double turn, turn_x, turn_z;
 };
+
+/* Point (or, with dir != 0, direction) p turned as fr turns what it draws:
+ * the body and the garment are built facing the camera, then turned whole,
+ * so the drape and the truth are unchanged by it. */
+static inline sx_v3 sx_turned(const struct sx_frame *fr, sx_v3 p, int dir)
+{
+	double c = cos(fr->turn), s = sin(fr->turn);
+	double x = dir ? p.x : p.x - fr->turn_x, z = dir ? p.z : p.z - fr->turn_z;
+
+	if (fr->turn == 0)
+		return p;
+	return v3(c * x + s * z + (dir ? 0 : fr->turn_x), p.y,
+	          -s * x + c * z + (dir ? 0 : fr->turn_z));
+}
 
 enum rx_status sx_frame_init(struct rx_ctx *ctx, struct sx_frame *fr, int width, int height, int ss,
                              const struct rx_intrinsics *K);
