@@ -8,9 +8,10 @@
  * regions know which pixels are sleeve. Each contour source's partner is
  * where CPD puts it, left where it lands: a silhouette point's partner lies
  * inside the flat outline by the width the wrap hides (snapping it onto the
- * outline measured worse: 17.5 against 12.2 px, long sleeves along the
- * torso). The geodesic kernel measured worse than the straight one with
- * these partners (docs/eval.md). */
+ * outline measured worse: 15.4 against 9.7 px with this kernel, 17.5 against
+ * 12.2 with the geodesic one; long sleeves along the torso, seeds 1-10). The
+ * geodesic kernel measured worse than the straight one with these partners
+ * (docs/eval.md). */
 #include <stdlib.h>
 #include <string.h>
 
