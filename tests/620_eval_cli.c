@@ -197,6 +197,42 @@ int main(void)
 		free(err);
 		cJSON_Delete(js);
 	}
+	/* --photo: a flat photo worn by the synthetic body gets a row of its own;
+	 * the written garment photo stands in for a shop's (no files needed). The
+	 * same through retex synth --photo: the bundle's image is the photo. */
+	snprintf(
+	        args, sizeof(args),
+	        "eval --garment-types pants --seeds 1 --methods default --json --chart '%s/c3.png' "
+	        "--photo '%s/good/garment/image.png:tshirt:along'",
+	        tmp, tmp);
+	{
+		cJSON *js = run_json(args);
+		const cJSON *g = result(js, "tshirt photo", "region");
+		RXT_CHECK(g && num(g, "scenes") == 1 && num(g, "failed") == 0 &&
+		                  num(g, "landmark_mean_px") < 40,
+		          "--photo: a 'tshirt photo' row by the default (%g px)",
+		          g ? num(g, "landmark_mean_px") : -1.0);
+		RXT_CHECK(result(js, "pants", "region") != NULL,
+		          "--photo: beside the procedural rows");
+		cJSON_Delete(js);
+	}
+	snprintf(args, sizeof(args),
+	         "synth --garment tshirt --seed 3 --photo '%s/good/garment/image.png' -o '%s/ph'",
+	         tmp, tmp);
+	RXT_CHECK(run(args) == 0, "synth --photo");
+	{
+		struct rx_image a = {0}, b = {0};
+		snprintf(path, sizeof(path), "%s/ph/garment/image.png", tmp);
+		rx_png_read(ctx, path, &a);
+		snprintf(path, sizeof(path), "%s/good/garment/image.png", tmp);
+		rx_png_read(ctx, path, &b);
+		RXT_CHECK(a.data && b.data && rx_image_bytes(&a) == rx_image_bytes(&b) &&
+		                  !memcmp(a.data, b.data, rx_image_bytes(&a)),
+		          "synth --photo: the garment bundle is the photo");
+		rx_image_free(&a);
+		rx_image_free(&b);
+		rx_ctx_clear_error(ctx);
+	}
 	cJSON_Delete(j);
 
 	/* cpd: skipped with its reason while it is not built; once it is, a result. */
