@@ -51,6 +51,7 @@ struct pipe_case {
 	const struct rx_garment *garments;
 	size_t n_garments;
 	struct rx_map_opts opts;
+	enum rx_map_method method;     /* --method; the paper's without it */
 	struct rx_pipeline *pl;        /* as `retex run` schedules it */
 	const struct rx_garment **gp;  /* garments[k], for the pipeline */
 	struct rx_map_scene *ms;       /* catalogue: made once */
@@ -194,6 +195,7 @@ static enum rx_status run_impl(struct rx_bench *b, const struct pipe_impl *im, s
 	po.render = im->render;
 	po.render_fallback = 0; /* a missing device skips the impl instead */
 	po.map = c->opts;
+	po.method = c->method;
 	st = rx_pipeline_create(ctx, &po, &c->pl);
 	if (st == RX_OK && im->compute == RX_IMPL_OPENCL) {
 		struct rx_tps *tps = NULL; /* the device opens here, not in the first run */
@@ -299,6 +301,9 @@ enum rx_status rx_bench_pipeline(struct rx_bench *b)
 	c.n_garments = N_CATALOGUE;
 	rx_map_defaults(&c.opts);
 	c.opts.use_given_mask = 1;
+	c.method = rx_bench_options(b)->method >= 0
+	                   ? (enum rx_map_method)rx_bench_options(b)->method
+	                   : RX_MAP_GEODESIC;
 	c.setup_rss_mb = peak_rss_mb();
 	for (size_t i = 0; i < sizeof(impls) / sizeof(impls[0]) && st == RX_OK; i++)
 		st = run_impl(b, &impls[i], &c);

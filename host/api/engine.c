@@ -35,7 +35,7 @@ void rx_engine_defaults(struct rx_engine_opts *o)
 	o->render = RX_IMPL_VULKAN;
 	o->render_fallback = 1;
 	o->render_auto = 1;
-	o->method = "geodesic";
+	o->method = "default"; /* as retex run without --method */
 	o->lambda_rel = mo.lambda_rel;
 }
 
@@ -51,7 +51,8 @@ enum rx_status rx_api_pipeline_opts(struct rx_ctx *ctx, const struct rx_engine_o
 		                rx_impl_name(eo->render));
 	if (eo->method && rx_map_method_parse(eo->method, &po->method) != 0)
 		return rx_error(ctx, RX_ERR_INVALID_ARG,
-		                "engine: method '%.64s': geodesic, euclidean, cpd or nricp",
+		                "engine: method '%.64s': default, geodesic, euclidean, region, cpd "
+		                "or nricp",
 		                eo->method);
 	if (!(eo->lambda_rel > 0) || eo->lambda_rel > 1e12)
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "engine: lambda_rel %g: must be > 0",

@@ -13,20 +13,17 @@
 #include <cjson/cJSON.h>
 
 #include "cli/cli.h"
+#include "cli/cmd_eval.h"
 #include "core/fs.h"
 #include "eval/table.h"
 #include "synth/synth.h"
 #include "tps/map.h"
 
-#define MAX_SEEDS     10000
-#define MAX_SETS      1024
-#define MAX_TYPES     8
-#define MAX_ROWS      (MAX_TYPES * RX_MAP_N_METHODS)
-#define MAX_MISS      20.0 /* a landmark no mapped pixel comes this near to is not reached */
-#define DEFAULT_CHART "out/eval/landmarks.png"
-
 void rx_usage_eval(void)
 {
+	struct rx_map_opts d; /* the defaults the help states are the ones used */
+
+	rx_map_defaults(&d);
 	printf("usage: retex eval [--garment-types T,T] [--seeds A-B] [--methods M,M] [options]\n"
 	       "       retex eval --set DIR [--set DIR ...] [--methods M,M] [options]\n"
 	       "\n"
@@ -47,7 +44,13 @@ void rx_usage_eval(void)
 	       "options:\n"
 	       "  --garment-types T,T    tshirt, longsleeve, pants (tshirt,longsleeve)\n"
 	       "  --seeds LIST           seeds: A-B, N or a comma list of them (1-20)\n"
-	       "  --methods M,M          geodesic, euclidean, cpd, nricp (all four)\n"
+	       "  --methods M,M          geodesic, euclidean, cpd, nricp, region (= default)\n"
+	       "                         (all five)\n"
+	       "  --photo FILE:TYPE[:L]  also a real flat photo worn by the synthetic body, with\n"
+	       "                         each seed, its sleeves laid as L (repeatable; rows\n"
+	       "                         'TYPE photo'; 'retex synth --photo')\n"
+	       "  --layout L, --pose P   the generated scenes' flat sleeves and worn pose, as\n"
+	       "                         'retex synth' takes them (classic, classic)\n"
 	       "  --set DIR              an existing scene/garment/truth triple (repeatable;\n"
 	       "                         replaces --garment-types and --seeds)\n"
 	       "  --json                 print {\"results\": [{\"garment_type\", \"method\", "
@@ -58,187 +61,15 @@ void rx_usage_eval(void)
 	       "the table\n"
 	       "  --chart FILE           the chart's PNG (" DEFAULT_CHART ")\n"
 	       "  --device cpu|opencl    geodesic fields and spline (cpu)\n"
-	       "  --lambda X             spline regulariser, relative (2; docs/tps.md)\n"
+	       "  --lambda X             spline regulariser, relative (%g; docs/tps.md)\n"
 	       "  --stop-delta D         registration's stopping rule, as `retex register`\n"
-	       "                         takes it (1e-3)\n"
-	       "  --reg-points N         contour points in the registration (400)\n"
+	       "                         takes it (%g)\n"
+	       "  --reg-points N         contour points in the registration (%d)\n"
 	       "  --segment              GrabCut masks instead of the bundles' given masks\n"
 	       "\n"
 	       "exit codes: 0 done (even with failed scenes: they are in the table), 1 no method\n"
-	       "gave a result, 2 bad usage or unreadable --set input.\n");
-}
-
-struct eval_opts {
-	enum rx_garment_type types[MAX_TYPES];
-	int n_types, json, types_given, seeds_given;
-	long *seeds;
-	size_t n_seeds;
-	enum rx_map_method methods[RX_MAP_N_METHODS];
-	int n_methods;
-	const char *sets[MAX_SETS];
-	int n_sets;
-	const char *chart;
-	struct rx_map_opts map;
-};
-
-/* "A-B", "N" or a comma list of them. */
-static int parse_seeds(const char *v, struct eval_opts *o)
-{
-	char buf[4096], *save = NULL;
-
-	if (strlen(v) >= sizeof(buf))
-		return -1;
-	snprintf(buf, sizeof(buf), "%s", v);
-	o->n_seeds = 0;
-	for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
-		char *dash = strchr(tok + 1, '-');
-		long a, b;
-		if (dash)
-			*dash = 0;
-		if (rx_cli_parse_long(tok, 0, 2147483647L, &a) ||
-		    rx_cli_parse_long(dash ? dash + 1 : tok, 0, 2147483647L, &b) || b < a ||
-		    (size_t)(b - a) >= MAX_SEEDS - o->n_seeds)
-			return -1;
-		for (long s = a; s <= b; s++)
-			o->seeds[o->n_seeds++] = s;
-	}
-	return o->n_seeds ? 0 : -1;
-}
-
-static int parse_types(struct rx_ctx *ctx, const char *v, struct eval_opts *o)
-{
-	char buf[1024], *save = NULL;
-
-	snprintf(buf, sizeof(buf), "%s", v);
-	o->n_types = 0;
-	for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
-		enum rx_garment_type t;
-		if (rx_garment_type_parse(ctx, tok, &t) != RX_OK || t == RX_GARMENT_NONE ||
-		    o->n_types == MAX_TYPES) {
-			rx_ctx_clear_error(ctx);
-			return -1;
-		}
-		o->types[o->n_types++] = t;
-	}
-	return o->n_types ? 0 : -1;
-}
-
-static int parse_methods(const char *v, struct eval_opts *o)
-{
-	char buf[1024], *save = NULL;
-
-	snprintf(buf, sizeof(buf), "%s", v);
-	o->n_methods = 0;
-	for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
-		enum rx_map_method m;
-		int dup = 0;
-		if (rx_map_method_parse(tok, &m))
-			return -1;
-		for (int k = 0; k < o->n_methods; k++)
-			dup |= o->methods[k] == m;
-		if (!dup)
-			o->methods[o->n_methods++] = m;
-	}
-	return o->n_methods ? 0 : -1;
-}
-
-static int is_dir(const char *dir, const char *sub)
-{
-	char p[4096];
-	struct stat sb;
-
-	snprintf(p, sizeof(p), "%s/%s", dir, sub);
-	return stat(p, &sb) == 0 && S_ISDIR(sb.st_mode);
-}
-
-static int parse(struct rx_ctx *ctx, int argc, char **argv, struct eval_opts *o)
-{
-	o->types[0] = RX_GARMENT_TSHIRT;
-	o->types[1] = RX_GARMENT_LONGSLEEVE;
-	o->n_types = 2;
-	for (int m = 0; m < RX_MAP_N_METHODS; m++)
-		o->methods[o->n_methods++] = (enum rx_map_method)m;
-	o->chart = DEFAULT_CHART;
-	rx_map_defaults(&o->map);
-	parse_seeds("1-20", o);
-	for (int i = 1; i < argc; i++) {
-		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-		if (!strcmp(a, "--json")) {
-			o->json = 1;
-			continue;
-		}
-		if (!strcmp(a, "--segment")) {
-			o->map.use_given_mask = 0;
-			continue;
-		}
-		if (!v)
-			return rx_cli_usage_error("eval", "%s needs a value", a);
-		i++;
-		if (!strcmp(a, "--garment-types")) {
-			o->types_given = 1;
-			if (parse_types(ctx, v, o))
-				return rx_cli_usage_error(
-				        "eval",
-				        "--garment-types takes a comma list of tshirt, "
-				        "longsleeve, pants, not '%s'",
-				        v);
-		} else if (!strcmp(a, "--seeds")) {
-			o->seeds_given = 1;
-			if (parse_seeds(v, o))
-				return rx_cli_usage_error(
-				        "eval",
-				        "--seeds takes A-B, N or a comma list of "
-				        "them (0 <= A <= B, %d at most), not '%s'",
-				        MAX_SEEDS, v);
-		} else if (!strcmp(a, "--methods")) {
-			if (parse_methods(v, o))
-				return rx_cli_usage_error(
-				        "eval",
-				        "--methods takes a comma list of geodesic, "
-				        "euclidean, cpd, nricp, not '%s'",
-				        v);
-		} else if (!strcmp(a, "--set")) {
-			if (o->n_sets == MAX_SETS)
-				return rx_cli_usage_error("eval", "at most %d --set", MAX_SETS);
-			if (!is_dir(v, "scene") || !is_dir(v, "garment") || !is_dir(v, "truth"))
-				return rx_cli_usage_error(
-				        "eval",
-				        "--set %s: needs the folders scene, garment "
-				        "and truth inside (as 'retex synth' writes)",
-				        v);
-			o->sets[o->n_sets++] = v;
-		} else if (!strcmp(a, "--chart")) {
-			o->chart = v;
-		} else if (!strcmp(a, "--lambda")) {
-			if (rx_cli_parse_double(v, &o->map.lambda_rel))
-				return rx_cli_usage_error("eval",
-				                          "--lambda takes a number, not '%s'", v);
-		} else if (!strcmp(a, "--stop-delta")) {
-			if (rx_cli_parse_double(v, &o->map.reg.stop_delta) ||
-			    !(o->map.reg.stop_delta >= 0 && o->map.reg.stop_delta < 1))
-				return rx_cli_usage_error(
-				        "eval", "--stop-delta takes a number in [0, 1), not '%s'",
-				        v);
-		} else if (!strcmp(a, "--reg-points")) {
-			long k;
-			if (rx_cli_parse_long(v, RX_REGISTER_MIN_POINTS, 2000, &k))
-				return rx_cli_usage_error("eval",
-				                          "--reg-points takes %d..2000, not '%s'",
-				                          RX_REGISTER_MIN_POINTS, v);
-			o->map.reg_points = (int)k;
-		} else if (!strcmp(a, "--device") && !strcmp(v, "cpu")) {
-			o->map.impl = RX_IMPL_CPU;
-		} else if (!strcmp(a, "--device") && !strcmp(v, "opencl")) {
-			o->map.impl = RX_IMPL_OPENCL;
-		} else {
-			return rx_cli_usage_error("eval", "bad option or value: %s %s", a, v);
-		}
-	}
-	if (o->n_sets && (o->types_given || o->seeds_given))
-		return rx_cli_usage_error("eval",
-		                          "--set replaces --garment-types and --seeds: give one or "
-		                          "the other");
-	return 0;
+	       "gave a result, 2 bad usage or unreadable --set input.\n",
+	       d.lambda_rel, d.reg.stop_delta, d.reg_points);
 }
 
 /* One scene with its garment and truth, generated or read. */
@@ -280,6 +111,28 @@ static enum rx_status case_load(struct rx_ctx *ctx, const struct eval_opts *o, s
 		                                       : c->scene.garment_type);
 		if (!c->type[0])
 			c->type = "untyped";
+	} else if (k >= (size_t)o->n_types * o->n_seeds) {
+		/* A photo worn: the row is the type's photo row. */
+		static const char *const rows[] = {"", "tshirt photo", "longsleeve photo",
+		                                   "pants photo"};
+		size_t q = k - (size_t)o->n_types * o->n_seeds;
+		const char *file = o->photos[q / o->n_seeds].file, *base = strrchr(file, '/');
+		struct rx_synth_params sp;
+		long seed = o->seeds[q % o->n_seeds];
+		enum rx_garment_type type = o->photos[q / o->n_seeds].type;
+		c->type = rows[type];
+		snprintf(c->label, sizeof(c->label), "%s seed %ld", base ? base + 1 : file, seed);
+		if ((st = rx_cli_photo_garment(ctx, file, type, &c->garment)) != RX_OK)
+			return st;
+		rx_synth_defaults(&sp, type, (uint64_t)seed);
+		sp.layout = o->photos[q / o->n_seeds].layout;
+		sp.pose = o->pose;
+		sp.photo = &c->garment;
+		if ((st = rx_synth_generate(ctx, &sp, &c->syn)) != RX_OK)
+			return st;
+		c->s = &c->syn.scene;
+		c->g = &c->syn.garment;
+		c->t = &c->syn.truth;
 	} else {
 		struct rx_synth_params sp;
 		enum rx_garment_type type = o->types[k / o->n_seeds];
@@ -287,6 +140,8 @@ static enum rx_status case_load(struct rx_ctx *ctx, const struct eval_opts *o, s
 		c->type = rx_garment_type_name(type);
 		snprintf(c->label, sizeof(c->label), "%s seed %ld", c->type, seed);
 		rx_synth_defaults(&sp, type, (uint64_t)seed);
+		sp.layout = o->layout;
+		sp.pose = o->pose;
 		if ((st = rx_synth_generate(ctx, &sp, &c->syn)) != RX_OK)
 			return st;
 		c->s = &c->syn.scene;
@@ -480,10 +335,11 @@ int rx_cmd_eval(struct rx_ctx *ctx, int argc, char **argv)
 		rc = rx_cli_fail(ctx, rx_error(ctx, RX_ERR_NOMEM, "eval: out of memory"));
 		goto out;
 	}
-	if ((rc = parse(ctx, argc, argv, &o)) != 0 || rx_cli_parse_only)
+	if ((rc = rx_eval_parse(ctx, argc, argv, &o)) != 0 || rx_cli_parse_only)
 		goto out;
 	e->tty = isatty(fileno(stderr));
-	n_cases = o.n_sets ? (size_t)o.n_sets : (size_t)o.n_types * o.n_seeds;
+	n_cases =
+	        o.n_sets ? (size_t)o.n_sets : ((size_t)o.n_types + (size_t)o.n_photos) * o.n_seeds;
 	/* rows in the order asked for, so the table reads type by type */
 	for (int t = 0; !o.n_sets && t < o.n_types; t++)
 		for (int k = 0; k < o.n_methods; k++)
@@ -529,5 +385,7 @@ out:
 	}
 	free(e);
 	free(o.seeds);
+	for (int i = 0; i < o.n_photos; i++)
+		free((char *)o.photos[i].file);
 	return rc;
 }

@@ -27,6 +27,9 @@
 
 void rx_usage_run(void)
 {
+	struct rx_map_opts d; /* the defaults the help states are the ones used */
+
+	rx_map_defaults(&d);
 	printf("usage: retex run --scene DIR --garment G [--garment G ...] -o OUT [options]\n"
 	       "       retex run --color F --depth F [--ir F] [--mask F] [--intrinsics "
 	       "fx,fy,cx,cy]\n"
@@ -52,7 +55,10 @@ void rx_usage_run(void)
 	       "what OUT holds for one scene, and OUT/report.json lists the frames.\n"
 	       "\n"
 	       "options:\n"
-	       "  --method geodesic|euclidean  the spline's distance (geodesic, the paper)\n"
+	       "  --method region|default      the default (%s): the straight-distance spline\n"
+	       "                               through the partners CPD of the masks' regions\n"
+	       "                               gives (docs/eval.md; most accurate measured here)\n"
+	       "  --method geodesic|euclidean  the paper's spline (GM-TPS) or its straight twin\n"
 	       "  --method cpd|nricp           a baseline instead of the spline: non-rigid CPD of\n"
 	       "                               the masks' points or non-rigid ICP of a template\n"
 	       "                               mesh (docs/baselines.md; no correspondences)\n"
@@ -60,10 +66,11 @@ void rx_usage_run(void)
 	       "  --render auto|vulkan|cpu     renderer (auto: Vulkan on a GPU, the CPU raster\n"
 	       "                               when the only Vulkan device is a CPU one or there\n"
 	       "                               is none; vulkan: cpu with a warning if none)\n"
-	       "  --lambda X                   spline regulariser, relative (2; docs/tps.md)\n"
+	       "  --lambda X                   spline regulariser, relative (%g; docs/tps.md)\n"
 	       "  --segment                    run GrabCut even where a bundle has a mask.png\n"
 	       "  --debug                      also write masks, correspondences.png, preview.png\n"
-	       "                               and geodesic.png (distance from a contour point)\n");
+	       "                               and geodesic.png (distance from a contour point)\n",
+	       rx_map_method_name(RX_MAP_DEFAULT), d.lambda_rel);
 }
 
 struct run_opts {
@@ -84,6 +91,7 @@ static int parse(int argc, char **argv, struct run_opts *o)
 	memset(o, 0, sizeof(*o));
 	o->render = RX_IMPL_VULKAN;
 	o->render_auto = 1;
+	o->method = RX_MAP_DEFAULT;
 	o->last = -1;
 	rx_map_defaults(&o->map);
 	for (int i = 1; i < argc; i++) {
@@ -325,8 +333,12 @@ static enum rx_status run_scene(struct rx_ctx *ctx, const struct run_opts *o,
 	if ((st = rx_fs_mkdir_p(ctx, dir)) != RX_OK)
 		return st;
 	st = rx_pipeline_run(p, s, (size_t)o->in.n_garments, &io, &failed);
+	/* The input the problem is about: the garment's, or the scene's
+	 * folder (an --oni frame is named by run_oni). */
 	if (st != RX_OK && failed != SIZE_MAX)
 		rx_ctx_prefix_error(ctx, "%s: ", o->in.garments[failed]);
+	else if (st != RX_OK && o->scene_dir)
+		rx_ctx_prefix_error(ctx, "%s: ", o->scene_dir);
 	return st;
 }
 
@@ -435,6 +447,8 @@ int rx_cmd_run(struct rx_ctx *ctx, int argc, char **argv)
 	rx_cli_report_cpu(ctx, d);
 	p = cJSON_AddObjectToObject(report, "params");
 	cJSON_AddStringToObject(p, "method", rx_map_method_name(o.method));
+	/* Which method "default" was, so a report stays readable when it changes. */
+	cJSON_AddBoolToObject(p, "method_is_default", o.method == RX_MAP_DEFAULT);
 	cJSON_AddNumberToObject(p, "lambda_rel", o.map.lambda_rel);
 	cJSON_AddNumberToObject(p, "reg_points", o.map.reg_points);
 	cJSON_AddNumberToObject(p, "inner_points", o.map.inner_points);

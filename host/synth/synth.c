@@ -38,6 +38,9 @@ static enum rx_status check_params(struct rx_ctx *ctx, const struct rx_synth_par
 	if (!isnan(p->distance_m) && !(p->distance_m >= 0.8 && p->distance_m <= 4.0))
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "synth: distance %g m: must be 0.8..4.0",
 		                p->distance_m);
+	if ((unsigned)p->layout >= RX_SYNTH_N_LAYOUTS || (unsigned)p->pose >= RX_SYNTH_N_POSES)
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "synth: layout %d or pose %d unknown",
+		                (int)p->layout, (int)p->pose);
 	if (!isnan(p->arm_angle_deg) && !(p->arm_angle_deg >= 0 && p->arm_angle_deg <= 80))
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "synth: arm angle %g deg: must be 0..80",
 		                p->arm_angle_deg);
@@ -135,6 +138,62 @@ static int flat_inside(const struct sx_flat *f, double x, double y)
 	return in;
 }
 
+/* Where a sleeve lies on the panel's side in the photo (along, beside) the
+ * two touch there but are not sewn together: worn, one is on the arm and
+ * the other on the body. Grid edges with an end on the garment stretched to
+ * over 3 times their flat length are that parting (a cell half outside the
+ * outline is drawn too, alpha-tested); their vertices are skipped, so no
+ * cloth is drawn across it (the truth is what is drawn, so it stays exact).
+ * *skip NULL when nothing parts. */
+static enum rx_status cut_grid(struct rx_ctx *ctx, const struct sx_flat *f,
+                               const struct sx_vertex *v, int gw, int gh, const double org[2],
+                               double step, unsigned char **skip)
+{
+	unsigned char *sk = rx_alloc_array(1, (size_t)gw * gh), *in = NULL;
+	size_t cut = 0;
+
+	*skip = NULL;
+	if (sk)
+		in = rx_alloc_array(1, (size_t)gw * gh);
+	if (!sk || !in) {
+		free(sk);
+		return rx_error(ctx, RX_ERR_NOMEM, "synth: out of memory");
+	}
+	for (int j = 0; j < gh; j++)
+		for (int i = 0; i < gw; i++)
+			in[(size_t)j * gw + i] =
+			        (unsigned char)flat_inside(f, org[0] + i * step, org[1] + j * step);
+	for (int j = 0; j < gh; j++)
+		for (int i = 0; i < gw; i++) {
+			/* The cell's sides and both diagonals (flat lengths 1, 1, √2, √2). */
+			size_t k = (size_t)j * gw + i, g = (size_t)gw;
+			size_t from[4] = {k, k, k, k + 1}, to[4] = {k + 1, k + g, k + g + 1, k + g};
+			int ok[4] = {i + 1 < gw, j + 1 < gh, i + 1 < gw && j + 1 < gh,
+			             i + 1 < gw && j + 1 < gh};
+			for (int e = 0; e < 4; e++) {
+				const float *a, *b;
+				double dx, dy, dz, flat2 = (e < 2 ? 1 : 2) * step * step;
+				if (!ok[e] || (!in[from[e]] && !in[to[e]]))
+					continue;
+				a = v[from[e]].p;
+				b = v[to[e]].p;
+				dx = a[0] - b[0];
+				dy = a[1] - b[1];
+				dz = a[2] - b[2];
+				if (dx * dx + dy * dy + dz * dz > 9 * flat2) {
+					sk[from[e]] = sk[to[e]] = 1;
+					cut++;
+				}
+			}
+		}
+	free(in);
+	if (cut)
+		*skip = sk;
+	else
+		free(sk);
+	return RX_OK;
+}
+
 /* For a trousers scene: a plain shirt, tucked in at the waistband. */
 static enum rx_status render_shirt(struct rx_ctx *ctx, struct sx_frame *fr, const struct sx_body *b,
                                    const struct rx_synth_params *p, double cut_h)
@@ -152,7 +211,7 @@ static enum rx_status render_shirt(struct rx_ctx *ctx, struct sx_frame *fr, cons
 		st = rx_error(ctx, RX_ERR_NOMEM, "synth: out of memory");
 		goto out;
 	}
-	sx_flat_make(f, b, RX_GARMENT_TSHIRT, 0.05, 256);
+	sx_flat_make(f, b, RX_GARMENT_TSHIRT, 0.05, 256, RX_SYNTH_LAYOUT_CLASSIC, 0);
 	sx_drape_init(d, b, f, p->fold_scale, &r);
 	st = garment_grid(ctx, d, f, step, &v, &gw, &gh, org);
 	if (st != RX_OK)
@@ -183,7 +242,7 @@ static void project(const struct rx_intrinsics *K, sx_v3 p, double *u, double *v
 	*v = K->fy * p.y / p.z + K->cy;
 }
 
-static void set_joints(struct rx_scene *sc, const struct sx_body *b)
+static void set_joints(struct rx_scene *sc, const struct sx_body *b, const struct sx_frame *fr)
 {
 	/* Kinect names are the wearer's sides: the wearer's left is image right. */
 	const sx_v3 *pts[RX_JOINT_COUNT] = {
@@ -201,7 +260,8 @@ static void set_joints(struct rx_scene *sc, const struct sx_body *b)
 	        [RX_JOINT_KNEE_RIGHT] = &b->knee[SX_LEFT],
 	};
 	for (int j = 0; j < RX_JOINT_COUNT; j++)
-		project(&sc->intrinsics, *pts[j], &sc->joints[j][0], &sc->joints[j][1]);
+		project(&sc->intrinsics, sx_turned(fr, *pts[j], 0), &sc->joints[j][0],
+		        &sc->joints[j][1]);
 	sc->joints_present = (1u << RX_JOINT_COUNT) - 1;
 }
 
@@ -209,7 +269,8 @@ static void set_joints(struct rx_scene *sc, const struct sx_body *b)
  * sees it (the garment is the nearest surface there). */
 static enum rx_status set_landmarks(struct rx_ctx *ctx, struct sx_drape *d, const struct sx_flat *f,
                                     const struct sx_frame *fr, const struct rx_scene *sc,
-                                    struct rx_garment *g, struct rx_truth *t)
+                                    const struct sx_photo *pm, struct rx_garment *g,
+                                    struct rx_truth *t)
 {
 	g->landmarks = rx_alloc_array(SX_LANDMARKS, sizeof(*g->landmarks));
 	t->landmarks = rx_alloc_array(SX_LANDMARKS, sizeof(*t->landmarks));
@@ -217,11 +278,14 @@ static enum rx_status set_landmarks(struct rx_ctx *ctx, struct sx_drape *d, cons
 		return rx_error(ctx, RX_ERR_NOMEM, "synth: out of memory");
 	g->n_landmarks = t->n_landmarks = SX_LANDMARKS;
 	for (int i = 0; i < SX_LANDMARKS; i++) {
-		sx_v3 p = sx_drape_point(d, f->lm[i][0], f->lm[i][1]);
+		sx_v3 p = sx_turned(fr, sx_drape_point(d, f->lm[i][0], f->lm[i][1]), 0);
 		double u, v;
 		int vis = 0, si, sj;
 		sx_flat_to_px(f, f->lm[i][0], f->lm[i][1], &g->landmarks[i][0],
 		              &g->landmarks[i][1]);
+		if (pm)
+			sx_photo_apply(pm, g->landmarks[i][0], g->landmarks[i][1],
+			               &g->landmarks[i][0], &g->landmarks[i][1]);
 		project(&sc->intrinsics, p, &u, &v);
 		si = (int)floor(u * fr->ss + fr->ss / 2 + 0.5);
 		sj = (int)floor(v * fr->ss + fr->ss / 2 + 0.5);
@@ -230,7 +294,7 @@ static enum rx_status set_landmarks(struct rx_ctx *ctx, struct sx_drape *d, cons
 			/* The garment there must be this landmark's own cloth, not a
 			 * sleeve or fold in front of it: its garment coordinate must
 			 * be within one scene pixel's worth of the landmark's. */
-			double tol = f->px_per_m * p.z / sc->intrinsics.fx;
+			double tol = f->px_per_m * (pm ? pm->scale : 1) * p.z / sc->intrinsics.fx;
 			vis = fr->mat[k] == SX_MAT_GARMENT && fabs(fr->z[k] - p.z) < 0.01 &&
 			      g->landmarks[i][1] <= fr->uv_cut_y &&
 			      hypot(fr->uv[2 * k] - g->landmarks[i][0],
@@ -251,6 +315,8 @@ enum rx_status rx_synth_generate(struct rx_ctx *ctx, const struct rx_synth_param
 	struct sx_drape *d = NULL;
 	struct sx_frame fr;
 	struct sx_vertex *v = NULL;
+	unsigned char *skip = NULL;
+	struct sx_photo pm = {0};
 	struct rx_image coverage, worn;
 	struct rx_rng r = rx_rng_stream(p->seed, 2);
 	enum rx_status st;
@@ -275,7 +341,17 @@ enum rx_status rx_synth_generate(struct rx_ctx *ctx, const struct rx_synth_param
 	ease = rx_rng_range(&r, 0.04, 0.10);
 	tuck = p->type == RX_GARMENT_PANTS ? 0 : rx_rng_range(&r, 0.0, 0.03) * b->k;
 	wall = b->front + rx_rng_range(&r, 1.0, 1.6);
-	sx_flat_make(f, b, p->type, ease, p->garment_long_side);
+	{
+		/* Its own stream, so the classic layout's bytes stay as they were. */
+		struct rx_rng lr = rx_rng_stream(p->seed, 22);
+		enum rx_synth_layout layout = p->layout;
+		double t;
+		if (layout == RX_SYNTH_LAYOUT_SEEDED)
+			layout = (enum rx_synth_layout)(RX_SYNTH_LAYOUT_ALONG +
+			                                (int)(3 * rx_rng_unit(&lr)) % 3);
+		t = rx_rng_unit(&lr);
+		sx_flat_make(f, b, p->type, ease, p->garment_long_side, layout, t);
+	}
 	st = sx_flat_render(ctx, f, p->seed, p->noise_scale, &out->garment.image, &coverage);
 	if (st == RX_OK && p->other_texture) {
 		struct rx_image cov2;
@@ -291,14 +367,20 @@ enum rx_status rx_synth_generate(struct rx_ctx *ctx, const struct rx_synth_param
 		((uint8_t *)out->garment.mask.data)[i] =
 		        ((uint8_t *)coverage.data)[i] >= 128 ? 255 : 0;
 	out->garment.type = p->type;
+	if (p->photo &&
+	    (st = sx_photo_garment(ctx, p->photo, &coverage, &pm, &out->garment)) != RX_OK)
+		goto fail;
 
 	sx_drape_init(d, b, f, p->fold_scale, &r);
 	st = sx_frame_init(ctx, &fr, p->width, p->height, p->supersample, &p->intrinsics);
 	if (st != RX_OK)
 		goto fail;
 	fr.coverage = &coverage;
-	if (tuck > 0)
+	if (tuck > 0 && !p->photo) /* a photo's hem is where the photo has it */
 		fr.uv_cut_y = (f->L - 0.01 * b->k - tuck - f->origin[1]) * f->px_per_m;
+	fr.turn = b->turn;
+	fr.turn_x = b->x0;
+	fr.turn_z = b->zc;
 	sx_frame_background(&fr, wall, b->cam_h);
 	st = sx_render_body(ctx, &fr, b, p->type == RX_GARMENT_PANTS);
 	if (st == RX_OK && p->type == RX_GARMENT_PANTS)
@@ -309,7 +391,24 @@ enum rx_status rx_synth_generate(struct rx_ctx *ctx, const struct rx_synth_param
 	st = garment_grid(ctx, d, f, step, &v, &gw, &gh, org);
 	if (st != RX_OK)
 		goto fail;
-	sx_raster_grid(&fr, v, gw, gh, NULL, SX_MAT_GARMENT);
+	for (size_t k = 0; p->photo && k < (size_t)gw * gh; k++) {
+		double qx, qy;
+		sx_photo_apply(&pm, v[k].uv[0], v[k].uv[1], &qx, &qy);
+		v[k].uv[0] = (float)qx;
+		v[k].uv[1] = (float)qy;
+	}
+	if (f->type != RX_GARMENT_PANTS && f->sleeve.inner_edge < 0.01)
+		st = cut_grid(ctx, f, v, gw, gh, org, step, &skip);
+	if (st == RX_OK && p->photo && !skip && !(skip = rx_alloc_array(1, (size_t)gw * gh)))
+		st = rx_error(ctx, RX_ERR_NOMEM, "synth: out of memory");
+	if (st != RX_OK)
+		goto fail;
+	/* A photo's mask is only its alpha test where the procedural garment
+	 * is: past the procedural outline the drape has no cloth to put it on. */
+	for (size_t k = 0; p->photo && k < (size_t)gw * gh; k++)
+		skip[k] |= !flat_inside(f, org[0] + (double)(k % (size_t)gw) * step,
+		                        org[1] + (double)(k / (size_t)gw) * step);
+	sx_raster_grid(&fr, v, gw, gh, skip, SX_MAT_GARMENT);
 
 	{
 		struct rx_scene *sc = &out->scene;
@@ -323,8 +422,9 @@ enum rx_status rx_synth_generate(struct rx_ctx *ctx, const struct rx_synth_param
 		st = sx_sensor(ctx, &fr, &lk, sc, &out->truth);
 		if (st != RX_OK)
 			goto fail;
-		set_joints(sc, b);
-		st = set_landmarks(ctx, d, f, &fr, sc, &out->garment, &out->truth);
+		set_joints(sc, b, &fr);
+		st = set_landmarks(ctx, d, f, &fr, sc, p->photo ? &pm : NULL, &out->garment,
+		                   &out->truth);
 		if (st != RX_OK)
 			goto fail;
 	}
@@ -333,7 +433,7 @@ enum rx_status rx_synth_generate(struct rx_ctx *ctx, const struct rx_synth_param
 	out->grid_w = gw;
 	out->grid_h = gh;
 	out->grid_step_px = step * f->px_per_m;
-	out->garment_px_per_m = f->px_per_m;
+	out->garment_px_per_m = f->px_per_m * (p->photo ? pm.scale : 1);
 	out->grid_origin_px[0] = (org[0] - f->origin[0]) * f->px_per_m;
 	out->grid_origin_px[1] = (org[1] - f->origin[1]) * f->px_per_m;
 	out->grid_xyz = rx_alloc_array((size_t)gw * gh * 3, sizeof(float));
@@ -351,6 +451,8 @@ enum rx_status rx_synth_generate(struct rx_ctx *ctx, const struct rx_synth_param
 fail:
 	rx_synth_free(out);
 out:
+	sx_photo_free(&pm);
+	free(skip);
 	free(v);
 	sx_frame_free(&fr);
 	rx_image_free(&coverage);

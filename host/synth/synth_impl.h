@@ -86,6 +86,8 @@ struct sx_body {
 	double zc;                       /* depth of the torso's central vertical axis */
 	double front;                    /* depth of the garment front at the chest */
 	double arm_angle, forearm_angle; /* radians from straight down */
+	double elbow_bend;               /* forearm from the upper arm (varied pose; else 0) */
+	double turn; /* the whole person about the vertical through (x0, zc), radians (turned) */
 	double leg_angle;
 	/* Heights above the floor. */
 	double h_shoulder, h_chest, h_waist, h_hip, h_knee, h_ankle, h_neck, h_head;
@@ -118,6 +120,8 @@ void sx_torso_size(const struct sx_body *b, double h, double *a, double *bb);
 #define SX_LANDMARKS   16
 
 struct sx_sleeve {
+	double phi;          /* axis below horizontal, radians */
+	double inner_edge;   /* how softly the inner edge joins the panel in the drape, m */
 	double ps[2], pu[2]; /* armhole: shoulder point, underarm point (right side) */
 	double u[2], n[2];   /* sleeve axis and its normal, flat, right side */
 	double len, w0, w1;  /* length along u; width at armhole and cuff */
@@ -140,8 +144,10 @@ struct sx_flat {
 	int img_w, img_h;
 };
 
+/* layout: not SEEDED (the caller draws it). spread_t in [0, 1) places the
+ * sleeves inside the layout's range. */
 void sx_flat_make(struct sx_flat *f, const struct sx_body *b, enum rx_garment_type type,
-                  double ease, int long_side);
+                  double ease, int long_side, enum rx_synth_layout layout, double spread_t);
 static inline void sx_flat_to_px(const struct sx_flat *f, double x, double y, double *px,
                                  double *py)
 {
@@ -152,6 +158,26 @@ static inline void sx_flat_to_px(const struct sx_flat *f, double x, double y, do
  * coverage map (0..255, antialiased). texture_seed picks the print. */
 enum rx_status sx_flat_render(struct rx_ctx *ctx, const struct sx_flat *f, uint64_t texture_seed,
                               double noise, struct rx_image *img, struct rx_image *coverage);
+
+/* ---- a real photo as the garment (photo.c) ---- */
+
+/* B: procedural garment-image pixel -> photo pixel. */
+struct sx_photo {
+	size_t m;
+	double (*y)[2]; /* procedural points */
+	double (*d)[2]; /* their displacement onto the photo */
+	double scale;   /* photo pixels per procedural pixel, about */
+};
+/* B from the procedural coverage (0..255) onto the photo's mask (non-zero). */
+enum rx_status sx_photo_map(struct rx_ctx *ctx, const struct rx_image *coverage,
+                            const struct rx_image *photo_mask, struct sx_photo *out);
+void sx_photo_apply(const struct sx_photo *pm, double px, double py, double *qx, double *qy);
+void sx_photo_free(struct sx_photo *pm);
+/* B onto photo (image and mask checked), then g's image and mask replaced by
+ * copies of the photo's (mask 0/255) and coverage by the mask. */
+enum rx_status sx_photo_garment(struct rx_ctx *ctx, const struct rx_garment *photo,
+                                struct rx_image *coverage, struct sx_photo *pm,
+                                struct rx_garment *g);
 
 /* ---- drape (drape.c): flat garment point -> worn 3D point ---- */
 
@@ -221,7 +247,24 @@ struct sx_frame {
 	 * and a hem line (garment-image y) below which the garment is tucked in. */
 	const struct rx_image *coverage;
 	double uv_cut_y;
+	/* The person turned about the vertical (sx_frame_turn): every vertex
+	 * drawn is first rotated by turn about (turn_x, turn_z); 0: as built. */
+	double turn, turn_x, turn_z;
 };
+
+/* Point (or, with dir != 0, direction) p turned as fr turns what it draws:
+ * the body and the garment are built facing the camera, then turned whole,
+ * so the drape and the truth are unchanged by it. */
+static inline sx_v3 sx_turned(const struct sx_frame *fr, sx_v3 p, int dir)
+{
+	double c = cos(fr->turn), s = sin(fr->turn);
+	double x = dir ? p.x : p.x - fr->turn_x, z = dir ? p.z : p.z - fr->turn_z;
+
+	if (fr->turn == 0)
+		return p;
+	return v3(c * x + s * z + (dir ? 0 : fr->turn_x), p.y,
+	          -s * x + c * z + (dir ? 0 : fr->turn_z));
+}
 
 enum rx_status sx_frame_init(struct rx_ctx *ctx, struct sx_frame *fr, int width, int height, int ss,
                              const struct rx_intrinsics *K);
