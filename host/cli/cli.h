@@ -35,6 +35,13 @@ enum rx_status rx_cli_synth_oni(struct rx_ctx *ctx, const struct rx_synth_params
                                 const char *path, long frames);
 int rx_cmd_serve(struct rx_ctx *ctx, int argc, char **argv);
 void rx_usage_serve(void);
+/* retex worker, submit, garments: the Redis Streams queue (docs/scaling.md). */
+int rx_cmd_worker(struct rx_ctx *ctx, int argc, char **argv);
+void rx_usage_worker(void);
+int rx_cmd_submit(struct rx_ctx *ctx, int argc, char **argv);
+void rx_usage_submit(void);
+int rx_cmd_garments(struct rx_ctx *ctx, int argc, char **argv);
+void rx_usage_garments(void);
 int rx_cmd_run(struct rx_ctx *ctx, int argc, char **argv);
 void rx_usage_run(void);
 int rx_cmd_map(struct rx_ctx *ctx, int argc, char **argv);

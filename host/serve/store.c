@@ -17,6 +17,7 @@ struct entry {
 	char id[72];
 	char type[16];
 	char *dir;            /* catalogue bundle; NULL for an upload */
+	int loaded;           /* made by the loader: put out like the catalogue's */
 	struct rx_item *item; /* NULL while put out */
 	size_t bytes;
 	int refs;
@@ -30,6 +31,8 @@ struct rx_store {
 	unsigned long clock, hits, misses;
 	struct entry *e;
 	size_t n;
+	rx_store_loader load;
+	void *load_user;
 };
 
 int rx_store_id_ok(const char *id)
@@ -49,15 +52,16 @@ static size_t item_bytes(const struct rx_item *it)
 	return px * 3 + (it->g.mask.data ? px : 0) + sizeof(*it);
 }
 
-/* Puts out least recently used catalogue items no request holds until the
- * store is within budget (uploads stay). */
+/* Puts out least recently used catalogue and loaded items no request holds
+ * until the store is within budget (uploads stay). A loaded entry goes
+ * altogether (the loader makes it again), so its slot is free again. */
 static void evict(struct rx_store *st)
 {
 	while (st->budget && st->bytes > st->budget) {
 		struct entry *victim = NULL;
 		for (size_t i = 0; i < st->n; i++) {
 			struct entry *e = &st->e[i];
-			if (e->dir && e->item && !e->refs &&
+			if ((e->dir || e->loaded) && e->item && !e->refs &&
 			    (!victim || e->last_use < victim->last_use))
 				victim = e;
 		}
@@ -66,7 +70,46 @@ static void evict(struct rx_store *st)
 		st->bytes -= victim->bytes;
 		rx_item_destroy(victim->item);
 		victim->item = NULL;
+		if (victim->loaded) {
+			size_t i = (size_t)(victim - st->e);
+			memmove(victim, victim + 1, (st->n - i - 1) * sizeof(*victim));
+			st->n--;
+		}
 	}
+}
+
+void rx_store_set_loader(struct rx_store *st, rx_store_loader load, void *user)
+{
+	pthread_mutex_lock(&st->lock);
+	st->load = load;
+	st->load_user = user;
+	pthread_mutex_unlock(&st->lock);
+}
+
+/* A new entry for id from the loader (under the lock); NULL with the
+ * loader's status in *s. */
+static struct entry *load_new(struct rx_store *st, struct rx_ctx *ctx, const char *id,
+                              enum rx_status *s)
+{
+	struct rx_item *it = NULL;
+	struct entry *e;
+
+	if (st->n >= STORE_MAX) {
+		*s = rx_error(ctx, RX_ERR_LIMIT, "garment '%s': more than %d garments in memory",
+		              id, STORE_MAX);
+		return NULL;
+	}
+	if ((*s = st->load(st->load_user, ctx, id, &it)) != RX_OK)
+		return NULL;
+	e = &st->e[st->n++];
+	memset(e, 0, sizeof(*e));
+	snprintf(e->id, sizeof(e->id), "%.64s", id);
+	snprintf(e->type, sizeof(e->type), "%s", rx_item_type(it));
+	e->loaded = 1;
+	e->item = it;
+	e->bytes = item_bytes(it);
+	st->bytes += e->bytes;
+	return e;
 }
 
 static struct entry *find(struct rx_store *st, const char *id)
@@ -178,11 +221,17 @@ enum rx_status rx_store_get(struct rx_store *st, struct rx_ctx *ctx, const char 
 	*item = NULL;
 	*hit = 0;
 	pthread_mutex_lock(&st->lock);
-	if (!(e = find(st, id))) {
+	if (!(e = find(st, id)) && st->load && rx_store_id_ok(id)) {
+		/* Made under the lock, as a catalogue miss is. */
+		st->misses++;
+		if (!(e = load_new(st, ctx, id, &s))) {
+			pthread_mutex_unlock(&st->lock);
+			return s;
+		}
+	} else if (!e) {
 		pthread_mutex_unlock(&st->lock);
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "garment '%s': no such garment", id);
-	}
-	if (e->item) {
+	} else if (e->item) {
 		*hit = 1;
 		st->hits++;
 	} else {

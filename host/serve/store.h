@@ -24,6 +24,16 @@ enum rx_status rx_store_open(struct rx_ctx *ctx, const char *catalogue, size_t b
                              struct rx_store **out);
 void rx_store_close(struct rx_store *st);
 
+/* A source of garments beyond the catalogue (retex worker: a Redis hash).
+ * On a get of a well-formed id the store does not hold, load(user, ctx, id,
+ * out) makes the item (RX_ERR_INVALID_ARG: no such garment), under the
+ * store's lock. The store keeps what it made like a catalogue item: put out
+ * beyond the budget, made again on its next use. Ids are taken as naming
+ * one photo for good (a changed photo needs a new id). */
+typedef enum rx_status (*rx_store_loader)(void *user, struct rx_ctx *ctx, const char *id,
+                                          struct rx_item **out);
+void rx_store_set_loader(struct rx_store *st, rx_store_loader load, void *user);
+
 /* 1 when id is a well-formed garment id ([A-Za-z0-9_-], 1 to 64). */
 int rx_store_id_ok(const char *id);
 /* The item of id, made on ctx on a miss (*hit 0); RX_ERR_INVALID_ARG when
