@@ -14,6 +14,7 @@ liblapacke-dev libopenblas-dev
 liblbfgs-dev
 libcjson-dev
 libmicrohttpd-dev wrk
+libhiredis-dev redis-server
 libpng-dev
 clang-14 libclang-rt-14-dev"
 

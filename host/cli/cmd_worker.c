@@ -17,23 +17,23 @@ void rx_usage_worker(void)
 	       "                    [--consumer NAME] [--claim-ms 30000] [--max-deliveries 3]\n"
 	       "                    [--dead retex:dead] [--garments retex:garments] [--cache-mb "
 	       "256]\n"
-	       "                    [--threads N] [--block-ms 500] [--device cpu|opencl]\n"
-	       "                    [--render vulkan|cpu] [--method M]\n"
+	       "                    [--max-job-mb 64] [--threads N] [--block-ms 500]\n"
+	       "                    [--device cpu|opencl]"
+	       " [--render vulkan|cpu] [--method M]\n"
 	       "\n"
-	       "Serves try-on jobs from a Redis stream through a consumer group "
-	       "(docs/scaling.md):\n"
-	       "a job is an entry with color, depth, optional ir, mask, intrinsics, depth_unit_m,\n"
-	       "joints, method, one or more garment ids and reply (the result stream's key). The\n"
-	       "result (job, status ok with one png a garment and report, or status error with\n"
-	       "error and field) is added to the reply stream before the job is acknowledged.\n"
-	       "Jobs another consumer left pending for --claim-ms are taken over; a job delivered\n"
-	       "more than --max-deliveries times goes to --dead with its error. Garments come "
-	       "from\n"
-	       "the hash --garments (ID: photo bytes, ID:type, ID:mask; 'retex garments push'),\n"
-	       "kept decoded within --cache-mb. Redis going away is waited out (reconnects with\n"
-	       "backoff). --consumer defaults to HOST-PID; --threads to the online CPUs.\n"
-	       "SIGTERM or SIGINT: finishes and acknowledges the job in hand, exits 0. SIGUSR1:\n"
-	       "prints the counters (Prometheus text) to stdout.\n");
+	       "Serves try-on jobs from a Redis stream through a consumer group\n"
+	       "(docs/scaling.md): a job is an entry with color, depth, optional ir, mask,\n"
+	       "intrinsics, depth_unit_m, joints, method, one or more garment ids and reply (the\n"
+	       "result stream's key). The result (job, status ok with one png a garment and\n"
+	       "report, or status error with error and field) is added to the reply stream\n"
+	       "before the job is acknowledged. Jobs another consumer left pending for\n"
+	       "--claim-ms are taken over; a job delivered more than --max-deliveries times goes\n"
+	       "to --dead with its error. Garments come from the hash --garments (ID: photo\n"
+	       "bytes, ID:type, ID:mask; 'retex garments push'), kept decoded within --cache-mb.\n"
+	       "A job whose fields pass --max-job-mb is answered with an error. Redis going away\n"
+	       "is waited out (reconnects with backoff). --consumer: HOST-PID by default;\n"
+	       "--threads: the online CPUs. SIGTERM or SIGINT: finishes and acknowledges the job\n"
+	       "in hand, exits 0. SIGUSR1: prints the counters (Prometheus text) to stdout.\n");
 }
 
 static volatile sig_atomic_t stop_sig, dump_sig;
@@ -106,6 +106,8 @@ int rx_cmd_worker(struct rx_ctx *ctx, int argc, char **argv)
 			o.block_ms = (int)v;
 		else if (!strcmp(a, "--cache-mb") && number(val, 0, 1 << 20, &v))
 			o.cache_bytes = (size_t)v << 20;
+		else if (!strcmp(a, "--max-job-mb") && number(val, 1, 4096, &v))
+			o.max_job_bytes = (size_t)v << 20;
 		else if (!strcmp(a, "--threads") && number(val, 1, 1024, &v))
 			rx_ctx_set_threads(ctx, (int)v);
 		else if (!strcmp(a, "--device") && (!strcmp(val, "cpu") || !strcmp(val, "opencl")))

@@ -239,7 +239,7 @@ static int write_result(struct rx_worker *w, const char *reply, const char *id,
 /* To the dead letters with its error (the entry stays in the stream for a
  * replay), an error result where the job has a reply stream, then acked. */
 static enum rx_job_end dead(struct rx_worker *w, const char *reply, const char *id, const char *msg,
-                            long long deliveries)
+                            const char *field, long long deliveries)
 {
 	char dv[32], rep_err[300];
 	const char *argv[] = {"XADD",   w->o.dead,   "*",        "job", id,
@@ -252,7 +252,7 @@ static enum rx_job_end dead(struct rx_worker *w, const char *reply, const char *
 	if (!(rep = must(w, 13, argv, NULL)))
 		return RX_JOB_LOST;
 	freeReplyObject(rep);
-	fail(&oc, 0, "", msg);
+	fail(&oc, 0, field, msg);
 	if (reply && write_result(w, reply, id, &oc, deliveries, rep_err, sizeof(rep_err)))
 		return RX_JOB_LOST;
 	w->dead++;
@@ -263,15 +263,18 @@ static enum rx_job_end dead(struct rx_worker *w, const char *reply, const char *
 static int to_form(const redisReply *fields, struct rx_form *form, const char **reply,
                    struct outcome *oc)
 {
+	/* The reply key first: a job refused below is still answered. */
+	for (size_t i = 0; i + 1 < fields->elements; i += 2)
+		if (fields->element[i]->type == REDIS_REPLY_STRING &&
+		    fields->element[i + 1]->type == REDIS_REPLY_STRING &&
+		    !strcmp(fields->element[i]->str, "reply"))
+			*reply = fields->element[i + 1]->str;
 	for (size_t i = 0; i + 1 < fields->elements; i += 2) {
 		const redisReply *k = fields->element[i], *v = fields->element[i + 1];
 		int refused;
-		if (k->type != REDIS_REPLY_STRING || v->type != REDIS_REPLY_STRING)
+		if (k->type != REDIS_REPLY_STRING || v->type != REDIS_REPLY_STRING ||
+		    !strcmp(k->str, "reply"))
 			continue;
-		if (!strcmp(k->str, "reply")) {
-			*reply = v->str;
-			continue;
-		}
 		if ((refused = rx_form_add(form, k->str, v->str, 0, v->len)) != 0) {
 			if (refused == 413)
 				snprintf(oc->msg, sizeof(oc->msg),
@@ -322,7 +325,7 @@ enum rx_job_end rx_worker_job(struct rx_worker *w, const char *id, const redisRe
 		/* Fields looked at for the reply key only: this job is not run again. */
 		to_form(fields, &form, &reply, &oc);
 		last_error(w, id, deliveries, msg, sizeof(msg));
-		end = dead(w, reply, id, msg, deliveries);
+		end = dead(w, reply, id, msg, "", deliveries);
 		goto out;
 	}
 	if (to_form(fields, &form, &reply, &oc) == 0)
@@ -334,7 +337,7 @@ enum rx_job_end rx_worker_job(struct rx_worker *w, const char *id, const redisRe
 	if (!reply) {
 		snprintf(msg, sizeof(msg), "reply: missing (the result stream's key)%s%s",
 		         oc.ok ? "" : "; ", oc.ok ? "" : oc.msg);
-		end = dead(w, NULL, id, msg, deliveries);
+		end = dead(w, NULL, id, msg, "", deliveries);
 	} else if (!oc.ok && oc.retry && deliveries < w->o.max_deliveries) {
 		/* Left pending: XAUTOCLAIM hands it out again after claim_ms. */
 		const char *argv[] = {"HSET", w->errors, id, oc.msg};
@@ -344,11 +347,11 @@ enum rx_job_end rx_worker_job(struct rx_worker *w, const char *id, const redisRe
 		end = rep ? RX_JOB_LEFT : RX_JOB_LOST;
 	} else if (!oc.ok && oc.retry) {
 		snprintf(msg, sizeof(msg), "%s (delivered %lld times)", oc.msg, deliveries);
-		end = dead(w, reply, id, msg, deliveries);
+		end = dead(w, reply, id, msg, oc.field, deliveries);
 	} else if (write_result(w, reply, id, &oc, deliveries, rep_err, sizeof(rep_err))) {
 		end = RX_JOB_LOST;
 	} else if (rep_err[0]) {
-		end = dead(w, NULL, id, rep_err, deliveries);
+		end = dead(w, NULL, id, rep_err, "", deliveries);
 	} else {
 		if (oc.ok)
 			w->ok++;
