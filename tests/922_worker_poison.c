@@ -62,8 +62,10 @@ int main(void)
 	RXT_REQUIRE(mkdtemp(tmp) != NULL, "tmpdir");
 	atexit(rxr_cleanup);
 	RXT_REQUIRE(rxr_fixture() == 0, "fixture");
-	w[0] = rxr_worker("w1", "300", "--max-deliveries", "3", "--max-job-mb", "1", (char *)NULL);
-	w[1] = rxr_worker("w2", "300", "--max-deliveries", "3", "--max-job-mb", "1", (char *)NULL);
+	/* claim-ms past a good job's time (ASan included), so only the
+	 * poison is delivered again. */
+	w[0] = rxr_worker("w1", "3000", "--max-deliveries", "3", "--max-job-mb", "1", (char *)NULL);
+	w[1] = rxr_worker("w2", "3000", "--max-deliveries", "3", "--max-job-mb", "1", (char *)NULL);
 	RXT_REQUIRE(rxr_printed("w1", "ready", 120) && rxr_printed("w2", "ready", 120),
 	            "workers ready");
 	RXT_REQUIRE((c = rxr_connect()) != NULL, "connect");

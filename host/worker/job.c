@@ -342,9 +342,9 @@ enum rx_job_end rx_worker_job(struct rx_worker *w, const char *id, const redisRe
 		/* Left pending: XAUTOCLAIM hands it out again after claim_ms. */
 		const char *argv[] = {"HSET", w->errors, id, oc.msg};
 		redisReply *rep = must(w, 4, argv, NULL);
+		end = rep ? RX_JOB_LEFT : RX_JOB_LOST;
 		freeReplyObject(rep);
 		w->retried++;
-		end = rep ? RX_JOB_LEFT : RX_JOB_LOST;
 	} else if (!oc.ok && oc.retry) {
 		snprintf(msg, sizeof(msg), "%s (delivered %lld times)", oc.msg, deliveries);
 		end = dead(w, reply, id, msg, oc.field, deliveries);
