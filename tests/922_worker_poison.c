@@ -54,6 +54,7 @@ int main(void)
 	pid_t w[2];
 	char *big;
 	size_t big_n = (2u << 20) + 1;
+	const char *claim = getenv("RETEX_WORKER_CLAIM_MS");
 
 	bin = getenv("RETEX_BIN");
 	if (!bin)
@@ -62,10 +63,13 @@ int main(void)
 	RXT_REQUIRE(mkdtemp(tmp) != NULL, "tmpdir");
 	atexit(rxr_cleanup);
 	RXT_REQUIRE(rxr_fixture() == 0, "fixture");
-	/* claim-ms past a good job's time (ASan included), so only the
-	 * poison is delivered again. */
-	w[0] = rxr_worker("w1", "3000", "--max-deliveries", "3", "--max-job-mb", "1", (char *)NULL);
-	w[1] = rxr_worker("w2", "3000", "--max-deliveries", "3", "--max-job-mb", "1", (char *)NULL);
+	/* The heartbeat keeps a running job from a takeover even where it
+	 * outlasts claim-ms (RETEX_WORKER_CLAIM_MS=300: a good job takes
+	 * longer), so only the poison is delivered again. */
+	if (!claim)
+		claim = "2000";
+	w[0] = rxr_worker("w1", claim, "--max-deliveries", "3", "--max-job-mb", "1", (char *)NULL);
+	w[1] = rxr_worker("w2", claim, "--max-deliveries", "3", "--max-job-mb", "1", (char *)NULL);
 	RXT_REQUIRE(rxr_printed("w1", "ready", 120) && rxr_printed("w2", "ready", 120),
 	            "workers ready");
 	RXT_REQUIRE((c = rxr_connect()) != NULL, "connect");
@@ -99,8 +103,9 @@ int main(void)
 	            "enqueue with a string for reply");
 	RXT_REQUIRE((r = rxr_results(c, "test:results", ids, N_JOBS, 60)) != NULL,
 	            "every job's result within 60 s");
-	rxr_check_job(r, ids[GOOD1], &ref[0], &nref[0], 1);
-	rxr_check_job(r, ids[GOOD2], &ref[0], &nref[0], 1);
+	RXT_CHECK(rxr_check_job(r, ids[GOOD1], &ref[0], &nref[0], 1) == 1 &&
+	                  rxr_check_job(r, ids[GOOD2], &ref[0], &nref[0], 1) == 1,
+	          "a good job answered twice: taken over while it ran");
 	expect_error(r, POISON, "depth", "delivered 3 times");
 	expect_error(r, NO_DEPTH, "depth", "depth: missing");
 	expect_error(r, NO_GARMENT, "garment", "no such garment");

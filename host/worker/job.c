@@ -328,10 +328,13 @@ enum rx_job_end rx_worker_job(struct rx_worker *w, const char *id, const redisRe
 		end = dead(w, reply, id, msg, "", deliveries);
 		goto out;
 	}
+	/* Beating while it runs: only a worker that died loses the job. */
+	rx_heartbeat_begin(&w->hb, id);
 	if (to_form(fields, &form, &reply, &oc) == 0)
 		run_job(w, &form, &oc);
 	else
 		oc.field = "";
+	rx_heartbeat_end(&w->hb);
 	oc.ms = rx_now_ms() - t0;
 	w->busy_ms += oc.ms;
 	if (!reply) {

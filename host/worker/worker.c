@@ -88,6 +88,9 @@ enum rx_status rx_worker_create(struct rx_ctx *ctx, const struct rx_worker_opts 
 		snprintf(w->consumer, sizeof(w->consumer), "%.63s-%ld", host, (long)getpid());
 	snprintf(w->errors, sizeof(w->errors), "%.200s:errors", o->stream);
 	snprintf(w->cursor, sizeof(w->cursor), "0-0");
+	if ((st = rx_heartbeat_start(ctx, &w->hb, o->redis, o->stream, o->group, w->consumer,
+	                             o->claim_ms)) != RX_OK)
+		goto fail;
 	if ((st = rx_ctx_create(&w->jctx)) != RX_OK) {
 		st = rx_error(ctx, st, "worker: out of memory");
 		goto fail;
@@ -122,6 +125,7 @@ void rx_worker_destroy(struct rx_worker *w)
 {
 	if (!w)
 		return;
+	rx_heartbeat_stop(&w->hb);
 	rx_store_close(w->store);
 	for (int i = 0; i < RX_WORKER_METHODS; i++)
 		rx_engine_destroy(w->eng[i]);

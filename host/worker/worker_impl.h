@@ -3,6 +3,7 @@
 #define RX_WORKER_IMPL_H
 
 #include "serve/store.h"
+#include "worker/heartbeat.h"
 #include "worker/redis.h"
 #include "worker/worker.h"
 
@@ -16,6 +17,7 @@ struct rx_worker {
 	int def;                                  /* the default method's */
 	struct rx_store *store;
 	struct rx_redis r;
+	struct rx_heartbeat hb;          /* keeps the job in hand from a takeover */
 	char consumer[128], errors[256]; /* errors: hash of the last error per pending job */
 	char cursor[64];                 /* XAUTOCLAIM's, kept between calls */
 	int stopping;
