@@ -406,7 +406,8 @@ static redisReply *rxr_results(redisContext *c, const char *key, char (*ids)[48]
 		for (int k = 0; r && r->type == REDIS_REPLY_ARRAY && k < n; k++) {
 			int have = 0;
 			for (size_t i = 0; i < r->elements && !have; i++) {
-				const redisReply *job = rxr_field(r->element[i]->element[1], "job", 0);
+				const redisReply *job =
+				        rxr_field(r->element[i]->element[1], "job", 0);
 				have = job && !strcmp(job->str, ids[k]);
 			}
 			if (!have)
