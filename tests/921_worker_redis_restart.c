@@ -2,7 +2,8 @@
  * redis-server SIGKILLed after the first results and started again on its
  * append-only file (every write fsynced before its reply). The workers
  * reconnect and finish: every job Redis had acknowledged gets its result,
- * byte for byte retex run's, none dead, nothing pending. */
+ * byte for byte retex run's, none dead, nothing pending; SIGUSR1 prints the
+ * counters. */
 #include "rxtest.h"
 #include "rxtest_redis.h"
 
@@ -55,6 +56,11 @@ int main(void)
 	for (int t = 0; t < 100 && rxr_pending(c) != 0; t++)
 		usleep(50000); /* the last XACK may trail its result */
 	RXT_CHECK(rxr_pending(c) == 0, "pending: %lld", rxr_pending(c));
+	/* SIGUSR1: the counters, the worker serving on. */
+	kill(w[0], SIGUSR1);
+	RXT_CHECK(rxr_printed("w1", "retex_worker_jobs_total{outcome=\"ok\"}", 30) &&
+	                  kill(w[0], 0) == 0,
+	          "SIGUSR1 prints the counters");
 	kill(w[0], SIGTERM);
 	kill(w[1], SIGTERM);
 	RXT_CHECK(rxr_wait(w[0], 60) == 0 && rxr_wait(w[1], 60) == 0, "SIGTERM: exit 0");
