@@ -19,7 +19,7 @@ void rx_usage_worker(void)
 	       "256]\n"
 	       "                    [--max-job-mb 64] [--threads N] [--block-ms 500]\n"
 	       "                    [--device cpu|opencl]"
-	       " [--render vulkan|cpu] [--method M]\n"
+	       " [--render auto|vulkan|cpu] [--method M]\n"
 	       "\n"
 	       "Serves try-on jobs from a Redis stream through a consumer group\n"
 	       "(docs/scaling.md): a job is an entry with color, depth, optional ir, mask,\n"
@@ -112,9 +112,11 @@ int rx_cmd_worker(struct rx_ctx *ctx, int argc, char **argv)
 			rx_ctx_set_threads(ctx, (int)v);
 		else if (!strcmp(a, "--device") && (!strcmp(val, "cpu") || !strcmp(val, "opencl")))
 			o.engine.compute = !strcmp(val, "cpu") ? RX_IMPL_CPU : RX_IMPL_OPENCL;
-		else if (!strcmp(a, "--render") && (!strcmp(val, "cpu") || !strcmp(val, "vulkan")))
+		else if (!strcmp(a, "--render") &&
+		         (!strcmp(val, "cpu") || !strcmp(val, "vulkan") || !strcmp(val, "auto"))) {
+			o.engine.render_auto = !strcmp(val, "auto");
 			o.engine.render = !strcmp(val, "cpu") ? RX_IMPL_CPU : RX_IMPL_VULKAN;
-		else if (!strcmp(a, "--method"))
+		} else if (!strcmp(a, "--method"))
 			o.engine.method = val;
 		else
 			return rx_cli_usage_error("worker", "bad option or value: %s %s", a, val);

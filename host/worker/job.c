@@ -89,7 +89,7 @@ static struct rx_engine *engine_for(struct rx_worker *w, const char *method, str
 	while (i < RX_WORKER_METHODS && strcmp(rx_worker_methods[i], method))
 		i++;
 	if (i == RX_WORKER_METHODS) {
-		fail(oc, 0, "method", "method: geodesic, euclidean, cpd or nricp");
+		fail(oc, 0, "method", "method: default, geodesic, euclidean, region, cpd or nricp");
 		return NULL;
 	}
 	/* The default method's engine is made with the worker; the others on

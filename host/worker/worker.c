@@ -8,7 +8,8 @@
 #include "core/rx.h"
 #include "worker/worker_impl.h"
 
-const char *const rx_worker_methods[RX_WORKER_METHODS] = {"geodesic", "euclidean", "cpd", "nricp"};
+const char *const rx_worker_methods[RX_WORKER_METHODS] = {"default", "geodesic", "euclidean",
+                                                          "region",  "cpd",      "nricp"};
 
 void rx_worker_defaults(struct rx_worker_opts *o)
 {
@@ -103,7 +104,8 @@ enum rx_status rx_worker_create(struct rx_ctx *ctx, const struct rx_worker_opts 
 		w->def++;
 	if (o->engine.method && strcmp(o->engine.method, rx_worker_methods[w->def])) {
 		st = rx_error(ctx, RX_ERR_INVALID_ARG,
-		              "worker: method '%.64s': geodesic, euclidean, cpd or nricp",
+		              "worker: method '%.64s': default, geodesic, euclidean, region, cpd "
+		              "or nricp",
 		              o->engine.method);
 		goto fail;
 	}
@@ -111,7 +113,7 @@ enum rx_status rx_worker_create(struct rx_ctx *ctx, const struct rx_worker_opts 
 		st = rx_error(ctx, st, "worker: %s", rx_ctx_errmsg(w->jctx));
 		goto fail;
 	}
-	if ((st = rx_store_open(ctx, NULL, o->cache_bytes, &w->store)) != RX_OK)
+	if ((st = rx_store_open(ctx, NULL, o->cache_bytes, &o->engine, &w->store)) != RX_OK)
 		goto fail;
 	rx_store_set_loader(w->store, load_garment, w);
 	*out = w;

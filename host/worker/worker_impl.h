@@ -7,7 +7,8 @@
 #include "worker/redis.h"
 #include "worker/worker.h"
 
-#define RX_WORKER_METHODS 4 /* geodesic, euclidean, cpd, nricp: an engine each, made on use */
+#define RX_WORKER_METHODS                                                                          \
+	6 /* default, geodesic, euclidean, region, cpd, nricp: an engine each, made on use */
 
 struct rx_worker {
 	struct rx_worker_opts o;
