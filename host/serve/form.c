@@ -194,3 +194,41 @@ int rx_form_garment(const struct rx_form *form, struct rx_blob *photo, const cha
 	*type = t->data;
 	return 0;
 }
+
+/* Shared by retex serve and retex worker (form.h). */
+const char *rx_form_capture_field(const char *msg)
+{
+	static const char *const f[] = {"color",  "depth",      "ir",          "mask",
+	                                "joints", "intrinsics", "depth_unit_m"};
+
+	for (size_t i = 0; i < sizeof(f) / sizeof(f[0]); i++) {
+		size_t n = strlen(f[i]);
+		if (!strncmp(msg, f[i], n) && (msg[n] == ':' || msg[n] == ' '))
+			return f[i];
+	}
+	if (strstr(msg, "intrinsics"))
+		return "intrinsics";
+	if (strstr(msg, "depth_unit"))
+		return "depth_unit_m";
+	if (strstr(msg, "joint"))
+		return "joints";
+	return "";
+}
+
+char *rx_form_report_json(const char **ids, const int *hit, struct rx_result **res, size_t n)
+{
+	size_t cap = 64, len = 0;
+	char *s;
+
+	for (size_t k = 0; k < n; k++)
+		cap += strlen(rx_result_report(res[k])) + strlen(ids[k]) + 64;
+	if (!(s = rx_malloc_array(cap, 1)))
+		return NULL;
+	len += (size_t)snprintf(s, cap, "[");
+	for (size_t k = 0; k < n; k++)
+		len += (size_t)snprintf(s + len, cap - len,
+		                        "%s{\"garment\":\"%s\",\"cached\":%d,\"report\":%s}",
+		                        k ? "," : "", ids[k], hit[k], rx_result_report(res[k]));
+	snprintf(s + len, cap - len, "]");
+	return s;
+}

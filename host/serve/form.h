@@ -50,4 +50,12 @@ int rx_form_tryon(const struct rx_form *form, struct rx_capture_desc *d, const c
 int rx_form_garment(const struct rx_form *form, struct rx_blob *photo, const char **type,
                     struct rx_blob *mask, struct rx_form_error *err);
 
+/* The request field a capture's error message (rx_capture_create's) is
+ * about: "color", "depth", ..., or "" when it is not one field. Static. */
+const char *rx_form_capture_field(const char *msg);
+/* The report of a try-on of n garments, as retex serve's X-Retex-Report and
+ * a worker's result carry it: [{"garment": id, "cached": 0|1, "report":
+ * {...}}, ...]. malloc'ed (free it); NULL: no memory. */
+char *rx_form_report_json(const char **ids, const int *hit, struct rx_result **res, size_t n);
+
 #endif

@@ -7,45 +7,6 @@
 #include "serve/serve_impl.h"
 #include "serve/store.h"
 
-/* The request field a capture's error message is about. */
-static const char *capture_field(const char *msg)
-{
-	static const char *const f[] = {"color",  "depth",      "ir",          "mask",
-	                                "joints", "intrinsics", "depth_unit_m"};
-
-	for (size_t i = 0; i < sizeof(f) / sizeof(f[0]); i++) {
-		size_t n = strlen(f[i]);
-		if (!strncmp(msg, f[i], n) && (msg[n] == ':' || msg[n] == ' '))
-			return f[i];
-	}
-	if (strstr(msg, "intrinsics"))
-		return "intrinsics";
-	if (strstr(msg, "depth_unit"))
-		return "depth_unit_m";
-	if (strstr(msg, "joint"))
-		return "joints";
-	return "";
-}
-
-/* The report header: [{"garment": id, "cached": 0|1, "report": {...}}, ...]. */
-static char *report_header(const char **ids, const int *hit, struct rx_result **res, size_t n)
-{
-	size_t cap = 64, len = 0;
-	char *s;
-
-	for (size_t k = 0; k < n; k++)
-		cap += strlen(rx_result_report(res[k])) + strlen(ids[k]) + 64;
-	if (!(s = rx_malloc_array(cap, 1)))
-		return NULL;
-	len += (size_t)snprintf(s, cap, "[");
-	for (size_t k = 0; k < n; k++)
-		len += (size_t)snprintf(s + len, cap - len,
-		                        "%s{\"garment\":\"%s\",\"cached\":%d,\"report\":%s}",
-		                        k ? "," : "", ids[k], hit[k], rx_result_report(res[k]));
-	snprintf(s + len, cap - len, "]");
-	return s;
-}
-
 /* One PNG, or multipart/mixed with one PNG part a garment in request order. */
 static enum MHD_Result send_pngs(struct request *rq, struct worker *w, const char **ids,
                                  struct rx_result **res, size_t n)
@@ -129,7 +90,8 @@ enum MHD_Result rx_serve_tryon(struct request *rq)
 		return rx_serve_error(rq, 503, "", "the server is busy: try again");
 	if ((st = rx_capture_create(w->ctx, &d, &cap)) != RX_OK) {
 		ok = rx_serve_error(rq, rx_serve_http_status(st),
-		                    capture_field(rx_ctx_errmsg(w->ctx)), rx_ctx_errmsg(w->ctx));
+		                    rx_form_capture_field(rx_ctx_errmsg(w->ctx)),
+		                    rx_ctx_errmsg(w->ctx));
 		goto out;
 	}
 	for (; got < n; got++)
@@ -147,7 +109,7 @@ enum MHD_Result rx_serve_tryon(struct request *rq)
 	for (size_t k = 0; k < n; k++)
 		rx_serve_stages(s, rx_result_report(res[k]));
 	if (report || MHD_lookup_connection_value(rq->conn, MHD_HEADER_KIND, "X-Retex-Report"))
-		rq->report_hdr = report_header(ids, hit, res, n);
+		rq->report_hdr = rx_form_report_json(ids, hit, res, n);
 	ok = send_pngs(rq, w, ids, res, n);
 out:
 	for (size_t k = 0; k < n; k++)

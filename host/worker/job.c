@@ -36,20 +36,6 @@ static void fail(struct outcome *oc, int retry, const char *field, const char *m
 	snprintf(oc->msg, sizeof(oc->msg), "%s", msg && *msg ? msg : "failed");
 }
 
-/* The job field a capture error is about (its message names it first). */
-static const char *capture_field(const char *msg)
-{
-	static const char *const f[] = {"color",  "depth",      "ir",          "mask",
-	                                "joints", "intrinsics", "depth_unit_m"};
-
-	for (size_t i = 0; i < sizeof(f) / sizeof(f[0]); i++) {
-		size_t n = strlen(f[i]);
-		if (!strncmp(msg, f[i], n) && (msg[n] == ':' || msg[n] == ' '))
-			return f[i];
-	}
-	return strstr(msg, "joint") ? "joints" : "";
-}
-
 /* Input a retry cannot mend is answered at once; anything else (memory, a
  * device, an image that would not decode: a truncated transfer looks like
  * a broken file) is left for another delivery, up to max_deliveries. */
@@ -57,26 +43,6 @@ static int retryable(enum rx_status st)
 {
 	return st != RX_ERR_INVALID_ARG && st != RX_ERR_LIMIT && st != RX_ERR_UNSUPPORTED &&
 	       st != RX_ERR_NOT_CONVERGED && st != RX_ERR_SINGULAR;
-}
-
-/* [{"garment": id, "cached": 0|1, "report": {...}}, ...] as retex serve's
- * X-Retex-Report. */
-static char *report_json(const char **ids, const int *hit, struct rx_result **res, size_t n)
-{
-	size_t cap = 64, len = 0;
-	char *s;
-
-	for (size_t k = 0; k < n; k++)
-		cap += strlen(rx_result_report(res[k])) + strlen(ids[k]) + 64;
-	if (!(s = rx_malloc_array(cap, 1)))
-		return NULL;
-	len += (size_t)snprintf(s, cap, "[");
-	for (size_t k = 0; k < n; k++)
-		len += (size_t)snprintf(s + len, cap - len,
-		                        "%s{\"garment\":\"%s\",\"cached\":%d,\"report\":%s}",
-		                        k ? "," : "", ids[k], hit[k], rx_result_report(res[k]));
-	snprintf(s + len, cap - len, "]");
-	return s;
 }
 
 static struct rx_engine *engine_for(struct rx_worker *w, const char *method, struct outcome *oc)
@@ -126,7 +92,7 @@ static void run_job(struct rx_worker *w, const struct rx_form *form, struct outc
 	if (!(e = engine_for(w, method, oc)))
 		return;
 	if ((st = rx_capture_create(w->jctx, &d, &cap)) != RX_OK) {
-		fail(oc, retryable(st), capture_field(rx_ctx_errmsg(w->jctx)),
+		fail(oc, retryable(st), rx_form_capture_field(rx_ctx_errmsg(w->jctx)),
 		     rx_ctx_errmsg(w->jctx));
 		goto out;
 	}
@@ -148,7 +114,7 @@ static void run_job(struct rx_worker *w, const struct rx_form *form, struct outc
 			fail(oc, 1, "", rx_ctx_errmsg(w->jctx));
 			goto out;
 		}
-	if (!(oc->report = report_json(ids, hit, res, n))) {
+	if (!(oc->report = rx_form_report_json(ids, hit, res, n))) {
 		fail(oc, 1, "", "out of memory for the report");
 		goto out;
 	}
