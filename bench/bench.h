@@ -66,4 +66,10 @@ extern const struct rx_bench_def rx_bench_defs[];
 /* Runs the named stage's benchmark and prints its report to stdout. */
 enum rx_status rx_bench_main(struct rx_ctx *ctx, const char *stage, const struct rx_bench_opts *o);
 
+/* A torus (R 0.3 m, r 0.1 m) of nu × nv vertices, two triangles a quad
+ * (bench geodesic's large single-source case, bench simd's sweep). *m owned
+ * by the caller (rx_mesh_free). */
+struct rx_mesh;
+enum rx_status rx_bench_torus(struct rx_ctx *ctx, uint32_t nu, uint32_t nv, struct rx_mesh *m);
+
 #endif

@@ -182,8 +182,7 @@ static enum rx_status contour_sources(struct rx_ctx *ctx, const struct rx_mesh *
 	return RX_OK;
 }
 
-/* A torus (R 0.3 m, r 0.1 m) of nu × nv vertices, two triangles a quad. */
-static enum rx_status torus(struct rx_ctx *ctx, uint32_t nu, uint32_t nv, struct rx_mesh *m)
+enum rx_status rx_bench_torus(struct rx_ctx *ctx, uint32_t nu, uint32_t nv, struct rx_mesh *m)
 {
 	enum rx_status st;
 
@@ -258,7 +257,7 @@ enum rx_status rx_bench_geodesic(struct rx_bench *b)
 		goto done;
 	rx_mesh_free(&m);
 	src[0] = 0;
-	if ((st = torus(ctx, 1123, 562, &m)) != RX_OK ||
+	if ((st = rx_bench_torus(ctx, 1123, 562, &m)) != RX_OK ||
 	    (st = time_impls(b, impls, "mesh631k-1", &m, src, 1, -1)) != RX_OK)
 		goto done;
 done:

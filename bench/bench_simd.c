@@ -99,29 +99,6 @@ static enum rx_status run_sweep(void *arg)
 	return st;
 }
 
-/* A 125 × 120 torus (15000 vertices), as bench geodesic's. */
-static enum rx_status torus(struct rx_ctx *ctx, uint32_t nu, uint32_t nv, struct rx_mesh *m)
-{
-	enum rx_status st;
-
-	if ((st = rx_mesh_alloc(ctx, m, nu * nv, 2 * nu * nv)) != RX_OK)
-		return st;
-	for (uint32_t i = 0; i < nu; i++)
-		for (uint32_t j = 0; j < nv; j++) {
-			double a = 2 * M_PI * i / nu, c = 2 * M_PI * j / nv;
-			float *p = m->xyz + 3 * ((size_t)i * nv + j);
-			uint32_t *t = m->tri + 6 * ((size_t)i * nv + j);
-			uint32_t v00 = i * nv + j, v01 = i * nv + (j + 1) % nv;
-			uint32_t v10 = ((i + 1) % nu) * nv + j,
-			         v11 = ((i + 1) % nu) * nv + (j + 1) % nv;
-			p[0] = (float)((0.3 + 0.1 * cos(c)) * cos(a));
-			p[1] = (float)((0.3 + 0.1 * cos(c)) * sin(a));
-			p[2] = (float)(0.1 * sin(c));
-			t[0] = v00, t[1] = v10, t[2] = v11, t[3] = v00, t[4] = v11, t[5] = v01;
-		}
-	return RX_OK;
-}
-
 /* Times fn at every level; base: the scalar level's cpu_ms, for x_scalar. */
 static enum rx_status levels(struct rx_bench *b, const char *name, enum rx_status (*fn)(void *),
                              struct simd_case *k)
@@ -204,7 +181,7 @@ enum rx_status rx_bench_simd(struct rx_bench *b)
 	    (st = rx_tps_solve(k.tps, c.n, c.c_r, c.c_f, c.geo_nn, 0.0, NULL)) != RX_OK ||
 	    (st = levels(b, "tps-rows-120x15000", run_tps, &k)) != RX_OK)
 		goto done;
-	if ((st = torus(ctx, 125, 120, &mesh)) != RX_OK ||
+	if ((st = rx_bench_torus(ctx, 125, 120, &mesh)) != RX_OK ||
 	    !(k.dist = rx_malloc_array((size_t)mesh.n_vertices * 16, sizeof(float)))) {
 		st = st != RX_OK ? st : rx_error(ctx, RX_ERR_NOMEM, "bench simd: out of memory");
 		goto done;

@@ -6,6 +6,7 @@
 #include "core/rx.h"
 #include "serve/serve_impl.h"
 #include "serve/store.h"
+#include "tps/map.h"
 
 /* One PNG, or multipart/mixed with one PNG part a garment in request order. */
 static enum MHD_Result send_pngs(struct request *rq, struct worker *w, const char **ids,
@@ -66,6 +67,16 @@ out:
 	return ok;
 }
 
+/* A request's method names the server's when both parse to one method
+ * ("default" and what it stands for alike); NULL: the engine's default. */
+static int same_method(const char *asked, const char *served)
+{
+	enum rx_map_method a, b;
+
+	return rx_map_method_parse(asked, &a) == 0 &&
+	       rx_map_method_parse(served ? served : "default", &b) == 0 && a == b;
+}
+
 enum MHD_Result rx_serve_tryon(struct request *rq)
 {
 	struct rx_serve *s = rq->srv;
@@ -83,7 +94,7 @@ enum MHD_Result rx_serve_tryon(struct request *rq)
 
 	if (rx_form_tryon(&rq->form, &d, ids, &n, &report, &method, &fe))
 		return rx_serve_error(rq, fe.http, fe.field, fe.msg);
-	if (method && strcmp(method, s->o.engine.method ? s->o.engine.method : "geodesic"))
+	if (method && !same_method(method, s->o.engine.method))
 		return rx_serve_error(rq, 400, "method",
 		                      "method: this server maps with its --method only");
 	if (!(w = rx_serve_admit(s)))
