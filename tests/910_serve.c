@@ -4,188 +4,12 @@
  * multipart/mixed, bad requests answered 4xx with {"error","field"} while
  * the server keeps serving, a full queue answered 503 with Retry-After, a
  * slow client cut off, and SIGTERM finishing the request in flight. */
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <signal.h>
 #include <string.h>
-#include <sys/socket.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
-#include <time.h>
-#include <unistd.h>
 
 #include "rxtest.h"
 #include "rxtest_cli.h"
-
-static int port;
-static char *color, *depth, *ir, *mask, *gphoto, *gmask;
-static size_t ncolor, ndepth, nir, nmask, ngphoto, ngmask;
-
-struct reply {
-	int code;
-	char *head, *body; /* NUL-terminated; body may hold NULs (len) */
-	size_t len;
-};
-
-static void reply_free(struct reply *r)
-{
-	free(r->head);
-	free(r->body);
-	memset(r, 0, sizeof(*r));
-}
-
-static int connect_local(void)
-{
-	struct sockaddr_in sa;
-	int fd = socket(AF_INET, SOCK_STREAM, 0);
-	struct timeval tv = {60, 0};
-
-	memset(&sa, 0, sizeof(sa));
-	sa.sin_family = AF_INET;
-	sa.sin_port = htons((uint16_t)port);
-	sa.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-	if (fd < 0 || connect(fd, (struct sockaddr *)&sa, sizeof(sa)) != 0) {
-		if (fd >= 0)
-			close(fd);
-		return -1;
-	}
-	setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
-	return fd;
-}
-
-static int send_all(int fd, const void *p, size_t n)
-{
-	const char *c = p;
-	while (n) {
-		ssize_t k = send(fd, c, n, MSG_NOSIGNAL);
-		if (k <= 0)
-			return -1;
-		c += k;
-		n -= (size_t)k;
-	}
-	return 0;
-}
-
-/* Reads to the end (the requests say Connection: close). */
-static int read_reply(int fd, struct reply *r)
-{
-	size_t cap = 1 << 16, n = 0;
-	char *buf = malloc(cap), *sep;
-
-	memset(r, 0, sizeof(*r));
-	for (;;) {
-		ssize_t k;
-		if (n + 1 >= cap) {
-			char *nb = realloc(buf, cap *= 2);
-			if (!nb)
-				break;
-			buf = nb;
-		}
-		if ((k = recv(fd, buf + n, cap - n - 1, 0)) <= 0)
-			break;
-		n += (size_t)k;
-	}
-	close(fd);
-	buf[n] = '\0';
-	if (!(sep = strstr(buf, "\r\n\r\n")) || sscanf(buf, "HTTP/1.1 %d", &r->code) != 1) {
-		free(buf);
-		return -1;
-	}
-	r->head = strndup(buf, (size_t)(sep - buf));
-	r->len = n - (size_t)(sep + 4 - buf);
-	r->body = malloc(r->len + 1);
-	memcpy(r->body, sep + 4, r->len);
-	r->body[r->len] = '\0';
-	free(buf);
-	return 0;
-}
-
-struct part {
-	const char *name;
-	const char *data;
-	size_t len; /* 0: strlen(data) */
-};
-
-#define BOUNDARY "rxtestBOUNDARY42"
-
-/* A multipart/form-data request; extra headers end with \r\n each. */
-static int request_fd(const char *method, const char *path, const char *extra, const struct part *p,
-                      int n, size_t *body_len, char **body_out)
-{
-	size_t cap = 4096, len = 0;
-	char *body, head[2048];
-	int fd;
-
-	for (int i = 0; i < n; i++)
-		cap += (p[i].len ? p[i].len : strlen(p[i].data)) + 256;
-	body = malloc(cap);
-	for (int i = 0; i < n; i++) {
-		size_t l = p[i].len ? p[i].len : strlen(p[i].data);
-		len += (size_t)snprintf(body + len, cap - len,
-		                        "--" BOUNDARY
-		                        "\r\nContent-Disposition: form-data; name=\"%s\"; "
-		                        "filename=\"f\"\r\n\r\n",
-		                        p[i].name);
-		memcpy(body + len, p[i].data, l);
-		len += l;
-		len += (size_t)snprintf(body + len, cap - len, "\r\n");
-	}
-	len += (size_t)snprintf(body + len, cap - len, "--" BOUNDARY "--\r\n");
-	snprintf(head, sizeof(head),
-	         "%s %s HTTP/1.1\r\nHost: t\r\nConnection: close\r\n%sContent-Type: "
-	         "multipart/form-data; boundary=" BOUNDARY "\r\nContent-Length: %zu\r\n\r\n",
-	         method, path, extra ? extra : "", len);
-	if ((fd = connect_local()) < 0 || send_all(fd, head, strlen(head)) ||
-	    (!body_out && send_all(fd, body, len))) {
-		free(body);
-		if (fd >= 0)
-			close(fd);
-		return -1;
-	}
-	if (body_out) {
-		*body_out = body;
-		*body_len = len;
-	} else {
-		free(body);
-	}
-	return fd;
-}
-
-static int post(const char *path, const char *extra, const struct part *p, int n, struct reply *r)
-{
-	int fd = request_fd("POST", path, extra, p, n, NULL, NULL);
-	return fd < 0 ? -1 : read_reply(fd, r);
-}
-
-static int raw(const char *text, size_t len, struct reply *r)
-{
-	int fd = connect_local();
-	if (fd < 0 || send_all(fd, text, len ? len : strlen(text))) {
-		if (fd >= 0)
-			close(fd);
-		return -1;
-	}
-	return read_reply(fd, r);
-}
-
-static int get(const char *path, struct reply *r)
-{
-	char req[512];
-	snprintf(req, sizeof(req), "GET %s HTTP/1.1\r\nHost: t\r\nConnection: close\r\n\r\n", path);
-	return raw(req, 0, r);
-}
-
-/* The scene's parts, optionally one replaced or dropped (NULL data). */
-static int scene_parts(struct part *p, const char *garment)
-{
-	int n = 0;
-	p[n++] = (struct part){"color", color, ncolor};
-	p[n++] = (struct part){"depth", depth, ndepth};
-	p[n++] = (struct part){"ir", ir, nir};
-	p[n++] = (struct part){"mask", mask, nmask};
-	p[n++] = (struct part){"garment", garment, 0};
-	return n;
-}
+#include "rxtest_http.h"
 
 /* A bad try-on: the code and the field it names. */
 static void bad(const char *what, struct part *p, int n, int code, const char *field)
@@ -200,46 +24,12 @@ static void bad(const char *what, struct part *p, int n, int code, const char *f
 	reply_free(&r);
 }
 
-/* The server as a child of this test (so waitpid sees its exit status),
- * stdout and stderr to tmp/srv.out and tmp/srv.err; its port from stdout. */
 static pid_t start_server(const char *cat)
 {
-	char out[4200], err[4200];
-	double t0 = rx_now_ms();
-	pid_t pid;
-
-	snprintf(out, sizeof(out), "%s/srv.out", tmp);
-	snprintf(err, sizeof(err), "%s/srv.err", tmp);
-	if ((pid = fork()) == 0) {
-		if (!freopen(out, "w", stdout) || !freopen(err, "w", stderr))
-			_exit(127);
-		execl(bin, bin, "serve", "--listen", "127.0.0.1:0", "--catalogue", cat, "--render",
-		      "cpu", "--workers", "1", "--queue", "0", "--timeout", "2", "--max-body-mb",
-		      "8", (char *)NULL);
-		_exit(127);
-	}
-	port = 0;
-	while (pid > 0 && !port && rx_now_ms() - t0 < 60000) {
-		char *o = slurp("srv.out", NULL), *c = o ? strstr(o, "127.0.0.1:") : NULL;
-		if (c)
-			port = atoi(c + 10);
-		free(o);
-		if (!port)
-			usleep(50000);
-	}
-	return port ? pid : -1;
-}
-
-/* Waits for pid to exit; its status, or -1 after timeout_s. */
-static int wait_exit(pid_t pid, int timeout_s)
-{
-	for (int i = 0; i < timeout_s * 20; i++) {
-		int status;
-		if (waitpid(pid, &status, WNOHANG) == pid)
-			return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-		usleep(50000);
-	}
-	return -1;
+	const char *args[] = {"--catalogue", cat, "--render",  "cpu", "--workers",     "1",
+	                      "--queue",     "0", "--timeout", "2",   "--max-body-mb", "8",
+	                      NULL};
+	return start_server_argv(args);
 }
 
 int main(void)
