@@ -73,7 +73,8 @@ enum rx_status rx_scene_from_desc(struct rx_ctx *ctx, const struct rx_capture_de
 		return rx_error(ctx, RX_ERR_INVALID_ARG,
 		                "scene: a colour and a depth image are needed");
 	if ((st = read_blob(ctx, &d->color, "color", &out->color)) != RX_OK) {
-		rx_ctx_prefix_error(ctx, "color: ");
+		if (d->color.path && d->color.path[0]) /* else the message starts with color */
+			rx_ctx_prefix_error(ctx, "color: ");
 		goto fail;
 	}
 	if ((st = rx_garment_to_rgb(ctx, "color", &out->color)) != RX_OK)
@@ -129,7 +130,8 @@ enum rx_status rx_garment_from_photo(struct rx_ctx *ctx, const struct rx_blob *p
 		                rx_garment_type_names_list());
 	out->type = t;
 	if ((st = read_blob(ctx, photo, "photo", &out->image)) != RX_OK) {
-		rx_ctx_prefix_error(ctx, "photo: ");
+		if (photo->path && photo->path[0]) /* else the message starts with photo */
+			rx_ctx_prefix_error(ctx, "photo: ");
 		goto fail;
 	}
 	if ((st = rx_garment_to_rgb(ctx, "photo", &out->image)) != RX_OK)

@@ -9,6 +9,15 @@
 #include "serve/form.h"
 #include "serve/store.h"
 
+#define RX_STR_(x) #x
+#define RX_STR(x)  RX_STR_(x)
+
+static int refuse(struct rx_form *form, int http, const char *why)
+{
+	form->why = why;
+	return form->refused = http;
+}
+
 int rx_form_add(struct rx_form *form, const char *name, const char *data, size_t off, size_t size)
 {
 	struct rx_form_field *f;
@@ -17,21 +26,21 @@ int rx_form_add(struct rx_form *form, const char *name, const char *data, size_t
 	if (form->refused)
 		return form->refused;
 	if (!name || !name[0] || strlen(name) >= sizeof(f->name))
-		return form->refused = 400;
+		return refuse(form, 400, "a field without a name or with one over 31 bytes");
 	if (off == 0) {
 		if (form->n >= RX_FORM_MAX_FIELDS)
-			return form->refused = 400;
+			return refuse(form, 400, "more than " RX_STR(RX_FORM_MAX_FIELDS) " fields");
 		f = &form->f[form->n++];
 		memset(f, 0, sizeof(*f));
 		snprintf(f->name, sizeof(f->name), "%s", name);
 	}
 	if (form->n == 0)
-		return form->refused = 400;
+		return refuse(form, 400, "a field's data before its start");
 	f = &form->f[form->n - 1];
-	if (strcmp(f->name, name) || off != f->size)
-		return form->refused = 400; /* chunks of one field arrive in order */
+	if (strcmp(f->name, name) || off != f->size) /* chunks of one field arrive in order */
+		return refuse(form, 400, "a field's data out of order");
 	if (rx_add_size(form->total, size, &need) || (form->limit && need > form->limit))
-		return form->refused = 413;
+		return refuse(form, 413, "the body is larger than the limit");
 	form->total = need;
 	if (f->size + size + 1 > f->cap) {
 		size_t cap = f->cap ? f->cap : 256;
@@ -39,7 +48,7 @@ int rx_form_add(struct rx_form *form, const char *name, const char *data, size_t
 		while (cap < f->size + size + 1)
 			cap *= 2;
 		if (!(p = rx_realloc_array(f->data, cap, 1)))
-			return form->refused = 503;
+			return refuse(form, 503, "out of memory");
 		f->data = p;
 		f->cap = cap;
 	}
@@ -178,12 +187,17 @@ int rx_form_garment(const struct rx_form *form, struct rx_blob *photo, const cha
 {
 	const struct rx_form_field *t = field(form, "type");
 
+	static const char *const names[] = {"photo", "type", "mask"};
+
 	for (int i = 0; i < form->n; i++) {
 		const char *n = form->f[i].name;
-		if (strcmp(n, "photo") && strcmp(n, "type") && strcmp(n, "mask"))
+		int k = 0;
+		while (k < 3 && strcmp(n, names[k]))
+			k++;
+		if (k == 3)
 			return fail(err, 400, "", "unknown field '%.32s'", n);
 		if (field(form, n) != &form->f[i])
-			return fail(err, 400, "", "%.32s: given twice", n);
+			return fail(err, 400, names[k], "%s: given twice", names[k]);
 	}
 	if (!field(form, "photo"))
 		return fail(err, 400, "photo", "photo: missing (a PNG or JPEG)");

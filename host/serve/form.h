@@ -26,6 +26,7 @@ struct rx_form {
 	int n;
 	size_t total, limit; /* bytes so far, at most limit */
 	int refused;         /* 413 (too large), 400 (too many fields or a bad name) */
+	const char *why;     /* the refusal's message, static */
 };
 
 /* A chunk of field name's value at offset off (0 starts a new field, even

@@ -57,7 +57,10 @@ struct request {
 	struct rx_form form;
 	double t0;
 	int route, answered, pp_failed;
-	char *report_hdr; /* X-Retex-Report value, owned */
+	char *report_hdr;  /* X-Retex-Report value, owned */
+	const char *allow; /* the route's methods (a 405's Allow), static */
+	int pend_code;     /* a refusal answered at the body's end (0: none) */
+	const char *pend_msg;
 };
 
 enum rx_status rx_serve_alloc(struct rx_ctx *ctx, const struct rx_serve_opts *o,

@@ -47,6 +47,10 @@ static enum MHD_Result send_buf(struct request *rq, int code, const char *type, 
 	MHD_add_response_header(r, "Content-Type", type);
 	if (code == 503)
 		MHD_add_response_header(r, "Retry-After", "1");
+	if (code == 401)
+		MHD_add_response_header(r, "WWW-Authenticate", "Bearer");
+	if (code == 405)
+		MHD_add_response_header(r, "Allow", rq->allow);
 	if (rq->report_hdr)
 		MHD_add_response_header(r, "X-Retex-Report", rq->report_hdr);
 	ok = MHD_queue_response(rq->conn, (unsigned)code, r);
@@ -126,7 +130,7 @@ static enum MHD_Result get_route(struct request *rq, const char *url)
 		return j ? send_buf(rq, 200, "application/json", j, strlen(j), 1)
 		         : rx_serve_error(rq, 503, "", "out of memory");
 	}
-	return rx_serve_error(rq, 404, "", "no such route (see docs/serving.md)");
+	return rx_serve_error(rq, 405, "", "this route does not take that method (Allow)");
 }
 
 static enum MHD_Result post_garment(struct request *rq)
@@ -165,11 +169,13 @@ static enum MHD_Result post_route(struct request *rq, const char *url)
 {
 	if (rq->form.refused == 413)
 		return rx_serve_error(rq, 413, "", "the body is larger than the limit");
-	if (rq->form.refused || rq->pp_failed)
-		return rx_serve_error(rq, rq->form.refused == 503 ? 503 : 400, "",
-		                      "a malformed multipart/form-data body");
-	if (!authorised(rq))
-		return rx_serve_error(rq, 401, "", "a bearer token is required");
+	if (rq->form.refused == 503)
+		return rx_serve_error(rq, 503, "", "out of memory");
+	if (rq->form.refused)
+		return rx_serve_error(rq, 400, "", rq->form.why);
+	if (rq->pp_failed)
+		return rx_serve_error(rq, 400, "",
+		                      "a malformed or truncated multipart/form-data body");
 	if (!strcmp(url, "/v1/garments"))
 		return post_garment(rq);
 	return rx_serve_tryon(rq);
@@ -186,6 +192,34 @@ static enum MHD_Result on_field(void *cls, enum MHD_ValueKind kind, const char *
 
 	(void)kind, (void)filename, (void)content_type, (void)transfer_encoding;
 	return rx_form_add(&rq->form, key, data, (size_t)off, size) ? MHD_NO : MHD_YES;
+}
+
+/* The methods a route answers, as its 405's Allow header lists them. */
+static const char *allowed(int route)
+{
+	switch (route) {
+	case RT_HEALTHZ:
+	case RT_READYZ:
+	case RT_METRICS: return "GET, HEAD";
+	case RT_GARMENTS_GET:
+	case RT_GARMENTS_POST: return "GET, HEAD, POST";
+	case RT_TRYON: return "POST";
+	default: return "";
+	}
+}
+
+/* 1 when method is one of the list's ("GET, HEAD"), whole. */
+static int method_in(const char *list, const char *method)
+{
+	size_t n = strlen(method);
+
+	for (const char *p = list; *p; p += strspn(p, ", ")) {
+		size_t k = strcspn(p, ", ");
+		if (k == n && !strncmp(p, method, n))
+			return 1;
+		p += k;
+	}
+	return 0;
 }
 
 static int route_of(const char *method, const char *url)
@@ -205,6 +239,14 @@ static int route_of(const char *method, const char *url)
 	return RT_OTHER;
 }
 
+/* Answered once the body is read (on_request). */
+static enum MHD_Result refuse_later(struct request *rq, int code, const char *msg)
+{
+	rq->pend_code = code;
+	rq->pend_msg = msg;
+	return MHD_YES;
+}
+
 static enum MHD_Result begin(struct rx_serve *s, struct MHD_Connection *c, const char *url,
                              const char *method, void **con_cls)
 {
@@ -218,20 +260,29 @@ static enum MHD_Result begin(struct rx_serve *s, struct MHD_Connection *c, const
 	rq->t0 = rx_now_ms();
 	rq->route = route_of(method, url);
 	rq->form.limit = s->o.max_body;
+	rq->allow = allowed(rq->route);
 	*con_cls = rq;
+	/* Refusals wait for the end of the body (read and dropped, within the
+	 * deadline): a reply sent over unread bytes would be lost to the reset
+	 * that closing such a socket sends. A body beyond the limit is not
+	 * worth reading: refused at once. */
+	if (rq->route == RT_OTHER)
+		return refuse_later(rq, 404, "no such route (see docs/serving.md)");
+	if (!method_in(rq->allow, method))
+		return refuse_later(rq, 405, "this route does not take that method (Allow)");
 	if (!strcmp(method, "GET") || !strcmp(method, "HEAD"))
 		return MHD_YES;
-	if (strcmp(method, "POST") || (rq->route != RT_TRYON && rq->route != RT_GARMENTS_POST))
-		return rx_serve_error(rq, rq->route == RT_OTHER ? 404 : 405, "",
-		                      "no such route or method (see docs/serving.md)");
 	cl = MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Content-Length");
 	if (cl && strtoull(cl, NULL, 10) > s->o.max_body)
 		return rx_serve_error(rq, 413, "", "the body is larger than the limit");
+	/* Before the body: an unauthorised client's bytes are never kept. */
+	if (!authorised(rq))
+		return refuse_later(rq, 401, "a bearer token is required");
 	ct = MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Content-Type");
 	if (!ct || strncasecmp(ct, "multipart/form-data", 19))
-		return rx_serve_error(rq, 415, "", "the body must be multipart/form-data");
+		return refuse_later(rq, 415, "the body must be multipart/form-data");
 	if (!(rq->pp = MHD_create_post_processor(c, 64 * 1024, on_field, rq)))
-		return rx_serve_error(rq, 400, "", "multipart/form-data without a boundary");
+		return refuse_later(rq, 400, "multipart/form-data without a boundary");
 	return MHD_YES;
 }
 
@@ -254,19 +305,30 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const cha
 		 * whole body, not per byte. */
 		if (rx_now_ms() - rq->t0 > 1000.0 * s->o.timeout_s) {
 			*upload_data_size = 0;
+			if (rq->form.refused == 413)
+				return rx_serve_error(rq, 413, "",
+				                      "the body is larger than the limit");
+			if (rq->pend_code)
+				return rx_serve_error(rq, rq->pend_code, "", rq->pend_msg);
 			return rx_serve_error(rq, 408, "", "the body took too long");
 		}
-		if (rq->pp && MHD_post_process(rq->pp, upload_data, *upload_data_size) != MHD_YES) {
-			/* Answered now: the rest of a body that cannot parse is dropped. */
-			*upload_data_size = 0;
+		/* A body refused part way is read to its end and dropped, then
+		 * answered (as in begin); the deadline above bounds the reading. */
+		if (rq->pp && !rq->pp_failed && !rq->pend_code &&
+		    MHD_post_process(rq->pp, upload_data, *upload_data_size) != MHD_YES)
 			rq->pp_failed = 1;
-			return post_route(rq, url);
-		}
 		*upload_data_size = 0;
 		return MHD_YES;
 	}
+	if (rq->pend_code)
+		return rx_serve_error(rq, rq->pend_code, "", rq->pend_msg);
 	if (!strcmp(method, "GET") || !strcmp(method, "HEAD"))
 		return get_route(rq, url);
+	/* A processor not in its final state: the body ended inside a part or
+	 * before its closing boundary. */
+	if (rq->pp && MHD_destroy_post_processor(rq->pp) != MHD_YES)
+		rq->pp_failed = 1;
+	rq->pp = NULL;
 	return post_route(rq, url);
 }
 

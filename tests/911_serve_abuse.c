@@ -1,0 +1,446 @@
+/* retex serve against a catalogue of bad requests (issue 17): each answered
+ * with its exact 4xx and a JSON {"error","field"} body, the server alive
+ * after each (GET /healthz), a slow client dropped at its deadline while a
+ * probe beside it is served, bearer tokens refused when missing or wrong,
+ * and a good try-on still byte-identical to `retex run` at the end. The real
+ * binary on loopback, a hand-written client (rxtest_http.h). */
+#include <string.h>
+#include <sys/stat.h>
+
+#include "rxtest.h"
+#include "rxtest_cli.h"
+#include "rxtest_http.h"
+
+#include "core/cvwrap.h"
+#include "core/image.h"
+#include "serve/form.h"
+
+static int n_bad; /* bad requests sent */
+
+/* The server still answers its probe. */
+static void alive(const char *after)
+{
+	struct reply r;
+	RXT_CHECK(get("/healthz", &r) == 0 && r.code == 200, "healthz after %s: %d", after, r.code);
+	reply_free(&r);
+}
+
+/* Checks a reply: code, a JSON error naming field (NULL: any), a header. */
+static void judge(const char *what, int got, struct reply *r, int code, const char *field,
+                  const char *header)
+{
+	char want[64] = "\"field\":\"";
+
+	if (field)
+		snprintf(want, sizeof(want), "\"field\":\"%s\"", field);
+	RXT_CHECK(got == 0 && r->code == code && r->body &&
+	                  !strncmp(r->body, "{\"error\":\"", 10) && strstr(r->body, want) &&
+	                  strstr(r->head, "Content-Type: application/json") &&
+	                  (!header || strstr(r->head, header)),
+	          "%s: want %d %s%s, got %d %s", what, code, want, header ? header : "", r->code,
+	          r->body ? r->body : "(no reply)");
+	/* The catalogue as docs/serving.md's table has it. */
+	fprintf(stderr, "| %s | %d | %s |\n", what, r->code, r->body ? r->body : "");
+	reply_free(r);
+	n_bad++;
+	alive(what);
+}
+
+static void bad_post(const char *what, const char *path, const char *extra, const struct part *p,
+                     int n, int code, const char *field)
+{
+	struct reply r;
+	judge(what, post(path, extra, p, n, &r), &r, code, field, NULL);
+}
+
+static void bad_tryon(const char *what, const struct part *p, int n, int code, const char *field)
+{
+	bad_post(what, "/v1/tryon", NULL, p, n, code, field);
+}
+
+static void bad_raw(const char *what, const char *text, size_t len, int code, const char *field,
+                    const char *header)
+{
+	struct reply r;
+	judge(what, raw(text, len, &r), &r, code, field, header);
+}
+
+/* The scene's parts with one more field. */
+static int plus(struct part *p, const char *name, const char *value)
+{
+	int n = scene_parts(p, "shirt7");
+	p[n++] = (struct part){name, value, 0};
+	return n;
+}
+
+/* A PNG of w x h one-channel pixels of type t, encoded here. */
+static char *png_of(int w, int h, enum rx_pixtype t, size_t *len)
+{
+	struct rx_image im;
+	void *buf = NULL;
+
+	if (rx_image_alloc(NULL, &im, w, h, 1, t) != RX_OK)
+		return NULL;
+	memset(im.data, 0x11, (size_t)w * (size_t)h * (size_t)t);
+	if (rx_cv_encode_png(NULL, &im, &buf, len) != RX_OK)
+		buf = NULL;
+	rx_image_free(&im);
+	return buf;
+}
+
+static void catalogue_tryon(void)
+{
+	static const unsigned char big[] = {
+	        0x89, 'P',  'N',  'G', '\r', '\n', 0x1a, '\n', 0, 0, 0, 13, 'I', 'H', 'D', 'R', 0,
+	        0,    0x4e, 0x20, 0,   0,    0x4e, 0x20, 8,    2, 0, 0, 0,  0,   0,   0,   0};
+	static const char *const bad_ids[] = {"../x", "/etc/passwd", "a/b", "", "a b", "x%00y"};
+	static const char *const bad_k[] = {"nan,365,254,205",   "inf,365,254,205",
+	                                    "-365,365,254,205",  "365,365,254",
+	                                    "365,365,254,205,1", "a,b,c,d"};
+	static const char *const bad_unit[] = {"0", "-0.001", "nan", "mm", "1e400", ""};
+	static const char *const bad_joints[] = {"not json", "[1, 2]", "{\"SpineBase\": [NaN, 1]}",
+	                                         "{\"SpineBase\": [1e999, 1]}",
+	                                         "{\"SpineBase\": \"x\"}"};
+	struct part p[64];
+	char what[128], *small, *d8;
+	size_t nsmall, nd8;
+	int n;
+
+	n = scene_parts(p, "shirt7");
+	p[0] = (struct part){"color", "this is not an image", 0};
+	bad_tryon("a colour that is not an image", p, n, 422, "color");
+	n = scene_parts(p, "shirt7");
+	p[0] = (struct part){"color", color, ncolor / 2};
+	bad_tryon("a truncated colour PNG", p, n, 422, "color");
+	n = scene_parts(p, "shirt7");
+	p[1] = (struct part){"depth", color, ncolor};
+	bad_tryon("an 8-bit RGB depth", p, n, 422, "depth");
+	d8 = png_of(512, 424, RX_PIX_U8, &nd8);
+	RXT_CHECK(d8 != NULL, "an 8-bit gray PNG");
+	if (!d8)
+		return;
+	n = scene_parts(p, "shirt7");
+	p[1] = (struct part){"depth", d8, nd8};
+	bad_tryon("an 8-bit gray depth", p, n, 422, "depth");
+	free(d8);
+	n = scene_parts(p, "shirt7");
+	p[0] = (struct part){"color", depth, ndepth};
+	bad_tryon("a 16-bit colour", p, n, 422, "color");
+	small = png_of(64, 48, RX_PIX_U16, &nsmall);
+	RXT_CHECK(small != NULL, "a small 16-bit PNG");
+	if (!small)
+		return;
+	n = scene_parts(p, "shirt7");
+	p[1] = (struct part){"depth", small, nsmall};
+	bad_tryon("a depth smaller than the colour", p, n, 422, "depth");
+	n = scene_parts(p, "shirt7");
+	p[2] = (struct part){"ir", small, nsmall};
+	bad_tryon("an ir smaller than the colour", p, n, 422, "ir");
+	free(small);
+	n = scene_parts(p, "shirt7");
+	p[0] = (struct part){"color", (const char *)big, sizeof(big)};
+	bad_tryon("a colour whose header says 20000x20000", p, n, 413, "color");
+	n = scene_parts(p, "shirt7");
+	p[1] = (struct part){"depth", (const char *)big, sizeof(big)};
+	bad_tryon("a depth whose header says 20000x20000", p, n, 413, "depth");
+	n = scene_parts(p, "shirt7");
+	p[1] = p[--n];
+	bad_tryon("no depth", p, n, 400, "depth");
+	for (size_t i = 0; i < sizeof(bad_k) / sizeof(bad_k[0]); i++) {
+		snprintf(what, sizeof(what), "intrinsics '%s'", bad_k[i]);
+		n = plus(p, "intrinsics", bad_k[i]);
+		bad_tryon(what, p, n, 400, "intrinsics");
+	}
+	for (size_t i = 0; i < sizeof(bad_unit) / sizeof(bad_unit[0]); i++) {
+		snprintf(what, sizeof(what), "depth_unit_m '%s'", bad_unit[i]);
+		n = plus(p, "depth_unit_m", bad_unit[i]);
+		bad_tryon(what, p, n, 400, "depth_unit_m");
+	}
+	for (size_t i = 0; i < sizeof(bad_joints) / sizeof(bad_joints[0]); i++) {
+		snprintf(what, sizeof(what), "joints '%s'", bad_joints[i]);
+		n = plus(p, "joints", bad_joints[i]);
+		bad_tryon(what, p, n, 422, "joints");
+	}
+	n = scene_parts(p, "nosuch");
+	bad_tryon("an unknown garment", p, n, 404, "garment");
+	for (size_t i = 0; i < sizeof(bad_ids) / sizeof(bad_ids[0]); i++) {
+		snprintf(what, sizeof(what), "garment id '%s'", bad_ids[i]);
+		n = scene_parts(p, bad_ids[i]);
+		bad_tryon(what, p, n, 400, "garment");
+	}
+	n = scene_parts(p, "shirt7");
+	p[n - 1] = (struct part){"garment", "shirt7\0x", 8};
+	bad_tryon("a garment id with a NUL", p, n, 400, "garment");
+	n = scene_parts(p, "shirt7");
+	while (n < 4 + RX_FORM_MAX_GARMENTS + 1)
+		p[n++] = (struct part){"garment", "shirt7", 0};
+	bad_tryon("too many garments", p, n, 413, "garment");
+	n = scene_parts(p, "shirt7");
+	while (n < 60)
+		p[n++] = (struct part){"joints", "{}", 0};
+	bad_tryon("too many fields", p, n, 400, "");
+	n = plus(p, "method", "bogus");
+	bad_tryon("an unknown method", p, n, 400, "method");
+	n = plus(p, "color", "x");
+	bad_tryon("two colours", p, n, 400, "color");
+	n = plus(p, "depth_unit_m", "0.001");
+	p[n++] = (struct part){"depth_unit_m", "0.001", 0};
+	bad_tryon("two depth units", p, n, 400, "depth_unit_m");
+	n = plus(p, "colour", "x");
+	bad_tryon("an unknown field", p, n, 400, "");
+	n = scene_parts(p, "shirt7");
+	p[n++] = (struct part){"a-name-longer-than-the-thirty-two-bytes-of-a-field", "x", 0};
+	bad_tryon("a field name too long", p, n, 400, "");
+}
+
+static void catalogue_garments(void)
+{
+	struct part g[4] = {
+	        {"photo", gphoto, ngphoto}, {"type", "tshirt", 0}, {"mask", gmask, ngmask}};
+
+	g[0] = g[2];
+	bad_post("an upload without a photo", "/v1/garments", NULL, g, 2, 400, "photo");
+	g[0] = (struct part){"photo", gphoto, ngphoto};
+	bad_post("an upload without a type", "/v1/garments", NULL, (struct part[]){g[0], g[2]}, 2,
+	         400, "type");
+	g[1].data = "hat";
+	bad_post("an upload of an unknown type", "/v1/garments", NULL, g, 3, 422, "type");
+	g[1].data = "tshirt";
+	g[0] = (struct part){"photo", "GIF89a not really", 0};
+	bad_post("an upload whose photo is not an image", "/v1/garments", NULL, g, 3, 422, "photo");
+	g[0] = (struct part){"photo", gphoto, ngphoto};
+	g[2] = (struct part){"mask", color, ncolor};
+	bad_post("an upload whose mask is another size", "/v1/garments", NULL, g, 3, 422, "mask");
+	g[2] = (struct part){"type", "pants", 0};
+	bad_post("an upload with two types", "/v1/garments", NULL, g, 3, 400, "type");
+}
+
+#define HEAD "Host: t\r\nConnection: close\r\n"
+#define MP   "Content-Type: multipart/form-data; boundary=xyzzy\r\n"
+
+static void catalogue_http(void)
+{
+	char req[512];
+
+	bad_raw("a truncated multipart body",
+	        "POST /v1/tryon HTTP/1.1\r\n" HEAD MP "Content-Length: 19\r\n\r\n--xyzzy\r\n"
+	        "Content-Di",
+	        0, 400, "", NULL);
+	bad_raw("a multipart body without its closing boundary",
+	        "POST /v1/tryon HTTP/1.1\r\n" HEAD MP "Content-Length: 58\r\n\r\n--xyzzy\r\n"
+	        "Content-Disposition: form-data; name=\"color\"\r\n\r\nab",
+	        0, 400, "", NULL);
+	bad_raw("multipart without a boundary",
+	        "POST /v1/tryon HTTP/1.1\r\n" HEAD
+	        "Content-Type: multipart/form-data\r\nContent-Length: 2\r\n\r\nab",
+	        0, 400, "", NULL);
+	bad_raw("a JSON body",
+	        "POST /v1/tryon HTTP/1.1\r\n" HEAD
+	        "Content-Type: application/json\r\nContent-Length: 2\r\n\r\n{}",
+	        0, 415, "", NULL);
+	bad_raw("a text body",
+	        "POST /v1/garments HTTP/1.1\r\n" HEAD
+	        "Content-Type: text/plain\r\nContent-Length: 2\r\n\r\nab",
+	        0, 415, "", NULL);
+	bad_raw("a body without a Content-Type",
+	        "POST /v1/tryon HTTP/1.1\r\n" HEAD "Content-Length: 2\r\n\r\nab", 0, 415, "", NULL);
+	bad_raw("an urlencoded form",
+	        "POST /v1/tryon HTTP/1.1\r\n" HEAD
+	        "Content-Type: application/x-www-form-urlencoded\r\nContent-Length: 3\r\n\r\na=b",
+	        0, 415, "", NULL);
+	bad_raw("a Content-Length beyond the limit",
+	        "POST /v1/tryon HTTP/1.1\r\n" HEAD MP "Content-Length: 999999999\r\n\r\n", 0, 413,
+	        "", NULL);
+	{
+		/* Chunked, so no length to judge by: refused as it streams (9 MiB
+		 * in 64 KiB chunks against --max-body-mb 8). */
+		static const char pre[] = "--xyzzy\r\nContent-Disposition: form-data; "
+		                          "name=\"color\"\r\n\r\n";
+		size_t cap = (9u << 20) + 65536, len;
+		char *b = malloc(cap);
+		len = (size_t)snprintf(b, cap,
+		                       "POST /v1/tryon HTTP/1.1\r\n" HEAD MP
+		                       "Transfer-Encoding: chunked\r\n\r\n%zx\r\n%s\r\n",
+		                       sizeof(pre) - 1, pre);
+		for (int i = 0; i < 144; i++) {
+			len += (size_t)snprintf(b + len, cap - len, "10000\r\n");
+			memset(b + len, 'a', 65536);
+			len += 65536;
+			len += (size_t)snprintf(b + len, cap - len, "\r\n");
+		}
+		len += (size_t)snprintf(b + len, cap - len, "0\r\n\r\n");
+		bad_raw("a chunked body beyond the limit", b, len, 413, "", NULL);
+		free(b);
+	}
+	{
+		/* libmicrohttpd's own 400 (HTML): it never reaches the server. */
+		struct reply r;
+		RXT_CHECK(raw("POST /v1/tryon HTTP/1.1\r\n" HEAD MP
+		              "Transfer-Encoding: chunked\r\n\r\nzz\r\n",
+		              0, &r) == 0 &&
+		                  r.code == 400,
+		          "a chunk size that is not hex: %d", r.code);
+		reply_free(&r);
+		n_bad++;
+		alive("a chunk size that is not hex");
+	}
+	bad_raw("an unknown route", "GET /v1/nothing HTTP/1.1\r\n" HEAD "\r\n", 0, 404, "", NULL);
+	bad_raw("a path outside the routes", "GET /../../etc/passwd HTTP/1.1\r\n" HEAD "\r\n", 0,
+	        404, "", NULL);
+	bad_raw("GET of the try-on", "GET /v1/tryon HTTP/1.1\r\n" HEAD "\r\n", 0, 405, "",
+	        "Allow: POST");
+	bad_raw("DELETE of the garments", "DELETE /v1/garments HTTP/1.1\r\n" HEAD "\r\n", 0, 405,
+	        "", "Allow: GET, HEAD, POST");
+	bad_raw("POST of the probe",
+	        "POST /healthz HTTP/1.1\r\n" HEAD MP "Content-Length: 0\r\n\r\n", 0, 405, "",
+	        "Allow: GET, HEAD");
+	snprintf(req, sizeof(req), "PUT /metrics HTTP/1.1\r\n" HEAD "Content-Length: 0\r\n\r\n");
+	bad_raw("PUT of the metrics", req, 0, 405, "", "Allow: GET, HEAD");
+}
+
+/* One byte a second into a body: dropped at the --timeout 2 deadline, while
+ * a probe on another connection is answered meanwhile. */
+static void slow_client(void)
+{
+	const char *h = "POST /v1/tryon HTTP/1.1\r\n" HEAD MP "Content-Length: 1000\r\n\r\n"
+	                "--xyzzy\r\nContent-Disposition: form-data; name=\"color\"\r\n\r\n";
+	struct reply r = {0};
+	int fd = connect_local(), sent, probes = 0, cut = 0;
+	double t0 = rx_now_ms();
+
+	sent = fd >= 0 && !send_all(fd, h, strlen(h));
+	for (int i = 0; sent && i < 10 && !cut; i++) {
+		struct reply pr;
+		double t = rx_now_ms();
+		if (send(fd, "a", 1, MSG_NOSIGNAL) != 1)
+			cut = 1;
+		if (get("/healthz", &pr) == 0 && pr.code == 200 && rx_now_ms() - t < 900)
+			probes++;
+		reply_free(&pr);
+		while (!cut && rx_now_ms() - t < 1000) {
+			char c;
+			struct timeval tv = {0, 50000};
+			setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
+			/* A reply (the 408) or the close ends the dribble. */
+			if (recv(fd, &c, 1, MSG_PEEK) >= 0)
+				cut = 1;
+		}
+	}
+	RXT_CHECK(sent && cut && rx_now_ms() - t0 < 5000 && probes >= 1,
+	          "a slow client: cut %d after %.0f ms, %d probes served beside it", cut,
+	          rx_now_ms() - t0, probes);
+	if (fd >= 0) {
+		struct timeval tv = {5, 0};
+		setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
+		/* Cut off: a 408, or the connection closed before it could be sent. */
+		RXT_CHECK(read_reply(fd, &r) != 0 || r.code == 408, "the slow client's answer: %d",
+		          r.code);
+		reply_free(&r);
+	}
+	alive("the slow client");
+}
+
+/* With --token-file: /v1/ needs the bearer token, the probes do not. */
+static void tokens(const char *cat)
+{
+	static const char token[] = "0123456789abcdef-token";
+	char tf[4200];
+	const char *args[] = {"--catalogue", cat, "--render", "cpu", "--token-file", tf, NULL};
+	struct reply r;
+	FILE *f;
+	pid_t pid;
+
+	snprintf(tf, sizeof(tf), "%s/token", tmp);
+	f = fopen(tf, "w");
+	RXT_CHECK(f && fprintf(f, "%s\n", token) > 0 && !fclose(f), "token file");
+	pid = start_server_argv(args);
+	RXT_CHECK(pid > 0, "server with a token started");
+	if (pid <= 0)
+		return;
+	bad_raw("no bearer token", "GET /v1/garments HTTP/1.1\r\n" HEAD "\r\n", 0, 401, "",
+	        "WWW-Authenticate: Bearer");
+	bad_raw("a wrong bearer token",
+	        "GET /v1/garments HTTP/1.1\r\n" HEAD
+	        "Authorization: Bearer 0123456789abcdef-tokeN\r\n\r\n",
+	        0, 401, "", "WWW-Authenticate: Bearer");
+	bad_raw("a token prefix",
+	        "GET /v1/garments HTTP/1.1\r\n" HEAD "Authorization: Bearer 0123456789\r\n\r\n", 0,
+	        401, "", NULL);
+	{
+		struct part p[8];
+		int n = scene_parts(p, "shirt7");
+		bad_tryon("a try-on without a token", p, n, 401, "");
+	}
+	RXT_CHECK(raw("GET /v1/garments HTTP/1.1\r\n" HEAD
+	              "Authorization: Bearer 0123456789abcdef-token\r\n\r\n",
+	              0, &r) == 0 &&
+	                  r.code == 200 && strstr(r.body, "shirt7"),
+	          "the right token: %d", r.code);
+	reply_free(&r);
+	kill(pid, SIGTERM);
+	RXT_CHECK(wait_exit(pid, 30) == 0, "the token server exits 0");
+}
+
+int main(void)
+{
+	char args[8192], cat[4200], dst[4300];
+	const char *sargs[] = {"--catalogue", cat, "--render",  "cpu", "--workers",     "1",
+	                       "--queue",     "2", "--timeout", "2",   "--max-body-mb", "8",
+	                       NULL};
+	struct part p[8];
+	struct reply r;
+	char *want;
+	size_t nwant;
+	pid_t pid;
+	int n;
+
+	bin = getenv("RETEX_BIN");
+	if (!bin)
+		RXT_SKIP("RETEX_BIN not set (run through ctest)");
+	RXT_REQUIRE(mkdtemp(tmp) != NULL, "tmpdir");
+	snprintf(args, sizeof(args), "synth --garment tshirt --seed 7 -o '%s/a'", tmp);
+	RXT_REQUIRE(run(args) == 0, "synth");
+	snprintf(args, sizeof(args),
+	         "run --scene '%s/a/scene' --garment '%s/a/garment' -o '%s/r' --render cpu", tmp,
+	         tmp, tmp);
+	RXT_REQUIRE(run(args) == 0, "retex run");
+	snprintf(cat, sizeof(cat), "%s/cat", tmp);
+	snprintf(dst, sizeof(dst), "%s/shirt7", cat);
+	RXT_REQUIRE(mkdir(cat, 0755) == 0, "catalogue");
+	snprintf(args, sizeof(args), "cp -r '%s/a/garment' '%s'", tmp, dst);
+	RXT_REQUIRE(system(args) == 0, "catalogue garment");
+	color = slurp("a/scene/color.png", &ncolor);
+	depth = slurp("a/scene/depth.png", &ndepth);
+	ir = slurp("a/scene/ir.png", &nir);
+	mask = slurp("a/scene/mask.png", &nmask);
+	gphoto = slurp("a/garment/image.png", &ngphoto);
+	gmask = slurp("a/garment/mask.png", &ngmask);
+	want = slurp("r/retextured.png", &nwant);
+	RXT_REQUIRE(color && depth && ir && mask && gphoto && gmask && want, "inputs");
+
+	pid = start_server_argv(sargs);
+	RXT_REQUIRE(pid > 0, "server started");
+	catalogue_tryon();
+	catalogue_garments();
+	catalogue_http();
+	slow_client();
+	fprintf(stderr, "%d bad requests\n", n_bad);
+	RXT_CHECK(n_bad >= 30, "the catalogue has %d bad requests", n_bad);
+	/* Still serving the good ones, bit for bit. */
+	n = scene_parts(p, "shirt7");
+	RXT_CHECK(post("/v1/tryon", NULL, p, n, &r) == 0 && r.code == 200 && r.len == nwant &&
+	                  !memcmp(r.body, want, nwant),
+	          "a good try-on after the catalogue: %d, %zu bytes", r.code, r.len);
+	reply_free(&r);
+	/* Every bad request was counted as a 4xx, none as a 5xx. */
+	RXT_CHECK(get("/metrics", &r) == 0 && r.code == 200 && !strstr(r.body, "code=\"5"),
+	          "no 5xx in the metrics:\n%s", r.body ? r.body : "");
+	reply_free(&r);
+	kill(pid, SIGTERM);
+	RXT_CHECK(wait_exit(pid, 30) == 0, "exit 0 after SIGTERM");
+	tokens(cat);
+	(void)lines;
+	free(color), free(depth), free(ir), free(mask), free(gphoto), free(gmask), free(want);
+	rx_fs_remove_tree(NULL, tmp);
+	return rxt_done();
+}
