@@ -1,23 +1,43 @@
 #!/bin/sh
 # Drives retex serve with wrk on loopback (docs/serving.md): one synthetic
-# 512x424 scene and its garment, concurrency 1, 2, 8 and 32 for SECONDS each
-# (10 by default), then the same frame through `retex bench pipeline` for
-# the comparison (its catalogue20 case runs too). WORKERS and QUEUE set the
-# server's --workers and --queue. Prints numbers; judges nothing. Needs wrk (scripts/deps.sh).
+# 512x424 scene and its garment.
 #   scripts/loadtest.sh [BUILD_DIR] [SECONDS] [RENDER]
+#     concurrency 1, 2, 8 and 32 for SECONDS each (10 by default), then the
+#     same frame through `retex bench pipeline --runs 5` for the comparison,
+#     and the two ratios of issue 17's goals: throughput at 8 / the bench's
+#     frame rate, p99 at 1 / the frame median.
+#   scripts/loadtest.sh --overload [BUILD_DIR] [SECONDS] [RENDER]
+#     64 connections for SECONDS (60 by default) against --queue 4: whether
+#     the server stayed up, its peak resident memory (VmRSS each second),
+#     the 503s and how many carried Retry-After, wrk's time-outs.
+# WORKERS and QUEUE set the server's --workers and --queue. Each figure is
+# printed with the load average beside it (a shared machine is noisy).
+# Prints numbers; judges nothing. Needs wrk (scripts/deps.sh).
 set -eu
+MODE=ramp
+if [ "${1:-}" = --overload ]; then
+	MODE=overload
+	shift
+fi
 BUILD=${1:-build}
-SECS=${2:-10}
+if [ $MODE = overload ]; then SECS=${2:-60}; else SECS=${2:-10}; fi
 RENDER=${3:-cpu}
+[ $MODE = overload ] && QUEUE=${QUEUE:-4}
 BIN="$BUILD/retex"
 HERE=$(cd "$(dirname "$0")" && pwd)
 TMP=$(mktemp -d)
 PID=
+SAMPLER=
 cleanup() {
+	[ -n "$SAMPLER" ] && kill "$SAMPLER" 2>/dev/null || true
 	[ -n "$PID" ] && kill -TERM "$PID" 2>/dev/null && wait "$PID" 2>/dev/null || true
 	rm -rf "$TMP"
 }
 trap cleanup EXIT INT TERM
+
+load() { # the 1, 5 and 15 minute load averages
+	printf 'load %s' "$(cut -d' ' -f1-3 /proc/loadavg)"
+}
 
 "$BIN" synth --garment tshirt --seed 7 -o "$TMP/a" >/dev/null
 mkdir "$TMP/cat" && cp -r "$TMP/a/garment" "$TMP/cat/g"
@@ -31,16 +51,50 @@ until grep -q listening "$TMP/srv.out" 2>/dev/null; do
 done
 URL=$(sed -n 's/.*listening on \(http[^ ]*\)\/$/\1/p' "$TMP/srv.out")
 echo "loadtest: $URL, render $RENDER, workers ${WORKERS:-1}, queue ${QUEUE:-8}, $(nproc) CPUs:" \
-	"$(lscpu | sed -n 's/^Model name: *//p')"
+	"$(lscpu | sed -n 's/^Model name: *//p'), SIMD" \
+	"$(grep -qw avx512f /proc/cpuinfo && echo avx512f || (grep -qw avx2 /proc/cpuinfo && echo avx2 || echo none))"
+
+drive() { # concurrency seconds -> the wrk summary on one line, into $TMP/c$1
+	RETEX_SCENE="$TMP/a/scene" RETEX_GARMENT=g wrk -t 1 -c "$1" -d "$2s" --timeout 30s \
+		-s "$HERE/loadtest.lua" "$URL" | grep -E 'Requests/sec|loadtest:|Non-2xx' |
+		tr '\n' ' ' | tr -s ' ' >"$TMP/c$1"
+	echo "concurrency $1 ($(load) before): $(cat "$TMP/c$1")"
+}
+
+if [ $MODE = overload ]; then
+	# Resident memory each second while wrk runs.
+	(while kill -0 "$PID" 2>/dev/null; do
+		sed -n 's/^VmRSS:[[:space:]]*\([0-9]*\).*/\1/p' /proc/$PID/status; sleep 1
+	done) >"$TMP/rss" 2>/dev/null &
+	SAMPLER=$!
+	drive 64 "$SECS"
+	kill "$SAMPLER" 2>/dev/null || true; SAMPLER=
+	if kill -0 "$PID" 2>/dev/null && curl -fsS "$URL/healthz" >/dev/null 2>&1; then
+		echo "overload: the server stayed up (healthz 200 after it)"
+	else
+		echo "overload: the server is DOWN"
+	fi
+	echo "overload: peak VmRSS $(sort -n "$TMP/rss" | tail -1) kB over $(wc -l <"$TMP/rss") samples;" \
+		"VmHWM $(sed -n 's/^VmHWM:[[:space:]]*//p' /proc/$PID/status); $(load) after"
+	kill -TERM "$PID"; wait "$PID" && echo "serve: drained and exited 0"; PID=
+	exit 0
+fi
+
 for c in 1 2 8 32; do
-	printf 'concurrency %s: ' "$c"
-	RETEX_SCENE="$TMP/a/scene" RETEX_GARMENT=g wrk -t 1 -c "$c" -d "${SECS}s" --timeout 30s \
-		-s "$HERE/loadtest.lua" "$URL" | grep -E 'Requests/sec|loadtest:|Non-2xx' | tr '\n' ' '
-	echo
+	drive "$c" "$SECS"
 	# Requests wrk left in flight finish before the next round counts.
 	sleep 3
 done
-echo "serve peak resident: $(sed -n 's/^VmHWM: *//p' /proc/$PID/status)"
+echo "serve peak resident: $(sed -n 's/^VmHWM:[[:space:]]*//p' /proc/$PID/status)"
 kill -TERM "$PID"; wait "$PID" && echo "serve: drained and exited 0"; PID=
-echo "bench pipeline frame (same machine, in-process):"
-"$BIN" bench pipeline --impl "$RENDER" --runs 5 2>/dev/null | grep -E '^ *frame' || true
+echo "bench pipeline frame (same machine, in-process; $(load) before):"
+"$BIN" bench pipeline --impl "$RENDER" --runs 5 2>/dev/null | grep -E '^ *frame' | tee "$TMP/bench" || true
+# The goals' ratios (issue 17): >= 0.9 and <= 1.3.
+MED=$(sed -n 's/.* median *\([0-9.]*\) ms.*/\1/p' "$TMP/bench")
+RPS8=$(sed -n 's/.*Requests\/sec: *\([0-9.]*\).*/\1/p' "$TMP/c8")
+P99=$(sed -n 's/.*p99 \([0-9.]*\) ms.*/\1/p' "$TMP/c1")
+if [ -n "$MED" ] && [ -n "$RPS8" ] && [ -n "$P99" ]; then
+	awk -v m="$MED" -v r="$RPS8" -v p="$P99" 'BEGIN {
+		printf "throughput at 8 / bench frame rate: %.2f (%.2f req/s / %.2f frames/s; goal >= 0.9)\n", r * m / 1000, r, 1000 / m
+		printf "p99 at 1 / frame median: %.2f (%.1f ms / %.1f ms; goal <= 1.3)\n", p / m, p, m }'
+fi

@@ -72,6 +72,8 @@ int rx_serve_in_flight(struct rx_serve *s);
  * queue is full (the caller answers 503). */
 struct worker *rx_serve_admit(struct rx_serve *s);
 void rx_serve_release(struct rx_serve *s, struct worker *w);
+/* 1 when a request arriving now would find the queue full. */
+int rx_serve_full(struct rx_serve *s);
 int rx_serve_http_status(enum rx_status st);
 void rx_serve_count(struct rx_serve *s, int route, int code, double ms);
 void rx_serve_stages(struct rx_serve *s, const char *report);

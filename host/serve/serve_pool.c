@@ -86,6 +86,16 @@ int rx_serve_in_flight(struct rx_serve *s)
 	return n;
 }
 
+int rx_serve_full(struct rx_serve *s)
+{
+	int full;
+
+	pthread_mutex_lock(&s->lock);
+	full = s->admitted >= s->n_workers + s->o.queue;
+	pthread_mutex_unlock(&s->lock);
+	return full;
+}
+
 struct worker *rx_serve_admit(struct rx_serve *s)
 {
 	struct worker *w = NULL;

@@ -278,6 +278,11 @@ static enum MHD_Result begin(struct rx_serve *s, struct MHD_Connection *c, const
 	/* Before the body: an unauthorised client's bytes are never kept. */
 	if (!authorised(rq))
 		return refuse_later(rq, 401, "a bearer token is required");
+	/* A full queue now is a 503 without parsing the body: under overload
+	 * the refusals must stay cheap beside the try-ons. Admission proper
+	 * comes after the body (rx_serve_admit). */
+	if (rx_serve_full(s))
+		return refuse_later(rq, 503, "the server is busy: try again");
 	ct = MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Content-Type");
 	if (!ct || strncasecmp(ct, "multipart/form-data", 19))
 		return refuse_later(rq, 415, "the body must be multipart/form-data");
@@ -380,8 +385,11 @@ enum rx_status rx_serve_start(struct rx_ctx *ctx, const struct rx_serve_opts *o,
 		return st;
 	if ((st = rx_store_open(ctx, o->catalogue, o->cache_bytes, &o->engine, &s->store)) != RX_OK)
 		goto fail;
-	/* Room for every admitted request, probes and refusals beside them. */
-	limit = (unsigned)(o->workers + o->queue) * 2 + 32;
+	/* Room for every admitted request, probes and refusals beside them: a
+	 * client pool beyond the queue hears 503 with Retry-After on its
+	 * connections rather than a reset at accept (each connection is a
+	 * mostly idle thread). */
+	limit = (unsigned)(o->workers + o->queue) * 2 + 128;
 	s->d = MHD_start_daemon(MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_THREAD_PER_CONNECTION |
 	                                MHD_USE_POLL | MHD_USE_ITC,
 	                        0, NULL, NULL, on_request, s, MHD_OPTION_SOCK_ADDR, &sa,
