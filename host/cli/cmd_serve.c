@@ -14,8 +14,8 @@ void rx_usage_serve(void)
 {
 	printf("usage: retex serve [--listen HOST:PORT] [--catalogue DIR] [--workers N] [--queue "
 	       "N]\n"
-	       "                   [--token-file F] [--cache-mb N] [--max-body-mb N] [--timeout "
-	       "S]\n"
+	       "                   [--token-file F] [--cache-mb N] [--cache-dir DIR]\n"
+	       "                   [--max-body-mb N] [--timeout S]\n"
 	       "                   [--device cpu|opencl] [--render auto|vulkan|cpu] [--method M]\n"
 	       "\n"
 	       "Serves try-ons over HTTP (docs/serving.md): GET /healthz, /readyz, /metrics,\n"
@@ -24,8 +24,17 @@ void rx_usage_serve(void)
 	       "needs --token-file (the bearer token every /v1/ request must carry). --catalogue\n"
 	       "DIR: its garment bundle folders, by folder name. --workers 1, --queue 8 (a full\n"
 	       "queue is 503 with Retry-After), --cache-mb 256 (garments kept decoded),\n"
+	       "--cache-dir DIR (garments' prepared parts and uploads kept there as files,\n"
+	       "read back at start: a restart is warm),\n"
 	       "--max-body-mb 64, --timeout 15 (idle connection and whole-body deadline).\n"
 	       "SIGTERM or SIGINT: stops accepting, finishes what is in flight, exits 0.\n");
+}
+
+/* The server's warnings (a cache file refused): the command's to print. */
+static void warn(void *user, const char *msg)
+{
+	(void)user;
+	fprintf(stderr, "retex serve: warning: %s\n", msg);
 }
 
 static int parse_listen(const char *v, char *host, size_t n, int *port)
@@ -87,6 +96,8 @@ int rx_cmd_serve(struct rx_ctx *ctx, int argc, char **argv)
 				return rx_cli_usage_error("serve", "--listen takes HOST:PORT");
 		} else if (!strcmp(a, "--catalogue"))
 			o.catalogue = v;
+		else if (!strcmp(a, "--cache-dir"))
+			o.cache_dir = v;
 		else if (!strcmp(a, "--token-file"))
 			token_file = v;
 		else if (!strcmp(a, "--workers") && !rx_cli_parse_double(v, &mb) && mb >= 1 &&
@@ -118,6 +129,7 @@ int rx_cmd_serve(struct rx_ctx *ctx, int argc, char **argv)
 	if (rx_cli_parse_only)
 		return 0;
 	o.host = host;
+	o.warn = warn;
 	if (token_file && (st = read_token(ctx, token_file, &token)) != RX_OK)
 		return rx_cli_fail(ctx, st);
 	o.token = token;

@@ -240,9 +240,10 @@ char *rx_form_report_json(const char **ids, const int *hit, struct rx_result **r
 		return NULL;
 	len += (size_t)snprintf(s, cap, "[");
 	for (size_t k = 0; k < n; k++)
-		len += (size_t)snprintf(s + len, cap - len,
-		                        "%s{\"garment\":\"%s\",\"cached\":%d,\"report\":%s}",
-		                        k ? "," : "", ids[k], hit[k], rx_result_report(res[k]));
+		len += (size_t)snprintf(
+		        s + len, cap - len, "%s{\"garment\":\"%s\",\"cached\":%d,%s\"report\":%s}",
+		        k ? "," : "", ids[k], hit[k] & 1, hit[k] & 2 ? "\"part_file\":1," : "",
+		        rx_result_report(res[k]));
 	snprintf(s + len, cap - len, "]");
 	return s;
 }

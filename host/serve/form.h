@@ -56,7 +56,9 @@ int rx_form_garment(const struct rx_form *form, struct rx_blob *photo, const cha
 const char *rx_form_capture_field(const char *msg);
 /* The report of a try-on of n garments, as retex serve's X-Retex-Report and
  * a worker's result carry it: [{"garment": id, "cached": 0|1, "report":
- * {...}}, ...]. malloc'ed (free it); NULL: no memory. */
+ * {...}}, ...], and "part_file": 1 after "cached" where the garment's part
+ * was read from the cache folder. hit[k]: rx_store_get's (1 in memory, | 2
+ * from a file). malloc'ed (free it); NULL: no memory. */
 char *rx_form_report_json(const char **ids, const int *hit, struct rx_result **res, size_t n);
 
 #endif

@@ -25,6 +25,10 @@ struct rx_serve_opts {
 	size_t max_body;       /* bytes of a request body (64 MiB) */
 	int timeout_s;         /* idle connection and whole-body deadline (15 s) */
 	size_t cache_bytes;    /* garment store budget (256 MiB; 0: none) */
+	const char *cache_dir; /* garments' parts and uploads kept as files (NULL: none) */
+	/* A warning the command shows (a cache file refused); NULL: none. */
+	void (*warn)(void *user, const char *msg);
+	void *warn_user;
 	struct rx_engine_opts engine;
 };
 void rx_serve_defaults(struct rx_serve_opts *o);

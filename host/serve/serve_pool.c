@@ -198,13 +198,14 @@ char *rx_serve_metrics(struct rx_serve *s)
 {
 	size_t cap = 16384, len = 0;
 	char *m = rx_malloc_array(cap, 1);
-	unsigned long hits, misses, cum = 0;
+	unsigned long hits, misses, fhits, fmisses, frejected, cum = 0;
 	size_t bytes, n;
 
 #define P(...) (len += (size_t)snprintf(m + len, len < cap ? cap - len : 0, __VA_ARGS__))
 	if (!m)
 		return NULL;
 	rx_store_stats(s->store, &hits, &misses, &bytes, &n);
+	rx_store_file_stats(s->store, &fhits, &fmisses, &frejected);
 	pthread_mutex_lock(&s->lock);
 	P("# TYPE retex_requests_total counter\n");
 	for (int r = 0; r < RT_COUNT; r++)
@@ -232,6 +233,15 @@ char *rx_serve_metrics(struct rx_serve *s)
 	  misses);
 	P("# TYPE retex_garment_cache_bytes gauge\nretex_garment_cache_bytes %zu\n", bytes);
 	P("# TYPE retex_garments gauge\nretex_garments %zu\n", n);
+	P("# TYPE retex_garment_part_file_hits_total counter\n"
+	  "retex_garment_part_file_hits_total %lu\n",
+	  fhits);
+	P("# TYPE retex_garment_part_file_misses_total counter\n"
+	  "retex_garment_part_file_misses_total %lu\n",
+	  fmisses);
+	P("# TYPE retex_garment_part_file_rejected_total counter\n"
+	  "retex_garment_part_file_rejected_total %lu\n",
+	  frejected);
 	P("# TYPE retex_resident_bytes gauge\nretex_resident_bytes %.0f\n", resident_mb());
 #undef P
 	if (len >= cap) {

@@ -383,7 +383,8 @@ enum rx_status rx_serve_start(struct rx_ctx *ctx, const struct rx_serve_opts *o,
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "--workers 1..64, --queue 0..4096");
 	if ((st = rx_serve_alloc(ctx, o, &s)) != RX_OK)
 		return st;
-	if ((st = rx_store_open(ctx, o->catalogue, o->cache_bytes, &o->engine, &s->store)) != RX_OK)
+	if ((st = rx_store_open_cached(ctx, o->catalogue, o->cache_bytes, &o->engine, o->cache_dir,
+	                               o->warn, o->warn_user, &s->store)) != RX_OK)
 		goto fail;
 	/* Room for every admitted request, probes and refusals beside them: a
 	 * client pool beyond the queue hears 503 with Retry-After on its

@@ -9,6 +9,7 @@
 
 #include "core/rx.h"
 #include "serve/store.h"
+#include "serve/store_file.h"
 
 #define STORE_MAX 4096 /* garments, catalogue and uploads together */
 
@@ -21,6 +22,7 @@ struct entry {
 	size_t bytes;
 	int refs;
 	unsigned long last_use;
+	int from_file; /* its part was read from the cache folder */
 };
 
 struct rx_store {
@@ -33,6 +35,7 @@ struct rx_store {
 	size_t n;
 	rx_store_loader load;
 	void *load_user;
+	struct rx_store_files files;
 };
 
 int rx_store_id_ok(const char *id)
@@ -51,10 +54,12 @@ static size_t item_bytes(const struct rx_item *it)
 	return rx_item_bytes(it);
 }
 
-/* An item read or decoded, then prepared; NULL (and errors on ctx) if not. */
-static enum rx_status prepared(struct rx_store *st, struct rx_ctx *ctx, struct rx_item **it)
+/* An item read or decoded, then prepared (its part from the cache folder
+ * when there: *from_file); NULL (and errors on ctx) if not. */
+static enum rx_status prepared(struct rx_store *st, struct rx_ctx *ctx, struct rx_item **it,
+                               int *from_file)
 {
-	enum rx_status s = rx_item_prepare(ctx, *it, &st->eo);
+	enum rx_status s = rx_store_file_prepare(&st->files, ctx, &st->eo, *it, from_file);
 
 	if (s != RX_OK) {
 		rx_item_destroy(*it);
@@ -170,7 +175,7 @@ static enum rx_status scan(struct rx_store *st, const char *dir)
 		}
 		st->n++;
 		if ((st_ = rx_item_load(st->ctx, path, &e->item)) != RX_OK ||
-		    (st_ = prepared(st, st->ctx, &e->item)) != RX_OK)
+		    (st_ = prepared(st, st->ctx, &e->item, &e->from_file)) != RX_OK)
 			break;
 		snprintf(e->type, sizeof(e->type), "%s", rx_item_type(e->item));
 		e->bytes = item_bytes(e->item);
@@ -185,6 +190,36 @@ static enum rx_status scan(struct rx_store *st, const char *dir)
 
 enum rx_status rx_store_open(struct rx_ctx *ctx, const char *catalogue, size_t budget_bytes,
                              const struct rx_engine_opts *eo, struct rx_store **out)
+{
+	return rx_store_open_cached(ctx, catalogue, budget_bytes, eo, NULL, NULL, NULL, out);
+}
+
+static enum rx_status add(struct rx_store *st, struct rx_ctx *ctx, const struct rx_blob *photo,
+                          const char *type, const struct rx_blob *mask, char *id, int *created,
+                          int keep);
+
+/* An upload of the cache folder taken back at open. */
+static void add_kept(void *user, const char *id, const struct rx_blob *photo, const char *type,
+                     const struct rx_blob *mask)
+{
+	struct rx_store *st = user;
+	char got[24];
+	int created;
+
+	if (add(st, st->ctx, photo, type, mask, got, &created, 0) != RX_OK || strcmp(got, id)) {
+		char msg[1300];
+		snprintf(msg, sizeof(msg), "cache folder: upload %s not taken back: %s", id,
+		         strcmp(got, id) ? "its content is another's" : rx_ctx_errmsg(st->ctx));
+		rx_ctx_clear_error(st->ctx);
+		atomic_fetch_add(&st->files.rejected, 1);
+		if (st->files.warn)
+			st->files.warn(st->files.warn_user, msg);
+	}
+}
+
+enum rx_status rx_store_open_cached(struct rx_ctx *ctx, const char *catalogue, size_t budget_bytes,
+                                    const struct rx_engine_opts *eo, const char *cache_dir,
+                                    rx_store_warn warn, void *warn_user, struct rx_store **out)
 {
 	struct rx_store *st;
 	enum rx_status s;
@@ -204,7 +239,15 @@ enum rx_status rx_store_open(struct rx_ctx *ctx, const char *catalogue, size_t b
 	st->ctx = ctx;
 	st->eo = *eo;
 	st->budget = budget_bytes;
-	if (catalogue && (s = scan(st, catalogue)) != RX_OK) {
+	st->files.warn = warn;
+	st->files.warn_user = warn_user;
+	if (cache_dir && !(st->files.dir = rx_strdup(cache_dir))) {
+		rx_store_close(st);
+		return rx_error(ctx, RX_ERR_NOMEM, "store: out of memory");
+	}
+	/* The folder first (made if missing), then the catalogue's parts. */
+	if ((s = rx_store_file_uploads(&st->files, ctx, add_kept, st)) != RX_OK ||
+	    (catalogue && (s = scan(st, catalogue)) != RX_OK)) {
 		rx_store_close(st);
 		return s;
 	}
@@ -221,6 +264,7 @@ void rx_store_close(struct rx_store *st)
 		free(st->e[i].dir);
 	}
 	pthread_mutex_destroy(&st->lock);
+	free(st->files.dir);
 	free(st->e);
 	free(st);
 }
@@ -245,14 +289,15 @@ enum rx_status rx_store_get(struct rx_store *st, struct rx_ctx *ctx, const char 
 		pthread_mutex_unlock(&st->lock);
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "garment '%s': no such garment", id);
 	} else if (e->item) {
-		*hit = 1;
+		*hit = 1 | (e->from_file ? 2 : 0);
 		st->hits++;
 	} else {
 		/* Read under the lock: a miss is rare and two readers of one
 		 * bundle would only do the work twice. */
 		st->misses++;
 		if ((s = rx_item_load(ctx, e->dir, &e->item)) == RX_OK &&
-		    (s = prepared(st, ctx, &e->item)) == RX_OK) {
+		    (s = prepared(st, ctx, &e->item, &e->from_file)) == RX_OK) {
+			*hit = e->from_file ? 2 : 0;
 			e->bytes = item_bytes(e->item);
 			st->bytes += e->bytes;
 		}
@@ -291,11 +336,20 @@ static uint64_t fnv(uint64_t h, const void *p, size_t n)
 enum rx_status rx_store_add(struct rx_store *st, struct rx_ctx *ctx, const struct rx_blob *photo,
                             const char *type, const struct rx_blob *mask, char *id, int *created)
 {
+	return add(st, ctx, photo, type, mask, id, created, 1);
+}
+
+/* keep: the upload's bytes to the cache folder (0: they came from there). */
+static enum rx_status add(struct rx_store *st, struct rx_ctx *ctx, const struct rx_blob *photo,
+                          const char *type, const struct rx_blob *mask, char *id, int *created,
+                          int keep)
+{
 	uint64_t h = 1469598103934665603ull;
 	struct rx_item *it = NULL;
 	struct entry *e;
 	enum rx_status s;
 	size_t bytes;
+	int from_file = 0;
 
 	*created = 0;
 	h = fnv(h, type, strlen(type) + 1);
@@ -310,7 +364,7 @@ enum rx_status rx_store_add(struct rx_store *st, struct rx_ctx *ctx, const struc
 		return RX_OK;
 	/* Decoded outside the lock: a photo takes milliseconds. */
 	if ((s = rx_item_from_photo(ctx, photo, type, mask, &it)) != RX_OK ||
-	    (s = prepared(st, ctx, &it)) != RX_OK)
+	    (s = prepared(st, ctx, &it, &from_file)) != RX_OK)
 		return s;
 	bytes = item_bytes(it);
 	pthread_mutex_lock(&st->lock);
@@ -327,12 +381,15 @@ enum rx_status rx_store_add(struct rx_store *st, struct rx_ctx *ctx, const struc
 		e->item = it;
 		e->bytes = bytes;
 		e->last_use = ++st->clock;
+		e->from_file = from_file;
 		st->bytes += bytes;
 		it = NULL;
 		*created = 1;
 	}
 	pthread_mutex_unlock(&st->lock);
 	rx_item_destroy(it);
+	if (*created && keep)
+		rx_store_file_keep_upload(&st->files, ctx, id, photo, type, mask);
 	return s;
 }
 
@@ -364,4 +421,12 @@ void rx_store_stats(struct rx_store *st, unsigned long *hits, unsigned long *mis
 	*bytes = st->bytes;
 	*n = st->n;
 	pthread_mutex_unlock(&st->lock);
+}
+
+void rx_store_file_stats(struct rx_store *st, unsigned long *hits, unsigned long *misses,
+                         unsigned long *rejected)
+{
+	*hits = atomic_load(&st->files.hits);
+	*misses = atomic_load(&st->files.misses);
+	*rejected = atomic_load(&st->files.rejected);
 }

@@ -24,6 +24,17 @@ struct rx_store;
  * the engines that use the store), so a try-on skips its garment's part. */
 enum rx_status rx_store_open(struct rx_ctx *ctx, const char *catalogue, size_t budget_bytes,
                              const struct rx_engine_opts *eo, struct rx_store **out);
+/* As rx_store_open, and with cache_dir (NULL: none) each garment's prepared
+ * part is kept as a file there too (api/part_cache.h), keyed by the photo's
+ * content, options and format: read back instead of made (a restarted
+ * server is warm), written when made. Uploads are kept there as well
+ * (ID.upload: type, photo, mask), and taken back at open, so their ids
+ * outlive a restart. A file that fails its checks is never used: warn(user,
+ * message) says so (NULL: silently) and the part is made again. */
+typedef void (*rx_store_warn)(void *user, const char *msg);
+enum rx_status rx_store_open_cached(struct rx_ctx *ctx, const char *catalogue, size_t budget_bytes,
+                                    const struct rx_engine_opts *eo, const char *cache_dir,
+                                    rx_store_warn warn, void *warn_user, struct rx_store **out);
 void rx_store_close(struct rx_store *st);
 
 /* A source of garments beyond the catalogue (retex worker: a Redis hash).
@@ -38,8 +49,9 @@ void rx_store_set_loader(struct rx_store *st, rx_store_loader load, void *user);
 
 /* 1 when id is a well-formed garment id ([A-Za-z0-9_-], 1 to 64). */
 int rx_store_id_ok(const char *id);
-/* The item of id, made on ctx on a miss (*hit 0); RX_ERR_INVALID_ARG when
- * there is no such garment. Give it back with rx_store_put. */
+/* The item of id, made on ctx on a miss; RX_ERR_INVALID_ARG when there is
+ * no such garment. *hit: 1 when it was in memory, | 2 when its part came
+ * from a cache folder's file. Give it back with rx_store_put. */
 enum rx_status rx_store_get(struct rx_store *st, struct rx_ctx *ctx, const char *id,
                             const struct rx_item **item, int *hit);
 void rx_store_put(struct rx_store *st, const char *id);
@@ -53,5 +65,8 @@ char *rx_store_list_json(struct rx_store *st);
 /* Counters for /metrics. */
 void rx_store_stats(struct rx_store *st, unsigned long *hits, unsigned long *misses, size_t *bytes,
                     size_t *n);
+/* The cache folder's parts: read back, not there, refused (damaged). */
+void rx_store_file_stats(struct rx_store *st, unsigned long *hits, unsigned long *misses,
+                         unsigned long *rejected);
 
 #endif
