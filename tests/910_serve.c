@@ -34,7 +34,7 @@ static pid_t start_server(const char *cat)
 
 int main(void)
 {
-	char args[8192], cat[4200], dst[4300];
+	char args[8192], cat[4200], dst[4300], cwd[4096];
 	struct part p[12];
 	struct reply r;
 	char *want;
@@ -57,6 +57,15 @@ int main(void)
 	RXT_REQUIRE(mkdir(cat, 0755) == 0, "catalogue");
 	snprintf(args, sizeof(args), "cp -r '%s/a/garment' '%s'", tmp, dst);
 	RXT_REQUIRE(system(args) == 0, "catalogue garment");
+	/* Bare photos: one with its sidecar type and mask, two skipped. */
+	RXT_REQUIRE(getcwd(cwd, sizeof(cwd)) && chdir(tmp) == 0, "into tmp");
+	RXT_REQUIRE(
+	        system("cp a/garment/image.png cat/photo7.png && cp a/garment/mask.png "
+	               "cat/photo7.mask.png && echo '{\"type\": \"tshirt\"}' >cat/photo7.json && "
+	               "cp a/garment/image.png cat/notype.png && cp a/garment/image.png "
+	               "cat/badside.JPG && echo '{\"kind\": 1}' >cat/badside.json") == 0,
+	        "catalogue photos");
+	RXT_REQUIRE(chdir(cwd) == 0, "back from tmp");
 	color = slurp("a/scene/color.png", &ncolor);
 	depth = slurp("a/scene/depth.png", &ndepth);
 	ir = slurp("a/scene/ir.png", &nir);
@@ -75,7 +84,20 @@ int main(void)
 	RXT_CHECK(get("/v1/garments", &r) == 0 && r.code == 200 &&
 	                  strstr(r.body, "{\"id\":\"shirt7\",\"type\":\"tshirt\"}"),
 	          "garments: %s", r.body ? r.body : "");
+	RXT_CHECK(r.body && strstr(r.body, "{\"id\":\"photo7\",\"type\":\"tshirt\"}") &&
+	                  !strstr(r.body, "notype") && !strstr(r.body, "badside") &&
+	                  !strstr(r.body, "mask"),
+	          "a catalogue photo listed, the ones without a type not: %s",
+	          r.body ? r.body : "");
 	reply_free(&r);
+	{
+		char *err = slurp("srv.err", NULL),
+		     *a = err ? strstr(err, "notype.png: skipped") : NULL;
+		RXT_CHECK(a && !strstr(a + 1, "notype.png") &&
+		                  strstr(err, "badside.JPG: skipped") && lines(err) == 2,
+		          "one warning for each photo without a type: %s", err ? err : "");
+		free(err);
+	}
 
 	/* The try-on: retex run's bytes, the report on request. */
 	n = scene_parts(p, "shirt7");
@@ -89,6 +111,13 @@ int main(void)
 	RXT_CHECK(r.head && strstr(r.head, "\"garment_part\":\"prepared\""),
 	          "a stored garment skips its part");
 	reply_free(&r);
+	/* The catalogue photo: the bundle's photo and mask, the same bytes. */
+	n = scene_parts(p, "photo7");
+	RXT_CHECK(post("/v1/tryon", NULL, p, n, &r) == 0 && r.code == 200 && r.len == nwant &&
+	                  !memcmp(r.body, want, nwant),
+	          "try-on with a catalogue photo: %d", r.code);
+	reply_free(&r);
+	n = scene_parts(p, "shirt7");
 	/* Two garments: multipart/mixed, each part the same PNG. */
 	p[n++] = (struct part){"garment", "shirt7", 0};
 	RXT_CHECK(post("/v1/tryon", NULL, p, n, &r) == 0 && r.code == 200 &&
@@ -253,7 +282,6 @@ int main(void)
 		          "a non-loopback address needs a token: %d %s", rc, err ? err : "");
 		free(err);
 	}
-	(void)lines;
 	free(color), free(depth), free(ir), free(mask), free(gphoto), free(gmask), free(want);
 	rx_fs_remove_tree(NULL, tmp);
 	return rxt_done();

@@ -1,42 +1,15 @@
 /* The server's garments (store.h). */
-#include <dirent.h>
 #include <pthread.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 
+#include "core/fs.h"
 #include "core/rx.h"
 #include "serve/store.h"
 #include "serve/store_file.h"
-
-#define STORE_MAX 4096 /* garments, catalogue and uploads together */
-
-struct entry {
-	char id[72];
-	char type[16];
-	char *dir;            /* catalogue bundle; NULL for an upload */
-	int loaded;           /* made by the loader: put out like the catalogue's */
-	struct rx_item *item; /* NULL while put out */
-	size_t bytes;
-	int refs;
-	unsigned long last_use;
-	int from_file; /* its part was read from the cache folder */
-};
-
-struct rx_store {
-	pthread_mutex_t lock;
-	struct rx_ctx *ctx;
-	struct rx_engine_opts eo;
-	size_t budget, bytes;
-	unsigned long clock, hits, misses;
-	struct entry *e;
-	size_t n;
-	rx_store_loader load;
-	void *load_user;
-	struct rx_store_files files;
-};
+#include "serve/store_impl.h"
 
 int rx_store_id_ok(const char *id)
 {
@@ -49,15 +22,10 @@ int rx_store_id_ok(const char *id)
 	return n >= 1 && n <= 64;
 }
 
-static size_t item_bytes(const struct rx_item *it)
-{
-	return rx_item_bytes(it);
-}
-
 /* An item read or decoded, then prepared (its part from the cache folder
  * when there: *from_file); NULL (and errors on ctx) if not. */
-static enum rx_status prepared(struct rx_store *st, struct rx_ctx *ctx, struct rx_item **it,
-                               int *from_file)
+enum rx_status rx_store_prepared(struct rx_store *st, struct rx_ctx *ctx, struct rx_item **it,
+                                 int *from_file)
 {
 	enum rx_status s = rx_store_file_prepare(&st->files, ctx, &st->eo, *it, from_file);
 
@@ -71,7 +39,7 @@ static enum rx_status prepared(struct rx_store *st, struct rx_ctx *ctx, struct r
 /* Puts out least recently used catalogue and loaded items no request holds
  * until the store is within budget (uploads stay). A loaded entry goes
  * altogether (the loader makes it again), so its slot is free again. */
-static void evict(struct rx_store *st)
+void rx_store_evict(struct rx_store *st)
 {
 	while (st->budget && st->bytes > st->budget) {
 		struct entry *victim = NULL;
@@ -123,7 +91,7 @@ static struct entry *load_new(struct rx_store *st, struct rx_ctx *ctx, const cha
 	snprintf(e->type, sizeof(e->type), "%s", rx_item_type(it));
 	e->loaded = 1;
 	e->item = it;
-	e->bytes = item_bytes(it);
+	e->bytes = rx_item_bytes(it);
 	st->bytes += e->bytes;
 	return e;
 }
@@ -134,58 +102,6 @@ static struct entry *find(struct rx_store *st, const char *id)
 		if (!strcmp(st->e[i].id, id))
 			return &st->e[i];
 	return NULL;
-}
-
-static int by_id(const void *a, const void *b)
-{
-	return strcmp(((const struct entry *)a)->id, ((const struct entry *)b)->id);
-}
-
-/* Every bundle folder of dir with a well-formed name, read once for its type. */
-static enum rx_status scan(struct rx_store *st, const char *dir)
-{
-	DIR *d = opendir(dir);
-	struct dirent *de;
-	enum rx_status st_ = RX_OK;
-	size_t first = st->n;
-
-	if (!d)
-		return rx_error(st->ctx, RX_ERR_IO, "%s: cannot open the catalogue", dir);
-	while ((de = readdir(d)) && st_ == RX_OK) {
-		char path[4096], json[4200];
-		struct stat sb;
-		struct entry *e;
-		if (!rx_store_id_ok(de->d_name))
-			continue;
-		snprintf(path, sizeof(path), "%s/%s", dir, de->d_name);
-		snprintf(json, sizeof(json), "%s/garment.json", path);
-		if (stat(json, &sb) != 0 || !S_ISREG(sb.st_mode))
-			continue;
-		if (st->n >= STORE_MAX) {
-			st_ = rx_error(st->ctx, RX_ERR_LIMIT, "%s: more than %d garments", dir,
-			               STORE_MAX);
-			break;
-		}
-		e = &st->e[st->n];
-		memset(e, 0, sizeof(*e));
-		snprintf(e->id, sizeof(e->id), "%.64s", de->d_name);
-		if (!(e->dir = rx_strdup(path))) {
-			st_ = rx_error(st->ctx, RX_ERR_NOMEM, "catalogue: out of memory");
-			break;
-		}
-		st->n++;
-		if ((st_ = rx_item_load(st->ctx, path, &e->item)) != RX_OK ||
-		    (st_ = prepared(st, st->ctx, &e->item, &e->from_file)) != RX_OK)
-			break;
-		snprintf(e->type, sizeof(e->type), "%s", rx_item_type(e->item));
-		e->bytes = item_bytes(e->item);
-		e->last_use = ++st->clock;
-		st->bytes += e->bytes;
-		evict(st);
-	}
-	closedir(d);
-	qsort(st->e + first, st->n - first, sizeof(*st->e), by_id);
-	return st_;
 }
 
 enum rx_status rx_store_open(struct rx_ctx *ctx, const char *catalogue, size_t budget_bytes,
@@ -245,9 +161,11 @@ enum rx_status rx_store_open_cached(struct rx_ctx *ctx, const char *catalogue, s
 		rx_store_close(st);
 		return rx_error(ctx, RX_ERR_NOMEM, "store: out of memory");
 	}
-	/* The folder first (made if missing), then the catalogue's parts. */
-	if ((s = rx_store_file_uploads(&st->files, ctx, add_kept, st)) != RX_OK ||
-	    (catalogue && (s = scan(st, catalogue)) != RX_OK)) {
+	/* The folder made if missing, the catalogue's garments (their parts
+	 * from it or into it), then the uploads kept there. */
+	if ((cache_dir && (s = rx_fs_mkdir_p(ctx, cache_dir)) != RX_OK) ||
+	    (catalogue && (s = rx_store_scan(st, catalogue)) != RX_OK) ||
+	    (s = rx_store_file_uploads(&st->files, ctx, add_kept, st)) != RX_OK) {
 		rx_store_close(st);
 		return s;
 	}
@@ -262,6 +180,7 @@ void rx_store_close(struct rx_store *st)
 	for (size_t i = 0; i < st->n; i++) {
 		rx_item_destroy(st->e[i].item);
 		free(st->e[i].dir);
+		free(st->e[i].mask);
 	}
 	pthread_mutex_destroy(&st->lock);
 	free(st->files.dir);
@@ -295,10 +214,10 @@ enum rx_status rx_store_get(struct rx_store *st, struct rx_ctx *ctx, const char 
 		/* Read under the lock: a miss is rare and two readers of one
 		 * bundle would only do the work twice. */
 		st->misses++;
-		if ((s = rx_item_load(ctx, e->dir, &e->item)) == RX_OK &&
-		    (s = prepared(st, ctx, &e->item, &e->from_file)) == RX_OK) {
+		if ((s = rx_store_entry_read(st, ctx, e, &e->item)) == RX_OK &&
+		    (s = rx_store_prepared(st, ctx, &e->item, &e->from_file)) == RX_OK) {
 			*hit = e->from_file ? 2 : 0;
-			e->bytes = item_bytes(e->item);
+			e->bytes = rx_item_bytes(e->item);
 			st->bytes += e->bytes;
 		}
 	}
@@ -306,7 +225,7 @@ enum rx_status rx_store_get(struct rx_store *st, struct rx_ctx *ctx, const char 
 		e->refs++;
 		e->last_use = ++st->clock;
 		*item = e->item;
-		evict(st);
+		rx_store_evict(st);
 	}
 	pthread_mutex_unlock(&st->lock);
 	return s;
@@ -319,7 +238,7 @@ void rx_store_put(struct rx_store *st, const char *id)
 	pthread_mutex_lock(&st->lock);
 	if ((e = find(st, id)) && e->refs > 0)
 		e->refs--;
-	evict(st);
+	rx_store_evict(st);
 	pthread_mutex_unlock(&st->lock);
 }
 
@@ -364,14 +283,14 @@ static enum rx_status add(struct rx_store *st, struct rx_ctx *ctx, const struct 
 		return RX_OK;
 	/* Decoded outside the lock: a photo takes milliseconds. */
 	if ((s = rx_item_from_photo(ctx, photo, type, mask, &it)) != RX_OK ||
-	    (s = prepared(st, ctx, &it, &from_file)) != RX_OK)
+	    (s = rx_store_prepared(st, ctx, &it, &from_file)) != RX_OK)
 		return s;
-	bytes = item_bytes(it);
+	bytes = rx_item_bytes(it);
 	pthread_mutex_lock(&st->lock);
 	if (find(st, id)) {
 		s = RX_OK; /* a concurrent upload of the same photo won */
 	} else if (st->n >= STORE_MAX || (st->budget && st->bytes + bytes > st->budget &&
-	                                  (evict(st), st->bytes + bytes > st->budget))) {
+	                                  (rx_store_evict(st), st->bytes + bytes > st->budget))) {
 		s = rx_error(ctx, RX_ERR_LIMIT, "photo: the garment store is full (--cache-mb)");
 	} else {
 		e = &st->e[st->n++];
