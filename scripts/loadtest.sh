@@ -55,10 +55,11 @@ echo "loadtest: $URL, render $RENDER, workers ${WORKERS:-1}, queue ${QUEUE:-8}, 
 	"$(grep -qw avx512f /proc/cpuinfo && echo avx512f || (grep -qw avx2 /proc/cpuinfo && echo avx2 || echo none))"
 
 drive() { # concurrency seconds -> the wrk summary on one line, into $TMP/c$1
+	before=$(load)
 	RETEX_SCENE="$TMP/a/scene" RETEX_GARMENT=g wrk -t 1 -c "$1" -d "$2s" --timeout 30s \
 		-s "$HERE/loadtest.lua" "$URL" | grep -E 'Requests/sec|loadtest:|Non-2xx' |
 		tr '\n' ' ' | tr -s ' ' >"$TMP/c$1"
-	echo "concurrency $1 ($(load) before): $(cat "$TMP/c$1")"
+	echo "concurrency $1 ($before before, $(load) after): $(cat "$TMP/c$1")"
 }
 
 if [ $MODE = overload ]; then

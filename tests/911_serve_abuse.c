@@ -33,8 +33,11 @@ static void judge(const char *what, int got, struct reply *r, int code, const ch
 
 	if (field)
 		snprintf(want, sizeof(want), "\"field\":\"%s\"", field);
+	/* A message that says something: an empty one would be a library error
+	 * return that set none. */
 	RXT_CHECK(got == 0 && r->code == code && r->body &&
-	                  !strncmp(r->body, "{\"error\":\"", 10) && strstr(r->body, want) &&
+	                  !strncmp(r->body, "{\"error\":\"", 10) && r->body[10] != '"' &&
+	                  strstr(r->body, want) &&
 	                  strstr(r->head, "Content-Type: application/json") &&
 	                  (!header || strstr(r->head, header)),
 	          "%s: want %d %s%s, got %d %s", what, code, want, header ? header : "", r->code,
