@@ -10,6 +10,7 @@
 #include <netinet/in.h>
 #include <signal.h>
 #include <string.h>
+#include <sys/prctl.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -222,6 +223,8 @@ static pid_t start_server_argv(const char *const *args)
 	snprintf(err, sizeof(err), "%s/srv.err", tmp);
 	unlink(out); /* an earlier server's address is not this one's */
 	if ((pid = fork()) == 0) {
+		/* A test that dies leaves no server behind. */
+		prctl(PR_SET_PDEATHSIG, SIGTERM);
 		if (!freopen(out, "w", stdout) || !freopen(err, "w", stderr))
 			_exit(127);
 		execv(bin, (char *const *)argv);

@@ -78,7 +78,17 @@ int rx_serve_http_status(enum rx_status st);
 void rx_serve_count(struct rx_serve *s, int route, int code, double ms);
 void rx_serve_stages(struct rx_serve *s, const char *report);
 char *rx_serve_metrics(struct rx_serve *s);
+/* serve_routes.c: responses and routes. */
 enum MHD_Result rx_serve_error(struct request *rq, int code, const char *field, const char *msg);
+int rx_serve_authorised(struct request *rq);
+/* A GET or HEAD, a POST whose body is in (rq->form). */
+enum MHD_Result rx_serve_get_route(struct request *rq, const char *url);
+enum MHD_Result rx_serve_post_route(struct request *rq, const char *url);
+/* The route of a URL (RT_*), the methods it takes ("GET, HEAD"), and
+ * whether method is one of a list. */
+int rx_serve_route_of(const char *method, const char *url);
+const char *rx_serve_allowed(int route);
+int rx_serve_method_in(const char *list, const char *method);
 enum MHD_Result rx_serve_tryon(struct request *rq);
 
 #endif

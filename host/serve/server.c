@@ -1,4 +1,4 @@
-/* retex serve: routes, admission and responses (serve.h). */
+/* retex serve: the connection's callbacks, start and stop (serve.h). */
 #include <arpa/inet.h>
 #include <microhttpd.h>
 #include <netinet/in.h>
@@ -28,159 +28,6 @@ void rx_serve_defaults(struct rx_serve_opts *o)
 	rx_engine_defaults(&o->engine);
 }
 
-/* ---- responses ---------------------------------------------------------- */
-
-static enum MHD_Result send_buf(struct request *rq, int code, const char *type, void *buf,
-                                size_t len, int owned)
-{
-	struct MHD_Response *r =
-	        buf ? MHD_create_response_from_buffer(
-	                      len, buf, owned ? MHD_RESPMEM_MUST_FREE : MHD_RESPMEM_PERSISTENT)
-	            : NULL;
-	enum MHD_Result ok;
-
-	if (!r) {
-		if (owned)
-			free(buf);
-		return MHD_NO;
-	}
-	MHD_add_response_header(r, "Content-Type", type);
-	if (code == 503)
-		MHD_add_response_header(r, "Retry-After", "1");
-	if (code == 401)
-		MHD_add_response_header(r, "WWW-Authenticate", "Bearer");
-	if (code == 405)
-		MHD_add_response_header(r, "Allow", rq->allow);
-	if (rq->report_hdr)
-		MHD_add_response_header(r, "X-Retex-Report", rq->report_hdr);
-	ok = MHD_queue_response(rq->conn, (unsigned)code, r);
-	MHD_destroy_response(r);
-	rx_serve_count(rq->srv, rq->route, code, rx_now_ms() - rq->t0);
-	rq->answered = 1;
-	return ok;
-}
-
-static enum MHD_Result send_text(struct request *rq, int code, const char *type, const char *s)
-{
-	return send_buf(rq, code, type, (void *)s, strlen(s), 0);
-}
-
-/* {"error": msg, "field": field}, msg escaped. */
-enum MHD_Result rx_serve_error(struct request *rq, int code, const char *field, const char *msg)
-{
-	size_t n = strlen(msg), len = 0, cap = 2 * n + 96 + strlen(field);
-	char *s = rx_malloc_array(cap, 1);
-
-	if (!s)
-		return send_text(rq, 503, "application/json", "{\"error\":\"out of memory\"}");
-	len += (size_t)snprintf(s, cap, "{\"error\":\"");
-	for (size_t i = 0; i < n && len + 8 < cap; i++) {
-		unsigned char c = (unsigned char)msg[i];
-		if (c == '"' || c == '\\')
-			s[len++] = '\\', s[len++] = (char)c;
-		else if (c >= 0x20 && c < 0x7f)
-			s[len++] = (char)c;
-		else
-			s[len++] = ' '; /* control or non-ASCII: the message stays one line */
-	}
-	len += (size_t)snprintf(s + len, cap - len, "\",\"field\":\"%s\"}", field);
-	return send_buf(rq, code, "application/json", s, len, 1);
-}
-
-/* ---- routes ------------------------------------------------------------- */
-
-static int authorised(struct request *rq)
-{
-	const char *h;
-	size_t n;
-
-	if (!rq->srv->token)
-		return 1;
-	h = MHD_lookup_connection_value(rq->conn, MHD_HEADER_KIND, "Authorization");
-	n = strlen(rq->srv->token);
-	/* Compared in full, whatever differs first: no timing hint. */
-	if (!h || strncmp(h, "Bearer ", 7) || strlen(h + 7) != n)
-		return 0;
-	{
-		unsigned char d = 0;
-		for (size_t i = 0; i < n; i++)
-			d |= (unsigned char)(h[7 + i] ^ rq->srv->token[i]);
-		return d == 0;
-	}
-}
-
-static enum MHD_Result get_route(struct request *rq, const char *url)
-{
-	if (!strcmp(url, "/healthz"))
-		return send_text(rq, 200, "text/plain", "ok\n");
-	if (!strcmp(url, "/readyz"))
-		return atomic_load(&rq->srv->ready)
-		               ? send_text(rq, 200, "text/plain", "ready\n")
-		               : send_text(rq, 503, "text/plain", "starting\n");
-	if (!strcmp(url, "/metrics")) {
-		char *m = rx_serve_metrics(rq->srv);
-		return m ? send_buf(rq, 200, "text/plain; version=0.0.4", m, strlen(m), 1)
-		         : rx_serve_error(rq, 503, "", "out of memory");
-	}
-	if (!strcmp(url, "/v1/garments")) {
-		char *j;
-		if (!authorised(rq))
-			return rx_serve_error(rq, 401, "", "a bearer token is required");
-		j = rx_store_list_json(rq->srv->store);
-		return j ? send_buf(rq, 200, "application/json", j, strlen(j), 1)
-		         : rx_serve_error(rq, 503, "", "out of memory");
-	}
-	return rx_serve_error(rq, 405, "", "this route does not take that method (Allow)");
-}
-
-static enum MHD_Result post_garment(struct request *rq)
-{
-	struct rx_blob photo, mask;
-	struct rx_form_error fe;
-	const char *type;
-	char id[24], body[64];
-	int created = 0;
-	struct worker *w;
-	enum rx_status st;
-	enum MHD_Result r;
-
-	if (rx_form_garment(&rq->form, &photo, &type, &mask, &fe))
-		return rx_serve_error(rq, fe.http, fe.field, fe.msg);
-	if (!(w = rx_serve_admit(rq->srv)))
-		return rx_serve_error(rq, 503, "", "the server is busy: try again");
-	st = rx_store_add(rq->srv->store, w->ctx, &photo, type, mask.data ? &mask : NULL, id,
-	                  &created);
-	if (st != RX_OK) {
-		const char *msg = rx_ctx_errmsg(w->ctx);
-		const char *f = !strncmp(msg, "mask", 4)                                  ? "mask"
-		                : !strncmp(msg, "type", 4) || strstr(msg, "garment type") ? "type"
-		                                                                          : "photo";
-		r = rx_serve_error(rq, rx_serve_http_status(st), f, msg);
-	} else {
-		snprintf(body, sizeof(body), "{\"id\":\"%s\"}", id);
-		r = send_buf(rq, created ? 201 : 200, "application/json", rx_strdup(body),
-		             strlen(body), 1);
-	}
-	rx_serve_release(rq->srv, w);
-	return r;
-}
-
-static enum MHD_Result post_route(struct request *rq, const char *url)
-{
-	if (rq->form.refused == 413)
-		return rx_serve_error(rq, 413, "", "the body is larger than the limit");
-	if (rq->form.refused == 503)
-		return rx_serve_error(rq, 503, "", "out of memory");
-	if (rq->form.refused)
-		return rx_serve_error(rq, 400, "", rq->form.why);
-	if (rq->pp_failed)
-		return rx_serve_error(rq, 400, "",
-		                      "a malformed or truncated multipart/form-data body");
-	if (!strcmp(url, "/v1/garments"))
-		return post_garment(rq);
-	return rx_serve_tryon(rq);
-}
-
 /* ---- the connection's callbacks ----------------------------------------- */
 
 static enum MHD_Result on_field(void *cls, enum MHD_ValueKind kind, const char *key,
@@ -195,51 +42,6 @@ static enum MHD_Result on_field(void *cls, enum MHD_ValueKind kind, const char *
 }
 
 /* The methods a route answers, as its 405's Allow header lists them. */
-static const char *allowed(int route)
-{
-	switch (route) {
-	case RT_HEALTHZ:
-	case RT_READYZ:
-	case RT_METRICS: return "GET, HEAD";
-	case RT_GARMENTS_GET:
-	case RT_GARMENTS_POST: return "GET, HEAD, POST";
-	case RT_TRYON: return "POST";
-	default: return "";
-	}
-}
-
-/* 1 when method is one of the list's ("GET, HEAD"), whole. */
-static int method_in(const char *list, const char *method)
-{
-	size_t n = strlen(method);
-
-	for (const char *p = list; *p; p += strspn(p, ", ")) {
-		size_t k = strcspn(p, ", ");
-		if (k == n && !strncmp(p, method, n))
-			return 1;
-		p += k;
-	}
-	return 0;
-}
-
-static int route_of(const char *method, const char *url)
-{
-	int post = !strcmp(method, "POST");
-
-	if (!strcmp(url, "/healthz"))
-		return RT_HEALTHZ;
-	if (!strcmp(url, "/readyz"))
-		return RT_READYZ;
-	if (!strcmp(url, "/metrics"))
-		return RT_METRICS;
-	if (!strcmp(url, "/v1/garments"))
-		return post ? RT_GARMENTS_POST : RT_GARMENTS_GET;
-	if (!strcmp(url, "/v1/tryon"))
-		return RT_TRYON;
-	return RT_OTHER;
-}
-
-/* Answered once the body is read (on_request). */
 static enum MHD_Result refuse_later(struct request *rq, int code, const char *msg)
 {
 	rq->pend_code = code;
@@ -258,9 +60,9 @@ static enum MHD_Result begin(struct rx_serve *s, struct MHD_Connection *c, const
 	rq->srv = s;
 	rq->conn = c;
 	rq->t0 = rx_now_ms();
-	rq->route = route_of(method, url);
+	rq->route = rx_serve_route_of(method, url);
 	rq->form.limit = s->o.max_body;
-	rq->allow = allowed(rq->route);
+	rq->allow = rx_serve_allowed(rq->route);
 	*con_cls = rq;
 	/* Refusals wait for the end of the body (read and dropped, within the
 	 * deadline): a reply sent over unread bytes would be lost to the reset
@@ -268,7 +70,7 @@ static enum MHD_Result begin(struct rx_serve *s, struct MHD_Connection *c, const
 	 * worth reading: refused at once. */
 	if (rq->route == RT_OTHER)
 		return refuse_later(rq, 404, "no such route (see docs/serving.md)");
-	if (!method_in(rq->allow, method))
+	if (!rx_serve_method_in(rq->allow, method))
 		return refuse_later(rq, 405, "this route does not take that method (Allow)");
 	if (!strcmp(method, "GET") || !strcmp(method, "HEAD"))
 		return MHD_YES;
@@ -276,7 +78,7 @@ static enum MHD_Result begin(struct rx_serve *s, struct MHD_Connection *c, const
 	if (cl && strtoull(cl, NULL, 10) > s->o.max_body)
 		return rx_serve_error(rq, 413, "", "the body is larger than the limit");
 	/* Before the body: an unauthorised client's bytes are never kept. */
-	if (!authorised(rq))
+	if (!rx_serve_authorised(rq))
 		return refuse_later(rq, 401, "a bearer token is required");
 	/* A full queue now is a 503 without parsing the body: under overload
 	 * the refusals must stay cheap beside the try-ons. Admission proper
@@ -328,13 +130,13 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const cha
 	if (rq->pend_code)
 		return rx_serve_error(rq, rq->pend_code, "", rq->pend_msg);
 	if (!strcmp(method, "GET") || !strcmp(method, "HEAD"))
-		return get_route(rq, url);
+		return rx_serve_get_route(rq, url);
 	/* A processor not in its final state: the body ended inside a part or
 	 * before its closing boundary. */
 	if (rq->pp && MHD_destroy_post_processor(rq->pp) != MHD_YES)
 		rq->pp_failed = 1;
 	rq->pp = NULL;
-	return post_route(rq, url);
+	return rx_serve_post_route(rq, url);
 }
 
 static void on_done(void *cls, struct MHD_Connection *c, void **con_cls,
