@@ -233,6 +233,12 @@ static void catalogue_http(void)
 	        "POST /v1/tryon HTTP/1.1\r\n" HEAD MP "Content-Length: 58\r\n\r\n--xyzzy\r\n"
 	        "Content-Disposition: form-data; name=\"color\"\r\n\r\nab",
 	        0, 400, "", NULL);
+	/* The bytes past Content-Length are not this body's: it ends inside
+	 * its first part. */
+	bad_raw("a body longer than its Content-Length",
+	        "POST /v1/tryon HTTP/1.1\r\n" HEAD MP "Content-Length: 20\r\n\r\n--xyzzy\r\n"
+	        "Content-Disposition: form-data; name=\"color\"\r\n\r\naaaaaaaa\r\n--xyzzy--\r\n",
+	        0, 400, "", NULL);
 	bad_raw("multipart without a boundary",
 	        "POST /v1/tryon HTTP/1.1\r\n" HEAD
 	        "Content-Type: multipart/form-data\r\nContent-Length: 2\r\n\r\nab",
