@@ -257,6 +257,11 @@ int main(void)
 	                  strstr(r.body, "retex_resident_bytes"),
 	          "metrics");
 	reply_free(&r);
+	/* Each try-on above found its garments in the store. */
+	RXT_CHECK(metric("retex_garment_cache_hits_total") >= 5 &&
+	                  metric("retex_garment_cache_misses_total") == 0,
+	          "store hits %g, misses %g", metric("retex_garment_cache_hits_total"),
+	          metric("retex_garment_cache_misses_total"));
 	{
 		/* SIGTERM with a try-on in flight: it is answered, then exit 0. */
 		char *body = NULL;

@@ -349,6 +349,51 @@ static void slow_client(void)
 	alive("the slow client");
 }
 
+/* Bodies being read hold at most (workers + queue) x --max-body-mb between
+ * them (3 x 8 MiB here): three 7 MiB bodies held open, a fourth is 503. */
+static void body_budget(void)
+{
+	const size_t big = 7u << 20;
+	static const char pre[] =
+	        "--xyzzy\r\nContent-Disposition: form-data; name=\"color\"\r\n\r\n";
+	char head[512], *b = malloc(big);
+	int fd[3];
+	double t0 = rx_now_ms();
+	struct reply r = {0};
+
+	memset(b, 'a', big);
+	snprintf(head, sizeof(head),
+	         "POST /v1/tryon HTTP/1.1\r\n" HEAD MP "Content-Length: %zu\r\n\r\n%s",
+	         big + 2 * (sizeof(pre) - 1) + 64, pre);
+	for (int i = 0; i < 3; i++)
+		fd[i] = connect_local(), send_all(fd[i], head, strlen(head)),
+		send_all(fd[i], b, big);
+	while (metric("retex_request_body_bytes") < 3.0 * big && rx_now_ms() - t0 < 1500)
+		usleep(10000);
+	{
+		size_t len;
+		struct part p = {"color", b, big};
+		char *body = form_body(&p, 1, &len), h[512];
+		int f4 = connect_local();
+		snprintf(h, sizeof(h),
+		         "POST /v1/tryon HTTP/1.1\r\n" HEAD "Content-Type: multipart/form-data; "
+		         "boundary=" BOUNDARY "\r\nContent-Length: %zu\r\n\r\n",
+		         len);
+		RXT_CHECK(f4 >= 0 && !send_all(f4, h, strlen(h)) && !send_all(f4, body, len) &&
+		                  read_reply(f4, &r) == 0 && r.code == 503 &&
+		                  strstr(r.head, "Retry-After: ") && strstr(r.body, "busy"),
+		          "a body beyond the bodies' budget: %d %s", r.code, r.body ? r.body : "");
+		reply_free(&r);
+		free(body);
+	}
+	for (int i = 0; i < 3; i++)
+		if (fd[i] >= 0)
+			close(fd[i]);
+	free(b);
+	n_bad++;
+	alive("the bodies' budget");
+}
+
 /* With --token-file: /v1/ needs the bearer token, the probes do not. */
 static void tokens(const char *cat)
 {
@@ -433,6 +478,7 @@ int main(void)
 	catalogue_garments();
 	catalogue_http();
 	slow_client();
+	body_budget();
 	fprintf(stderr, "%d bad requests\n", n_bad);
 	RXT_CHECK(n_bad >= 30, "the catalogue has %d bad requests", n_bad);
 	/* Still serving the good ones, bit for bit. */
@@ -441,9 +487,18 @@ int main(void)
 	                  !memcmp(r.body, want, nwant),
 	          "a good try-on after the catalogue: %d, %zu bytes", r.code, r.len);
 	reply_free(&r);
-	/* Every bad request was counted as a 4xx, none as a 5xx. */
-	RXT_CHECK(get("/metrics", &r) == 0 && r.code == 200 && !strstr(r.body, "code=\"5"),
-	          "no 5xx in the metrics:\n%s", r.body ? r.body : "");
+	/* Every bad request was counted as a 4xx, none as a 5xx but the one
+	 * 503 of the bodies' budget. */
+	RXT_CHECK(get("/metrics", &r) == 0 && r.code == 200, "metrics: %d", r.code);
+	{
+		int n5 = 0;
+		for (const char *c = r.body; c && (c = strstr(c, "code=\"5")); c++)
+			n5 += strncmp(c, "code=\"503\"", 10) != 0;
+		RXT_CHECK(n5 == 0 &&
+		                  strstr(r.body ? r.body : "",
+		                         "retex_requests_total{route=\"tryon\",code=\"503\"} 1\n"),
+		          "no 5xx in the metrics but one 503:\n%s", r.body ? r.body : "");
+	}
 	reply_free(&r);
 	kill(pid, SIGTERM);
 	RXT_CHECK(wait_exit(pid, 30) == 0, "exit 0 after SIGTERM");

@@ -27,21 +27,6 @@ static void stop(pid_t pid, const char *what)
 	RXT_CHECK(wait_exit(pid, 30) == 0, "%s: exit 0 after SIGTERM", what);
 }
 
-/* A metric's value in /metrics (-1: not there). */
-static double metric(const char *name)
-{
-	struct reply r;
-	char key[128];
-	double v = -1;
-	const char *p;
-
-	snprintf(key, sizeof(key), "\n%s ", name);
-	if (get("/metrics", &r) == 0 && r.code == 200 && (p = strstr(r.body, key)))
-		v = atof(p + strlen(key));
-	reply_free(&r);
-	return v;
-}
-
 /* A try-on of garment id: 1 when it is 200 with want's bytes; *from_file 1
  * when its report says the part came from the cache folder. */
 static int tryon(const char *id, const char *want, size_t nwant, int *from_file)

@@ -205,6 +205,21 @@ static int scene_parts(struct part *p, const char *garment)
 	return n;
 }
 
+/* A metric's value in /metrics (-1: not there). */
+static double metric(const char *name)
+{
+	struct reply r;
+	char key[128];
+	double v = -1;
+	const char *p;
+
+	snprintf(key, sizeof(key), "\n%s ", name);
+	if (get("/metrics", &r) == 0 && r.code == 200 && (p = strstr(r.body, key)))
+		v = atof(p + strlen(key));
+	reply_free(&r);
+	return v;
+}
+
 /* `retex serve --listen 127.0.0.1:0 ARGS...` (NULL-terminated) as a child of
  * this test (so waitpid sees its exit status), stdout and stderr to
  * tmp/srv.out and tmp/srv.err; its port (into port) from stdout. */

@@ -35,6 +35,8 @@ struct rx_serve {
 	struct MHD_Daemon *d;
 	int port;
 	atomic_int ready;
+	atomic_size_t body_bytes; /* held by the bodies being read, at most body_budget */
+	size_t body_budget;
 	struct rx_store *store;
 	/* Admission: admitted = running + waiting, at most workers + queue. */
 	pthread_mutex_t lock;
@@ -60,6 +62,7 @@ struct request {
 	char *report_hdr;  /* X-Retex-Report value, owned */
 	const char *allow; /* the route's methods (a 405's Allow), static */
 	int pend_code;     /* a refusal answered at the body's end (0: none) */
+	size_t held;       /* body bytes counted in srv->body_bytes */
 	const char *pend_msg;
 };
 

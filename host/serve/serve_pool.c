@@ -242,6 +242,8 @@ char *rx_serve_metrics(struct rx_serve *s)
 	P("# TYPE retex_garment_part_file_rejected_total counter\n"
 	  "retex_garment_part_file_rejected_total %lu\n",
 	  frejected);
+	P("# TYPE retex_request_body_bytes gauge\nretex_request_body_bytes %zu\n",
+	  atomic_load(&s->body_bytes));
 	P("# TYPE retex_resident_bytes gauge\nretex_resident_bytes %.0f\n", resident_mb());
 #undef P
 	if (len >= cap) {

@@ -36,12 +36,20 @@ static enum MHD_Result on_field(void *cls, enum MHD_ValueKind kind, const char *
                                 size_t size)
 {
 	struct request *rq = cls;
+	struct rx_serve *s = rq->srv;
 
 	(void)kind, (void)filename, (void)content_type, (void)transfer_encoding;
+	/* The bodies being read hold at most (workers + queue) bodies' worth
+	 * between them: beyond, this one is refused (503) and dropped. */
+	rq->held += size;
+	if (atomic_fetch_add(&s->body_bytes, size) + size > s->body_budget) {
+		rq->pend_code = 503;
+		rq->pend_msg = "the server is busy: try again";
+		return MHD_NO;
+	}
 	return rx_form_add(&rq->form, key, data, (size_t)off, size) ? MHD_NO : MHD_YES;
 }
 
-/* The methods a route answers, as its 405's Allow header lists them. */
 static enum MHD_Result refuse_later(struct request *rq, int code, const char *msg)
 {
 	rq->pend_code = code;
@@ -150,6 +158,7 @@ static void on_done(void *cls, struct MHD_Connection *c, void **con_cls,
 	if (rq->pp)
 		MHD_destroy_post_processor(rq->pp);
 	rx_form_free(&rq->form);
+	atomic_fetch_sub(&rq->srv->body_bytes, rq->held);
 	free(rq->report_hdr);
 	free(rq);
 	*con_cls = NULL;
@@ -185,6 +194,7 @@ enum rx_status rx_serve_start(struct rx_ctx *ctx, const struct rx_serve_opts *o,
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "--workers 1..64, --queue 0..4096");
 	if ((st = rx_serve_alloc(ctx, o, &s)) != RX_OK)
 		return st;
+	s->body_budget = (size_t)(o->workers + o->queue) * o->max_body;
 	if ((st = rx_store_open_cached(ctx, o->catalogue, o->cache_bytes, &o->engine, o->cache_dir,
 	                               o->warn, o->warn_user, &s->store)) != RX_OK)
 		goto fail;
