@@ -22,11 +22,12 @@ void rx_usage_serve(void)
 	       "GET and POST /v1/garments, POST /v1/tryon. --listen 127.0.0.1:8080 by default\n"
 	       "(port 0: any free one; the address is printed); an address other than loopback\n"
 	       "needs --token-file (the bearer token every /v1/ request must carry). --catalogue\n"
-	       "DIR: its garment bundle folders, by folder name. --workers 1, --queue 8 (a full\n"
-	       "queue is 503 with Retry-After), --cache-mb 256 (garments kept decoded),\n"
-	       "--cache-dir DIR (garments' prepared parts and uploads kept there as files,\n"
-	       "read back at start: a restart is warm),\n"
-	       "--max-body-mb 64, --timeout 15 (idle connection and whole-body deadline).\n"
+	       "DIR: its garment bundle folders by folder name, and photos NAME.png|.jpg typed\n"
+	       "by NAME.json {\"type\": \"tshirt\"} (mask: NAME.mask.png). --workers 1,\n"
+	       "--queue 8 (a full queue is 503 with Retry-After), --cache-mb 256 (garments kept\n"
+	       "decoded), --cache-dir DIR (garments' prepared parts and uploads kept there as\n"
+	       "files, read back at start: a restart is warm), --max-body-mb 64, --timeout 15\n"
+	       "(idle connection and whole-body deadline).\n"
 	       "SIGTERM or SIGINT: stops accepting, finishes what is in flight, exits 0.\n");
 }
 

@@ -43,6 +43,7 @@ struct rx_serve {
 	pthread_cond_t free_worker;
 	struct worker *w;
 	int n_workers, admitted, running;
+	unsigned long next_ticket, started; /* admission order: tickets given, run */
 	/* Metrics, under lock. */
 	int codes[RT_COUNT][RX_SERVE_CODES];
 	unsigned long counts[RT_COUNT][RX_SERVE_CODES];

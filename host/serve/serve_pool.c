@@ -102,14 +102,22 @@ struct worker *rx_serve_admit(struct rx_serve *s)
 
 	pthread_mutex_lock(&s->lock);
 	if (s->admitted < s->n_workers + s->o.queue && s->n_workers > 0) {
+		/* First come, first served: a condition variable wakes any
+		 * waiter, so without tickets a request could wait behind
+		 * later ones (a p99 many times the queue's length). */
+		unsigned long ticket = s->next_ticket++;
 		s->admitted++;
-		while (s->running >= s->n_workers)
+		while (s->running >= s->n_workers || ticket != s->started)
 			pthread_cond_wait(&s->free_worker, &s->lock);
+		s->started++;
 		for (int i = 0; i < s->n_workers && !w; i++)
 			if (!s->w[i].busy)
 				w = &s->w[i];
 		w->busy = 1;
 		s->running++;
+		/* With another worker free, the next ticket may start too. */
+		if (s->running < s->n_workers)
+			pthread_cond_broadcast(&s->free_worker);
 	}
 	pthread_mutex_unlock(&s->lock);
 	return w;
@@ -122,7 +130,8 @@ void rx_serve_release(struct rx_serve *s, struct worker *w)
 	w->busy = 0;
 	s->running--;
 	s->admitted--;
-	pthread_cond_signal(&s->free_worker);
+	/* Every waiter checks its ticket; only the next one runs. */
+	pthread_cond_broadcast(&s->free_worker);
 	pthread_mutex_unlock(&s->lock);
 }
 
