@@ -4,6 +4,7 @@
  * probe beside it is served, bearer tokens refused when missing or wrong,
  * and a good try-on still byte-identical to `retex run` at the end. The real
  * binary on loopback, a hand-written client (rxtest_http.h). */
+#include <poll.h>
 #include <string.h>
 #include <sys/stat.h>
 
@@ -394,6 +395,60 @@ static void body_budget(void)
 	alive("the bodies' budget");
 }
 
+/* Sends a whole try-on of shirt7 on a new connection; its fd (-1: failed). */
+static int send_tryon(void)
+{
+	struct part p[8];
+	char *body = NULL;
+	size_t len = 0;
+	int n = scene_parts(p, "shirt7");
+	int fd = request_fd("POST", "/v1/tryon", NULL, p, n, &len, &body);
+
+	if (fd >= 0 && send_all(fd, body, len)) {
+		close(fd);
+		fd = -1;
+	}
+	free(body);
+	return fd;
+}
+
+/* Waits until a gauge of /metrics reads want (15 s at most). */
+static int reaches(const char *gauge, int want)
+{
+	double t0 = rx_now_ms();
+
+	while (metric(gauge) != want && rx_now_ms() - t0 < 15000)
+		usleep(5000);
+	return metric(gauge) == want;
+}
+
+/* One worker, queue 2: A runs, B waits, then C: B is served before C.
+ * (Admission is by ticket. The bug it replaced was a newcomer taking a
+ * freed worker before the woken waiter ran, on a loaded machine; this
+ * order check passed on that code too, the loadtest's p99 at concurrency
+ * 8 is what showed it: docs/serving.md.) */
+static void first_come_first_served(void)
+{
+	int a = send_tryon(), b, c;
+	struct reply r;
+	struct pollfd pc;
+
+	RXT_CHECK(a >= 0 && reaches("retex_in_flight", 1), "A running");
+	b = send_tryon();
+	RXT_CHECK(b >= 0 && reaches("retex_queue_depth", 1), "B waiting");
+	c = send_tryon();
+	RXT_CHECK(c >= 0 && reaches("retex_queue_depth", 2), "C waiting");
+	RXT_CHECK(read_reply(a, &r) == 0 && r.code == 200, "A: %d", r.code);
+	reply_free(&r);
+	RXT_CHECK(read_reply(b, &r) == 0 && r.code == 200, "B: %d", r.code);
+	reply_free(&r);
+	/* C's try-on starts after B's: no reply yet the moment B has its own. */
+	pc = (struct pollfd){c, POLLIN, 0};
+	RXT_CHECK(poll(&pc, 1, 0) == 0, "C was served before B");
+	RXT_CHECK(read_reply(c, &r) == 0 && r.code == 200, "C: %d", r.code);
+	reply_free(&r);
+}
+
 /* With --token-file: /v1/ needs the bearer token, the probes do not. */
 static void tokens(const char *cat)
 {
@@ -481,6 +536,7 @@ int main(void)
 	body_budget();
 	fprintf(stderr, "%d bad requests\n", n_bad);
 	RXT_CHECK(n_bad >= 30, "the catalogue has %d bad requests", n_bad);
+	first_come_first_served();
 	/* Still serving the good ones, bit for bit. */
 	n = scene_parts(p, "shirt7");
 	RXT_CHECK(post("/v1/tryon", NULL, p, n, &r) == 0 && r.code == 200 && r.len == nwant &&
