@@ -185,9 +185,8 @@ int rx_form_tryon(const struct rx_form *form, struct rx_capture_desc *d, const c
 int rx_form_garment(const struct rx_form *form, struct rx_blob *photo, const char **type,
                     struct rx_blob *mask, struct rx_form_error *err)
 {
-	const struct rx_form_field *t = field(form, "type");
-
 	static const char *const names[] = {"photo", "type", "mask"};
+	const struct rx_form_field *t = field(form, "type");
 
 	for (int i = 0; i < form->n; i++) {
 		const char *n = form->f[i].name;
