@@ -1,5 +1,6 @@
-/* Masked smoothing: the CPU reference against analytic cases, every device
- * implementation against the reference, and argument checks. */
+/* Masked smoothing: the CPU reference against analytic cases, and argument
+ * checks and timing on every implementation (each device against the
+ * reference: test 013, op "smooth"). */
 #include <math.h>
 #include <string.h>
 
@@ -43,47 +44,11 @@ static void make_mask(struct rx_image *m)
 		}
 }
 
-/* IR-like: positive intensities. */
-static void make_ir(struct rx_image *f)
-{
-	for (int y = 0; y < f->height; y++)
-		for (int x = 0; x < f->width; x++)
-			*rx_image_f32(f, x, y) =
-			        (float)(0.2 + 0.3 * (1 + sin(x / 17.0 + y / 23.0)) +
-			                0.05 * (rng() % 1000) / 1000.0);
-}
-
 static int valid_px(const struct rx_image *src, const struct rx_image *mask, int x, int y)
 {
 	if (mask && !*rx_image_u8(mask, x, y))
 		return 0;
 	return src->type != RX_PIX_U16 || *rx_image_u16(src, x, y) != 0;
-}
-
-/* Compares a device result with the reference: relative error over valid
- * pixels, exact zeros elsewhere. */
-static void compare(const char *what, const struct rx_image *src, const struct rx_image *mask,
-                    const struct rx_image *got, const struct rx_image *ref)
-{
-	double worst = 0;
-	long nonzero = 0, n_valid = 0;
-
-	for (int y = 0; y < src->height; y++)
-		for (int x = 0; x < src->width; x++) {
-			float g = *rx_image_f32(got, x, y), r = *rx_image_f32(ref, x, y);
-			if (!valid_px(src, mask, x, y)) {
-				nonzero += g != 0.0f || r != 0.0f;
-				continue;
-			}
-			n_valid++;
-			double e = fabs((double)g - r) / fmax(fabs((double)r), 1e-30);
-			if (!(e <= worst)) /* NaN counts as worst */
-				worst = isnan(e) ? INFINITY : e;
-		}
-	RXT_CHECK(worst <= 1e-4, "%s: max relative error %.3g over %ld valid pixels", what, worst,
-	          n_valid);
-	RXT_CHECK(nonzero == 0, "%s: %ld invalid pixels are not 0", what, nonzero);
-	fprintf(stderr, "%s: max rel err %.3g over %ld valid pixels\n", what, worst, n_valid);
 }
 
 /* The reference on analytic inputs: constants stay constant up to mask
@@ -169,18 +134,16 @@ static void check_args(struct rx_ctx *ctx, struct rx_smooth *s, const struct rx_
 }
 
 struct inputs {
-	struct rx_image depth, mask, ir, small_depth, small_mask;
-	struct rx_image ref_depth, ref_ir, ref_nomask, ref_small, ref_wide;
+	struct rx_image depth, mask;
 };
 
-/* Runs impl on every case and compares with the references; 0 when the
- * implementation is not available here. */
+/* Runs impl's argument checks and times it; 0 when the implementation is
+ * not available here. */
 static int run_impl(struct rx_ctx *ctx, enum rx_impl impl, struct inputs *in)
 {
 	const char *name = rx_impl_name(impl);
 	struct rx_smooth *s = NULL;
 	struct rx_image out = {0};
-	char what[96];
 	enum rx_status st;
 	double t0, best = 1e30;
 
@@ -193,26 +156,6 @@ static int run_impl(struct rx_ctx *ctx, enum rx_impl impl, struct inputs *in)
 	if (st != RX_OK)
 		return 1; /* counted as run: the failure above fails the test */
 	RXT_CHECK(!strcmp(rx_smooth_name(s), name), "name %s", rx_smooth_name(s));
-	const struct {
-		const char *label;
-		struct rx_image *src, *mask, *ref;
-		float sigma;
-	} cases[] = {
-	        {"depth+mask s2.5", &in->depth, &in->mask, &in->ref_depth, 2.5f},
-	        {"ir+mask s6", &in->ir, &in->mask, &in->ref_ir, 6.0f},
-	        {"depth nomask s2.5", &in->depth, NULL, &in->ref_nomask, 2.5f},
-	        {"small depth+mask s1", &in->small_depth, &in->small_mask, &in->ref_small, 1.0f},
-	        {"small depth+mask s64", &in->small_depth, &in->small_mask, &in->ref_wide, 64.0f},
-	        {"depth+mask s2.5 again", &in->depth, &in->mask, &in->ref_depth, 2.5f},
-	};
-	for (size_t c = 0; c < sizeof(cases) / sizeof(cases[0]); c++) {
-		snprintf(what, sizeof(what), "%s %s", name, cases[c].label);
-		st = rx_smooth_masked(s, cases[c].src, cases[c].mask, cases[c].sigma, &out);
-		RXT_CHECK(st == RX_OK, "%s: %s", what, rx_ctx_errmsg(ctx));
-		if (st == RX_OK)
-			compare(what, cases[c].src, cases[c].mask, &out, cases[c].ref);
-		rx_image_free(&out);
-	}
 	check_args(ctx, s, &in->depth, &in->mask);
 	for (int rep = 0; rep < 5; rep++) {
 		t0 = rx_now_ms();
@@ -242,17 +185,9 @@ int main(void)
 	RXT_REQUIRE(rx_ctx_create(&ctx) == RX_OK, "context");
 	RXT_OK(ctx, rx_image_alloc(ctx, &in.depth, W, H, 1, RX_PIX_U16));
 	RXT_OK(ctx, rx_image_alloc(ctx, &in.mask, W, H, 1, RX_PIX_U8));
-	RXT_OK(ctx, rx_image_alloc(ctx, &in.ir, W, H, 1, RX_PIX_F32));
-	RXT_OK(ctx, rx_image_alloc(ctx, &in.small_depth, 100, 77, 1, RX_PIX_U16));
-	RXT_OK(ctx, rx_image_alloc(ctx, &in.small_mask, 100, 77, 1, RX_PIX_U8));
-	RXT_REQUIRE(in.depth.data && in.mask.data && in.ir.data && in.small_depth.data &&
-	                    in.small_mask.data,
-	            "inputs");
+	RXT_REQUIRE(in.depth.data && in.mask.data, "inputs");
 	make_depth(&in.depth);
 	make_mask(&in.mask);
-	make_ir(&in.ir);
-	make_depth(&in.small_depth);
-	make_mask(&in.small_mask);
 
 	RXT_CHECK(rx_smooth_create(ctx, (enum rx_impl)42, &bad) == RX_ERR_INVALID_ARG,
 	          "unknown impl");
@@ -260,23 +195,13 @@ int main(void)
 	RXT_REQUIRE(cpu != NULL, "cpu");
 	check_reference(ctx, cpu, &in.mask);
 	check_args(ctx, cpu, &in.depth, &in.mask);
-	RXT_OK(ctx, rx_smooth_masked(cpu, &in.depth, &in.mask, 2.5f, &in.ref_depth));
-	RXT_OK(ctx, rx_smooth_masked(cpu, &in.ir, &in.mask, 6.0f, &in.ref_ir));
-	RXT_OK(ctx, rx_smooth_masked(cpu, &in.depth, NULL, 2.5f, &in.ref_nomask));
-	RXT_OK(ctx, rx_smooth_masked(cpu, &in.small_depth, &in.small_mask, 1.0f, &in.ref_small));
-	RXT_OK(ctx, rx_smooth_masked(cpu, &in.small_depth, &in.small_mask, 64.0f, &in.ref_wide));
-	RXT_REQUIRE(in.ref_depth.data && in.ref_ir.data && in.ref_nomask.data &&
-	                    in.ref_small.data && in.ref_wide.data,
-	            "references");
-	run_impl(ctx, RX_IMPL_CPU, &in); /* the reference agrees with itself, and timing */
+	run_impl(ctx, RX_IMPL_CPU, &in); /* timing */
 	devices += run_impl(ctx, RX_IMPL_OPENCL, &in);
 	devices += run_impl(ctx, RX_IMPL_VULKAN, &in);
 
 	rx_smooth_destroy(cpu);
 	{
-		struct rx_image *all[] = {
-		        &in.depth,     &in.mask,   &in.ir,         &in.small_depth, &in.small_mask,
-		        &in.ref_depth, &in.ref_ir, &in.ref_nomask, &in.ref_small,   &in.ref_wide};
+		struct rx_image *all[] = {&in.depth, &in.mask};
 		for (size_t i = 0; i < sizeof(all) / sizeof(all[0]); i++)
 			rx_image_free(all[i]);
 	}

@@ -1,6 +1,8 @@
-/* Registration on every device implementation against the CPU reference:
- * cost and gradient at the same parameters (relative 1e-9, the sums are in
- * double), then a whole default run (the same warp within rounding drift). */
+/* Registration on OpenCL against the CPU reference: a whole default run
+ * (the same warp within rounding drift), then cost and gradient after a
+ * smaller second prepare that reuses the device's buffers (relative 1e-9,
+ * the sums are in double). Cost and gradient on the full sets at every
+ * implementation: test 013, op "gmm-cost-grad". */
 #include <string.h>
 
 #include "bench/reg_shapes.h"
@@ -117,7 +119,6 @@ int main(void)
 	RXT_CHECK(st == RX_OK, "opencl: create: %s", rx_ctx_errmsg(ctx));
 	if (st == RX_OK) {
 		RXT_CHECK(!strcmp(rx_register_name(dev), "opencl"), "name");
-		compare_costs(ctx, cpu, dev, NM, NT, RX_REGISTER_NORM_PER_AXIS);
 		compare_runs(ctx, cpu, dev);
 		/* The device keeps its buffers: a smaller second prepare reuses them. */
 		compare_costs(ctx, cpu, dev, 100, 90, RX_REGISTER_NORM_ISOTROPIC);

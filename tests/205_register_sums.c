@@ -1,13 +1,13 @@
-/* The CPU Gaussian sums (register_impl.h) at every SIMD level this machine
- * has (core/simd.h; a missing one is a printed SKIP line) against a plain
- * exact sum: every pair, libm's exp, long double accumulation, no cut-off.
- * Every level, the scalar reference and the vector kernels (vector exp,
- * skipped far pairs), must agree to 1e-9 relative per sum, scaled by that
- * sum's largest magnitude over the points, as the issue asks of any two
- * implementations; bit for bit the same on a thread pool of any size; and
- * the fused vector levels (AVX-512, AVX2, NEON: the same operations on 8
- * lane sums a block) bit for bit the same as each other. The K products
- * likewise against a long double product, to 1e-13 relative. */
+/* The CPU Gaussian sums (register_impl.h): the scalar reference against a
+ * plain exact sum (every pair, libm's exp, long double accumulation, no
+ * cut-off) to 1e-9 relative per sum, scaled by that sum's largest magnitude
+ * over the points, as the issue asks of any two implementations; the K
+ * products' reference likewise against a long double product, to 1e-13.
+ * Each vector level (core/simd.h; a missing one is a printed SKIP line)
+ * against the scalar reference is test 013's ("gmm-sums", "k-products");
+ * here, at every level: bit for bit the same on a thread pool of any size,
+ * and the fused vector levels (AVX-512, AVX2, NEON: the same operations on
+ * 8 lane sums a block) bit for bit the same as each other. */
 #include <stdio.h>
 #include <string.h>
 
@@ -67,10 +67,12 @@ static void run_level(enum rx_simd lv, double (*mod)[2], double *keep)
 
 	for (size_t s = 0; s < sizeof(sigmas) / sizeof(sigmas[0]); s++) {
 		rx_register_cpu_sums(lv, NULL, &mod[0][0], NM, &target[0][0], NT, sigmas[s], got);
-		exact_sums(&mod[0][0], NM, &target[0][0], NT, sigmas[s], want);
-		snprintf(what, sizeof(what), "%s %s", rx_simd_name(lv),
-		         mod == model ? "shirt" : "stretched");
-		compare(what, sigmas[s]);
+		if (lv == RX_SIMD_SCALAR) {
+			exact_sums(&mod[0][0], NM, &target[0][0], NT, sigmas[s], want);
+			snprintf(what, sizeof(what), "%s %s", rx_simd_name(lv),
+			         mod == model ? "shirt" : "stretched");
+			compare(what, sigmas[s]);
+		}
 		if (keep)
 			memcpy(keep + s * NM * RX_GSUM_N, got, sizeof(got));
 		/* The same inputs give the same bits, on one thread or a pool of
@@ -91,7 +93,8 @@ static void run_level(enum rx_simd lv, double (*mod)[2], double *keep)
 }
 
 /* K (NM × NM, the TPS kernel of the model) times two vectors, rows split
- * in two ranges, against a long double product. */
+ * in two ranges; the scalar reference (plain loops) against a long double
+ * product. */
 static void check_kmul(enum rx_simd lv, double *keep)
 {
 	const struct rx_gmm_kernels *k = rx_gmm_kernels(lv);
@@ -106,13 +109,12 @@ static void check_kmul(enum rx_simd lv, double *keep)
 			kmat[i * NM + j] = rx_register_tps_u(dx * dx + dy * dy);
 		}
 	}
-	if (!k) {
-		RXT_CHECK(lv == RX_SIMD_SCALAR, "%s: supported but no kernels", rx_simd_name(lv));
+	RXT_CHECK(!k == (lv == RX_SIMD_SCALAR), "%s: kernels", rx_simd_name(lv));
+	if (!k && lv != RX_SIMD_SCALAR)
 		return;
-	}
-	k->kmul(kmat, NM, 0, 101, vx, vy, ox, oy);
-	k->kmul(kmat, NM, 101, NM, vx, vy, ox, oy);
-	for (size_t i = 0; i < NM; i++) {
+	(k ? k->kmul : rx_register_kmul_plain)(kmat, NM, 0, 101, vx, vy, ox, oy);
+	(k ? k->kmul : rx_register_kmul_plain)(kmat, NM, 101, NM, vx, vy, ox, oy);
+	for (size_t i = 0; lv == RX_SIMD_SCALAR && i < NM; i++) {
 		long double x = 0, y = 0;
 		for (size_t j = 0; j < NM; j++) {
 			x += (long double)kmat[i * NM + j] * vx[j];
@@ -121,7 +123,8 @@ static void check_kmul(enum rx_simd lv, double *keep)
 		d = fmax(d, fmax(fabs(ox[i] - (double)x), fabs(oy[i] - (double)y)));
 		s = fmax(s, fmax(fabs((double)x), fabs((double)y)));
 	}
-	RXT_CHECK(d <= 1e-13 * s, "%s kmul: max diff %g of %g", rx_simd_name(lv), d, s);
+	RXT_CHECK(lv != RX_SIMD_SCALAR || d <= 1e-13 * s, "%s kmul: max diff %g of %g",
+	          rx_simd_name(lv), d, s);
 	memcpy(keep, ox, sizeof(ox));
 	memcpy(keep + NM, oy, sizeof(oy));
 }

@@ -1,14 +1,14 @@
-/* Geodesic fields on every implementation against the CPU reference: the
- * batched CPU sweep and the batched OpenCL solver on the analytic shapes' depth meshes (mean
- * relative difference <= 0.1%, the same bits when run twice, the iteration cap reported), and
- * degenerate meshes on every implementation. */
+/* Geodesic fields on every implementation: the batched CPU sweep and the batched OpenCL
+ * solvers on the analytic shapes' depth meshes (the same bits when run twice, the iteration cap
+ * reported), and degenerate meshes. Each against the CPU reference (fast marching), and the
+ * sweep's SIMD levels against its scalar bits: test 013, ops "geodesic-fields",
+ * "geodesic-tiles", "sweep-bits". */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "geodesic/geodesic.h"
 #include "geodesic/shapes.h"
-#include "core/simd.h"
 #include "rxtest.h"
 
 /* More than one chunk of the CPU sweep (16 lanes), the second one partial. */
@@ -31,37 +31,13 @@ static enum rx_status shape_mesh(struct rx_ctx *ctx, enum rx_geodesic_shape s, s
 	return st;
 }
 
-/* Mean relative difference over finite reference values away from 0. */
-static double mean_rel_diff(const float *got, const float *ref, size_t n, long *bad)
-{
-	double sum = 0;
-	long k = 0;
-
-	*bad = 0;
-	for (size_t i = 0; i < n; i++) {
-		if (isinf(ref[i]) || isinf(got[i])) {
-			*bad += isinf(ref[i]) != isinf(got[i]);
-			continue;
-		}
-		if (!(ref[i] > 1e-3f)) {
-			*bad += !(fabsf(got[i] - ref[i]) <= 1e-4f);
-			continue;
-		}
-		sum += fabs((double)got[i] - ref[i]) / ref[i];
-		k++;
-	}
-	return k ? sum / k : INFINITY;
-}
-
-static void compare_shapes(struct rx_ctx *ctx, struct rx_geodesic *cpu, struct rx_geodesic *dev)
+static void repeat_shapes(struct rx_ctx *ctx, struct rx_geodesic *dev)
 {
 	for (int s = RX_SHAPE_PLANE; s <= RX_SHAPE_CYLINDER; s++) {
 		const char *name = rx_geodesic_shape_name((enum rx_geodesic_shape)s);
 		struct rx_mesh m = {0};
 		uint32_t src[N_SOURCES];
-		float *ref = NULL, *got = NULL, *again = NULL;
-		double d;
-		long bad;
+		float *got = NULL, *again = NULL;
 
 		RXT_OK(ctx, shape_mesh(ctx, (enum rx_geodesic_shape)s, &m));
 		if (!m.n_vertices)
@@ -71,21 +47,15 @@ static void compare_shapes(struct rx_ctx *ctx, struct rx_geodesic *cpu, struct r
 			src[j] = (uint32_t)(((uint64_t)m.n_vertices * (2 * j + 1)) /
 			                    (2 * N_SOURCES));
 		src[N_SOURCES - 1] = 0;
-		ref = calloc((size_t)m.n_vertices * N_SOURCES, sizeof(float));
 		got = calloc((size_t)m.n_vertices * N_SOURCES, sizeof(float));
 		again = calloc((size_t)m.n_vertices * N_SOURCES, sizeof(float));
-		RXT_CHECK(ref && got && again, "memory");
-		if (!ref || !got || !again)
+		RXT_CHECK(got && again, "memory");
+		if (!got || !again)
 			break;
-		RXT_OK(ctx, rx_geodesic_fields(cpu, &m, src, N_SOURCES, ref));
 		RXT_OK(ctx, rx_geodesic_fields(dev, &m, src, N_SOURCES, got));
-		int sweeps = rx_geodesic_iterations(dev);
-		d = mean_rel_diff(got, ref, (size_t)m.n_vertices * N_SOURCES, &bad);
-		fprintf(stderr,
-		        "%s %s: %u vertices × %d sources, %d sweeps: mean rel diff %.5f%%\n",
-		        rx_geodesic_name(dev), name, m.n_vertices, N_SOURCES, sweeps, 100 * d);
-		RXT_CHECK(d <= 0.001, "%s: mean relative difference %.4f%% > 0.1%%", name, 100 * d);
-		RXT_CHECK(bad == 0, "%s: %ld values disagree on reachability or near 0", name, bad);
+		fprintf(stderr, "%s %s: %u vertices × %d sources, %d sweeps\n",
+		        rx_geodesic_name(dev), name, m.n_vertices, N_SOURCES,
+		        rx_geodesic_iterations(dev));
 		RXT_OK(ctx, rx_geodesic_fields(dev, &m, src, N_SOURCES, again));
 		RXT_CHECK(!memcmp(got, again, (size_t)m.n_vertices * N_SOURCES * sizeof(float)),
 		          "%s: two runs differ", name);
@@ -98,7 +68,6 @@ static void compare_shapes(struct rx_ctx *ctx, struct rx_geodesic *cpu, struct r
 			          "cap of 2 sweeps: %s: %s", rx_status_str(st), rx_ctx_errmsg(ctx));
 			RXT_OK(ctx, rx_geodesic_set_tolerance(dev, 1e-5, 0));
 		}
-		free(ref);
 		free(got);
 		free(again);
 		rx_mesh_free(&m);
@@ -174,47 +143,6 @@ static void degenerate(struct rx_ctx *ctx, struct rx_geodesic *g)
 	rx_mesh_free(&m);
 }
 
-/* The sweep at every SIMD level this machine has (others: a printed skip)
- * gives the bits of its one-lane scalar instantiation: no level fuses or
- * reorders an operation (the pass is one source, written once). */
-static void sweep_levels(struct rx_ctx *ctx, struct rx_geodesic *sw)
-{
-	struct rx_mesh m = {0};
-	uint32_t src[N_SOURCES];
-	float *ref = NULL, *got = NULL;
-	const enum rx_simd saved = rx_ctx_simd(ctx);
-
-	RXT_OK(ctx, shape_mesh(ctx, RX_SHAPE_SPHERE_CAP, &m));
-	for (int j = 0; j < N_SOURCES; j++)
-		src[j] = (uint32_t)(((uint64_t)m.n_vertices * (2 * j + 1)) / (2 * N_SOURCES));
-	ref = calloc((size_t)m.n_vertices * N_SOURCES, sizeof(float));
-	got = calloc((size_t)m.n_vertices * N_SOURCES, sizeof(float));
-	RXT_CHECK(m.n_vertices && ref && got, "memory");
-	if (m.n_vertices && ref && got) {
-		RXT_OK(ctx, rx_ctx_set_simd(ctx, RX_SIMD_SCALAR));
-		RXT_OK(ctx, rx_geodesic_fields(sw, &m, src, N_SOURCES, ref));
-		for (int l = 1; l < RX_SIMD_COUNT; l++) {
-			const enum rx_simd lv = (enum rx_simd)l;
-			if (!rx_simd_supported(lv)) {
-				fprintf(stderr, "SKIP cpu-sweep %s: not on this CPU or build\n",
-				        rx_simd_name(lv));
-				continue;
-			}
-			RXT_OK(ctx, rx_ctx_set_simd(ctx, lv));
-			memset(got, 0, (size_t)m.n_vertices * N_SOURCES * sizeof(float));
-			RXT_OK(ctx, rx_geodesic_fields(sw, &m, src, N_SOURCES, got));
-			RXT_CHECK(
-			        !memcmp(ref, got, (size_t)m.n_vertices * N_SOURCES * sizeof(float)),
-			        "cpu-sweep %s: not the bits of scalar", rx_simd_name(lv));
-			fprintf(stderr, "cpu-sweep %s: the bits of scalar\n", rx_simd_name(lv));
-		}
-	}
-	rx_ctx_set_simd(ctx, saved);
-	free(ref);
-	free(got);
-	rx_mesh_free(&m);
-}
-
 int main(void)
 {
 	struct rx_ctx *ctx = NULL;
@@ -232,8 +160,7 @@ int main(void)
 	RXT_CHECK(rx_geodesic_create_named(ctx, "gpu", &sweep) == RX_ERR_UNSUPPORTED && !sweep,
 	          "unknown name");
 	degenerate(ctx, dev);
-	compare_shapes(ctx, cpu, dev);
-	sweep_levels(ctx, dev);
+	repeat_shapes(ctx, dev);
 	rx_geodesic_destroy(dev);
 	dev = NULL;
 	st = rx_geodesic_create(ctx, RX_IMPL_OPENCL, &dev);
@@ -244,7 +171,7 @@ int main(void)
 		if (st == RX_OK) {
 			RXT_CHECK(!strcmp(rx_geodesic_name(dev), "opencl"), "name");
 			degenerate(ctx, dev);
-			compare_shapes(ctx, cpu, dev);
+			repeat_shapes(ctx, dev);
 		}
 		/* The GPU's tile solver, whatever the device. */
 		rx_geodesic_destroy(dev);
@@ -253,7 +180,7 @@ int main(void)
 		          "opencl-tiles: %s", rx_ctx_errmsg(ctx));
 		if (dev) {
 			degenerate(ctx, dev);
-			compare_shapes(ctx, cpu, dev);
+			repeat_shapes(ctx, dev);
 		}
 	}
 	rx_geodesic_destroy(dev);
