@@ -151,13 +151,16 @@ int main(void)
 
 	RXT_REQUIRE(rx_ctx_create(&ctx) == RX_OK, "context");
 	RXT_REQUIRE(rx_geodesic_create(ctx, RX_IMPL_CPU, &cpu) == RX_OK, "cpu");
-	RXT_CHECK(rx_geodesic_create(ctx, RX_IMPL_VULKAN, &dev) == RX_ERR_UNSUPPORTED,
+	RXT_CHECK(rx_geodesic_create(ctx, RX_IMPL_VULKAN, &dev) == RX_ERR_INVALID_ARG,
 	          "no vulkan geodesic");
 	degenerate(ctx, cpu);
 	RXT_REQUIRE(rx_geodesic_create_named(ctx, "cpu-sweep", &dev) == RX_OK, "cpu-sweep: %s",
 	            rx_ctx_errmsg(ctx));
 	RXT_CHECK(!strcmp(rx_geodesic_name(dev), "cpu-sweep"), "name");
-	RXT_CHECK(rx_geodesic_create_named(ctx, "gpu", &sweep) == RX_ERR_UNSUPPORTED && !sweep,
+	RXT_CHECK(rx_geodesic_create_named(ctx, "gpu", &sweep) == RX_ERR_INVALID_ARG && !sweep &&
+	                  !strcmp(rx_ctx_errmsg(ctx),
+	                          "unknown geodesic implementation 'gpu' (have: "
+	                          "cpu, cpu-sweep, opencl, opencl-tiles)"),
 	          "unknown name");
 	degenerate(ctx, dev);
 	repeat_shapes(ctx, dev);

@@ -265,7 +265,7 @@ static void check_refusals(struct rx_ctx *ctx)
 	float gx[BN];
 	struct rx_tps_info info;
 
-	RXT_CHECK(rx_tps_create(ctx, RX_IMPL_VULKAN, &t) == RX_ERR_UNSUPPORTED, "vulkan tps");
+	RXT_CHECK(rx_tps_create(ctx, RX_IMPL_VULKAN, &t) == RX_ERR_INVALID_ARG, "vulkan tps");
 	RXT_OK(ctx, rx_tps_create(ctx, RX_IMPL_CPU, &t));
 	if (!t)
 		return;

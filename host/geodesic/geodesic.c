@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "core/par.h"
+#include "core/registry.h"
 #include "geodesic/geodesic_impl.h"
 
 static enum rx_status cpu_init(struct rx_geodesic *g)
@@ -102,6 +103,16 @@ static void cpu_fini(struct rx_geodesic *g)
 
 static const struct rx_geodesic_ops cpu_ops = {"cpu", cpu_init, cpu_fields, cpu_fini};
 
+/* The batched solvers are chosen by name only (rx_geodesic_create_named). */
+static const struct rx_impl_entry impls[] = {
+        {"cpu", RX_IMPL_CPU, NULL, &cpu_ops},
+        {"cpu-sweep", RX_REGISTRY_NAMED, NULL, &rx_geodesic_sweep_ops},
+        {"opencl", RX_IMPL_OPENCL, rx_registry_opencl, &rx_geodesic_cl_ops},
+        {"opencl-tiles", RX_REGISTRY_NAMED, rx_registry_opencl, &rx_geodesic_cl_tiles_ops},
+};
+const struct rx_registry rx_geodesic_registry = {"geodesic", impls,
+                                                 sizeof(impls) / sizeof(impls[0])};
+
 static enum rx_status create_ops(struct rx_ctx *ctx, const struct rx_geodesic_ops *ops,
                                  struct rx_geodesic **out)
 {
@@ -126,31 +137,29 @@ static enum rx_status create_ops(struct rx_ctx *ctx, const struct rx_geodesic_op
 
 enum rx_status rx_geodesic_create(struct rx_ctx *ctx, enum rx_impl impl, struct rx_geodesic **out)
 {
+	const struct rx_impl_entry *e;
+	enum rx_status st;
+
 	if (!ctx || !out)
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "rx_geodesic_create: NULL argument");
 	*out = NULL;
-	switch (impl) {
-	case RX_IMPL_CPU: return create_ops(ctx, &cpu_ops, out);
-	case RX_IMPL_OPENCL: return create_ops(ctx, &rx_geodesic_cl_ops, out);
-	default:
-		return rx_error(ctx, RX_ERR_UNSUPPORTED, "geodesic: no %s implementation",
-		                rx_impl_name(impl));
-	}
+	if ((st = rx_registry_find_impl(ctx, &rx_geodesic_registry, impl, &e)) != RX_OK)
+		return st;
+	return create_ops(ctx, e->ops, out);
 }
 
 enum rx_status rx_geodesic_create_named(struct rx_ctx *ctx, const char *name,
                                         struct rx_geodesic **out)
 {
-	static const struct rx_geodesic_ops *const all[] = {
-	        &cpu_ops, &rx_geodesic_sweep_ops, &rx_geodesic_cl_ops, &rx_geodesic_cl_tiles_ops};
+	const struct rx_impl_entry *e;
+	enum rx_status st;
 
 	if (!ctx || !out || !name)
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "rx_geodesic_create_named: NULL argument");
 	*out = NULL;
-	for (size_t k = 0; k < sizeof(all) / sizeof(all[0]); k++)
-		if (!strcmp(all[k]->name, name))
-			return create_ops(ctx, all[k], out);
-	return rx_error(ctx, RX_ERR_UNSUPPORTED, "geodesic: no implementation \"%s\"", name);
+	if ((st = rx_registry_find(ctx, &rx_geodesic_registry, name, &e)) != RX_OK)
+		return st;
+	return create_ops(ctx, e->ops, out);
 }
 
 void rx_geodesic_destroy(struct rx_geodesic *g)

@@ -62,7 +62,7 @@ struct rx_geodesic; /* opaque: a solver with its device state */
  * missing device is RX_ERR_NO_DEVICE. */
 enum rx_status rx_geodesic_create(struct rx_ctx *ctx, enum rx_impl impl, struct rx_geodesic **out);
 /* By name: "cpu" (fast marching), "cpu-sweep", "opencl", "opencl-tiles";
- * another name is RX_ERR_UNSUPPORTED. */
+ * another name is RX_ERR_INVALID_ARG (core/registry.h). */
 enum rx_status rx_geodesic_create_named(struct rx_ctx *ctx, const char *name,
                                         struct rx_geodesic **out);
 void rx_geodesic_destroy(struct rx_geodesic *g);           /* NULL is fine */

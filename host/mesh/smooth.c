@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/registry.h"
 #include "mesh/smooth_impl.h"
 
 /* m(i) of the header: in the mask and, for U16 depth, a reading. */
@@ -90,27 +91,29 @@ static void cpu_fini(struct rx_smooth *s)
 
 static const struct rx_smooth_ops cpu_ops = {"cpu", cpu_init, cpu_run, cpu_fini};
 
+static const struct rx_impl_entry impls[] = {
+        {"cpu", RX_IMPL_CPU, NULL, &cpu_ops},
+        {"opencl", RX_IMPL_OPENCL, rx_registry_opencl, &rx_smooth_cl_ops},
+        {"vulkan", RX_IMPL_VULKAN, rx_registry_vulkan, &rx_smooth_vk_ops},
+};
+const struct rx_registry rx_smooth_registry = {"smooth", impls, sizeof(impls) / sizeof(impls[0])};
+
 enum rx_status rx_smooth_create(struct rx_ctx *ctx, enum rx_impl impl, struct rx_smooth **out)
 {
+	const struct rx_impl_entry *e;
 	struct rx_smooth *s;
 	enum rx_status st;
 
 	if (!ctx || !out)
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "rx_smooth_create: NULL argument");
 	*out = NULL;
+	if ((st = rx_registry_find_impl(ctx, &rx_smooth_registry, impl, &e)) != RX_OK)
+		return st;
 	s = rx_alloc_array(1, sizeof(*s));
 	if (!s)
 		return rx_error(ctx, RX_ERR_NOMEM, "smooth: out of memory");
 	s->ctx = ctx;
-	switch (impl) {
-	case RX_IMPL_CPU: s->ops = &cpu_ops; break;
-	case RX_IMPL_OPENCL: s->ops = &rx_smooth_cl_ops; break;
-	case RX_IMPL_VULKAN: s->ops = &rx_smooth_vk_ops; break;
-	default:
-		free(s);
-		return rx_error(ctx, RX_ERR_INVALID_ARG, "smooth: unknown implementation %d",
-		                (int)impl);
-	}
+	s->ops = e->ops;
 	if ((st = s->ops->init(s)) != RX_OK) {
 		rx_smooth_destroy(s);
 		return st;

@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/registry.h"
 #include "register/register_impl.h"
 
 void rx_register_defaults(struct rx_register_opts *o)
@@ -18,26 +19,29 @@ void rx_register_defaults(struct rx_register_opts *o)
 	o->stop_delta = 1e-3;
 }
 
+static const struct rx_impl_entry impls[] = {
+        {"cpu", RX_IMPL_CPU, NULL, &rx_register_cpu_ops},
+        {"opencl", RX_IMPL_OPENCL, rx_registry_opencl, &rx_register_cl_ops},
+};
+const struct rx_registry rx_register_registry = {"register", impls,
+                                                 sizeof(impls) / sizeof(impls[0])};
+
 enum rx_status rx_register_create(struct rx_ctx *ctx, enum rx_impl impl, struct rx_register **out)
 {
+	const struct rx_impl_entry *e;
 	struct rx_register *r;
 	enum rx_status st;
 
 	if (!ctx || !out)
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "rx_register_create: NULL argument");
 	*out = NULL;
+	if ((st = rx_registry_find_impl(ctx, &rx_register_registry, impl, &e)) != RX_OK)
+		return st;
 	r = rx_alloc_array(1, sizeof(*r));
 	if (!r)
 		return rx_error(ctx, RX_ERR_NOMEM, "register: out of memory");
 	r->ctx = ctx;
-	switch (impl) {
-	case RX_IMPL_CPU: r->ops = &rx_register_cpu_ops; break;
-	case RX_IMPL_OPENCL: r->ops = &rx_register_cl_ops; break;
-	default:
-		free(r);
-		return rx_error(ctx, RX_ERR_INVALID_ARG, "register: no %s implementation",
-		                rx_impl_name(impl));
-	}
+	r->ops = e->ops;
 	if ((st = r->ops->init(r)) != RX_OK) {
 		rx_register_destroy(r);
 		return st;

@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/registry.h"
 #include "render/render_impl.h"
 
 void rx_render_defaults(struct rx_render_params *p)
@@ -18,24 +19,29 @@ void rx_render_defaults(struct rx_render_params *p)
 	p->ambient = 0.3f;
 }
 
+static const struct rx_impl_entry impls[] = {
+        {"cpu", RX_IMPL_CPU, NULL, &rx_render_cpu_ops},
+        {"vulkan", RX_IMPL_VULKAN, rx_registry_vulkan, &rx_render_vk_ops},
+};
+const struct rx_registry rx_render_registry = {"render", impls, sizeof(impls) / sizeof(impls[0])};
+
 enum rx_status rx_render_create(struct rx_ctx *ctx, enum rx_impl impl, struct rx_render **out)
 {
+	const struct rx_impl_entry *e;
 	struct rx_render *r;
 	enum rx_status st;
 
 	if (!ctx || !out)
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "rx_render_create: NULL argument");
 	*out = NULL;
-	if (impl != RX_IMPL_CPU && impl != RX_IMPL_VULKAN)
-		return rx_error(ctx, RX_ERR_INVALID_ARG,
-		                "render: no %s implementation (cpu, vulkan)",
-		                impl == RX_IMPL_OPENCL ? "opencl" : "such");
+	if ((st = rx_registry_find_impl(ctx, &rx_render_registry, impl, &e)) != RX_OK)
+		return st;
 	r = rx_alloc_array(1, sizeof(*r));
 	if (!r)
 		return rx_error(ctx, RX_ERR_NOMEM, "render: out of memory");
 	r->ctx = ctx;
 	r->impl = impl;
-	r->ops = impl == RX_IMPL_CPU ? &rx_render_cpu_ops : &rx_render_vk_ops;
+	r->ops = e->ops;
 	if ((st = rx_smooth_create(ctx, impl, &r->smooth)) != RX_OK)
 		goto fail;
 	if ((st = r->ops->init(r)) != RX_OK)

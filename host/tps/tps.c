@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "core/par.h"
+#include "core/registry.h"
 #include "tps/tps_impl.h"
 
 /* ln g for a float g > 0, to double accuracy (a few ulp of the result:
@@ -133,14 +134,23 @@ static void cpu_fini(struct rx_tps *t)
 
 static const struct rx_tps_ops cpu_ops = {"cpu", cpu_init, cpu_load, cpu_eval, cpu_fini};
 
+static const struct rx_impl_entry impls[] = {
+        {"cpu", RX_IMPL_CPU, NULL, &cpu_ops},
+        {"opencl", RX_IMPL_OPENCL, rx_registry_opencl, &rx_tps_cl_ops},
+};
+const struct rx_registry rx_tps_registry = {"tps", impls, sizeof(impls) / sizeof(impls[0])};
+
 enum rx_status rx_tps_create(struct rx_ctx *ctx, enum rx_impl impl, struct rx_tps **out)
 {
+	const struct rx_impl_entry *e;
 	struct rx_tps *t;
 	enum rx_status st;
 
 	if (!ctx || !out)
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "rx_tps_create: NULL argument");
 	*out = NULL;
+	if ((st = rx_registry_find_impl(ctx, &rx_tps_registry, impl, &e)) != RX_OK)
+		return st;
 	t = rx_alloc_array(1, sizeof(*t));
 	if (!t)
 		return rx_error(ctx, RX_ERR_NOMEM, "tps: out of memory");
@@ -155,15 +165,7 @@ enum rx_status rx_tps_create(struct rx_ctx *ctx, enum rx_impl impl, struct rx_tp
 		t->m.ln_tab[2 * k] = log(c);
 		t->m.ln_tab[2 * k + 1] = 1.0 / c;
 	}
-	switch (impl) {
-	case RX_IMPL_CPU: t->ops = &cpu_ops; break;
-	case RX_IMPL_OPENCL: t->ops = &rx_tps_cl_ops; break;
-	default:
-		free(t->m.ln_tab);
-		free(t);
-		return rx_error(ctx, RX_ERR_UNSUPPORTED, "tps: no %s implementation",
-		                rx_impl_name(impl));
-	}
+	t->ops = e->ops;
 	if ((st = t->ops->init(t)) != RX_OK) {
 		rx_tps_destroy(t);
 		return st;
