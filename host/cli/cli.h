@@ -62,6 +62,14 @@ int rx_cli_fail(struct rx_ctx *ctx, enum rx_status st);
 /* "retex CMD: usage error: ..." then returns 2. */
 int rx_cli_usage_error(const char *cmd, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 
+/* An implementation option's value looked up in a stage's table
+ * (core/registry.h): 0 and *out, or "retex CMD: usage error: OPT: unknown
+ * <stage> implementation 'v' (have: ...)" and 2. */
+struct rx_registry;
+struct rx_impl_entry;
+int rx_cli_impl(const char *cmd, const char *opt, const struct rx_registry *r, const char *v,
+                const struct rx_impl_entry **out);
+
 /* The whole command line as main() takes it (main.c); returns the exit code. */
 int rx_cli_main(int argc, char **argv);
 /* When set (the command-line fuzzer, tests/fuzz/fuzz_cli.c), every command

@@ -11,6 +11,7 @@
 #include "cli/cli.h"
 #include "core/cl.h"
 #include "core/image.h"
+#include "core/registry.h"
 #include "core/vk.h"
 #include "mesh/smooth.h"
 
@@ -33,7 +34,8 @@ void rx_usage_devices(void)
 	       "memory, fp64) and the Vulkan devices (index, name, type, API version), marks\n"
 	       "with '*' the device each environment choice picks, then runs the masked\n"
 	       "smoothing op on each picked device against the CPU reference and prints\n"
-	       "'check: ok' or the error.\n\n"
+	       "'check: ok' or the error. Then each stage's implementations (the names\n"
+	       "--impl, --device and --render take), '-' before one that cannot run here.\n\n"
 	       "options:\n"
 	       "  --json   one JSON object on stdout instead of text\n\n"
 	       "environment:\n"
@@ -205,6 +207,47 @@ static void print_text(const struct rx_cl_device_info *cd, const struct api_repo
 	printf("vulkan check: %s%s\n", vr->check_st == RX_OK ? "" : "error: ", vr->check_msg);
 }
 
+static const struct rx_registry *const stages[] = {&rx_smooth_registry, &rx_register_registry,
+                                                   &rx_geodesic_registry, &rx_tps_registry,
+                                                   &rx_render_registry};
+#define N_STAGES (sizeof(stages) / sizeof(stages[0]))
+
+/* Whether entry e of a stage can run on ctx (its check opens the device
+ * that gather_cl and gather_vk already opened). */
+static int impl_here(struct rx_ctx *ctx, const struct rx_impl_entry *e)
+{
+	int ok = !e->available || e->available(ctx) == RX_OK;
+
+	rx_ctx_clear_error(ctx);
+	return ok;
+}
+
+static void print_impls(struct rx_ctx *ctx)
+{
+	printf("implementations ('-': cannot run here):\n");
+	for (size_t k = 0; k < N_STAGES; k++) {
+		printf("  %-9s", stages[k]->stage);
+		for (size_t i = 0; i < stages[k]->n; i++)
+			printf(" %s%s", impl_here(ctx, &stages[k]->entries[i]) ? "" : "-",
+			       stages[k]->entries[i].name);
+		printf("\n");
+	}
+}
+
+/* "implementations": {stage: {name: available}}; NULL-safe on cJSON
+ * failures (the caller counts them). */
+static void json_impls(struct rx_ctx *ctx, cJSON *root)
+{
+	cJSON *o = cJSON_AddObjectToObject(root, "implementations");
+
+	for (size_t k = 0; o && k < N_STAGES; k++) {
+		cJSON *st = cJSON_AddObjectToObject(o, stages[k]->stage);
+		for (size_t i = 0; st && i < stages[k]->n; i++)
+			cJSON_AddBoolToObject(st, stages[k]->entries[i].name,
+			                      impl_here(ctx, &stages[k]->entries[i]));
+	}
+}
+
 /* Adds the fields every API section shares; NULL-safe on cJSON failures. */
 static void json_common(cJSON *o, const struct api_report *r)
 {
@@ -269,6 +312,7 @@ static enum rx_status print_json(struct rx_ctx *ctx, const struct rx_cl_device_i
 	}
 	json_common(cl, cr);
 	json_common(vk, vr);
+	json_impls(ctx, root);
 	text = rx_json_alloc_failures() == fails ? cJSON_Print(root) : NULL;
 	if (!text) {
 		st = rx_error(ctx, RX_ERR_NOMEM, "devices: JSON: out of memory");
@@ -306,6 +350,7 @@ int rx_cmd_devices(struct rx_ctx *ctx, int argc, char **argv)
 			return rx_cli_fail(ctx, st);
 	} else {
 		print_text(cd, &cr, vd, &vr);
+		print_impls(ctx);
 	}
 	return cr.check_st == RX_OK && vr.check_st == RX_OK ? 0 : 3;
 }

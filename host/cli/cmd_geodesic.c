@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "cli/cli.h"
+#include "core/registry.h"
 #include "geodesic/geodesic.h"
 
 void rx_usage_geodesic(void)
@@ -17,7 +18,9 @@ void rx_usage_geodesic(void)
 	       "component). A summary goes to stderr.\n"
 	       "\n"
 	       "options:\n"
-	       "  --impl cpu|opencl   fast marching (default) or the batched OpenCL solver\n"
+	       "  --impl NAME         cpu: fast marching (default); cpu-sweep, opencl,\n"
+	       "                      opencl-tiles: the batched solvers (retex devices lists "
+	       "them)\n"
 	       "  --dijkstra          shortest paths along edges instead (one source)\n"
 	       "  -o FILE             write the table to FILE instead of stdout\n");
 }
@@ -36,7 +39,7 @@ int rx_cmd_geodesic(struct rx_ctx *ctx, int argc, char **argv)
 {
 	static uint32_t src[RX_GEODESIC_MAX_SOURCES];
 	const char *path = NULL, *out = NULL;
-	enum rx_impl impl = RX_IMPL_CPU;
+	const char *impl = "cpu";
 	struct rx_geodesic *g = NULL;
 	struct rx_mesh m = {0};
 	float *d = NULL;
@@ -61,12 +64,10 @@ int rx_cmd_geodesic(struct rx_ctx *ctx, int argc, char **argv)
 			src[n++] = (uint32_t)v;
 			i++;
 		} else if (!strcmp(a, "--impl") && val) {
-			if (!strcmp(val, "cpu"))
-				impl = RX_IMPL_CPU;
-			else if (!strcmp(val, "opencl"))
-				impl = RX_IMPL_OPENCL;
-			else
-				return rx_cli_usage_error("geodesic", "--impl takes cpu or opencl");
+			const struct rx_impl_entry *e;
+			if (rx_cli_impl("geodesic", a, &rx_geodesic_registry, val, &e))
+				return 2;
+			impl = e->name;
 			i++;
 		} else if (!strcmp(a, "--dijkstra")) {
 			dijkstra = 1;
@@ -94,7 +95,7 @@ int rx_cmd_geodesic(struct rx_ctx *ctx, int argc, char **argv)
 	t0 = rx_now_ms();
 	if (dijkstra)
 		st = rx_geodesic_dijkstra(ctx, &m, src[0], d);
-	else if ((st = rx_geodesic_create(ctx, impl, &g)) == RX_OK)
+	else if ((st = rx_geodesic_create_named(ctx, impl, &g)) == RX_OK)
 		st = rx_geodesic_fields(g, &m, src, n, d);
 	ms = rx_now_ms() - t0;
 	if (st != RX_OK)

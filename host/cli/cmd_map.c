@@ -3,6 +3,7 @@
 #include <string.h>
 
 #include "cli/cli.h"
+#include "core/registry.h"
 #include "core/fs.h"
 #include "io/imageio.h"
 #include "tps/map.h"
@@ -67,11 +68,13 @@ int rx_cmd_map(struct rx_ctx *ctx, int argc, char **argv)
 			;
 		else if (!strcmp(a, "--lambda") && !rx_cli_parse_double(v, &o.lambda_rel))
 			;
-		else if (!strcmp(a, "--device") && !strcmp(v, "cpu"))
-			o.impl = RX_IMPL_CPU;
-		else if (!strcmp(a, "--device") && !strcmp(v, "opencl"))
-			o.impl = RX_IMPL_OPENCL;
-		else
+		else if (!strcmp(a, "--device")) {
+			/* The compute path: geodesic fields and spline alike. */
+			const struct rx_impl_entry *e;
+			if (rx_cli_impl("map", a, &rx_tps_registry, v, &e))
+				return 2;
+			o.impl = (enum rx_impl)e->impl;
+		} else
 			return rx_cli_usage_error("map", "bad option or value: %s %s", a, v);
 	}
 	if (!scene_dir || !garment_dir || !out_dir)

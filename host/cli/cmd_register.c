@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "cli/cli.h"
+#include "core/registry.h"
 #include "render/sheet.h"
 #include "core/fs.h"
 #include "io/imageio.h"
@@ -134,12 +135,10 @@ int rx_cmd_register(struct rx_ctx *ctx, int argc, char **argv)
 				return rx_cli_usage_error("register", "--reg-points takes %d..2000",
 				                          RX_REGISTER_MIN_POINTS);
 		} else if (!strcmp(a, "--impl")) {
-			if (v && !strcmp(v, "cpu"))
-				impl = RX_IMPL_CPU;
-			else if (v && !strcmp(v, "opencl"))
-				impl = RX_IMPL_OPENCL;
-			else
-				return rx_cli_usage_error("register", "--impl takes cpu or opencl");
+			const struct rx_impl_entry *e;
+			if (rx_cli_impl("register", a, &rx_register_registry, v, &e))
+				return 2;
+			impl = (enum rx_impl)e->impl;
 		} else if (!strcmp(a, "--stop-delta")) {
 			if (rx_cli_parse_double(v, &o.stop_delta) || !(o.stop_delta >= 0) ||
 			    !(o.stop_delta < 1))

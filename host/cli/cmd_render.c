@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "cli/cli.h"
+#include "core/registry.h"
 #include "io/bundle.h"
 #include "io/imageio.h"
 #include "render/render.h"
@@ -67,13 +68,12 @@ int rx_cmd_render(struct rx_ctx *ctx, int argc, char **argv)
 				return rx_cli_usage_error("render", "%s takes a number in (0, 100]",
 				                          a);
 			*(!strcmp(a, "--gain") ? &params.gain : &params.gamma) = (float)d;
-		} else if (!strcmp(a, "--render") && !strcmp(v, "cpu"))
-			impl = RX_IMPL_CPU;
-		else if (!strcmp(a, "--render") && !strcmp(v, "vulkan"))
-			impl = RX_IMPL_VULKAN;
-		else if (!strcmp(a, "--render"))
-			return rx_cli_usage_error("render", "--render takes cpu or vulkan");
-		else
+		} else if (!strcmp(a, "--render")) {
+			const struct rx_impl_entry *e;
+			if (rx_cli_impl("render", a, &rx_render_registry, v, &e))
+				return 2;
+			impl = (enum rx_impl)e->impl;
+		} else
 			return rx_cli_usage_error("render", "unknown option '%s'", a);
 	}
 	if (!scene_dir || !garment_dir || !map_path || !out_path)

@@ -10,6 +10,7 @@
 #include <cjson/cJSON.h>
 
 #include "cli/cli.h"
+#include "core/registry.h"
 #include "cli/run_inputs.h"
 #include "core/cl.h"
 #include "core/fs.h"
@@ -125,17 +126,20 @@ static int parse(int argc, char **argv, struct run_opts *o)
 			o->out_dir = v;
 		else if (!strcmp(a, "--method") && !rx_map_method_parse(v, &o->method))
 			;
-		else if (!strcmp(a, "--device") && !strcmp(v, "cpu"))
-			o->map.impl = RX_IMPL_CPU;
-		else if (!strcmp(a, "--device") && !strcmp(v, "opencl"))
-			o->map.impl = RX_IMPL_OPENCL;
-		else if (!strcmp(a, "--render") && !strcmp(v, "cpu"))
-			o->render = RX_IMPL_CPU, o->render_auto = 0;
-		else if (!strcmp(a, "--render") && !strcmp(v, "vulkan"))
-			o->render = RX_IMPL_VULKAN, o->render_auto = 0;
-		else if (!strcmp(a, "--render") && !strcmp(v, "auto"))
+		else if (!strcmp(a, "--device")) {
+			/* The compute path: geodesic fields and spline alike. */
+			const struct rx_impl_entry *e;
+			if (rx_cli_impl("run", a, &rx_tps_registry, v, &e))
+				return 2;
+			o->map.impl = (enum rx_impl)e->impl;
+		} else if (!strcmp(a, "--render") && !strcmp(v, "auto"))
 			o->render = RX_IMPL_VULKAN, o->render_auto = 1;
-		else if (!strcmp(a, "--lambda") && !rx_cli_parse_double(v, &o->map.lambda_rel))
+		else if (!strcmp(a, "--render")) {
+			const struct rx_impl_entry *e;
+			if (rx_cli_impl("run", a, &rx_render_registry, v, &e))
+				return 2;
+			o->render = (enum rx_impl)e->impl, o->render_auto = 0;
+		} else if (!strcmp(a, "--lambda") && !rx_cli_parse_double(v, &o->map.lambda_rel))
 			;
 		else
 			return rx_cli_usage_error("run", "bad option or value: %s %s", a, v);

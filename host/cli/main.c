@@ -5,6 +5,7 @@
 #include <errno.h>
 
 #include "cli/cli.h"
+#include "core/registry.h"
 #include "core/simd.h"
 
 static const struct rx_cli_cmd commands[] = {
@@ -68,6 +69,17 @@ int rx_cli_usage_error(const char *cmd, const char *fmt, ...)
 	va_end(ap);
 	fprintf(stderr, " (see 'retex %s --help')\n", cmd);
 	return 2;
+}
+
+int rx_cli_impl(const char *cmd, const char *opt, const struct rx_registry *r, const char *v,
+                const struct rx_impl_entry **out)
+{
+	char msg[384];
+
+	if (v && rx_registry_find(NULL, r, v, out) == RX_OK)
+		return 0;
+	rx_registry_unknown(r, v, msg, sizeof(msg));
+	return rx_cli_usage_error(cmd, "%s: %s", opt, msg);
 }
 
 int rx_cli_fail(struct rx_ctx *ctx, enum rx_status st)
