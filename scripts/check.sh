@@ -1,9 +1,9 @@
 #!/bin/sh
 # The whole test suite, as CI runs it: dependencies, a warnings-as-errors
-# build with ctest, then the same suite in an AddressSanitizer +
-# UndefinedBehaviorSanitizer build, then a bounded run of the fuzzers.
-# Run from anywhere; builds go to build/, build-asan/ and build-fuzz/ in the
-# repository.
+# build with ctest, the NEON kernels under qemu-aarch64, then the same suite
+# in an AddressSanitizer + UndefinedBehaviorSanitizer build, then a bounded
+# run of the fuzzers. Run from anywhere; builds go to build/, build-arm/,
+# build-asan/ and build-fuzz/ in the repository.
 set -eu
 cd "$(dirname "$0")/.."
 jobs=$(nproc 2>/dev/null || echo 2)
@@ -12,7 +12,11 @@ sh scripts/deps.sh
 
 cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRETEX_WERROR=ON
 cmake --build build -j "$jobs"
+# Test 013 (the backend ops) runs every SIMD level this machine has, a
+# printed SKIP for the others, so one ctest covers the machine's levels.
 ctest --test-dir build --output-on-failure -j "$jobs"
+# The NEON kernels, cross-built for AArch64 and run under qemu-user, once.
+sh scripts/arm.sh build-arm
 
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DRETEX_WERROR=ON -DRETEX_SANITIZE=ON \
 	-DRETEX_FAULT_INJECTION=ON

@@ -16,7 +16,11 @@ libcjson-dev
 libmicrohttpd-dev wrk
 libhiredis-dev redis-server
 libpng-dev
-clang-14 libclang-rt-14-dev"
+clang-14 libclang-rt-14-dev
+gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user"
+# The last line: scripts/arm.sh cross-builds the NEON kernels (the C library
+# is a recommends of the compiler, so it is named) and runs them under
+# qemu-aarch64.
 
 missing=""
 for p in $PKGS; do
