@@ -19,7 +19,7 @@ for tool in "$CC" "$QEMU"; do
 	fi
 done
 
-# The kernels and what their drivers call, as the library builds them; the
+# The kernels and what their drivers call, with the library's warnings; the
 # devices, LAPACK and cJSON are tests/arm/arm_stubs.c.
 SRC="host/core/ctx.c host/core/fault.c host/core/par.c host/core/registry.c
 host/core/simd.c host/core/status.c
@@ -34,7 +34,7 @@ tests/arm/arm_stubs.c tests/arm/arm_kernels.c"
 mkdir -p "$OUT"
 cd "$ROOT"
 # shellcheck disable=SC2086
-"$CC" -std=c11 -D_GNU_SOURCE -DCL_TARGET_OPENCL_VERSION=120 -O2 -g0 -Wall -Wextra -Werror -Wno-unused-parameter \
+"$CC" -std=c11 -D_GNU_SOURCE -DCL_TARGET_OPENCL_VERSION=120 -O2 -g0 -Wall -Wextra -Wpedantic -Werror \
 	-Ihost -Iinclude -I. -static -pthread -o "$OUT/arm_kernels" $SRC -lm
 echo "arm: built $OUT/arm_kernels ($($CC --version | head -n 1))"
 "$QEMU" "$OUT/arm_kernels"
