@@ -104,6 +104,10 @@ int main(void)
 		        {"run --device nosuch", "tps"},
 		        {"run --render nosuch", "render"},
 		        {"map --device nosuch", "tps"},
+		        {"eval --device nosuch", "tps"},
+		        {"serve --device nosuch", "tps"},
+		        {"worker --render nosuch", "render"},
+		        {"demo --render nosuch", "render"},
 		};
 		for (size_t k = 0; k < sizeof(cli) / sizeof(cli[0]); k++) {
 			int rc = run(cli[k].args);

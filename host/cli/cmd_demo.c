@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "cli/cli.h"
+#include "core/registry.h"
 #include "core/cl.h"
 #include "core/fs.h"
 #include "core/vk.h"
@@ -161,13 +162,13 @@ int rx_cmd_demo(struct rx_ctx *ctx, int argc, char **argv)
 	for (int i = 1; i < argc; i++) {
 		if ((!strcmp(argv[i], "-o") || !strcmp(argv[i], "--output")) && i + 1 < argc)
 			dir = argv[++i];
-		else if (!strcmp(argv[i], "--render") && i + 1 < argc &&
-		         !strcmp(argv[i + 1], "cpu") && ++i)
-			render_impl = RX_IMPL_CPU;
-		else if (!strcmp(argv[i], "--render") && i + 1 < argc &&
-		         !strcmp(argv[i + 1], "vulkan") && ++i)
-			render_impl = RX_IMPL_VULKAN;
-		else
+		else if (!strcmp(argv[i], "--render") && i + 1 < argc) {
+			const struct rx_impl_entry *e;
+			if (rx_cli_impl("demo", argv[i], &rx_render_registry, argv[i + 1], &e))
+				return 2;
+			render_impl = (enum rx_impl)e->impl;
+			i++;
+		} else
 			return rx_cli_usage_error("demo", "unexpected '%s'", argv[i]);
 	}
 	if (rx_cli_parse_only)

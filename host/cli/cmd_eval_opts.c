@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 
 #include "cli/cli.h"
+#include "core/registry.h"
 #include "cli/cmd_eval.h"
 #include "register/register.h"
 
@@ -200,10 +201,12 @@ int rx_eval_parse(struct rx_ctx *ctx, int argc, char **argv, struct eval_opts *o
 				                          "--reg-points takes %d..2000, not '%s'",
 				                          RX_REGISTER_MIN_POINTS, v);
 			o->map.reg_points = (int)k;
-		} else if (!strcmp(a, "--device") && !strcmp(v, "cpu")) {
-			o->map.impl = RX_IMPL_CPU;
-		} else if (!strcmp(a, "--device") && !strcmp(v, "opencl")) {
-			o->map.impl = RX_IMPL_OPENCL;
+		} else if (!strcmp(a, "--device")) {
+			/* The compute path: geodesic fields and spline alike. */
+			const struct rx_impl_entry *e;
+			if (rx_cli_impl("eval", a, &rx_tps_registry, v, &e))
+				return 2;
+			o->map.impl = (enum rx_impl)e->impl;
 		} else {
 			return rx_cli_usage_error("eval", "bad option or value: %s %s", a, v);
 		}

@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "cli/cli.h"
+#include "core/registry.h"
 #include "core/fs.h"
 #include "serve/serve.h"
 
@@ -104,12 +105,21 @@ int rx_cmd_serve(struct rx_ctx *ctx, int argc, char **argv)
 		else if (!strcmp(a, "--timeout") && !rx_cli_parse_double(v, &mb) && mb >= 1 &&
 		         mb <= 3600)
 			o.timeout_s = (int)mb;
-		else if (!strcmp(a, "--device") && (!strcmp(v, "cpu") || !strcmp(v, "opencl")))
-			o.engine.compute = !strcmp(v, "cpu") ? RX_IMPL_CPU : RX_IMPL_OPENCL;
-		else if (!strcmp(a, "--render") &&
-		         (!strcmp(v, "cpu") || !strcmp(v, "vulkan") || !strcmp(v, "auto"))) {
-			o.engine.render_auto = !strcmp(v, "auto");
-			o.engine.render = !strcmp(v, "cpu") ? RX_IMPL_CPU : RX_IMPL_VULKAN;
+		else if (!strcmp(a, "--device")) {
+			/* The compute path: geodesic fields and spline alike. */
+			const struct rx_impl_entry *e;
+			if (rx_cli_impl("serve", a, &rx_tps_registry, v, &e))
+				return 2;
+			o.engine.compute = (enum rx_impl)e->impl;
+		} else if (!strcmp(a, "--render") && !strcmp(v, "auto")) {
+			o.engine.render_auto = 1;
+			o.engine.render = RX_IMPL_VULKAN;
+		} else if (!strcmp(a, "--render")) {
+			const struct rx_impl_entry *e;
+			if (rx_cli_impl("serve", a, &rx_render_registry, v, &e))
+				return 2;
+			o.engine.render_auto = 0;
+			o.engine.render = (enum rx_impl)e->impl;
 		} else if (!strcmp(a, "--method"))
 			o.engine.method = v;
 		else

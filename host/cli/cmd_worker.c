@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "cli/cli.h"
+#include "core/registry.h"
 #include "worker/worker.h"
 
 void rx_usage_worker(void)
@@ -110,12 +111,21 @@ int rx_cmd_worker(struct rx_ctx *ctx, int argc, char **argv)
 			o.max_job_bytes = (size_t)v << 20;
 		else if (!strcmp(a, "--threads") && number(val, 1, 1024, &v))
 			rx_ctx_set_threads(ctx, (int)v);
-		else if (!strcmp(a, "--device") && (!strcmp(val, "cpu") || !strcmp(val, "opencl")))
-			o.engine.compute = !strcmp(val, "cpu") ? RX_IMPL_CPU : RX_IMPL_OPENCL;
-		else if (!strcmp(a, "--render") &&
-		         (!strcmp(val, "cpu") || !strcmp(val, "vulkan") || !strcmp(val, "auto"))) {
-			o.engine.render_auto = !strcmp(val, "auto");
-			o.engine.render = !strcmp(val, "cpu") ? RX_IMPL_CPU : RX_IMPL_VULKAN;
+		else if (!strcmp(a, "--device")) {
+			/* The compute path: geodesic fields and spline alike. */
+			const struct rx_impl_entry *e;
+			if (rx_cli_impl("worker", a, &rx_tps_registry, val, &e))
+				return 2;
+			o.engine.compute = (enum rx_impl)e->impl;
+		} else if (!strcmp(a, "--render") && !strcmp(val, "auto")) {
+			o.engine.render_auto = 1;
+			o.engine.render = RX_IMPL_VULKAN;
+		} else if (!strcmp(a, "--render")) {
+			const struct rx_impl_entry *e;
+			if (rx_cli_impl("worker", a, &rx_render_registry, val, &e))
+				return 2;
+			o.engine.render_auto = 0;
+			o.engine.render = (enum rx_impl)e->impl;
 		} else if (!strcmp(a, "--method"))
 			o.engine.method = val;
 		else
