@@ -32,6 +32,7 @@ host/mesh/mesh.c
 tests/arm/arm_stubs.c tests/arm/arm_kernels.c"
 
 mkdir -p "$OUT"
+OUT=$(cd "$OUT" && pwd)
 cd "$ROOT"
 # shellcheck disable=SC2086
 "$CC" -std=c11 -D_GNU_SOURCE -DCL_TARGET_OPENCL_VERSION=120 -O2 -g0 -Wall -Wextra -Wpedantic -Werror \
