@@ -106,11 +106,12 @@ static enum rx_status cpu_eval(struct rx_tps *t, const struct rx_tps_job *job)
 	/* The vector rows want ω's columns apart; without them (the context's
 	 * level is scalar, out of memory) the reference runs. */
 	rx_tps_rows_fn rows = rx_tps_rows(rx_ctx_simd(t->ctx));
-	double *wuv = rows ? rx_malloc_array(2 * n, sizeof(double)) : NULL;
+	const size_t n8 = (n + 7) / 8 * 8; /* zero-padded to whole blocks of 8 */
+	double *wuv = rows ? rx_alloc_array(2 * n8, sizeof(double)) : NULL;
 
 	for (size_t j = 0; wuv && j < n; j++) {
 		wuv[j] = t->m.w[2 * j];
-		wuv[n + j] = t->m.w[2 * j + 1];
+		wuv[n8 + j] = t->m.w[2 * j + 1];
 	}
 	for (size_t k = 0; k < nt; k++) {
 		size_t lo = job->n_x * k / nt, hi = job->n_x * (k + 1) / nt;
@@ -119,7 +120,7 @@ static enum rx_status cpu_eval(struct rx_tps *t, const struct rx_tps_job *job)
 		        {hi - lo, job->x + 3 * lo, job->gamma + n * lo, job->out + 2 * lo},
 		        wuv ? rows : NULL,
 		        wuv,
-		        wuv ? wuv + n : NULL};
+		        wuv ? wuv + n8 : NULL};
 	}
 	rx_par_run(nt, cpu_slice_run, sl, sizeof(sl[0]));
 	free(wuv);

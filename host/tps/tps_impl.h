@@ -79,7 +79,8 @@ static inline void rx_tps_affine(const struct rx_tps_model *m, const double *x, 
 }
 /* tps_simd.c: the rows at a SIMD level (core/simd.h; NULL for scalar or a
  * level this build lacks), which evaluate as the reference does with wu, wv
- * the u and v columns of m->w (n each), to rounding (lanes summed apart). */
+ * the u and v columns of m->w (n each, zero from n to the next multiple of
+ * 8), to rounding (lanes summed apart). */
 typedef void (*rx_tps_rows_fn)(const struct rx_tps_model *m, const struct rx_tps_job *job,
                                const double *wu, const double *wv);
 rx_tps_rows_fn rx_tps_rows(enum rx_simd s);
