@@ -1,7 +1,8 @@
 /* retex bench simd: each vector kernel at every SIMD level this machine has
  * (core/simd.h), beside its scalar reference, in one run and on one thread
  * (the kernel, not the thread pool): the registration's Gaussian sums and K
- * products (400 points, the warp400 size), the spline rows (n 120, N 15000)
+ * products (400 points, the warp400 size), a CPD run (400 × 400, the
+ * default method's size: its E-step is the vector kernel), the spline rows (n 120, N 15000)
  * and the geodesic sweep (one chunk of 16 sources on a 15000-vertex torus).
  * Per result: cpu_ms, the least process CPU time of a call (on a shared
  * machine wall time mostly measures the other jobs), and x_scalar, the
@@ -16,6 +17,7 @@
 #include "bench/reg_shapes.h"
 #include "core/simd.h"
 #include "geodesic/geodesic.h"
+#include "register/cpd.h"
 #include "register/register_impl.h"
 #include "tests/tps_fixtures.h"
 #include "tps/tps.h"
@@ -32,6 +34,7 @@ struct simd_case {
 	const struct rx_mesh *mesh;
 	const uint32_t *src;
 	float *dist;
+	struct rx_ctx *ctx;
 	double cpu_ms;
 };
 
@@ -77,6 +80,21 @@ static enum rx_status run_kmul(void *arg)
 	}
 	least(k, t0);
 	return RX_OK;
+}
+
+/* A whole CPD run (150 iterations at most; its E-step is the vector part). */
+static enum rx_status run_cpd(void *arg)
+{
+	struct simd_case *k = arg;
+	struct rx_cpd_opts o;
+	double t0 = cpu_now_ms();
+	enum rx_status st;
+
+	rx_cpd_defaults(&o);
+	st = rx_cpd_run(k->ctx, (const double(*)[2])k->target, NP, (const double(*)[2])k->model,
+	                NP, &o, (double(*)[2])k->out, NULL);
+	least(k, t0);
+	return st;
 }
 
 static enum rx_status run_tps(void *arg)
@@ -168,14 +186,16 @@ enum rx_status rx_bench_simd(struct rx_bench *b)
 	                       .out = out,
 	                       .c = &c,
 	                       .mesh = &mesh,
-	                       .src = src};
+	                       .src = src,
+	                       .ctx = ctx};
 	/* The default schedule's sigmas (docs/register.md): 0.2, then 0.1. */
 	k.sigma = 0.2;
 	if ((st = levels(b, "gmm-sums-400-s0.2", run_sums, &k)) != RX_OK)
 		goto done;
 	k.sigma = 0.1;
 	if ((st = levels(b, "gmm-sums-400-s0.1", run_sums, &k)) != RX_OK ||
-	    (st = levels(b, "kmul-400", run_kmul, &k)) != RX_OK)
+	    (st = levels(b, "kmul-400", run_kmul, &k)) != RX_OK ||
+	    (st = levels(b, "cpd-400x400", run_cpd, &k)) != RX_OK)
 		goto done;
 	if ((st = rx_tps_create(ctx, RX_IMPL_CPU, &k.tps)) != RX_OK ||
 	    (st = rx_tps_solve(k.tps, c.n, c.c_r, c.c_f, c.geo_nn, 0.0, NULL)) != RX_OK ||

@@ -8,8 +8,11 @@
 #include <string.h>
 
 #include "register/cpd.h"
+#include "register/register_impl.h"
 
 #define D 2 /* dimension */
+
+_Static_assert(RX_CPD_MAX_MOVING <= 8 * RX_CPD_MAX_BLOCKS, "the kernels' near-block bits");
 
 void rx_cpd_defaults(struct rx_cpd_opts *o)
 {
@@ -27,9 +30,14 @@ struct em {
 	double (*x)[2], (*y)[2]; /* normalised copies */
 	double *q, *lam;         /* m × k eigenvectors (row-major), k eigenvalues */
 	double (*t)[2], (*w)[2], (*px)[2], (*b)[2];
-	double *p1, *kb; /* m each */
+	double *p1, *kb; /* m each (kb: m8) */
 	double *a, *z;   /* k × k, k × 2 */
 	double sigma2, lambda, wout, l;
+	/* The vector E-step (NULL: the reference loops): the level's kernels,
+	 * the table of their exp, T as a block set, P1 and PX apart (m8 each). */
+	const struct rx_gmm_kernels *gk;
+	double tbl[16];
+	double *tset, *vp1, *vpx0, *vpx1; /* tset: rx_gmm_split_set's buffer */
 };
 
 /* (p - mean) / scale into out, scale the root-mean-square radius; -1 when a
@@ -113,6 +121,35 @@ out:
 	return st;
 }
 
+/* The E-step's sums with the level's kernels (table exp, lanes summed
+ * apart, far blocks skipped: equal to the reference's to rounding); the
+ * rest as estep. */
+static void estep_vec(struct em *e, double c, double inv2s, double *sxx, double *np)
+{
+	const size_t m = e->m, m8 = (m + 7) / 8 * 8;
+	const struct rx_gmm_set t = rx_gmm_split_set(&e->t[0][0], m, e->tset);
+	double l = 0;
+
+	memset(e->vp1, 0, m8 * sizeof(double));
+	memset(e->vpx0, 0, m8 * sizeof(double));
+	memset(e->vpx1, 0, m8 * sizeof(double));
+	for (size_t i = 0; i < e->n; i++) {
+		const double x0 = e->x[i][0], x1 = e->x[i][1];
+		const double den = e->gk->cpd_point(x0, x1, &t, inv2s, c, e->tbl, e->kb, e->vp1,
+		                                    e->vpx0, e->vpx1);
+		*sxx += (den - c) * (1 / den) * (x0 * x0 + x1 * x1);
+		l -= log(den);
+	}
+	*np = 0;
+	for (size_t j = 0; j < m; j++) {
+		e->p1[j] = e->vp1[j];
+		e->px[j][0] = e->vpx0[j];
+		e->px[j][1] = e->vpx1[j];
+		*np += e->p1[j];
+	}
+	e->l = l + D * *np / 2 * log(e->sigma2);
+}
+
 /* E-step: P1, PX and the terms of sigma^2 and the likelihood; returns
  * sum_n Pt1_n |x_n|^2 in *sxx and sum P1 in *np. Each fixed point's column of
  * P is made and used at once, so nothing of size m × n is kept. */
@@ -125,12 +162,16 @@ static void estep(struct em *e, double *sxx, double *np)
 	memset(e->p1, 0, m * sizeof(double));
 	memset(e->px, 0, m * sizeof(*e->px));
 	*sxx = 0;
+	if (e->gk) {
+		estep_vec(e, c, inv2s, sxx, np);
+		return;
+	}
 	for (size_t i = 0; i < e->n; i++) {
 		double den = c, inv, x0 = e->x[i][0], x1 = e->x[i][1];
 		for (size_t j = 0; j < m; j++) {
 			double dx = x0 - e->t[j][0], dy = x1 - e->t[j][1];
 			double a = (dx * dx + dy * dy) * inv2s;
-			e->kb[j] = a < 60 ? exp(-a) : 0; /* below 1e-26: no weight */
+			e->kb[j] = a < RX_CPD_CUTOFF ? exp(-a) : 0; /* below 1e-26: no weight */
 			den += e->kb[j];
 		}
 		if (den < DBL_MIN)
@@ -263,7 +304,7 @@ enum rx_status rx_cpd_run(struct rx_ctx *ctx, const double (*x)[2], size_t n, co
 	e.px = rx_alloc_array(m, sizeof(*e.px));
 	e.b = rx_alloc_array(m, sizeof(*e.b));
 	e.p1 = rx_alloc_array(m, sizeof(double));
-	e.kb = rx_alloc_array(m, sizeof(double));
+	e.kb = rx_alloc_array((m + 7) / 8 * 8, sizeof(double));
 	if (!e.x || !e.y || !e.t || !e.w || !e.px || !e.b || !e.p1 || !e.kb) {
 		st = rx_error(ctx, RX_ERR_NOMEM, "cpd: out of memory");
 		goto out;
@@ -280,6 +321,19 @@ enum rx_status rx_cpd_run(struct rx_ctx *ctx, const double (*x)[2], size_t n, co
 	if (!e.a || !e.z) {
 		st = rx_error(ctx, RX_ERR_NOMEM, "cpd: out of memory");
 		goto out;
+	}
+	/* The context's SIMD level: its kernels, or the reference loops at
+	 * scalar (or when the buffers cannot be had). */
+	if ((e.gk = rx_gmm_kernels(rx_ctx_simd(ctx))) != NULL) {
+		const size_t m8 = (m + 7) / 8 * 8;
+		e.tset = rx_alloc_array(3 * m8 + 32, sizeof(double));
+		e.vp1 = rx_alloc_array(m8, sizeof(double));
+		e.vpx0 = rx_alloc_array(m8, sizeof(double));
+		e.vpx1 = rx_alloc_array(m8, sizeof(double));
+		if (!e.tset || !e.vp1 || !e.vpx0 || !e.vpx1)
+			e.gk = NULL;
+		for (int i = 0; i < 16; i++)
+			e.tbl[i] = exp2(i / 16.0);
 	}
 	memcpy(e.t, e.y, m * sizeof(*e.t));
 	/* sigma^2 = sum |x_i - y_j|^2 / (D m n), from the moments of the sets. */
@@ -343,6 +397,10 @@ out:
 	free(e.b);
 	free(e.p1);
 	free(e.kb);
+	free(e.tset);
+	free(e.vp1);
+	free(e.vpx0);
+	free(e.vpx1);
 	free(e.q);
 	free(e.lam);
 	free(e.a);

@@ -97,7 +97,7 @@ static void sym_task(void *arg, size_t s)
 /* Splits n interleaved points into x and y arrays of nb blocks (zeros
  * beyond n) and their block boxes (rx_gmm_set); buf holds 24 nb + 32
  * doubles. */
-static struct rx_gmm_set split_set(const double *p, size_t n, double *buf)
+struct rx_gmm_set rx_gmm_split_set(const double *p, size_t n, double *buf)
 {
 	const size_t nb = (n + 7) / 8, nbp = (nb + 7) / 8 * 8;
 	double *x = buf, *y = x + 8 * nb, *bx0 = y + 8 * nb, *bx1 = bx0 + nbp, *by0 = bx1 + nbp,
@@ -139,8 +139,8 @@ static int sums_sym(const struct rx_gmm_kernels *k, struct rx_register_pool *poo
 		return -1;
 	for (int i = 0; i < 16; i++)
 		tbl[i] = exp2(i / 16.0);
-	job.t = split_set(t, m, buf);
-	job.y = split_set(y, n, buf + 24 * nb + 32);
+	job.t = rx_gmm_split_set(t, m, buf);
+	job.y = rx_gmm_split_set(y, n, buf + 24 * nb + 32);
 	job.col = buf + 24 * nb + 24 * nyb + 64;
 	/* Slabs of equal work: block I has 8 rows of n cross pairs and
 	 * 8 (nb − I) self pairs. */

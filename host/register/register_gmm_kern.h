@@ -79,8 +79,8 @@ GK_TARGET static inline __attribute__((always_inline)) GK(vd) GK(max)(GK(vd) a, 
  * r = x − k ln2/16 (ln 2 in two parts, exact to ~1e-19), |r| <= ln2/32;
  * e^r by Taylor to r^7 (truncation (ln2/32)^8 / 8! ≈ 1.2e-18 relative),
  * times 2^((k mod 16)/16) from the table and 2^floor(k/16) built in the
- * exponent bits (exact: no subnormal for x >= −40). ≈ 2 ulp. Lanes beyond
- * the cut-off (x < −40; a NaN is kept, so a diverged point poisons its sums
+ * exponent bits (exact: no subnormal for x >= −700). ≈ 2 ulp. Lanes beyond
+ * the cut-off (x < −cut, cut <= 700: RX_GMM_CUTOFF, or CPD's; a NaN is kept, so a diverged point poisons its sums
  * as exp(NaN) does in the reference) and invalid lanes give 0.
  */
 struct GK(gc) {
@@ -89,7 +89,7 @@ struct GK(gc) {
 };
 
 GK_TARGET static inline __attribute__((always_inline)) struct GK(gc)
-        GK(consts)(double inv_s2, const double *tbl)
+        GK(consts)(double inv_s2, double cut, const double *tbl)
 {
 	struct GK(gc) c;
 
@@ -98,7 +98,7 @@ GK_TARGET static inline __attribute__((always_inline)) struct GK(gc)
 	c.l16hi = GK(splat)(6.93147180369123816490e-01 / 16);
 	c.l16lo = GK(splat)(1.90821492927058770002e-10 / 16);
 	c.magic = GK(splat)(6755399441055744.0); /* 1.5 · 2^52 */
-	c.cut = GK(splat)(-RX_GMM_CUTOFF);
+	c.cut = GK(splat)(-cut);
 	c.tbl = tbl;
 	return c;
 }
@@ -148,10 +148,11 @@ GK_TARGET static inline __attribute__((always_inline)) void GK(valid)(const stru
  * block's lanes would all have been masked. A NaN point is near every block
  * (ordered compare), so it still poisons its sums. */
 GK_TARGET static void GK(near_blocks)(const struct rx_gmm_set *s, size_t first, double ax,
-                                      double ay, double inv_s2, unsigned long long *near)
+                                      double ay, double inv_s2, double cut_off,
+                                      unsigned long long *near)
 {
 	const GK(vd) vax = GK(splat)(ax), vay = GK(splat)(ay), zero = GK(splat)(0.0);
-	const GK(vd) vinv = GK(splat)(inv_s2), cut = GK(splat)(RX_GMM_CUTOFF * (1 + 1e-9));
+	const GK(vd) vinv = GK(splat)(inv_s2), cut = GK(splat)(cut_off * (1 + 1e-9));
 
 	memset(near, 0, (s->nb + 63) / 64 * sizeof(*near));
 	for (size_t g = first / 8; 8 * g < s->nb; g++) {
@@ -189,7 +190,7 @@ GK_TARGET static inline __attribute__((always_inline)) double GK(hsum8)(const GK
 GK_TARGET static void GK(cross)(double ax, double ay, const struct rx_gmm_set *y, double inv_s2,
                                 const double *tbl, double out[3])
 {
-	const struct GK(gc) c = GK(consts)(inv_s2, tbl);
+	const struct GK(gc) c = GK(consts)(inv_s2, RX_GMM_CUTOFF, tbl);
 	const GK(vd) vax = GK(splat)(ax), vay = GK(splat)(ay);
 	GK(vd) vs[GK_N], vx[GK_N], vy[GK_N];
 	GK(vi) valid[GK_N];
@@ -197,7 +198,7 @@ GK_TARGET static void GK(cross)(double ax, double ay, const struct rx_gmm_set *y
 
 	for (int q = 0; q < GK_N; q++)
 		vs[q] = vx[q] = vy[q] = GK(splat)(0.0);
-	GK(near_blocks)(y, 0, ax, ay, inv_s2, near);
+	GK(near_blocks)(y, 0, ax, ay, inv_s2, RX_GMM_CUTOFF, near);
 	for (size_t w = 0; 64 * w < y->nb; w++)
 		for (unsigned long long bits = near[w]; bits; bits &= bits - 1) {
 			const size_t b = 64 * w + (size_t)__builtin_ctzll(bits);
@@ -223,7 +224,7 @@ GK_TARGET static void GK(cross)(double ax, double ay, const struct rx_gmm_set *y
 GK_TARGET static void GK(self)(double ax, double ay, const struct rx_gmm_set *t, size_t bi,
                                double inv_s2, const double *tbl, double *col, double row[3])
 {
-	const struct GK(gc) c = GK(consts)(inv_s2, tbl);
+	const struct GK(gc) c = GK(consts)(inv_s2, RX_GMM_CUTOFF, tbl);
 	const GK(vd) vax = GK(splat)(ax), vay = GK(splat)(ay);
 	GK(vd) vs[GK_N], vx[GK_N], vy[GK_N];
 	GK(vi) valid[GK_N];
@@ -231,7 +232,7 @@ GK_TARGET static void GK(self)(double ax, double ay, const struct rx_gmm_set *t,
 
 	for (int q = 0; q < GK_N; q++)
 		vs[q] = vx[q] = vy[q] = GK(splat)(0.0);
-	GK(near_blocks)(t, bi, ax, ay, inv_s2, near);
+	GK(near_blocks)(t, bi, ax, ay, inv_s2, RX_GMM_CUTOFF, near);
 	for (size_t w = bi / 64; 64 * w < t->nb; w++)
 		for (unsigned long long bits = near[w]; bits; bits &= bits - 1) {
 			const size_t k = 64 * w + (size_t)__builtin_ctzll(bits);
@@ -313,7 +314,61 @@ GK_TARGET static void GK(kmul)(const double *kmat, size_t m, size_t lo, size_t h
 	}
 }
 
-static const struct rx_gmm_kernels GK(kernels) = {GK(cross), GK(self), GK(kmul)};
+/* CPD's E-step for one fixed point (x0, x1) against the centroids t
+ * (cpd.c): kb = exp(−|x − t_j|² inv2s), 0 beyond RX_CPD_CUTOFF, den = c +
+ * Σ kb (lane l sums j ≡ l mod 8 in order, then the lanes in a fixed order;
+ * at least DBL_MIN), then P1 += kb / den and PX += kb / den · x (p = kb ·
+ * (1 / den), then the adds, as the reference). Blocks of t beyond the
+ * cut-off are skipped: their kb would all be 0, so nothing changes but
+ * the time (at the last iterations' sigma most blocks are far). kb, p1,
+ * px0, px1: 8 t->nb doubles. Returns den. */
+GK_TARGET static double GK(cpd_point)(double x0, double x1, const struct rx_gmm_set *t,
+                                      double inv2s, double c, const double *tbl, double *kb,
+                                      double *p1, double *px0, double *px1)
+{
+	const struct GK(gc) gc = GK(consts)(inv2s, RX_CPD_CUTOFF, tbl);
+	const GK(vd) vx = GK(splat)(x0), vy = GK(splat)(x1);
+	GK(vd) vs[GK_N], vi;
+	GK(vi) valid[GK_N];
+	unsigned long long near[RX_CPD_MAX_BLOCKS / 64];
+	double den;
+
+	for (int q = 0; q < GK_N; q++)
+		vs[q] = GK(splat)(0.0);
+	GK(near_blocks)(t, 0, x0, x1, inv2s, RX_CPD_CUTOFF, near);
+	for (size_t w = 0; 64 * w < t->nb; w++)
+		for (unsigned long long bits = near[w]; bits; bits &= bits - 1) {
+			const size_t b = 64 * w + (size_t)__builtin_ctzll(bits);
+			GK(valid)(t, b, valid);
+			GK_UNROLL
+			for (int q = 0; q < GK_N; q++) {
+				const size_t o = 8 * b + (size_t)(q * GK_W);
+				const GK(vd) g = GK(gauss)(&gc, vx - GK(ld)(t->x + o),
+				                           vy - GK(ld)(t->y + o), valid[q]);
+				GK(st)(kb + o, g);
+				vs[q] += g;
+			}
+		}
+	den = c + GK(hsum8)(vs);
+	if (den < DBL_MIN)
+		den = DBL_MIN; /* w = 0 and no centroid near: the point is ignored */
+	vi = GK(splat)(1 / den);
+	for (size_t w = 0; 64 * w < t->nb; w++)
+		for (unsigned long long bits = near[w]; bits; bits &= bits - 1) {
+			const size_t b = 64 * w + (size_t)__builtin_ctzll(bits);
+			GK_UNROLL
+			for (int q = 0; q < GK_N; q++) {
+				const size_t o = 8 * b + (size_t)(q * GK_W);
+				const GK(vd) p = GK(ld)(kb + o) * vi;
+				GK(st)(p1 + o, GK(ld)(p1 + o) + p);
+				GK(st)(px0 + o, GK(ld)(px0 + o) + p * vx);
+				GK(st)(px1 + o, GK(ld)(px1 + o) + p * vy);
+			}
+		}
+	return den;
+}
+
+static const struct rx_gmm_kernels GK(kernels) = {GK(cross), GK(self), GK(kmul), GK(cpd_point)};
 
 #undef GK_N
 #undef GK_UNROLL

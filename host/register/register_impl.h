@@ -94,6 +94,12 @@ struct rx_register_pool *rx_register_cpu_pool(const struct rx_register *r);
 /* Pairs with |a − b|²/σ² beyond this contribute exp(−40) ≈ 4e-18 of a self
  * term (>= 1): skipped, by every implementation alike (kernels/gmm.cl too). */
 #define RX_GMM_CUTOFF 40.0
+/* CPD's E-step drops a centroid whose |x − t|²/(2σ²) is beyond this (its
+ * weight below 1e-26; cpd.c's reference alike). */
+#define RX_CPD_CUTOFF 60.0
+/* Blocks of 8 centroids at most (cpd.h's RX_CPD_MAX_MOVING), in words of
+ * 64 for the kernels' near-block bits. */
+#define RX_CPD_MAX_BLOCKS ((5000 / 8 + 63) / 64 * 64)
 
 /* One point's sums against n interleaved points b in index order with
  * libm's exp (register_cpu.c, the reference): out = Σ G, Σ (a − b) G. */
@@ -108,6 +114,9 @@ struct rx_gmm_set {
 	size_t nb;
 	unsigned last;
 };
+/* n interleaved points into a set (x, y, block boxes) in buf, 24 nb + 32
+ * doubles (nb = ⌈n / 8⌉; zeros beyond n); register_cpu.c. */
+struct rx_gmm_set rx_gmm_split_set(const double *p, size_t n, double *buf);
 /* The vector kernels of one SIMD level (register_simd.c, written once in
  * register_gmm_kern.h). tbl: 16 doubles 2^(i/16). cross: one point against
  * all of y; self: row point a of block bi against t's blocks bi.., adding
@@ -120,6 +129,13 @@ struct rx_gmm_kernels {
 	             const double *tbl, double *col, double row[3]);
 	void (*kmul)(const double *kmat, size_t m, size_t lo, size_t hi, const double *vx,
 	             const double *vy, double *ox, double *oy);
+	/* CPD's E-step (cpd.c), one fixed point x against the centroids t:
+	 * den = c + Σ_j G_j (table exp, 0 beyond RX_CPD_CUTOFF), then P1 +=
+	 * G / den, PX += G / den · x; kb scratch; kb, p1, px0, px1 8 t->nb
+	 * doubles. Returns den (at least DBL_MIN). */
+	double (*cpd_point)(double x0, double x1, const struct rx_gmm_set *t, double inv2s,
+	                    double c, const double *tbl, double *kb, double *p1, double *px0,
+	                    double *px1);
 };
 /* The level's kernels; NULL for RX_SIMD_SCALAR (the plain loops) or a level
  * this build has none for. The caller checks rx_simd_supported. */

@@ -1,6 +1,7 @@
 /* The vector kernels of the CPU registration (register_cpu.c and
  * register_tps.c drive them): register_gmm_kern.h instantiated for each
  * SIMD level this architecture has (core/simd.h). */
+#include <float.h>
 #include <stdint.h>
 #include <string.h>
 
