@@ -82,7 +82,9 @@ static enum rx_status run_kmul(void *arg)
 	return RX_OK;
 }
 
-/* A whole CPD run (150 iterations at most; its E-step is the vector part). */
+/* A whole CPD run of 100 EM iterations (tol 0; the default method's runs
+ * take 120-150): its E-step is the vector part, the eigen-decomposition of
+ * G (~14 ms) the same at every level. */
 static enum rx_status run_cpd(void *arg)
 {
 	struct simd_case *k = arg;
@@ -91,6 +93,8 @@ static enum rx_status run_cpd(void *arg)
 	enum rx_status st;
 
 	rx_cpd_defaults(&o);
+	o.tol = 0;
+	o.max_iter = 100;
 	st = rx_cpd_run(k->ctx, (const double(*)[2])k->target, NP, (const double(*)[2])k->model,
 	                NP, &o, (double(*)[2])k->out, NULL);
 	least(k, t0);
@@ -195,7 +199,7 @@ enum rx_status rx_bench_simd(struct rx_bench *b)
 	k.sigma = 0.1;
 	if ((st = levels(b, "gmm-sums-400-s0.1", run_sums, &k)) != RX_OK ||
 	    (st = levels(b, "kmul-400", run_kmul, &k)) != RX_OK ||
-	    (st = levels(b, "cpd-400x400", run_cpd, &k)) != RX_OK)
+	    (st = levels(b, "cpd-400x400-it100", run_cpd, &k)) != RX_OK)
 		goto done;
 	if ((st = rx_tps_create(ctx, RX_IMPL_CPU, &k.tps)) != RX_OK ||
 	    (st = rx_tps_solve(k.tps, c.n, c.c_r, c.c_f, c.geo_nn, 0.0, NULL)) != RX_OK ||
