@@ -38,6 +38,10 @@ struct em {
 	const struct rx_gmm_kernels *gk;
 	double tbl[16];
 	double *tset, *vp1, *vpx0, *vpx1; /* tset: rx_gmm_split_set's buffer */
+	/* The M-step's matrix by the kernel: Q with rows padded to kp (a
+	 * multiple of 8) and the k × kp matrix it fills. */
+	double *qp, *ap;
+	size_t kp;
 };
 
 /* (p - mean) / scale into out, scale the root-mean-square radius; -1 when a
@@ -203,13 +207,20 @@ static enum rx_status mstep(struct rx_ctx *ctx, struct em *e, double sxx, double
 
 	memset(e->a, 0, k * k * sizeof(double));
 	memset(e->z, 0, k * 2 * sizeof(double));
+	if (e->qp) {
+		/* The kernel's entries are the loop's below, bit for bit. */
+		memset(e->ap, 0, k * e->kp * sizeof(double));
+		e->gk->cpd_gram(e->qp, e->p1, m, k, e->kp, e->ap);
+		for (size_t r = 0; r < k; r++)
+			memcpy(e->a + r * k + r, e->ap + r * e->kp + r, (k - r) * sizeof(double));
+	}
 	for (size_t j = 0; j < m; j++) {
 		const double *qj = e->q + j * k;
 		e->b[j][0] = e->px[j][0] - e->p1[j] * e->y[j][0];
 		e->b[j][1] = e->px[j][1] - e->p1[j] * e->y[j][1];
 		for (size_t r = 0; r < k; r++) {
 			double pq = e->p1[j] * qj[r];
-			for (size_t c = r; c < k; c++)
+			for (size_t c = r; !e->qp && c < k; c++)
 				e->a[r * k + c] += pq * qj[c];
 			e->z[2 * r] += qj[r] * e->b[j][0];
 			e->z[2 * r + 1] += qj[r] * e->b[j][1];
@@ -335,6 +346,17 @@ enum rx_status rx_cpd_run(struct rx_ctx *ctx, const double (*x)[2], size_t n, co
 		for (int i = 0; i < 16; i++)
 			e.tbl[i] = exp2(i / 16.0);
 	}
+	if (e.gk) {
+		e.kp = ((size_t)e.k + 7) / 8 * 8;
+		e.qp = rx_alloc_array(m * e.kp, sizeof(double));
+		e.ap = rx_alloc_array((size_t)e.k * e.kp, sizeof(double));
+		if (!e.qp || !e.ap) {
+			free(e.qp);
+			e.qp = NULL; /* the reference loop then */
+		}
+		for (size_t j = 0; e.qp && j < m; j++)
+			memcpy(e.qp + j * e.kp, e.q + j * (size_t)e.k, (size_t)e.k * sizeof(double));
+	}
 	memcpy(e.t, e.y, m * sizeof(*e.t));
 	/* sigma^2 = sum |x_i - y_j|^2 / (D m n), from the moments of the sets. */
 	{
@@ -402,6 +424,8 @@ out:
 	free(e.vpx0);
 	free(e.vpx1);
 	free(e.q);
+	free(e.qp);
+	free(e.ap);
 	free(e.lam);
 	free(e.a);
 	free(e.z);

@@ -368,7 +368,28 @@ GK_TARGET static double GK(cpd_point)(double x0, double x1, const struct rx_gmm_
 	return den;
 }
 
-static const struct rx_gmm_kernels GK(kernels) = {GK(cross), GK(self), GK(kmul), GK(cpd_point)};
+/* CPD's M-step matrix (cpd.c): rows 0..k−1 of ap (k × kp, kp a multiple of
+ * 8, row r from column r on; zeroed by the caller) += Σ_j p1_j q_j q_jᵀ, q
+ * m × kp (zero beyond k). Each entry sums its products over j in order,
+ * multiplied and added apart (no fusing), as the reference: the same bits
+ * at every level. A row's vectors start at the one holding its diagonal,
+ * so a few entries left of it are summed too (and not read). */
+GK_TARGET static void GK(cpd_gram)(const double *q, const double *p1, size_t m, size_t k,
+                                   size_t kp, double *ap)
+{
+	for (size_t j = 0; j < m; j++) {
+		const double *qj = q + j * kp;
+		for (size_t r = 0; r < k; r++) {
+			const GK(vd) pq = GK(splat)(p1[j] * qj[r]);
+			double *row = ap + r * kp;
+			for (size_t c = r / GK_W * GK_W; c < kp; c += GK_W)
+				GK(st)(row + c, GK(ld)(row + c) + pq * GK(ld)(qj + c));
+		}
+	}
+}
+
+static const struct rx_gmm_kernels GK(kernels) = {GK(cross), GK(self), GK(kmul), GK(cpd_point),
+                                                  GK(cpd_gram)};
 
 #undef GK_N
 #undef GK_UNROLL

@@ -136,6 +136,11 @@ struct rx_gmm_kernels {
 	double (*cpd_point)(double x0, double x1, const struct rx_gmm_set *t, double inv2s,
 	                    double c, const double *tbl, double *kb, double *p1, double *px0,
 	                    double *px1);
+	/* CPD's M-step matrix: ap (k × kp, zeroed) += Σ_j p1_j q_j q_jᵀ for
+	 * columns c >= r (q m × kp, zero beyond k; kp a multiple of 8), the
+	 * reference's bits. */
+	void (*cpd_gram)(const double *q, const double *p1, size_t m, size_t k, size_t kp,
+	                 double *ap);
 };
 /* The level's kernels; NULL for RX_SIMD_SCALAR (the plain loops) or a level
  * this build has none for. The caller checks rx_simd_supported. */
