@@ -3,11 +3,13 @@
  * points (one in ten dropped) CPD must move every point to within 1 px (mean)
  * and 3 px (worst) of its warped position;
  * with the warped shape sampled afresh within 8 px (mean) and 20 px (worst),
- * on a shape of about 360 px whose points start 29 px (mean) away. Bad input:
+ * on a shape of about 360 px whose points start 29 px (mean) away; every
+ * SIMD level within 0.01 px of the scalar reference's points. Bad input:
  * too few points, NaN, no extent, options out of range. */
 #include <string.h>
 
 #include "baseline_fixtures.h"
+#include "core/simd.h"
 #include "register/cpd.h"
 #include "segment/contour.h"
 #include "rxtest.h"
@@ -48,7 +50,8 @@ static size_t shape(struct rx_ctx *ctx, const double (*poly)[2], size_t np, doub
  * dropped; fresh = 1: the warped shape sampled afresh (its outline, another
  * grid), so no fixed point is the image of a moving one. Both with 0.5 px
  * noise and shuffled (CPD knows no order). */
-static void recover(struct rx_ctx *ctx, int fresh, int rank, double tol_mean, double tol_worst)
+static size_t recover(struct rx_ctx *ctx, int fresh, int rank, double tol_mean, double tol_worst,
+                      double (*out)[2])
 {
 	static double y[CAP][2], x[CAP][2], t[CAP][2], line[CAP][2], warped[CAP][2];
 	struct rx_cpd_opts o;
@@ -97,6 +100,44 @@ static void recover(struct rx_ctx *ctx, int fresh, int rank, double tol_mean, do
 	RXT_CHECK(mean < tol_mean && worst < tol_worst, "error mean %.2f px, worst %.2f px", mean,
 	          worst);
 	RXT_CHECK(s.iterations >= 1 && isfinite(s.sigma2) && s.sigma2 > 0, "stats");
+	if (out)
+		memcpy(out, t, m * sizeof(t[0]));
+	return m;
+}
+
+/* Every SIMD level's E-step (the registration's vector kernel: table exp,
+ * lanes summed apart, far blocks skipped) against the scalar reference's
+ * loops: the same accuracy, and moved points within 0.01 px of the
+ * reference's after the whole EM (rounding only). A level this machine
+ * lacks is a printed skip. */
+static void levels(struct rx_ctx *ctx)
+{
+	static double ref[CAP][2], got[CAP][2];
+	const enum rx_simd saved = rx_ctx_simd(ctx);
+
+	for (int fresh = 0; fresh < 2; fresh++) {
+		size_t m;
+		RXT_OK(ctx, rx_ctx_set_simd(ctx, RX_SIMD_SCALAR));
+		m = recover(ctx, fresh, 60, fresh ? 8 : 1, fresh ? 20 : 3, ref);
+		for (int l = 1; l < RX_SIMD_COUNT; l++) {
+			double worst = 0;
+			if (!rx_simd_supported((enum rx_simd)l)) {
+				fprintf(stderr, "cpd %s: skipped (not on this machine)\n",
+				        rx_simd_name((enum rx_simd)l));
+				continue;
+			}
+			RXT_OK(ctx, rx_ctx_set_simd(ctx, (enum rx_simd)l));
+			RXT_CHECK(recover(ctx, fresh, 60, fresh ? 8 : 1, fresh ? 20 : 3, got) == m,
+			          "point count");
+			for (size_t j = 0; j < m; j++)
+				worst = fmax(worst, hypot(got[j][0] - ref[j][0], got[j][1] - ref[j][1]));
+			fprintf(stderr, "cpd %s against scalar, %s: worst %.3g px\n",
+			        rx_simd_name((enum rx_simd)l), fresh ? "fresh" : "same", worst);
+			RXT_CHECK(worst < 0.01, "cpd %s: %.3g px from the reference",
+			          rx_simd_name((enum rx_simd)l), worst);
+		}
+	}
+	rx_ctx_set_simd(ctx, saved);
 }
 
 static void bad(struct rx_ctx *ctx)
@@ -135,11 +176,12 @@ int main(void)
 	struct rx_ctx *ctx = NULL;
 
 	RXT_REQUIRE(rx_ctx_create(&ctx) == RX_OK, "context");
-	recover(ctx, 0, 60, 1, 3);
+	recover(ctx, 0, 60, 1, 3, NULL);
 	/* A density fit cannot tell where inside a uniformly sampled region a
 	 * point belongs, and beta = 2 leaves only a smooth field: the bends of
 	 * the warp stay (about 6 px mean, measured). */
-	recover(ctx, 1, 60, 8, 20);
+	recover(ctx, 1, 60, 8, 20, NULL);
+	levels(ctx);
 	bad(ctx);
 	rx_ctx_destroy(ctx);
 	return rxt_done();
