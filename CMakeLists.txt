@@ -53,6 +53,9 @@ pkg_check_modules(MHD REQUIRED IMPORTED_TARGET libmicrohttpd)
 pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET hiredis)
 find_library(LAPACKE_LIB lapacke REQUIRED)
 find_library(LBFGS_LIB lbfgs REQUIRED)
+# The default method's sparse solves (libsuitesparse-dev; host/tps/map_lap.c).
+find_library(CHOLMOD_LIB cholmod REQUIRED)
+find_path(CHOLMOD_INCLUDE suitesparse/cholmod.h REQUIRED)
 find_library(MATH_LIB m REQUIRED)
 find_program(GLSLANG glslangValidator REQUIRED)
 # OpenNI2 (libopenni2-dev) for RGB-D capture: recordings and cameras.
@@ -88,7 +91,7 @@ target_include_directories(rx_usage INTERFACE ${CMAKE_SOURCE_DIR}/include ${CMAK
 target_compile_definitions(rx_usage INTERFACE CL_TARGET_OPENCL_VERSION=120
                            RETEX_VERSION="${PROJECT_VERSION}")
 target_link_libraries(rx_usage INTERFACE OpenCL::OpenCL Vulkan::Vulkan ${OpenCV_LIBS}
-                      PkgConfig::CJSON PkgConfig::OPENNI2 PkgConfig::MHD PkgConfig::HIREDIS ${LAPACKE_LIB} ${LBFGS_LIB}
+                      PkgConfig::CJSON PkgConfig::OPENNI2 PkgConfig::MHD PkgConfig::HIREDIS ${LAPACKE_LIB} ${LBFGS_LIB} ${CHOLMOD_LIB}
                       ${MATH_LIB} Threads::Threads)
 add_library(rx_objs OBJECT ${RX_HOST_C} ${RX_HOST_CXX} ${RX_KERNEL_C} ${RX_SHADER_C})
 add_library(rx_bench_objs OBJECT ${RX_BENCH_C})

@@ -195,8 +195,8 @@ struct rx_engine_opts {
 	int render_auto;      /* 1 (default): Vulkan only on a GPU, else the CPU raster,
 	                         the faster there (render ignored); 0: render as given */
 	const char *method;   /* "default" (the most accurate measured, docs/eval.md; now
-	                         "region"), "geodesic" (the paper's GM-TPS), "euclidean",
-	                         "region", "cpd", "nricp" */
+	                         "isometric"), "geodesic" (the paper's GM-TPS), "euclidean",
+	                         "region", "isometric", "cpd", "nricp" */
 	double lambda_rel;    /* spline regulariser, relative (2: docs/tps.md) */
 	int segment;          /* 1: GrabCut even where a mask is given (0) */
 	int workers;          /* garments side by side on CPU compute: 0 = one per thread */

@@ -12,6 +12,7 @@ libopencv-dev
 libopenni2-dev
 liblapacke-dev libopenblas-dev
 liblbfgs-dev
+libsuitesparse-dev
 libcjson-dev
 libmicrohttpd-dev wrk
 libhiredis-dev redis-server

@@ -1,4 +1,4 @@
-/* The default method (RX_MAP_DEFAULT, "region": docs/eval.md) on the data
+/* The default method (RX_MAP_DEFAULT, "isometric": docs/eval.md) on the data
  * that broke the paper's spline (issue 15): long sleeves lying along the
  * torso in the flat photo, worn with lowered arms, in the varied pose (arms
  * 5-60 deg, elbows bent) and in that pose turned up to 25 deg. Each scene is
@@ -75,35 +75,37 @@ int main(void)
 	struct pool along = {{0}, {0}}, varied = {{0}, {0}}, turned = {{0}, {0}};
 
 	RXT_REQUIRE(rx_ctx_create(&ctx) == RX_OK, "context");
-	RXT_CHECK(!strcmp(rx_map_method_name(RX_MAP_DEFAULT), "region"), "the default's name");
+	RXT_CHECK(!strcmp(rx_map_method_name(RX_MAP_DEFAULT), "isometric"), "the default's name");
 	for (int seed = 1; seed <= 3; seed++) {
 		struct rx_synth_params p;
 		double e;
-		/* Sleeves along the torso, arms lowered to 10 deg. Measured 7.9-10.7
-		 * px (seeds 1-3; pooled 8.89, geodesic 13.44, CPD 11.56, NRICP
-		 * 11.42); the bound leaves a quarter over the worst. */
+		/* Sleeves along the torso, arms lowered to 10 deg. Measured 5.2-7.8
+		 * px (seeds 1-3; pooled 6.47, geodesic 13.39, CPD 11.56, NRICP
+		 * 11.42; region, the default before, 8.89); the bounds leave a
+		 * quarter over the worst. */
 		rx_synth_defaults(&p, RX_GARMENT_LONGSLEEVE, (uint64_t)seed);
 		p.layout = RX_SYNTH_LAYOUT_ALONG;
 		p.arm_angle_deg = 10;
 		e = one(ctx, &p, &along);
 		fprintf(stderr, "longsleeve along, arms 10 deg, seed %d: default %.2f px\n", seed,
 		        e);
-		RXT_CHECK(e < 13.5, "along seed %d: default %.2f px < 13.5", seed, e);
-		/* The varied pose. Measured 8.5-26.0 px (seeds 1-3; pooled 15.74,
-		 * geodesic 41.37, CPD 20.58, NRICP 24.39). */
+		RXT_CHECK(e < 10, "along seed %d: default %.2f px < 10", seed, e);
+		/* The varied pose. Measured 5.2-14.6 px (seeds 1-3; pooled 8.90,
+		 * geodesic 41.58, CPD 20.58, NRICP 24.39; region 15.74). */
 		p.arm_angle_deg = NAN;
 		p.pose = RX_SYNTH_POSE_VARIED;
 		e = one(ctx, &p, &varied);
 		fprintf(stderr, "longsleeve along, varied pose, seed %d: default %.2f px\n", seed,
 		        e);
-		RXT_CHECK(e < 32.5, "varied seed %d: default %.2f px < 32.5", seed, e);
-		/* The person turned -25..25 deg as well. Measured 11.9-32.2 px
-		 * (seeds 1-3; pooled 19.60, geodesic 40.90, CPD 22.53, NRICP 24.23). */
+		RXT_CHECK(e < 18.5, "varied seed %d: default %.2f px < 18.5", seed, e);
+		/* The person turned -25..25 deg as well. Measured 7.0-26.7 px
+		 * (seeds 1-3; pooled 14.14, geodesic 41.05, CPD 22.53, NRICP 24.23;
+		 * region 19.60). */
 		p.pose = RX_SYNTH_POSE_TURNED;
 		e = one(ctx, &p, &turned);
 		fprintf(stderr, "longsleeve along, turned pose, seed %d: default %.2f px\n", seed,
 		        e);
-		RXT_CHECK(e < 40, "turned seed %d: default %.2f px < 40", seed, e);
+		RXT_CHECK(e < 33.5, "turned seed %d: default %.2f px < 33.5", seed, e);
 	}
 	report("longsleeve along, turned pose, seeds 1-3", &turned);
 	report("longsleeve along, arms 10 deg, seeds 1-3", &along);

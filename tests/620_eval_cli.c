@@ -207,12 +207,12 @@ int main(void)
 	        tmp, tmp);
 	{
 		cJSON *js = run_json(args);
-		const cJSON *g = result(js, "tshirt photo", "region");
+		const cJSON *g = result(js, "tshirt photo", "isometric");
 		RXT_CHECK(g && num(g, "scenes") == 1 && num(g, "failed") == 0 &&
 		                  num(g, "landmark_mean_px") < 40,
 		          "--photo: a 'tshirt photo' row by the default (%g px)",
 		          g ? num(g, "landmark_mean_px") : -1.0);
-		RXT_CHECK(result(js, "pants", "region") != NULL,
+		RXT_CHECK(result(js, "pants", "isometric") != NULL,
 		          "--photo: beside the procedural rows");
 		cJSON_Delete(js);
 	}

@@ -44,7 +44,7 @@ void rx_usage_eval(void)
 	       "options:\n"
 	       "  --garment-types T,T    tshirt, longsleeve, pants (tshirt,longsleeve)\n"
 	       "  --seeds LIST           seeds: A-B, N or a comma list of them (1-20)\n"
-	       "  --methods M,M          geodesic, euclidean, cpd, nricp, region (= default)\n"
+	       "  --methods M,M          geodesic, euclidean, cpd, nricp, region, isometric (= default)\n"
 	       "                         (all five)\n"
 	       "  --photo FILE:TYPE[:L]  also a real flat photo worn by the synthetic body, with\n"
 	       "                         each seed, its sleeves laid as L (repeatable; rows\n"

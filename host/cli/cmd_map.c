@@ -20,8 +20,10 @@ void rx_usage_map(void)
 	       "OUT/preview.png (the photo pulled through the mapping, no shading).\n"
 	       "\n"
 	       "options:\n"
-	       "  --method region|default      the default (%s): the straight-distance spline\n"
-	       "                               through CPD's partners (docs/eval.md)\n"
+	       "  --method isometric|default   the default (%s): the straight-distance spline\n"
+	       "                               through CPD's partners, refined by the cloth's\n"
+	       "                               near-isometry (docs/eval.md)\n"
+	       "  --method region              the same without the refinement\n"
 	       "  --method geodesic|euclidean  the paper's spline (GM-TPS) or its straight twin\n"
 	       "  --method cpd|nricp           a baseline instead of the spline "
 	       "(docs/baselines.md)\n"
@@ -78,6 +80,7 @@ int rx_cmd_map(struct rx_ctx *ctx, int argc, char **argv)
 		return rx_cli_usage_error("map", "--scene, --garment and -o are required");
 	if (rx_cli_parse_only)
 		return 0;
+	o.geodesic_fields = method == RX_MAP_GEODESIC;
 	if ((st = rx_scene_read(ctx, scene_dir, &s)) != RX_OK ||
 	    (st = rx_garment_read(ctx, garment_dir, &g)) != RX_OK ||
 	    (st = rx_map_scene_create(ctx, &s, &o, &ms)) != RX_OK ||

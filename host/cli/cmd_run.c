@@ -55,9 +55,11 @@ void rx_usage_run(void)
 	       "what OUT holds for one scene, and OUT/report.json lists the frames.\n"
 	       "\n"
 	       "options:\n"
-	       "  --method region|default      the default (%s): the straight-distance spline\n"
+	       "  --method isometric|default   the default (%s): the straight-distance spline\n"
 	       "                               through the partners CPD of the masks' regions\n"
-	       "                               gives (docs/eval.md; most accurate measured here)\n"
+	       "                               gives, refined by the cloth's near-isometry\n"
+	       "                               (docs/eval.md; most accurate measured here)\n"
+	       "  --method region              the same without the refinement\n"
 	       "  --method geodesic|euclidean  the paper's spline (GM-TPS) or its straight twin\n"
 	       "  --method cpd|nricp           a baseline instead of the spline: non-rigid CPD of\n"
 	       "                               the masks' points or non-rigid ICP of a template\n"
@@ -179,7 +181,7 @@ static enum rx_status write_png(struct rx_ctx *ctx, const char *dir, const char 
 /* A heat map of the geodesic distance from the first contour point over the
  * garment (the scene elsewhere, darkened), iso-lines every 5 cm. */
 static enum rx_status heat_map(struct rx_ctx *ctx, const char *dir, const struct rx_scene *s,
-                               const struct rx_map_scene *ms)
+                               struct rx_map_scene *ms)
 {
 	const struct rx_mesh *m = rx_map_scene_mesh(ms);
 	struct rx_image img = {0};
@@ -213,7 +215,7 @@ out:
 
 /* The debug pictures of one garment. */
 static enum rx_status debug_pictures(struct rx_ctx *ctx, const char *dir, const struct rx_scene *s,
-                                     const struct rx_garment *g, const struct rx_map_scene *ms,
+                                     const struct rx_garment *g, struct rx_map_scene *ms,
                                      const struct rx_map_garment *mg, const struct rx_map_result *r)
 {
 	struct rx_image corr = {0}, prev = {0};

@@ -20,12 +20,14 @@ static const uint8_t *method_colour(const char *m)
 {
 	static const uint8_t geo[3] = {31, 119, 180}, euc[3] = {255, 127, 14},
 	                     cpd[3] = {44, 160, 44}, nricp[3] = {214, 39, 40},
-	                     region[3] = {148, 103, 189}, other[3] = {127, 127, 127};
+	                     region[3] = {148, 103, 189}, iso[3] = {23, 190, 207},
+	                     other[3] = {127, 127, 127};
 	return !strcmp(m, "geodesic")    ? geo
 	       : !strcmp(m, "euclidean") ? euc
 	       : !strcmp(m, "cpd")       ? cpd
 	       : !strcmp(m, "nricp")     ? nricp
 	       : !strcmp(m, "region")    ? region
+	       : !strcmp(m, "isometric") ? iso
 	                                 : other;
 }
 

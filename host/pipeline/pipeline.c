@@ -44,6 +44,8 @@ enum rx_status rx_pipeline_create(struct rx_ctx *ctx, const struct rx_pipeline_o
 		p->o = *o;
 	else
 		rx_pipeline_defaults(&p->o);
+	/* geodesic fields only for the method that uses them */
+	p->o.map.geodesic_fields = p->o.method == RX_MAP_GEODESIC;
 	p->side_by_side = 1;
 	p->render_rule = "given";
 	if (p->o.render_auto) {

@@ -1,6 +1,7 @@
 /* The mapping pipeline: options, the scene part and the garment part (see
  * map.h; the pair part is map_pair.c). */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -12,7 +13,7 @@
 
 static const char *const method_names[RX_MAP_N_METHODS] = {
         [RX_MAP_GEODESIC] = "geodesic", [RX_MAP_EUCLIDEAN] = "euclidean", [RX_MAP_CPD] = "cpd",
-        [RX_MAP_NRICP] = "nricp",       [RX_MAP_REGION] = "region",
+        [RX_MAP_NRICP] = "nricp",       [RX_MAP_REGION] = "region", [RX_MAP_ISOMETRIC] = "isometric",
 };
 
 const char *rx_map_method_name(enum rx_map_method m)
@@ -52,6 +53,7 @@ void rx_map_defaults(struct rx_map_opts *o)
 	o->use_given_mask = 1;
 	o->snap_radius = 8;
 	o->project_inside = 1;
+	o->geodesic_fields = 1;
 	rx_mesh_params_default(&o->mesh);
 	rx_register_defaults(&o->reg);
 }
@@ -174,7 +176,6 @@ enum rx_status rx_map_scene_finish(struct rx_ctx *ctx, struct rx_map_scene *ms,
                                    const struct rx_scene *s, const struct rx_map_opts *o)
 {
 	struct rx_smooth *sm = NULL;
-	struct rx_geodesic *g = NULL;
 	struct rx_mesh all = {0};
 	enum rx_status st;
 	double t0 = rx_now_ms();
@@ -195,18 +196,34 @@ enum rx_status rx_map_scene_finish(struct rx_ctx *ctx, struct rx_map_scene *ms,
 		ms->x[i] = ms->mesh.xyz[i];
 	for (size_t j = 0; j < ms->n_src; j++)
 		memcpy(&ms->c_r[3 * j], &ms->x[3 * (size_t)ms->src[j]], 3 * sizeof(double));
-	ms->times[1] = rx_now_ms() - t0;
-	t0 = rx_now_ms();
-	if ((st = rx_geodesic_create_named(ctx, geodesic_name(o), &g)) != RX_OK ||
-	    (st = rx_geodesic_table_create(g, &ms->mesh, ms->src, ms->n_src, &ms->table)) != RX_OK)
+	if ((st = rx_map_rim(ctx, ms, s)) != RX_OK)
 		goto done;
-	ms->times[2] = rx_now_ms() - t0;
+	ms->times[1] = rx_now_ms() - t0;
+	snprintf(ms->geodesic, sizeof(ms->geodesic), "%s", geodesic_name(o));
 	ms->finished = 1;
+	if (o->geodesic_fields && (st = rx_map_scene_fields(ms)) != RX_OK)
+		goto done;
 	rx_segment_contour_free(&ms->inner);
 done:
-	rx_geodesic_destroy(g);
 	rx_smooth_destroy(sm);
 	rx_mesh_free(&all);
+	return st;
+}
+
+enum rx_status rx_map_scene_fields(struct rx_map_scene *ms)
+{
+	struct rx_geodesic *g = NULL;
+	enum rx_status st;
+	double t0 = rx_now_ms();
+
+	if (ms->table)
+		return RX_OK;
+	if (!ms->finished)
+		return rx_error(ms->ctx, RX_ERR_INVALID_ARG, "map: geodesic fields before the mesh");
+	if ((st = rx_geodesic_create_named(ms->ctx, ms->geodesic, &g)) == RX_OK &&
+	    (st = rx_geodesic_table_create(g, &ms->mesh, ms->src, ms->n_src, &ms->table)) == RX_OK)
+		ms->times[2] = rx_now_ms() - t0;
+	rx_geodesic_destroy(g);
 	return st;
 }
 
@@ -237,6 +254,7 @@ void rx_map_scene_destroy(struct rx_map_scene *ms)
 	free(ms->c_r);
 	free(ms->euclid_nn);
 	free(ms->euclid_nx);
+	free(ms->rim);
 	free(ms);
 }
 
@@ -268,13 +286,17 @@ const double (*rx_map_garment_contour(const struct rx_map_garment *mg, size_t *n
 	return (const double(*)[2])mg->reg.pts;
 }
 
-enum rx_status rx_map_scene_field(const struct rx_map_scene *ms, size_t j, float *dist)
+enum rx_status rx_map_scene_field(struct rx_map_scene *ms, size_t j, float *dist)
 {
-	const float *f = rx_geodesic_table_field(ms->table, NULL, NULL);
+	const float *f;
+	enum rx_status st;
 
 	if (j >= ms->n_src)
 		return rx_error(ms->ctx, RX_ERR_INVALID_ARG, "map: source %zu of %zu", j,
 		                ms->n_src);
+	if ((st = rx_map_scene_fields(ms)) != RX_OK)
+		return st;
+	f = rx_geodesic_table_field(ms->table, NULL, NULL);
 	for (size_t v = 0; v < ms->mesh.n_vertices; v++)
 		dist[v] = f[v * ms->n_src + j];
 	return RX_OK;

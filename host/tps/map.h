@@ -24,14 +24,16 @@ enum rx_map_method {
 	RX_MAP_EUCLIDEAN,    /* the same spline with straight 3D distances */
 	RX_MAP_CPD,          /* baseline: non-rigid Coherent Point Drift of the masks */
 	RX_MAP_NRICP,        /* baseline: optimal-step non-rigid ICP of a template mesh */
-	RX_MAP_REGION,       /* beyond the paper, the default: the Euclidean spline through
-	                        partners that CPD of the masks' regions gives (docs/eval.md) */
+	RX_MAP_REGION,       /* beyond the paper: the Euclidean spline through partners
+	                        that CPD of the masks' regions gives (docs/eval.md) */
+	RX_MAP_ISOMETRIC,    /* the default: region, then refined by the cloth's
+	                        near-isometry, anchored at its own edges (docs/eval.md) */
 	RX_MAP_N_METHODS,
 };
 /* What `retex run`, map, eval and bench do without --method ("default" names
  * it too): the most accurate method measured here (docs/eval.md). */
-#define RX_MAP_DEFAULT RX_MAP_REGION
-/* "geodesic", "euclidean", "cpd", "nricp", "region". */
+#define RX_MAP_DEFAULT RX_MAP_ISOMETRIC
+/* "geodesic", "euclidean", "cpd", "nricp", "region", "isometric". */
 const char *rx_map_method_name(enum rx_map_method m);
 /* The method of that name ("default": RX_MAP_DEFAULT) into *m; -1 (and *m
  * untouched) for an unknown one. */
@@ -54,6 +56,11 @@ struct rx_map_opts {
 	 * share inside before it is rx_map_result.inside_raw (docs/tps.md: the
 	 * spline alone keeps 94-98 % inside on synth scenes). 0: raw spline. */
 	int project_inside;
+	/* 1 (default): rx_map_scene_finish makes the geodesic fields; 0: they are
+	 * made on first use (a geodesic pair, rx_map_scene_prepare for it or
+	 * rx_map_scene_field), so a method that needs none (region, isometric,
+	 * the baselines) never pays for them. */
+	int geodesic_fields;
 	struct rx_mesh_params mesh;
 	struct rx_register_opts reg;
 };
@@ -88,8 +95,9 @@ const double (*rx_map_scene_contour(const struct rx_map_scene *ms, size_t *n))[2
 const double (*rx_map_scene_sources(const struct rx_map_scene *ms, size_t *n))[2];
 /* The geodesic field of contour source j (0 .. n_sources-1) at every mesh
  * vertex, copied into dist (caller-owned, n_vertices floats). */
-enum rx_status rx_map_scene_field(const struct rx_map_scene *ms, size_t j, float *dist);
-/* Time spent, ms: [0] segmentation and contours, [1] mesh, [2] geodesic fields. */
+enum rx_status rx_map_scene_field(struct rx_map_scene *ms, size_t j, float *dist);
+/* Time spent, ms: [0] segmentation and contours, [1] mesh, [2] geodesic fields
+ * (0 while they are not made). */
 const double *rx_map_scene_times(const struct rx_map_scene *ms);
 
 struct rx_map_garment; /* opaque: mask and contours of a flat garment */

@@ -21,8 +21,15 @@ struct rx_map_scene {
 	double *c_r;                     /* n_src × 3 */
 	struct rx_geodesic_table *table; /* geodesic fields from the sources */
 	float *euclid_nn, *euclid_nx;    /* straight distances, made on first use */
+	/* Per mesh vertex: 0 inside, 1 on a cloth edge (boundary, facing the
+	 * camera, nothing in front), 2 other boundary (wrap or occlusion). */
+	uint8_t *rim;
+	char geodesic[32]; /* the fields' solver (rx_map_opts.geodesic) */
 	double times[3];
 };
+
+/* The geodesic fields, made once, on ms->ctx (map.c). */
+enum rx_status rx_map_scene_fields(struct rx_map_scene *ms);
 
 struct rx_map_garment {
 	struct rx_image mask;
@@ -49,9 +56,27 @@ void rx_map_project_inside(const struct rx_image *mask, const int32_t *nearest, 
 enum rx_status rx_map_result_image(struct rx_ctx *ctx, const struct rx_mesh *m,
                                    struct rx_map_result *out);
 
-/* rx_map_pair for RX_MAP_REGION (map_region.c). */
+/* rx_map_pair for RX_MAP_REGION and RX_MAP_ISOMETRIC (map_region.c). */
 enum rx_status rx_map_region(struct rx_ctx *ctx, struct rx_map_scene *ms,
-                             const struct rx_map_garment *mg, const struct rx_map_opts *o,
-                             struct rx_map_result *out);
+                             const struct rx_map_garment *mg, enum rx_map_method method,
+                             const struct rx_map_opts *o, struct rx_map_result *out);
+
+/* Refines uv (n_vertices x 2, photo pixels) of ms's mesh in place by an
+ * as-rigid-as-possible flattening held to it (map_refine.c). */
+enum rx_status rx_map_refine(struct rx_ctx *ctx, const struct rx_map_scene *ms,
+                             const struct rx_map_garment *mg, double *uv);
+/* ms->rim from the scene's depth and mask (map_rim.c). */
+enum rx_status rx_map_rim(struct rx_ctx *ctx, struct rx_map_scene *ms, const struct rx_scene *s);
+
+/* A = the graph Laplacian of a mesh's kept triangles (weight 1 a side) plus
+ * diag(w), w > 0 per vertex: factored by create (map_lap.c); solve solves
+ * A x = b for nrhs columns of n (b and x column-major, n x nrhs). */
+struct rx_map_lap;
+enum rx_status rx_map_lap_create(struct rx_ctx *ctx, size_t nv, const uint32_t *tri,
+                                 const unsigned char *keep, size_t nt, const double *w,
+                                 struct rx_map_lap **out);
+enum rx_status rx_map_lap_solve(struct rx_ctx *ctx, struct rx_map_lap *lp, const double *b,
+                                int nrhs, double *x);
+void rx_map_lap_destroy(struct rx_map_lap *lp); /* NULL is fine */
 
 #endif

@@ -17,6 +17,8 @@ static enum rx_status tables(struct rx_map_scene *ms, enum rx_map_method method,
 	enum rx_status st;
 
 	if (method == RX_MAP_GEODESIC) {
+		if ((st = rx_map_scene_fields(ms)) != RX_OK)
+			return st;
 		*nn = rx_geodesic_table_sources(ms->table);
 		*nx = rx_geodesic_table_field(ms->table, NULL, NULL);
 		return RX_OK;
@@ -49,7 +51,7 @@ enum rx_status rx_map_scene_prepare(struct rx_map_scene *ms, enum rx_map_method 
 
 	if (!ms)
 		return RX_ERR_INVALID_ARG;
-	if (method == RX_MAP_REGION) /* its spline is the straight one */
+	if (method == RX_MAP_REGION || method == RX_MAP_ISOMETRIC) /* the straight spline */
 		method = RX_MAP_EUCLIDEAN;
 	if (method != RX_MAP_GEODESIC && method != RX_MAP_EUCLIDEAN)
 		return RX_OK; /* the baselines build nothing on the scene */
@@ -192,8 +194,8 @@ enum rx_status rx_map_pair(struct rx_ctx *ctx, struct rx_map_scene *ms,
 	memset(out, 0, sizeof(*out));
 	if (method == RX_MAP_CPD || method == RX_MAP_NRICP)
 		return rx_map_baseline(ctx, ms, mg, method, out);
-	if (method == RX_MAP_REGION)
-		return rx_map_region(ctx, ms, mg, o, out);
+	if (method == RX_MAP_REGION || method == RX_MAP_ISOMETRIC)
+		return rx_map_region(ctx, ms, mg, method, o, out);
 	if ((st = check_method(ctx, method)) != RX_OK ||
 	    (st = rx_map_register(ctx, ms, mg, o, &w)) != RX_OK)
 		return st;

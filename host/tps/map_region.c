@@ -11,7 +11,12 @@
  * outline measured worse: 15.4 against 9.7 px with this kernel, 17.5 against
  * 12.2 with the geodesic one; long sleeves along the torso, seeds 1-10). The
  * geodesic kernel measured worse than the straight one with these partners
- * (docs/eval.md). */
+ * (docs/eval.md).
+ *
+ * "isometric", the default, refines the region spline's mapping with the
+ * cloth's near-isometry (map_refine.c): an as-rigid-as-possible flattening of
+ * the worn mesh held to the flat outline at the garment's own edges and
+ * inside the flat mask elsewhere (docs/eval.md). */
 #include <stdlib.h>
 #include <string.h>
 
@@ -19,10 +24,11 @@
 #include "tps/map_impl.h"
 
 enum rx_status rx_map_region(struct rx_ctx *ctx, struct rx_map_scene *ms,
-                             const struct rx_map_garment *mg, const struct rx_map_opts *o,
-                             struct rx_map_result *out)
+                             const struct rx_map_garment *mg, enum rx_map_method method,
+                             const struct rx_map_opts *o, struct rx_map_result *out)
 {
 	struct rx_map_result cpd;
+	struct rx_map_opts o2;
 	double(*partners)[2] = NULL;
 	enum rx_status st;
 
@@ -37,10 +43,30 @@ enum rx_status rx_map_region(struct rx_ctx *ctx, struct rx_map_scene *ms,
 		partners[i][0] = cpd.uv[2 * (size_t)ms->src[i]];
 		partners[i][1] = cpd.uv[2 * (size_t)ms->src[i] + 1];
 	}
-	if ((st = rx_map_spline(ctx, ms, mg, RX_MAP_EUCLIDEAN, o, (const double(*)[2])partners,
-	                        out)) == RX_OK)
-		out->register_ms = cpd.register_ms + cpd.tps_ms;
+	/* isometric: the spline raw, refined, then projected as usual */
+	o2 = *o;
+	if (method == RX_MAP_ISOMETRIC)
+		o2.project_inside = 0;
+	if ((st = rx_map_spline(ctx, ms, mg, RX_MAP_EUCLIDEAN, &o2, (const double(*)[2])partners,
+	                        out)) != RX_OK)
+		goto out;
+	out->register_ms = cpd.register_ms + cpd.tps_ms;
+	if (method == RX_MAP_ISOMETRIC) {
+		double t0 = rx_now_ms();
+		if ((st = rx_map_refine(ctx, ms, mg, out->uv)) != RX_OK)
+			goto out;
+		rx_map_project_inside(&mg->mask, mg->nearest, out->n_vertices, out->uv,
+		                      o->project_inside, &out->n_outside);
+		out->inside_raw = 1.0 - (double)out->n_outside /
+		                                (double)(out->n_vertices ? out->n_vertices : 1);
+		rx_image_free(&out->mapping);
+		if ((st = rx_map_result_image(ctx, &ms->mesh, out)) != RX_OK)
+			goto out;
+		out->tps_ms += rx_now_ms() - t0;
+	}
 out:
+	if (st != RX_OK)
+		rx_map_result_free(out);
 	free(partners);
 	rx_map_result_free(&cpd);
 	return st;

@@ -1,0 +1,336 @@
+/* A dense refinement of a mapping that uses the cloth's near-isometry
+ * (issue 15): cloth bends but hardly stretches, so the worn depth mesh,
+ * flattened as rigidly as possible, is the flat garment's shape; what is
+ * left to find is where it lies on the photo. A mapping fitted to the
+ * silhouette gets that wrong in a known way: where the cloth wraps round
+ * the body (the sides, over the shoulders) the silhouette is not the
+ * garment's edge, the rest is hidden behind, and the print comes out
+ * squeezed (measured: the spline's mapping 1.2-1.4x too large locally).
+ * So the flattening is placed by what is known: the garment's own edges
+ * (hem, cuffs, neckline; map_rim.c) lie on the flat outline, everything
+ * lies inside the flat mask, and the initial mapping only weakly.
+ * Local/global as-rigid-as-possible (Liu et al. 2008): each triangle's best
+ * rotation of its own 3D shape onto its current image, then one sparse
+ * linear solve for all coordinates and the global scale (photo pixels per
+ * metre) together. A triangle may come out up to REFINE_MAX_GROWTH larger
+ * than its 3D shape, never smaller: cloth can hide between two seen points
+ * (a crease at the underarm), not shrink. Triangles the initial mapping
+ * stretches far beyond the rest bridge two parts the mesh joins but the
+ * garment does not (the crease shortcut of docs/tps.md): left out. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "tps/map_impl.h"
+
+/* Measured on retex eval (classic, along, beside layouts, t-shirts and long
+ * sleeves, seeds 1-10; docs/eval.md): */
+#define REFINE_ITERATIONS 10   /* local/global rounds; 20 gain < 0.2 px */
+#define REFINE_W_INITIAL  2e-4 /* against a side's weight 1: placement only */
+#define REFINE_W_EDGE     2.0  /* cloth edge onto the flat outline */
+#define REFINE_W_INSIDE   0.5  /* outside the flat mask back onto it */
+#define REFINE_CUT        3.0  /* a side mapped this much longer than the median: a bridge */
+#define REFINE_MAX_GROWTH 1.3  /* a triangle may map up to this much larger (hidden cloth) */
+
+static int dcmp(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+	return x < y ? -1 : x > y;
+}
+
+/* Nearest outline pixel of every photo pixel (an index y*w + x). */
+static enum rx_status outline_nearest(struct rx_ctx *ctx, const struct rx_map_garment *mg,
+                                      int32_t **out)
+{
+	struct rx_image im;
+	int32_t *nr = NULL;
+	enum rx_status st;
+	int w = mg->mask.width, h = mg->mask.height;
+
+	*out = NULL;
+	if ((st = rx_image_alloc(ctx, &im, w, h, 1, RX_PIX_U8)) != RX_OK)
+		return st;
+	memset(im.data, 0, (size_t)w * h);
+	for (size_t i = 0; i < mg->full.n; i++) {
+		int x = (int)lround(mg->full.pts[i][0]), y = (int)lround(mg->full.pts[i][1]);
+		if (x >= 0 && y >= 0 && x < w && y < h)
+			((uint8_t *)im.data)[(size_t)y * w + x] = 1;
+	}
+	if (!(nr = rx_alloc_array((size_t)w * h, sizeof(*nr))))
+		st = rx_error(ctx, RX_ERR_NOMEM, "map refine: out of memory");
+	else if ((st = rx_image_nearest_set(ctx, &im, nr)) != RX_OK) {
+		free(nr);
+		nr = NULL;
+	}
+	rx_image_free(&im);
+	*out = nr;
+	return st;
+}
+
+struct refine {
+	const struct rx_mesh *m;
+	size_t nv, nt;
+	double (*p)[3][2]; /* each triangle's own flat shape, metres */
+	double (*rot)[2];  /* its rotation: cos, sin */
+	unsigned char *keep;
+	struct rx_map_lap *lap;
+	double *w;   /* data weight per vertex */
+	double *buf; /* 8 x nv: right-hand sides (data, rotated sides), solutions */
+};
+
+/* Each triangle laid flat in its own plane (one handedness for all: the
+ * normal's); the median of mapped to 3D side length as the first scale;
+ * mirrored when the mapping is; bridges left out (file comment). */
+static double setup(struct refine *r, const double *x, const double *uv, double cut, double *ratio)
+{
+	size_t nr = 0;
+	double sdet = 0, s;
+
+	for (size_t t = 0; t < r->nt; t++) {
+		const uint32_t *v = r->m->tri + 3 * t;
+		const double *a0 = x + 3 * (size_t)v[0], *a1 = x + 3 * (size_t)v[1],
+		             *a2 = x + 3 * (size_t)v[2];
+		double e1[3] = {a1[0] - a0[0], a1[1] - a0[1], a1[2] - a0[2]};
+		double e2[3] = {a2[0] - a0[0], a2[1] - a0[1], a2[2] - a0[2]};
+		double l1 = sqrt(e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2]);
+		double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+		               e1[0] * e2[1] - e1[1] * e2[0]};
+		double ln = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+		double pu1, pv1, pu2, pv2;
+		if (l1 <= 0 || ln <= 1e-12 * l1 * l1)
+			continue;
+		r->p[t][1][0] = l1;
+		r->p[t][2][0] = (e2[0] * e1[0] + e2[1] * e1[1] + e2[2] * e1[2]) / l1;
+		r->p[t][2][1] = ln / l1;
+		r->keep[t] = 1;
+		for (int e = 0; e < 3; e++) {
+			int i = e, j = (e + 1) % 3;
+			double dx = r->p[t][i][0] - r->p[t][j][0],
+			       dy = r->p[t][i][1] - r->p[t][j][1];
+			double du = uv[2 * v[i]] - uv[2 * v[j]],
+			       dv = uv[2 * v[i] + 1] - uv[2 * v[j] + 1];
+			ratio[nr++] = sqrt((du * du + dv * dv) / (dx * dx + dy * dy));
+		}
+		pu1 = uv[2 * v[1]] - uv[2 * v[0]];
+		pv1 = uv[2 * v[1] + 1] - uv[2 * v[0] + 1];
+		pu2 = uv[2 * v[2]] - uv[2 * v[0]];
+		pv2 = uv[2 * v[2] + 1] - uv[2 * v[0] + 1];
+		sdet += pu1 * pv2 - pv1 * pu2;
+	}
+	if (!nr)
+		return 0;
+	qsort(ratio, nr, sizeof(double), dcmp);
+	s = ratio[nr / 2];
+	for (size_t t = 0; t < r->nt; t++) {
+		const uint32_t *v = r->m->tri + 3 * t;
+		if (!r->keep[t])
+			continue;
+		if (sdet < 0)
+			for (int c = 0; c < 3; c++)
+				r->p[t][c][1] = -r->p[t][c][1];
+		for (int e = 0; e < 3; e++) {
+			int i = e, j = (e + 1) % 3;
+			double dx = r->p[t][i][0] - r->p[t][j][0],
+			       dy = r->p[t][i][1] - r->p[t][j][1];
+			double du = uv[2 * v[i]] - uv[2 * v[j]],
+			       dv = uv[2 * v[i] + 1] - uv[2 * v[j] + 1];
+			if (du * du + dv * dv > cut * cut * s * s * (dx * dx + dy * dy))
+				r->keep[t] = 0;
+		}
+	}
+	return s;
+}
+
+/* Local step: each kept triangle's rotation closest to its mapped shape. */
+static void local_step(struct refine *r, const double *uv, double s, double smax)
+{
+	for (size_t t = 0; t < r->nt; t++) {
+		const uint32_t *v = r->m->tri + 3 * t;
+		double m00 = 0, m01 = 0, m10 = 0, m11 = 0, c, sn, h, pp = 0, sg;
+		if (!r->keep[t])
+			continue;
+		for (int e = 0; e < 3; e++) {
+			int i = e, j = (e + 1) % 3;
+			double dx = r->p[t][i][0] - r->p[t][j][0],
+			       dy = r->p[t][i][1] - r->p[t][j][1];
+			double du = uv[2 * v[i]] - uv[2 * v[j]],
+			       dv = uv[2 * v[i] + 1] - uv[2 * v[j] + 1];
+			m00 += du * dx;
+			m01 += du * dy;
+			m10 += dv * dx;
+			m11 += dv * dy;
+			pp += dx * dx + dy * dy;
+		}
+		c = m00 + m11;
+		sn = m10 - m01;
+		h = sqrt(c * c + sn * sn);
+		/* cloth may hide between two seen points (a crease), never shrink:
+		 * a triangle may come out larger than its 3D shape, up to smax */
+		sg = pp > 0 && s > 0 ? h / (s * pp) : 1;
+		sg = sg < 1 ? 1 : sg > smax ? smax : sg;
+		r->rot[t][0] = h > 0 ? sg * c / h : 1;
+		r->rot[t][1] = h > 0 ? sg * sn / h : 0;
+	}
+}
+
+/* The data terms, with weights fixed so that the matrix is factored once:
+ * every vertex weakly to the initial mapping; a cloth edge's vertex onto the
+ * flat outline's nearest point; another boundary vertex (a wrap, an
+ * occlusion) onto the flat mask's nearest pixel when it is outside, else
+ * where it is (no force: the constraint is one-sided). */
+static double data_weight(const struct rx_map_scene *ms, size_t i, const double w[3])
+{
+	return w[0] + (ms->rim[i] == 1 ? w[1] : ms->rim[i] == 2 ? w[2] : 0);
+}
+
+static void data_terms(struct refine *r, const struct rx_map_scene *ms,
+                       const struct rx_map_garment *mg, const int32_t *onr, const double *u0,
+                       const double *uv, const double w[3], double *tw)
+{
+	int gw = mg->mask.width, gh = mg->mask.height;
+
+	for (size_t i = 0; i < r->nv; i++) {
+		long x = lround(uv[2 * i]), y = lround(uv[2 * i + 1]);
+		double t0 = uv[2 * i], t1 = uv[2 * i + 1], wk = r->w[i] - w[0];
+		int32_t here, k;
+		x = x < 0 ? 0 : x >= gw ? gw - 1 : x;
+		y = y < 0 ? 0 : y >= gh ? gh - 1 : y;
+		here = (int32_t)(y * gw + x);
+		k = ms->rim[i] == 1 ? onr[here] : mg->nearest[here];
+		if (ms->rim[i] == 1 || k != here || x != lround(uv[2 * i]) ||
+		    y != lround(uv[2 * i + 1])) {
+			t0 = k % gw;
+			t1 = k / gw;
+		}
+		tw[2 * i] = w[0] * u0[2 * i] + wk * t0;
+		tw[2 * i + 1] = w[0] * u0[2 * i + 1] + wk * t1;
+	}
+}
+
+/* Global step: u = A^-1 (data + s b1) with b1 the rotated sides at unit
+ * scale, and the scale s that minimises the whole energy along that line
+ * (a joint solve for the coordinates and the scale: alternating them creeps,
+ * the scale being the slowest mode of all). */
+static enum rx_status global_step(struct rx_ctx *ctx, struct refine *r, const double *tw,
+                                  double *uv, double *s_io)
+{
+	size_t nv = r->nv;
+	double *ba = r->buf, *bb = r->buf + 2 * nv, *xa = r->buf + 4 * nv, *xb = r->buf + 6 * nv;
+	double num = 0, den = 0, s;
+	enum rx_status st;
+
+	memset(bb, 0, 2 * nv * sizeof(double));
+	for (size_t t = 0; t < r->nt; t++) {
+		const uint32_t *v = r->m->tri + 3 * t;
+		double c = r->rot[t][0], sn = r->rot[t][1];
+		if (!r->keep[t])
+			continue;
+		for (int e = 0; e < 3; e++) {
+			int i = e, j = (e + 1) % 3;
+			double dx = r->p[t][i][0] - r->p[t][j][0],
+			       dy = r->p[t][i][1] - r->p[t][j][1];
+			double ru = c * dx - sn * dy, rv = sn * dx + c * dy;
+			bb[v[i]] += ru;
+			bb[nv + v[i]] += rv;
+			bb[v[j]] -= ru;
+			bb[nv + v[j]] -= rv;
+		}
+	}
+	for (size_t i = 0; i < nv; i++) {
+		ba[i] = tw[2 * i];
+		ba[nv + i] = tw[2 * i + 1];
+	}
+	/* four right-hand sides, one factor: xa, xb (u then v columns each) */
+	if ((st = rx_map_lap_solve(ctx, r->lap, ba, 4, xa)) != RX_OK)
+		return st;
+	/* E(s) = sum_sides |D xa + s (D xb - R p)|^2 + sum_i w_i |xa - t + s xb|^2,
+	 * with w_i t = tw: a parabola in s. */
+	for (size_t t = 0; t < r->nt; t++) {
+		const uint32_t *v = r->m->tri + 3 * t;
+		double c = r->rot[t][0], sn = r->rot[t][1];
+		if (!r->keep[t])
+			continue;
+		for (int e = 0; e < 3; e++) {
+			int i = e, j = (e + 1) % 3;
+			double dx = r->p[t][i][0] - r->p[t][j][0],
+			       dy = r->p[t][i][1] - r->p[t][j][1];
+			double ru = c * dx - sn * dy, rv = sn * dx + c * dy;
+			double au = xa[v[i]] - xa[v[j]], av = xa[nv + v[i]] - xa[nv + v[j]];
+			double bu = xb[v[i]] - xb[v[j]] - ru,
+			       bv = xb[nv + v[i]] - xb[nv + v[j]] - rv;
+			num += au * bu + av * bv;
+			den += bu * bu + bv * bv;
+		}
+	}
+	for (size_t i = 0; i < nv; i++) {
+		double wi = r->w[i];
+		if (!(wi > 0))
+			continue;
+		num += xb[i] * (wi * xa[i] - tw[2 * i]) +
+		       xb[nv + i] * (wi * xa[nv + i] - tw[2 * i + 1]);
+		den += wi * (xb[i] * xb[i] + xb[nv + i] * xb[nv + i]);
+	}
+	s = den > 0 ? -num / den : *s_io;
+	if (!(s > 0))
+		s = *s_io;
+	for (size_t i = 0; i < nv; i++) {
+		uv[2 * i] = xa[i] + s * xb[i];
+		uv[2 * i + 1] = xa[nv + i] + s * xb[nv + i];
+	}
+	*s_io = s;
+	return RX_OK;
+}
+
+enum rx_status rx_map_refine(struct rx_ctx *ctx, const struct rx_map_scene *ms,
+                             const struct rx_map_garment *mg, double *uv)
+{
+	struct refine r;
+	int32_t *onr = NULL;
+	double *u0 = NULL, *tw = NULL, s;
+	const double w[3] = {REFINE_W_INITIAL, REFINE_W_EDGE, REFINE_W_INSIDE};
+	enum rx_status st;
+
+	memset(&r, 0, sizeof(r));
+	r.m = &ms->mesh;
+	r.nv = r.m->n_vertices;
+	r.nt = r.m->n_triangles;
+	if (!r.nv || !r.nt || !ms->rim)
+		return RX_OK;
+	if ((st = outline_nearest(ctx, mg, &onr)) != RX_OK)
+		return st;
+	r.p = rx_alloc_array(r.nt, sizeof(*r.p));
+	r.rot = rx_alloc_array(r.nt, sizeof(*r.rot));
+	r.keep = rx_alloc_array(r.nt, 1);
+	r.w = rx_alloc_array(r.nv, sizeof(double));
+	r.buf = rx_alloc_array(r.nv * 8 + 3 * r.nt, sizeof(double));
+	u0 = rx_alloc_array(r.nv * 2, sizeof(double));
+	tw = rx_alloc_array(r.nv * 2, sizeof(double));
+	if (!r.p || !r.rot || !r.keep || !r.w || !r.buf || !u0 || !tw) {
+		st = rx_error(ctx, RX_ERR_NOMEM, "map refine: out of memory");
+		goto out;
+	}
+	memcpy(u0, uv, r.nv * 2 * sizeof(double));
+	if (!((s = setup(&r, ms->x, uv, REFINE_CUT, r.buf)) > 0))
+		goto out; /* no triangle with an extent: nothing to refine */
+	for (size_t i = 0; i < r.nv; i++)
+		r.w[i] = data_weight(ms, i, w);
+	if ((st = rx_map_lap_create(ctx, r.nv, r.m->tri, r.keep, r.nt, r.w, &r.lap)) != RX_OK)
+		goto out;
+	for (int it = 0; it < REFINE_ITERATIONS; it++) {
+		local_step(&r, uv, s, REFINE_MAX_GROWTH);
+		data_terms(&r, ms, mg, onr, u0, uv, w, tw);
+		if ((st = global_step(ctx, &r, tw, uv, &s)) != RX_OK)
+			goto out;
+	}
+out:
+	rx_map_lap_destroy(r.lap);
+	free(onr);
+	free(u0);
+	free(tw);
+	free(r.p);
+	free(r.rot);
+	free(r.keep);
+	free(r.w);
+	free(r.buf);
+	return st;
+}
