@@ -53,7 +53,7 @@ pkg_check_modules(MHD REQUIRED IMPORTED_TARGET libmicrohttpd)
 pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET hiredis)
 find_library(LAPACKE_LIB lapacke REQUIRED)
 find_library(LBFGS_LIB lbfgs REQUIRED)
-# The default method's sparse solves (libsuitesparse-dev; host/tps/map_lap.c).
+# The default method's sparse solves (libsuitesparse-dev; host/pipeline/map_lap.c).
 find_library(CHOLMOD_LIB cholmod REQUIRED)
 find_path(CHOLMOD_INCLUDE suitesparse/cholmod.h REQUIRED)
 find_library(MATH_LIB m REQUIRED)

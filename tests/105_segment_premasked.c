@@ -8,7 +8,7 @@
 #include <string.h>
 
 #include "eval/eval.h"
-#include "render/tryon.h"
+#include "pipeline/tryon.h"
 #include "rxtest.h"
 #include "segment/segment.h"
 #include "synth/synth.h"

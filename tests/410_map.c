@@ -13,7 +13,7 @@
 #include "eval/eval.h"
 #include "rxtest.h"
 #include "synth/synth.h"
-#include "tps/map.h"
+#include "pipeline/map.h"
 
 int main(void)
 {

@@ -12,7 +12,7 @@
 #include "eval/eval.h"
 #include "rxtest.h"
 #include "synth/synth.h"
-#include "tps/map.h"
+#include "pipeline/map.h"
 
 static int truth_at(const struct rx_truth *t, double x, double y, double out[2])
 {

@@ -12,7 +12,7 @@
 #include "eval/eval.h"
 #include "rxtest.h"
 #include "synth/synth.h"
-#include "tps/map.h"
+#include "pipeline/map.h"
 
 enum { M_DEFAULT, M_GEODESIC, M_CPD, M_NRICP, N_M };
 static const enum rx_map_method methods[N_M] = {RX_MAP_DEFAULT, RX_MAP_GEODESIC, RX_MAP_CPD,

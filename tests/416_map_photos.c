@@ -13,7 +13,7 @@
 #include "eval/eval.h"
 #include "rxtest.h"
 #include "synth/synth.h"
-#include "tps/map.h"
+#include "pipeline/map.h"
 
 /* As retex synth --photo reads one: the image, the mask from the garment
  * segmentation. */

@@ -17,7 +17,7 @@
 #include "rxtest.h"
 #include "rxtest_cli.h"
 #include "synth/synth.h"
-#include "tps/map.h"
+#include "pipeline/map.h"
 
 #define BOUND_PX 40.0
 

@@ -1,12 +1,12 @@
 /* A catalogue's garments two at a time, and a frame's garment beside its
- * scene (render/tryon.h): every result equal,
+ * scene (pipeline/tryon.h): every result equal,
  * bit for bit, to trying the garments one by one, on the CPU renderer and
  * (where there is a device) on Vulkan; both spline methods; a garment that
  * fails names itself and leaves every result empty; OpenCL compute refused.
  * Small frames (256 x 212) keep it quick. */
 #include <string.h>
 
-#include "render/tryon.h"
+#include "pipeline/tryon.h"
 #include "rxtest.h"
 #include "synth/synth.h"
 

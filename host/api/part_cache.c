@@ -13,7 +13,7 @@
 #include "core/fs.h"
 #include "core/limits.h"
 #include "segment/contour.h"
-#include "tps/map_impl.h"
+#include "pipeline/map_impl.h"
 
 static const char magic[8] = {'R', 'X', 'P', 'A', 'R', 'T', '\n', '\0'};
 

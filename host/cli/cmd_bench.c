@@ -4,7 +4,7 @@
 
 #include "bench/bench.h"
 #include "cli/cli.h"
-#include "tps/map.h"
+#include "pipeline/map.h"
 
 void rx_usage_bench(void)
 {

@@ -17,7 +17,7 @@
 #include "render/render.h"
 #include "render/sheet.h"
 #include "synth/synth.h"
-#include "tps/map.h"
+#include "pipeline/map.h"
 
 void rx_usage_demo(void)
 {

@@ -17,7 +17,7 @@
 #include "core/fs.h"
 #include "eval/table.h"
 #include "synth/synth.h"
-#include "tps/map.h"
+#include "pipeline/map.h"
 
 void rx_usage_eval(void)
 {

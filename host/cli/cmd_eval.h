@@ -4,7 +4,7 @@
 
 #include "core/rx.h"
 #include "synth/synth.h"
-#include "tps/map.h"
+#include "pipeline/map.h"
 
 #define MAX_SEEDS     10000
 #define MAX_SETS      1024

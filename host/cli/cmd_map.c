@@ -6,7 +6,7 @@
 #include "core/registry.h"
 #include "core/fs.h"
 #include "io/imageio.h"
-#include "tps/map.h"
+#include "pipeline/map.h"
 
 void rx_usage_map(void)
 {

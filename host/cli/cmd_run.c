@@ -23,8 +23,8 @@
 #include "render/sheet.h"
 #include "pipeline/pipeline.h"
 #include "pipeline/report.h"
-#include "render/tryon.h"
-#include "tps/map.h"
+#include "pipeline/tryon.h"
+#include "pipeline/map.h"
 
 void rx_usage_run(void)
 {

@@ -81,9 +81,9 @@ struct rx_garment {
 	double (*landmarks)[2]; /* n_landmarks image-pixel x, y; owned, may be NULL */
 	size_t n_landmarks;
 	/* Optional, borrowed (never freed with the garment): the garment's own
-	 * part (mask, contours, nearest-pixel table: tps/map.h) made already by
+	 * part (mask, contours, nearest-pixel table: pipeline/map.h) made already by
 	 * rx_map_garment_create with the options of the try-ons that use it,
-	 * which then skip making it (render/tryon.h). NULL: made per try-on. */
+	 * which then skip making it (pipeline/tryon.h). NULL: made per try-on. */
 	const struct rx_map_garment *prepared;
 };
 

@@ -18,7 +18,7 @@
 #ifndef RX_PIPELINE_PIPELINE_H
 #define RX_PIPELINE_PIPELINE_H
 
-#include "render/tryon.h"
+#include "pipeline/tryon.h"
 
 struct rx_pipeline_opts {
 	enum rx_impl render; /* RX_IMPL_VULKAN (default) or RX_IMPL_CPU */

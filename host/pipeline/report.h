@@ -8,7 +8,7 @@
 
 #include <cjson/cJSON.h>
 
-#include "render/tryon.h"
+#include "pipeline/tryon.h"
 
 /* Adds stages_ms, correspondences (and the spline's tps_condition and
  * register_cost), mapped_inside_garment and shading to gj, and appends the

@@ -119,7 +119,7 @@ enum rx_status rx_render_frame(struct rx_render *r, const struct rx_scene *scene
 
 const char *rx_render_name(const struct rx_render *r); /* "cpu" or "vulkan" */
 
-/* Renders a mapping made by host/tps/map.h: the scene's kept garment mesh
+/* Renders a mapping made by host/pipeline/map.h: the scene's kept garment mesh
  * with the spline's photo coordinate at each vertex, into scene with the mask
  * the mapping segmented (scene's own mask is not used). out as for
  * rx_render_frame. */

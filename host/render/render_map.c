@@ -3,7 +3,7 @@
 #include <stdlib.h>
 
 #include "render/render_impl.h"
-#include "tps/map.h"
+#include "pipeline/map.h"
 
 enum rx_status rx_render_mapping(struct rx_render *r, const struct rx_scene *scene,
                                  const struct rx_map_scene *ms, const struct rx_map_result *res,

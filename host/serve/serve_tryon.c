@@ -6,7 +6,7 @@
 #include "core/rx.h"
 #include "serve/serve_impl.h"
 #include "serve/store.h"
-#include "tps/map.h"
+#include "pipeline/map.h"
 
 /* One PNG, or multipart/mixed with one PNG part a garment in request order. */
 static enum MHD_Result send_pngs(struct request *rq, struct worker *w, const char **ids,

@@ -5,8 +5,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "tps/map_baseline.h"
-#include "tps/map_impl.h"
+#include "pipeline/map_baseline.h"
+#include "pipeline/map_impl.h"
 
 /* The kernel's distance tables for method: borrowed from the geodesic table
  * or the straight distances, made once per scene. */
@@ -51,6 +51,11 @@ enum rx_status rx_map_scene_prepare(struct rx_map_scene *ms, enum rx_map_method 
 
 	if (!ms)
 		return RX_ERR_INVALID_ARG;
+	if (method == RX_MAP_ISOMETRIC) {
+		enum rx_status s2 = rx_map_scene_isometric(ms);
+		if (s2 != RX_OK)
+			return s2;
+	}
 	if (method == RX_MAP_REGION || method == RX_MAP_ISOMETRIC) /* the straight spline */
 		method = RX_MAP_EUCLIDEAN;
 	if (method != RX_MAP_GEODESIC && method != RX_MAP_EUCLIDEAN)
@@ -119,14 +124,16 @@ static enum rx_status check_method(struct rx_ctx *ctx, enum rx_map_method method
 
 struct rx_map_warp {
 	struct rx_register *reg; /* reports on the context it was made on */
+	struct rx_map_cpd cpd;   /* region, isometric: CPD's registration instead */
+	int is_cpd;
 	struct rx_ctx *ctx;
 	struct rx_register_stats stats;
 	double ms;
 };
 
 enum rx_status rx_map_register(struct rx_ctx *ctx, const struct rx_map_scene *ms,
-                               const struct rx_map_garment *mg, const struct rx_map_opts *o,
-                               struct rx_map_warp **out)
+                               const struct rx_map_garment *mg, enum rx_map_method method,
+                               const struct rx_map_opts *o, struct rx_map_warp **out)
 {
 	struct rx_map_warp *w;
 	enum rx_status st;
@@ -136,6 +143,19 @@ enum rx_status rx_map_register(struct rx_ctx *ctx, const struct rx_map_scene *ms
 	if (!(w = rx_alloc_array(1, sizeof(*w))))
 		return rx_error(ctx, RX_ERR_NOMEM, "map: out of memory");
 	w->ctx = ctx;
+	if (method == RX_MAP_REGION || method == RX_MAP_ISOMETRIC) {
+		w->is_cpd = 1;
+		if ((st = rx_map_cpd_register(ctx, ms, mg, &w->cpd)) != RX_OK) {
+			rx_map_warp_destroy(w);
+			return st;
+		}
+		*out = w;
+		return RX_OK;
+	}
+	if ((st = check_method(ctx, method)) != RX_OK) {
+		rx_map_warp_destroy(w);
+		return st;
+	}
 	/* The scene contour (model) is warped onto the flat one (target). */
 	if ((st = rx_register_create(ctx, o->reg_impl, &w->reg)) != RX_OK ||
 	    (st = rx_register_run(w->reg, (const double(*)[2])ms->reg.pts, ms->reg.n,
@@ -154,6 +174,7 @@ void rx_map_warp_destroy(struct rx_map_warp *w)
 	if (!w)
 		return;
 	rx_register_destroy(w->reg);
+	rx_map_cpd_free(&w->cpd);
 	free(w);
 }
 
@@ -166,6 +187,11 @@ enum rx_status rx_map_pair_warped(struct rx_ctx *ctx, struct rx_map_scene *ms,
 	double t0 = rx_now_ms();
 
 	memset(out, 0, sizeof(*out));
+	if ((method == RX_MAP_REGION || method == RX_MAP_ISOMETRIC) != w->is_cpd)
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "map: a warp of another method than %s",
+		                rx_map_method_name(method));
+	if (w->is_cpd)
+		return rx_map_region_warped(ctx, ms, mg, method, o, &w->cpd, out);
 	if ((st = check_method(ctx, method)) != RX_OK || (st = result_alloc(ctx, ms, out)) != RX_OK)
 		return st;
 	out->reg = w->stats;
@@ -197,7 +223,7 @@ enum rx_status rx_map_pair(struct rx_ctx *ctx, struct rx_map_scene *ms,
 	if (method == RX_MAP_REGION || method == RX_MAP_ISOMETRIC)
 		return rx_map_region(ctx, ms, mg, method, o, out);
 	if ((st = check_method(ctx, method)) != RX_OK ||
-	    (st = rx_map_register(ctx, ms, mg, o, &w)) != RX_OK)
+	    (st = rx_map_register(ctx, ms, mg, method, o, &w)) != RX_OK)
 		return st;
 	st = rx_map_pair_warped(ctx, ms, mg, method, o, w, out);
 	rx_map_warp_destroy(w);

@@ -11,8 +11,8 @@
  * part (mask, contour) once per garment; correspondences and the spline per
  * pair. Every handle is owned by the caller and destroyed before the context.
  */
-#ifndef RX_TPS_MAP_H
-#define RX_TPS_MAP_H
+#ifndef RX_PIPELINE_MAP_H
+#define RX_PIPELINE_MAP_H
 
 #include "io/bundle.h"
 #include "mesh/mesh.h"
@@ -61,6 +61,9 @@ struct rx_map_opts {
 	 * rx_map_scene_field), so a method that needs none (region, isometric,
 	 * the baselines) never pays for them. */
 	int geodesic_fields;
+	/* 1: rx_map_scene_finish makes the isometric method's scene part too
+	 * (its factored matrix); 0 (default): on first use. */
+	int isometric;
 	struct rx_mesh_params mesh;
 	struct rx_register_opts reg;
 };
@@ -128,14 +131,15 @@ struct rx_map_result {
 enum rx_status rx_map_pair(struct rx_ctx *ctx, struct rx_map_scene *ms,
                            const struct rx_map_garment *mg, enum rx_map_method method,
                            const struct rx_map_opts *o, struct rx_map_result *out);
-/* rx_map_pair in two steps: the registration of the pair's contours
- * (after rx_map_scene_begin; *out owned by the caller, errors on ctx), then
- * with the finished scene the correspondences and the spline of method (a
- * spline method). */
+/* rx_map_pair in two steps: the registration (after rx_map_scene_begin;
+ * *out owned by the caller, errors on ctx): the pair's contours for the
+ * plain splines, CPD of the masks for region and isometric; then with the
+ * finished scene the correspondences and the spline of method (the same
+ * method; a baseline is refused). */
 struct rx_map_warp; /* opaque: a registration's warp */
 enum rx_status rx_map_register(struct rx_ctx *ctx, const struct rx_map_scene *ms,
-                               const struct rx_map_garment *mg, const struct rx_map_opts *o,
-                               struct rx_map_warp **out);
+                               const struct rx_map_garment *mg, enum rx_map_method method,
+                               const struct rx_map_opts *o, struct rx_map_warp **out);
 enum rx_status rx_map_pair_warped(struct rx_ctx *ctx, struct rx_map_scene *ms,
                                   const struct rx_map_garment *mg, enum rx_map_method method,
                                   const struct rx_map_opts *o, const struct rx_map_warp *w,

@@ -9,7 +9,7 @@
 
 #include <suitesparse/cholmod.h>
 
-#include "tps/map_impl.h"
+#include "pipeline/map_impl.h"
 
 struct rx_map_lap {
 	cholmod_common c;
@@ -123,8 +123,12 @@ nomem:
 enum rx_status rx_map_lap_solve(struct rx_ctx *ctx, struct rx_map_lap *lp, const double *b,
                                 int nrhs, double *x)
 {
+	cholmod_common c; /* the caller's own: garments may solve at once */
 	cholmod_dense bd, *xd;
+	enum rx_status st = RX_OK;
 
+	cholmod_start(&c);
+	c.print = 0;
 	memset(&bd, 0, sizeof(bd));
 	bd.nrow = lp->n;
 	bd.ncol = (size_t)nrhs;
@@ -133,9 +137,12 @@ enum rx_status rx_map_lap_solve(struct rx_ctx *ctx, struct rx_map_lap *lp, const
 	bd.x = (void *)b;
 	bd.xtype = CHOLMOD_REAL;
 	bd.dtype = CHOLMOD_DOUBLE;
-	if (!(xd = cholmod_solve(CHOLMOD_A, lp->l, &bd, &lp->c)))
-		return rx_error(ctx, RX_ERR_NOMEM, "map refine: sparse solve: out of memory");
-	memcpy(x, xd->x, lp->n * (size_t)nrhs * sizeof(double));
-	cholmod_free_dense(&xd, &lp->c);
-	return RX_OK;
+	if (!(xd = cholmod_solve(CHOLMOD_A, lp->l, &bd, &c))) {
+		st = rx_error(ctx, RX_ERR_NOMEM, "map refine: sparse solve: out of memory");
+	} else {
+		memcpy(x, xd->x, lp->n * (size_t)nrhs * sizeof(double));
+		cholmod_free_dense(&xd, &c);
+	}
+	cholmod_finish(&c);
+	return st;
 }

@@ -9,7 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "tps/map_impl.h"
+#include "pipeline/map_impl.h"
 
 /* Facing the camera: |cos| between the normal and the line of sight above
  * this. A wrap's last meshed pixels are at 0.2-0.5 (the mesh stops where a

@@ -4,7 +4,7 @@
 #include <math.h>
 #include <stdlib.h>
 
-#include "tps/map_impl.h"
+#include "pipeline/map_impl.h"
 
 enum rx_status rx_map_nearest_inside(struct rx_ctx *ctx, const struct rx_image *mask, int32_t **out)
 {

@@ -14,8 +14,8 @@
 #include "register/cpd.h"
 #include "register/nricp.h"
 #include "segment/contour.h"
-#include "tps/map_baseline.h"
-#include "tps/map_impl.h"
+#include "pipeline/map_baseline.h"
+#include "pipeline/map_impl.h"
 
 /* Points per set for CPD: a quarter on the outline (the mask's own share is
  * far smaller, but the outline is what a mapping must get right). 400 a set
@@ -96,45 +96,76 @@ static void blend(const double (*t)[2], const double (*y)[2], size_t m, double p
 	uv[1] /= sw;
 }
 
-static enum rx_status map_cpd(struct rx_ctx *ctx, const struct rx_map_scene *ms,
-                              const struct rx_map_garment *mg, struct rx_map_result *out)
+enum rx_status rx_map_cpd_register(struct rx_ctx *ctx, const struct rx_map_scene *ms,
+                                   const struct rx_map_garment *mg, struct rx_map_cpd *out)
 {
-	const struct rx_mesh *mesh = rx_map_scene_mesh(ms);
 	const double(*sc)[2], (*gc)[2];
-	double(*x)[2] = NULL, (*y)[2] = NULL, (*t)[2] = NULL, t0 = rx_now_ms();
-	size_t n, m, nsc, ngc;
+	double(*x)[2] = NULL, t0 = rx_now_ms();
+	size_t n, nsc, ngc;
 	struct rx_cpd_opts o;
 	enum rx_status st;
 
+	memset(out, 0, sizeof(*out));
 	sc = rx_map_scene_contour(ms, &nsc);
 	gc = rx_map_garment_contour(mg, &ngc);
 	rx_cpd_defaults(&o);
 	if ((st = sample(ctx, rx_map_scene_mask(ms), sc, nsc, CPD_OUTLINE, CPD_INNER, &x, &n)) !=
 	            RX_OK ||
-	    (st = sample(ctx, rx_map_garment_mask(mg), gc, ngc, CPD_OUTLINE, CPD_INNER, &y, &m)) !=
-	            RX_OK)
+	    (st = sample(ctx, rx_map_garment_mask(mg), gc, ngc, CPD_OUTLINE, CPD_INNER, &out->y,
+	                 &out->m)) != RX_OK)
 		goto out;
-	t = rx_alloc_array(m, sizeof(*t));
-	if (!t) {
+	if (!(out->t = rx_alloc_array(out->m, sizeof(*out->t)))) {
 		st = rx_error(ctx, RX_ERR_NOMEM, "map: out of memory");
 		goto out;
 	}
-	if ((st = rx_cpd_run(ctx, (const double(*)[2])x, n, (const double(*)[2])y, m, &o, t,
-	                     NULL)) != RX_OK)
-		goto out;
-	out->register_ms = rx_now_ms() - t0;
-	t0 = rx_now_ms();
-	for (uint32_t v = 0; v < mesh->n_vertices; v++) {
-		uint32_t p = mesh->vertex_pixel[v];
-		blend((const double(*)[2])t, (const double(*)[2])y, m, p % (uint32_t)mesh->width,
-		      p / (uint32_t)mesh->width, &out->uv[2 * (size_t)v]);
-	}
-	out->tps_ms = rx_now_ms() - t0;
+	st = rx_cpd_run(ctx, (const double(*)[2])x, n, (const double(*)[2])out->y, out->m, &o,
+	                out->t, NULL);
+	out->ms = rx_now_ms() - t0;
 out:
 	free(x);
-	free(y);
-	free(t);
+	if (st != RX_OK)
+		rx_map_cpd_free(out);
 	return st;
+}
+
+void rx_map_cpd_blend(const struct rx_map_scene *ms, const struct rx_map_cpd *c, double *uv)
+{
+	const struct rx_mesh *mesh = rx_map_scene_mesh(ms);
+
+	for (uint32_t v = 0; v < mesh->n_vertices; v++) {
+		uint32_t p = mesh->vertex_pixel[v];
+		blend((const double(*)[2])c->t, (const double(*)[2])c->y, c->m,
+		      p % (uint32_t)mesh->width, p / (uint32_t)mesh->width, &uv[2 * (size_t)v]);
+	}
+}
+
+void rx_map_cpd_at(const struct rx_map_cpd *c, double px, double py, double uv[2])
+{
+	blend((const double(*)[2])c->t, (const double(*)[2])c->y, c->m, px, py, uv);
+}
+
+void rx_map_cpd_free(struct rx_map_cpd *c)
+{
+	free(c->y);
+	free(c->t);
+	memset(c, 0, sizeof(*c));
+}
+
+static enum rx_status map_cpd(struct rx_ctx *ctx, const struct rx_map_scene *ms,
+                              const struct rx_map_garment *mg, struct rx_map_result *out)
+{
+	struct rx_map_cpd c;
+	enum rx_status st;
+	double t0;
+
+	if ((st = rx_map_cpd_register(ctx, ms, mg, &c)) != RX_OK)
+		return st;
+	out->register_ms = c.ms;
+	t0 = rx_now_ms();
+	rx_map_cpd_blend(ms, &c, out->uv);
+	out->tps_ms = rx_now_ms() - t0;
+	rx_map_cpd_free(&c);
+	return RX_OK;
 }
 
 /* Triangle (a, b, c) of the deformed template rasterised at pixel centres:

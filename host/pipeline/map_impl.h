@@ -1,10 +1,10 @@
-/* Shared inside the mapping pipeline (host/tps/map*.c only). */
-#ifndef RX_TPS_MAP_IMPL_H
-#define RX_TPS_MAP_IMPL_H
+/* Shared inside the mapping pipeline (host/pipeline/map*.c only). */
+#ifndef RX_PIPELINE_MAP_IMPL_H
+#define RX_PIPELINE_MAP_IMPL_H
 
 #include "geodesic/geodesic.h"
 #include "segment/contour.h"
-#include "tps/map.h"
+#include "pipeline/map.h"
 
 /* The scene's and the garment's parts (map.c), read by the pair (map_pair.c). */
 struct rx_map_scene {
@@ -24,7 +24,8 @@ struct rx_map_scene {
 	/* Per mesh vertex: 0 inside, 1 on a cloth edge (boundary, facing the
 	 * camera, nothing in front), 2 other boundary (wrap or occlusion). */
 	uint8_t *rim;
-	char geodesic[32]; /* the fields' solver (rx_map_opts.geodesic) */
+	char geodesic[32];      /* the fields' solver (rx_map_opts.geodesic) */
+	struct rx_map_iso *iso; /* the isometric refinement's scene part, on use */
 	double times[3];
 };
 
@@ -56,21 +57,33 @@ void rx_map_project_inside(const struct rx_image *mask, const int32_t *nearest, 
 enum rx_status rx_map_result_image(struct rx_ctx *ctx, const struct rx_mesh *m,
                                    struct rx_map_result *out);
 
-/* rx_map_pair for RX_MAP_REGION and RX_MAP_ISOMETRIC (map_region.c). */
+struct rx_map_cpd;
+/* rx_map_pair for RX_MAP_REGION and RX_MAP_ISOMETRIC (map_region.c); the
+ * same from CPD's registration made already (rx_map_cpd_register). */
+enum rx_status rx_map_region_warped(struct rx_ctx *ctx, struct rx_map_scene *ms,
+                                    const struct rx_map_garment *mg, enum rx_map_method method,
+                                    const struct rx_map_opts *o, const struct rx_map_cpd *c,
+                                    struct rx_map_result *out);
 enum rx_status rx_map_region(struct rx_ctx *ctx, struct rx_map_scene *ms,
                              const struct rx_map_garment *mg, enum rx_map_method method,
                              const struct rx_map_opts *o, struct rx_map_result *out);
 
 /* Refines uv (n_vertices x 2, photo pixels) of ms's mesh in place by an
  * as-rigid-as-possible flattening held to it (map_refine.c). */
-enum rx_status rx_map_refine(struct rx_ctx *ctx, const struct rx_map_scene *ms,
+enum rx_status rx_map_refine(struct rx_ctx *ctx, struct rx_map_scene *ms,
                              const struct rx_map_garment *mg, double *uv);
+/* Its scene part (flat triangles, weights, factored matrix), made once on
+ * ms->ctx; rx_map_refine makes it when it is missing (map_refine.c). */
+struct rx_map_iso;
+enum rx_status rx_map_scene_isometric(struct rx_map_scene *ms);
+void rx_map_iso_free(struct rx_map_iso *iso); /* NULL is fine */
 /* ms->rim from the scene's depth and mask (map_rim.c). */
 enum rx_status rx_map_rim(struct rx_ctx *ctx, struct rx_map_scene *ms, const struct rx_scene *s);
 
 /* A = the graph Laplacian of a mesh's kept triangles (weight 1 a side) plus
  * diag(w), w > 0 per vertex: factored by create (map_lap.c); solve solves
- * A x = b for nrhs columns of n (b and x column-major, n x nrhs). */
+ * A x = b for nrhs columns of n (b and x column-major, n x nrhs), and may
+ * run on several threads at once on one factor. */
 struct rx_map_lap;
 enum rx_status rx_map_lap_create(struct rx_ctx *ctx, size_t nv, const uint32_t *tri,
                                  const unsigned char *keep, size_t nt, const double *w,

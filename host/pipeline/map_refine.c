@@ -14,14 +14,14 @@
  * linear solve for all coordinates and the global scale (photo pixels per
  * metre) together. A triangle may come out up to REFINE_MAX_GROWTH larger
  * than its 3D shape, never smaller: cloth can hide between two seen points
- * (a crease at the underarm), not shrink. Triangles the initial mapping
- * stretches far beyond the rest bridge two parts the mesh joins but the
- * garment does not (the crease shortcut of docs/tps.md): left out. */
+ * (a crease at the underarm), not shrink. The flat shapes, the weights
+ * and the factored matrix depend on the scene only: made once per scene
+ * (rx_map_scene_isometric), beside the garment's registration in a frame. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "tps/map_impl.h"
+#include "pipeline/map_impl.h"
 
 /* Measured on retex eval (classic, along, beside layouts, t-shirts and long
  * sleeves, seeds 1-10; docs/eval.md): */
@@ -29,7 +29,6 @@
 #define REFINE_W_INITIAL  2e-4 /* against a side's weight 1: placement only */
 #define REFINE_W_EDGE     2.0  /* cloth edge onto the flat outline */
 #define REFINE_W_INSIDE   0.5  /* outside the flat mask back onto it */
-#define REFINE_CUT        3.0  /* a side mapped this much longer than the median: a bridge */
 #define REFINE_MAX_GROWTH 1.3  /* a triangle may map up to this much larger (hidden cloth) */
 
 static int dcmp(const void *a, const void *b)
@@ -70,43 +69,30 @@ static enum rx_status outline_nearest(struct rx_ctx *ctx, const struct rx_map_ga
 struct refine {
 	const struct rx_mesh *m;
 	size_t nv, nt;
-	double (*p)[3][2]; /* each triangle's own flat shape, metres */
-	double (*rot)[2];  /* its rotation: cos, sin */
-	unsigned char *keep;
-	struct rx_map_lap *lap;
-	double *w;   /* data weight per vertex */
-	double *buf; /* 8 x nv: right-hand sides (data, rotated sides), solutions */
+	double (*p)[3][2];         /* each triangle's own flat shape, metres (mirrored) */
+	double (*rot)[2];          /* its rotation: cos, sin */
+	const unsigned char *keep; /* the scene's: triangles with an extent */
+	struct rx_map_lap *lap;    /* the scene's */
+	const double *w;           /* the scene's data weight per vertex */
+	double *buf;               /* 8 x nv: right-hand sides (data, rotated sides), solutions */
 };
 
-/* Each triangle laid flat in its own plane (one handedness for all: the
- * normal's); the median of mapped to 3D side length as the first scale;
- * mirrored when the mapping is; bridges left out (file comment). */
-static double setup(struct refine *r, const double *x, const double *uv, double cut, double *ratio)
+/* The first scale: the median of mapped to 3D side length; and the
+ * mapping's handedness against the flat shapes' (all one, the normal's):
+ * the shapes mirrored into r->p when the mapping is. */
+static double setup(struct refine *r, const double (*p)[3][2], const double *uv, double *ratio)
 {
 	size_t nr = 0;
-	double sdet = 0, s;
+	double sdet = 0;
 
 	for (size_t t = 0; t < r->nt; t++) {
 		const uint32_t *v = r->m->tri + 3 * t;
-		const double *a0 = x + 3 * (size_t)v[0], *a1 = x + 3 * (size_t)v[1],
-		             *a2 = x + 3 * (size_t)v[2];
-		double e1[3] = {a1[0] - a0[0], a1[1] - a0[1], a1[2] - a0[2]};
-		double e2[3] = {a2[0] - a0[0], a2[1] - a0[1], a2[2] - a0[2]};
-		double l1 = sqrt(e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2]);
-		double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-		               e1[0] * e2[1] - e1[1] * e2[0]};
-		double ln = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
 		double pu1, pv1, pu2, pv2;
-		if (l1 <= 0 || ln <= 1e-12 * l1 * l1)
+		if (!r->keep[t])
 			continue;
-		r->p[t][1][0] = l1;
-		r->p[t][2][0] = (e2[0] * e1[0] + e2[1] * e1[1] + e2[2] * e1[2]) / l1;
-		r->p[t][2][1] = ln / l1;
-		r->keep[t] = 1;
 		for (int e = 0; e < 3; e++) {
 			int i = e, j = (e + 1) % 3;
-			double dx = r->p[t][i][0] - r->p[t][j][0],
-			       dy = r->p[t][i][1] - r->p[t][j][1];
+			double dx = p[t][i][0] - p[t][j][0], dy = p[t][i][1] - p[t][j][1];
 			double du = uv[2 * v[i]] - uv[2 * v[j]],
 			       dv = uv[2 * v[i] + 1] - uv[2 * v[j] + 1];
 			ratio[nr++] = sqrt((du * du + dv * dv) / (dx * dx + dy * dy));
@@ -119,26 +105,13 @@ static double setup(struct refine *r, const double *x, const double *uv, double 
 	}
 	if (!nr)
 		return 0;
-	qsort(ratio, nr, sizeof(double), dcmp);
-	s = ratio[nr / 2];
-	for (size_t t = 0; t < r->nt; t++) {
-		const uint32_t *v = r->m->tri + 3 * t;
-		if (!r->keep[t])
-			continue;
-		if (sdet < 0)
-			for (int c = 0; c < 3; c++)
-				r->p[t][c][1] = -r->p[t][c][1];
-		for (int e = 0; e < 3; e++) {
-			int i = e, j = (e + 1) % 3;
-			double dx = r->p[t][i][0] - r->p[t][j][0],
-			       dy = r->p[t][i][1] - r->p[t][j][1];
-			double du = uv[2 * v[i]] - uv[2 * v[j]],
-			       dv = uv[2 * v[i] + 1] - uv[2 * v[j] + 1];
-			if (du * du + dv * dv > cut * cut * s * s * (dx * dx + dy * dy))
-				r->keep[t] = 0;
+	for (size_t t = 0; t < r->nt; t++)
+		for (int c = 0; c < 3; c++) {
+			r->p[t][c][0] = p[t][c][0];
+			r->p[t][c][1] = sdet < 0 ? -p[t][c][1] : p[t][c][1];
 		}
-	}
-	return s;
+	qsort(ratio, nr, sizeof(double), dcmp);
+	return ratio[nr / 2];
 }
 
 /* Local step: each kept triangle's rotation closest to its mapped shape. */
@@ -281,7 +254,75 @@ static enum rx_status global_step(struct rx_ctx *ctx, struct refine *r, const do
 	return RX_OK;
 }
 
-enum rx_status rx_map_refine(struct rx_ctx *ctx, const struct rx_map_scene *ms,
+struct rx_map_iso {
+	double (*p)[3][2];
+	unsigned char *keep;
+	double *w;
+	struct rx_map_lap *lap;
+};
+
+void rx_map_iso_free(struct rx_map_iso *iso)
+{
+	if (!iso)
+		return;
+	rx_map_lap_destroy(iso->lap);
+	free(iso->p);
+	free(iso->keep);
+	free(iso->w);
+	free(iso);
+}
+
+/* The scene's part of the refinement (it does not depend on the garment):
+ * each triangle laid flat in its own plane, the data weights from the rim,
+ * the matrix ordered and factored. */
+enum rx_status rx_map_scene_isometric(struct rx_map_scene *ms)
+{
+	const struct rx_mesh *m = &ms->mesh;
+	const double w[3] = {REFINE_W_INITIAL, REFINE_W_EDGE, REFINE_W_INSIDE};
+	size_t nv = m->n_vertices, nt = m->n_triangles;
+	struct rx_map_iso *iso;
+	enum rx_status st;
+
+	if (ms->iso)
+		return RX_OK;
+	if (!ms->finished || !ms->rim)
+		return rx_error(ms->ctx, RX_ERR_INVALID_ARG, "map: isometric part before the mesh");
+	if (!(iso = rx_alloc_array(1, sizeof(*iso))) ||
+	    !(iso->p = rx_alloc_array(nt + 1, sizeof(*iso->p))) ||
+	    !(iso->keep = rx_alloc_array(nt + 1, 1)) ||
+	    !(iso->w = rx_alloc_array(nv + 1, sizeof(double)))) {
+		rx_map_iso_free(iso);
+		return rx_error(ms->ctx, RX_ERR_NOMEM, "map: out of memory");
+	}
+	for (size_t t = 0; t < nt; t++) {
+		const uint32_t *v = m->tri + 3 * t;
+		const double *a0 = ms->x + 3 * (size_t)v[0], *a1 = ms->x + 3 * (size_t)v[1],
+		             *a2 = ms->x + 3 * (size_t)v[2];
+		double e1[3] = {a1[0] - a0[0], a1[1] - a0[1], a1[2] - a0[2]};
+		double e2[3] = {a2[0] - a0[0], a2[1] - a0[1], a2[2] - a0[2]};
+		double l1 = sqrt(e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2]);
+		double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+		               e1[0] * e2[1] - e1[1] * e2[0]};
+		double ln = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+		if (l1 <= 0 || ln <= 1e-12 * l1 * l1)
+			continue; /* no extent: nothing to keep rigid */
+		iso->p[t][1][0] = l1;
+		iso->p[t][2][0] = (e2[0] * e1[0] + e2[1] * e1[1] + e2[2] * e1[2]) / l1;
+		iso->p[t][2][1] = ln / l1;
+		iso->keep[t] = 1;
+	}
+	for (size_t i = 0; i < nv; i++)
+		iso->w[i] = data_weight(ms, i, w);
+	if ((st = rx_map_lap_create(ms->ctx, nv, m->tri, iso->keep, nt, iso->w, &iso->lap)) !=
+	    RX_OK) {
+		rx_map_iso_free(iso);
+		return st;
+	}
+	ms->iso = iso;
+	return RX_OK;
+}
+
+enum rx_status rx_map_refine(struct rx_ctx *ctx, struct rx_map_scene *ms,
                              const struct rx_map_garment *mg, double *uv)
 {
 	struct refine r;
@@ -294,28 +335,26 @@ enum rx_status rx_map_refine(struct rx_ctx *ctx, const struct rx_map_scene *ms,
 	r.m = &ms->mesh;
 	r.nv = r.m->n_vertices;
 	r.nt = r.m->n_triangles;
-	if (!r.nv || !r.nt || !ms->rim)
+	if (!r.nv || !r.nt)
 		return RX_OK;
-	if ((st = outline_nearest(ctx, mg, &onr)) != RX_OK)
+	if ((st = rx_map_scene_isometric(ms)) != RX_OK ||
+	    (st = outline_nearest(ctx, mg, &onr)) != RX_OK)
 		return st;
+	r.keep = ms->iso->keep;
+	r.w = ms->iso->w;
+	r.lap = ms->iso->lap;
 	r.p = rx_alloc_array(r.nt, sizeof(*r.p));
 	r.rot = rx_alloc_array(r.nt, sizeof(*r.rot));
-	r.keep = rx_alloc_array(r.nt, 1);
-	r.w = rx_alloc_array(r.nv, sizeof(double));
 	r.buf = rx_alloc_array(r.nv * 8 + 3 * r.nt, sizeof(double));
 	u0 = rx_alloc_array(r.nv * 2, sizeof(double));
 	tw = rx_alloc_array(r.nv * 2, sizeof(double));
-	if (!r.p || !r.rot || !r.keep || !r.w || !r.buf || !u0 || !tw) {
+	if (!r.p || !r.rot || !r.buf || !u0 || !tw) {
 		st = rx_error(ctx, RX_ERR_NOMEM, "map refine: out of memory");
 		goto out;
 	}
 	memcpy(u0, uv, r.nv * 2 * sizeof(double));
-	if (!((s = setup(&r, ms->x, uv, REFINE_CUT, r.buf)) > 0))
+	if (!((s = setup(&r, (const double(*)[3][2])ms->iso->p, uv, r.buf)) > 0))
 		goto out; /* no triangle with an extent: nothing to refine */
-	for (size_t i = 0; i < r.nv; i++)
-		r.w[i] = data_weight(ms, i, w);
-	if ((st = rx_map_lap_create(ctx, r.nv, r.m->tri, r.keep, r.nt, r.w, &r.lap)) != RX_OK)
-		goto out;
 	for (int it = 0; it < REFINE_ITERATIONS; it++) {
 		local_step(&r, uv, s, REFINE_MAX_GROWTH);
 		data_terms(&r, ms, mg, onr, u0, uv, w, tw);
@@ -323,14 +362,11 @@ enum rx_status rx_map_refine(struct rx_ctx *ctx, const struct rx_map_scene *ms,
 			goto out;
 	}
 out:
-	rx_map_lap_destroy(r.lap);
 	free(onr);
 	free(u0);
 	free(tw);
 	free(r.p);
 	free(r.rot);
-	free(r.keep);
-	free(r.w);
 	free(r.buf);
 	return st;
 }

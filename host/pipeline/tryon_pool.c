@@ -6,7 +6,7 @@
 
 #include "core/par.h"
 #include "core/simd.h"
-#include "render/tryon.h"
+#include "pipeline/tryon.h"
 
 struct rx_tryon_pool {
 	struct rx_ctx *ctx;   /* the caller's, borrowed; rd reports on its own */

@@ -8,8 +8,8 @@
 #include "geodesic/geodesic.h"
 #include "segment/contour.h"
 #include "segment/segment.h"
-#include "tps/map_baseline.h"
-#include "tps/map_impl.h"
+#include "pipeline/map_baseline.h"
+#include "pipeline/map_impl.h"
 
 static const char *const method_names[RX_MAP_N_METHODS] = {
         [RX_MAP_GEODESIC] = "geodesic", [RX_MAP_EUCLIDEAN] = "euclidean", [RX_MAP_CPD] = "cpd",
@@ -203,6 +203,10 @@ enum rx_status rx_map_scene_finish(struct rx_ctx *ctx, struct rx_map_scene *ms,
 	ms->finished = 1;
 	if (o->geodesic_fields && (st = rx_map_scene_fields(ms)) != RX_OK)
 		goto done;
+	t0 = rx_now_ms();
+	if (o->isometric && (st = rx_map_scene_isometric(ms)) != RX_OK)
+		goto done;
+	ms->times[1] += rx_now_ms() - t0; /* the refinement's matrix: part of the mesh's */
 	rx_segment_contour_free(&ms->inner);
 done:
 	rx_smooth_destroy(sm);
@@ -255,6 +259,7 @@ void rx_map_scene_destroy(struct rx_map_scene *ms)
 	free(ms->euclid_nn);
 	free(ms->euclid_nx);
 	free(ms->rim);
+	rx_map_iso_free(ms->iso);
 	free(ms);
 }
 

@@ -1,16 +1,16 @@
 /*
  * One garment tried on a scene: the per-garment part of `retex run` as a
  * library call, so the command and the pipeline benchmark run the same code.
- * The scene's part (host/tps/map.h: rx_map_scene_create) is made once by the
+ * The scene's part (host/pipeline/map.h: rx_map_scene_create) is made once by the
  * caller and reused for every garment; this does the garment's mask and
  * contour, registration and spline (rx_map_pair), then the texture upload,
  * shading, raster and composite (rx_render_mapping).
  */
-#ifndef RX_RENDER_TRYON_H
-#define RX_RENDER_TRYON_H
+#ifndef RX_PIPELINE_TRYON_H
+#define RX_PIPELINE_TRYON_H
 
 #include "render/render.h"
-#include "tps/map.h"
+#include "pipeline/map.h"
 
 /* Stage times of one garment, ms, in this order. */
 enum rx_tryon_stage {
@@ -72,7 +72,7 @@ enum rx_status rx_tryon_render(struct rx_render *rd, const struct rx_map_scene *
                                const struct rx_render_params *rp, struct rx_tryon *out);
 
 /*
- * A catalogue's garments several at a time (host/render/tryon_pool.c). One
+ * A catalogue's garments several at a time (host/pipeline/tryon_pool.c). One
  * garment keeps two CPUs only partly busy (the registration's serial
  * L-BFGS steps, a one-thread raster); garments side by side keep them
  * busy. Each worker has its own context, so its stages split no work of

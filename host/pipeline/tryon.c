@@ -3,7 +3,7 @@
 
 #include "core/par.h"
 #include "core/simd.h"
-#include "render/tryon.h"
+#include "pipeline/tryon.h"
 
 const char *const rx_tryon_stage_names[RX_TRYON_N_STAGES] = {
         [RX_TRYON_SEGMENT_GARMENT] = "segment_garment",
@@ -82,6 +82,7 @@ struct frame_job {
 	const struct rx_scene *s;
 	const struct rx_garment *g;
 	const struct rx_map_opts *o;
+	enum rx_map_method method;
 	struct rx_tryon *out;
 	struct rx_map_warp *w;
 	enum rx_status st;
@@ -102,7 +103,7 @@ static void frame_garment(void *arg)
 	if ((j->st = rx_tryon_garment_part(j->ctx, j->g, j->o, j->out)) != RX_OK)
 		return;
 	j->out->stages_ms[RX_TRYON_SEGMENT_GARMENT] = rx_now_ms() - t0;
-	j->st = rx_map_register(j->ctx, j->ms, j->out->mg, j->o, &j->w);
+	j->st = rx_map_register(j->ctx, j->ms, j->out->mg, j->method, j->o, &j->w);
 }
 
 static void frame_side(void *arg)
@@ -132,8 +133,9 @@ enum rx_status rx_tryon_frame(struct rx_ctx *ctx, const struct rx_scene *s,
 		*garment_failed = 0;
 	if ((st = rx_map_scene_begin(ctx, s, o, ms)) != RX_OK)
 		return st;
-	/* The split needs a contour registration: only the plain splines have one. */
-	if (threads < 2 || (method != RX_MAP_GEODESIC && method != RX_MAP_EUCLIDEAN) ||
+	/* The split needs a registration apart from the mesh: the splines have
+	 * one (contours, or CPD of the masks for region and isometric). */
+	if (threads < 2 || method == RX_MAP_CPD || method == RX_MAP_NRICP ||
 	    rx_ctx_create(&wctx) != RX_OK) {
 		if ((st = rx_map_scene_finish(ctx, *ms, s, o)) == RX_OK) {
 			st = rx_tryon_garment(ctx, *ms, s, g, method, o, rd, rp, out);
@@ -144,8 +146,8 @@ enum rx_status rx_tryon_frame(struct rx_ctx *ctx, const struct rx_scene *s,
 	rx_ctx_set_threads(wctx, threads / 2);
 	rx_ctx_set_simd(wctx, rx_ctx_simd(ctx)); /* supported: ctx runs it */
 	saved = rx_ctx_set_threads(ctx, threads - threads / 2);
-	jobs[0] = (struct frame_job){ctx, *ms, s, g, o, NULL, NULL, RX_OK};
-	jobs[1] = (struct frame_job){wctx, *ms, s, g, o, out, NULL, RX_OK};
+	jobs[0] = (struct frame_job){ctx, *ms, s, g, o, method, NULL, NULL, RX_OK};
+	jobs[1] = (struct frame_job){wctx, *ms, s, g, o, method, out, NULL, RX_OK};
 	rx_par_run(2, frame_side, jobs, sizeof(jobs[0]));
 	rx_ctx_set_threads(ctx, saved);
 	garment = jobs[0].st == RX_OK;

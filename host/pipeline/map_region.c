@@ -20,28 +20,27 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "tps/map_baseline.h"
-#include "tps/map_impl.h"
+#include "pipeline/map_baseline.h"
+#include "pipeline/map_impl.h"
 
-enum rx_status rx_map_region(struct rx_ctx *ctx, struct rx_map_scene *ms,
-                             const struct rx_map_garment *mg, enum rx_map_method method,
-                             const struct rx_map_opts *o, struct rx_map_result *out)
+enum rx_status rx_map_region_warped(struct rx_ctx *ctx, struct rx_map_scene *ms,
+                                    const struct rx_map_garment *mg, enum rx_map_method method,
+                                    const struct rx_map_opts *o, const struct rx_map_cpd *c,
+                                    struct rx_map_result *out)
 {
-	struct rx_map_result cpd;
 	struct rx_map_opts o2;
 	double(*partners)[2] = NULL;
 	enum rx_status st;
+	double t0 = rx_now_ms();
 
 	memset(out, 0, sizeof(*out));
-	if ((st = rx_map_baseline(ctx, ms, mg, RX_MAP_CPD, &cpd)) != RX_OK)
-		return st;
-	if (!(partners = rx_alloc_array(ms->n_src, sizeof(*partners)))) {
-		st = rx_error(ctx, RX_ERR_NOMEM, "map: out of memory");
-		goto out;
-	}
+	if (!(partners = rx_alloc_array(ms->n_src, sizeof(*partners))))
+		return rx_error(ctx, RX_ERR_NOMEM, "map: out of memory");
+	/* each source's partner: CPD's blend at its pixel, where it lands */
 	for (size_t i = 0; i < ms->n_src; i++) {
-		partners[i][0] = cpd.uv[2 * (size_t)ms->src[i]];
-		partners[i][1] = cpd.uv[2 * (size_t)ms->src[i] + 1];
+		uint32_t p = ms->mesh.vertex_pixel[ms->src[i]];
+		rx_map_cpd_at(c, p % (uint32_t)ms->mesh.width, p / (uint32_t)ms->mesh.width,
+		              partners[i]);
 	}
 	/* isometric: the spline raw, refined, then projected as usual */
 	o2 = *o;
@@ -50,9 +49,9 @@ enum rx_status rx_map_region(struct rx_ctx *ctx, struct rx_map_scene *ms,
 	if ((st = rx_map_spline(ctx, ms, mg, RX_MAP_EUCLIDEAN, &o2, (const double(*)[2])partners,
 	                        out)) != RX_OK)
 		goto out;
-	out->register_ms = cpd.register_ms + cpd.tps_ms;
+	out->register_ms = c->ms + (rx_now_ms() - t0 - out->tps_ms);
 	if (method == RX_MAP_ISOMETRIC) {
-		double t0 = rx_now_ms();
+		t0 = rx_now_ms();
 		if ((st = rx_map_refine(ctx, ms, mg, out->uv)) != RX_OK)
 			goto out;
 		rx_map_project_inside(&mg->mask, mg->nearest, out->n_vertices, out->uv,
@@ -68,6 +67,20 @@ out:
 	if (st != RX_OK)
 		rx_map_result_free(out);
 	free(partners);
-	rx_map_result_free(&cpd);
+	return st;
+}
+
+enum rx_status rx_map_region(struct rx_ctx *ctx, struct rx_map_scene *ms,
+                             const struct rx_map_garment *mg, enum rx_map_method method,
+                             const struct rx_map_opts *o, struct rx_map_result *out)
+{
+	struct rx_map_cpd c;
+	enum rx_status st;
+
+	memset(out, 0, sizeof(*out));
+	if ((st = rx_map_cpd_register(ctx, ms, mg, &c)) != RX_OK)
+		return st;
+	st = rx_map_region_warped(ctx, ms, mg, method, o, &c, out);
+	rx_map_cpd_free(&c);
 	return st;
 }
