@@ -231,6 +231,21 @@ static void render_cases(struct rx_ctx *ctx, struct rx_render *r, struct scene_c
 	}
 	RXT_OK(ctx, rx_render_set_garment(r, &c->mirrored));
 	render(r, &s, &c->mesh.mesh, &f[C_WRONG_TEX]);
+	{
+		/* The kept pyramid: the first photo again (built anew), then once
+		 * more (the same photo: kept), each the first frame's bytes. */
+		struct frame again;
+		for (int k = 0; k < 2; k++) {
+			RXT_OK(ctx, rx_render_set_garment(r, &c->so.garment.image));
+			render(r, &s, &c->mesh.mesh, &again);
+			RXT_CHECK(again.st == RX_OK && f[C_IR].st == RX_OK &&
+			                  !memcmp(again.out.data, f[C_IR].out.data,
+			                          rx_image_bytes(&f[C_IR].out)),
+			          "%s: the photo set again (%s) renders as the first time",
+			          rx_render_name(r), k ? "kept" : "rebuilt");
+			frame_free(&again);
+		}
+	}
 	for (int k = 0; k < N_CASES; k++)
 		RXT_CHECK(f[k].st == RX_OK, "%s %s: %s", rx_render_name(r), case_names[k],
 		          rx_ctx_errmsg(ctx));

@@ -107,24 +107,50 @@ static enum rx_status build_pyramid(struct rx_ctx *ctx, const struct rx_image *p
 	return RX_OK;
 }
 
+/* FNV-1a over the photo's size and pixels, eight bytes a step: a server
+ * tries one garment on scene after scene, and the pyramid (and on Vulkan its
+ * upload) is then made once, not once a try-on. */
+static uint64_t photo_key(const struct rx_image *photo)
+{
+	const uint8_t *p = photo->data;
+	size_t n = rx_image_bytes(photo), i = 0;
+	uint64_t h = 1469598103934665603ull;
+
+	h = (h ^ (uint64_t)photo->width) * 1099511628211ull;
+	h = (h ^ (uint64_t)photo->height) * 1099511628211ull;
+	for (; i + 8 <= n; i += 8) {
+		uint64_t w;
+		memcpy(&w, p + i, 8);
+		h = (h ^ w) * 1099511628211ull;
+	}
+	for (; i < n; i++)
+		h = (h ^ p[i]) * 1099511628211ull;
+	return h ? h : 1;
+}
+
 enum rx_status rx_render_set_garment(struct rx_render *r, const struct rx_image *photo)
 {
 	struct rx_render_tex t;
 	enum rx_status st;
+	uint64_t key;
 
 	if (!r)
 		return RX_ERR_INVALID_ARG;
 	if (!photo || !photo->data || photo->type != RX_PIX_U8 || photo->channels != 3 ||
 	    photo->width < 1 || photo->height < 1)
 		return rx_error(r->ctx, RX_ERR_INVALID_ARG, "render: garment photo must be RGB U8");
+	if ((key = photo_key(photo)) == r->tex_key)
+		return RX_OK; /* the same photo as the texture set now */
 	if ((st = build_pyramid(r->ctx, photo, &t)) != RX_OK)
 		return st;
 	if ((st = r->ops->set_texture(r, &t)) != RX_OK) {
 		free(t.texels);
+		r->tex_key = 0; /* what the device holds is not known now */
 		return st;
 	}
 	free(r->tex.texels);
 	r->tex = t;
+	r->tex_key = key;
 	return RX_OK;
 }
 

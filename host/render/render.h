@@ -104,7 +104,9 @@ struct rx_render; /* opaque: pipelines, the texture and buffers, kept between fr
 enum rx_status rx_render_create(struct rx_ctx *ctx, enum rx_impl impl, struct rx_render **out);
 
 /* Sets the garment photo (RGB U8): builds its mip pyramid and, on Vulkan,
- * uploads it. Kept until the next call; photo is not retained. */
+ * uploads it. Kept until the next call; photo is not retained. The same
+ * photo (by a 64-bit hash of its size and pixels) as the one set now costs
+ * the hash only (about 1 ms for 3 MB). */
 enum rx_status rx_render_set_garment(struct rx_render *r, const struct rx_image *photo);
 
 /* Renders one frame: scene colour, mask (required), IR, depth and intrinsics

@@ -55,6 +55,7 @@ struct rx_render {
 	const struct rx_render_ops *ops;
 	struct rx_smooth *smooth; /* same implementation as the renderer */
 	struct rx_render_tex tex;
+	uint64_t tex_key; /* the photo tex was built from (photo_key), 0: none */
 	void *priv;
 };
 
