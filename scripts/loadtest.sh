@@ -3,7 +3,8 @@
 # 512x424 scene and its garment.
 #   scripts/loadtest.sh [BUILD_DIR] [SECONDS] [RENDER]
 #     concurrency 1, 2, 8 and 32 for SECONDS each (10 by default), then the
-#     same frame through `retex bench pipeline --runs 5` for the comparison,
+#     same frame through `retex bench pipeline --runs 5 --method default` (the
+#     server's method) for the comparison,
 #     and the two ratios of issue 17's goals: throughput at 8 / the bench's
 #     frame rate, p99 at 1 / the frame median.
 #   scripts/loadtest.sh --overload [BUILD_DIR] [SECONDS] [RENDER]
@@ -89,7 +90,7 @@ done
 echo "serve peak resident: $(sed -n 's/^VmHWM:[[:space:]]*//p' /proc/$PID/status)"
 kill -TERM "$PID"; wait "$PID" && echo "serve: drained and exited 0"; PID=
 echo "bench pipeline frame (same machine, in-process; $(load) before):"
-"$BIN" bench pipeline --impl "$RENDER" --runs 5 2>/dev/null | grep -E '^ *frame' | tee "$TMP/bench" || true
+"$BIN" bench pipeline --impl "$RENDER" --runs 5 --method default 2>/dev/null | grep -E '^ *frame' | tee "$TMP/bench" || true
 # The goals' ratios (issue 17): >= 0.9 and <= 1.3.
 MED=$(sed -n 's/.* median *\([0-9.]*\) ms.*/\1/p' "$TMP/bench")
 RPS8=$(sed -n 's/.*Requests\/sec: *\([0-9.]*\).*/\1/p' "$TMP/c8")
