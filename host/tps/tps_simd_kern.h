@@ -107,7 +107,7 @@ TK(block)(const struct rx_tps_model *m, const float *g, double ln_inv_l, double 
 	/* z = g / 2^e in [√½, √2): the bits less those of √½ (0x3f3504f3)
 	 * give e in their exponent field (arithmetic shift: e may be < 0) and
 	 * z's mantissa below it. Zero lanes give some z in range. */
-	ix = b - 0x3f3504f3;
+	ix = (TK(vi8))((TK(vu8))b - 0x3f3504f3u); /* unsigned: −0's bits would overflow */
 	e32 = ix >> 23;
 	zb = (ix & 0x007fffff) + 0x3f3504f3;
 	memcpy(&zf, &zb, sizeof(zf));
