@@ -95,8 +95,8 @@ static enum rx_status run_cpd(void *arg)
 	rx_cpd_defaults(&o);
 	o.tol = 0;
 	o.max_iter = 100;
-	st = rx_cpd_run(k->ctx, (const double(*)[2])k->target, NP, (const double(*)[2])k->model,
-	                NP, &o, (double(*)[2])k->out, NULL);
+	st = rx_cpd_run(k->ctx, (const double(*)[2])k->target, NP, (const double(*)[2])k->model, NP,
+	                &o, (double(*)[2])k->out, NULL);
 	least(k, t0);
 	return st;
 }

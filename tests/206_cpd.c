@@ -130,7 +130,8 @@ static void levels(struct rx_ctx *ctx)
 			RXT_CHECK(recover(ctx, fresh, 60, fresh ? 8 : 1, fresh ? 20 : 3, got) == m,
 			          "point count");
 			for (size_t j = 0; j < m; j++)
-				worst = fmax(worst, hypot(got[j][0] - ref[j][0], got[j][1] - ref[j][1]));
+				worst = fmax(worst,
+				             hypot(got[j][0] - ref[j][0], got[j][1] - ref[j][1]));
 			fprintf(stderr, "cpd %s against scalar, %s: worst %.3g px\n",
 			        rx_simd_name((enum rx_simd)l), fresh ? "fresh" : "same", worst);
 			RXT_CHECK(worst < 0.01, "cpd %s: %.3g px from the reference",

@@ -159,7 +159,8 @@ int main(void)
 	free(err);
 	{
 		struct stat sb;
-		RXT_CHECK(stat(part, &sb) == 0 && sb.st_size == psize, "the part file written again");
+		RXT_CHECK(stat(part, &sb) == 0 && sb.st_size == psize,
+		          "the part file written again");
 	}
 
 	(void)lines;

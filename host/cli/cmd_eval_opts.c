@@ -157,7 +157,8 @@ int rx_eval_parse(struct rx_ctx *ctx, int argc, char **argv, struct eval_opts *o
 				return rx_cli_usage_error(
 				        "eval",
 				        "--methods takes a comma list of geodesic, "
-				        "euclidean, cpd, nricp, region, isometric, default, not '%s'",
+				        "euclidean, cpd, nricp, region, isometric, default, not "
+				        "'%s'",
 				        v);
 		} else if (!strcmp(a, "--set")) {
 			if (o->n_sets == MAX_SETS)

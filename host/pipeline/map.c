@@ -12,8 +12,9 @@
 #include "pipeline/map_impl.h"
 
 static const char *const method_names[RX_MAP_N_METHODS] = {
-        [RX_MAP_GEODESIC] = "geodesic", [RX_MAP_EUCLIDEAN] = "euclidean", [RX_MAP_CPD] = "cpd",
-        [RX_MAP_NRICP] = "nricp",       [RX_MAP_REGION] = "region", [RX_MAP_ISOMETRIC] = "isometric",
+        [RX_MAP_GEODESIC] = "geodesic", [RX_MAP_EUCLIDEAN] = "euclidean",
+        [RX_MAP_CPD] = "cpd",           [RX_MAP_NRICP] = "nricp",
+        [RX_MAP_REGION] = "region",     [RX_MAP_ISOMETRIC] = "isometric",
 };
 
 const char *rx_map_method_name(enum rx_map_method m)
@@ -223,7 +224,8 @@ enum rx_status rx_map_scene_fields(struct rx_map_scene *ms)
 	if (ms->table)
 		return RX_OK;
 	if (!ms->finished)
-		return rx_error(ms->ctx, RX_ERR_INVALID_ARG, "map: geodesic fields before the mesh");
+		return rx_error(ms->ctx, RX_ERR_INVALID_ARG,
+		                "map: geodesic fields before the mesh");
 	if ((st = rx_geodesic_create_named(ms->ctx, ms->geodesic, &g)) == RX_OK &&
 	    (st = rx_geodesic_table_create(g, &ms->mesh, ms->src, ms->n_src, &ms->table)) == RX_OK)
 		ms->times[2] = rx_now_ms() - t0;

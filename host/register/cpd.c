@@ -355,7 +355,8 @@ enum rx_status rx_cpd_run(struct rx_ctx *ctx, const double (*x)[2], size_t n, co
 			e.qp = NULL; /* the reference loop then */
 		}
 		for (size_t j = 0; e.qp && j < m; j++)
-			memcpy(e.qp + j * e.kp, e.q + j * (size_t)e.k, (size_t)e.k * sizeof(double));
+			memcpy(e.qp + j * e.kp, e.q + j * (size_t)e.k,
+			       (size_t)e.k * sizeof(double));
 	}
 	memcpy(e.t, e.y, m * sizeof(*e.t));
 	/* sigma^2 = sum |x_i - y_j|^2 / (D m n), from the moments of the sets. */

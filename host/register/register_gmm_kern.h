@@ -80,8 +80,8 @@ GK_TARGET static inline __attribute__((always_inline)) GK(vd) GK(max)(GK(vd) a, 
  * e^r by Taylor to r^7 (truncation (ln2/32)^8 / 8! ≈ 1.2e-18 relative),
  * times 2^((k mod 16)/16) from the table and 2^floor(k/16) built in the
  * exponent bits (exact: no subnormal for x >= −700). ≈ 2 ulp. Lanes beyond
- * the cut-off (x < −cut, cut <= 700: RX_GMM_CUTOFF, or CPD's; a NaN is kept, so a diverged point poisons its sums
- * as exp(NaN) does in the reference) and invalid lanes give 0.
+ * the cut-off (x < −cut, cut <= 700: RX_GMM_CUTOFF, or CPD's; a NaN is kept, so a diverged point
+ * poisons its sums as exp(NaN) does in the reference) and invalid lanes give 0.
  */
 struct GK(gc) {
 	GK(vd) ninv, nt16, l16hi, l16lo, magic, cut;
@@ -374,8 +374,8 @@ GK_TARGET static double GK(cpd_point)(double x0, double x1, const struct rx_gmm_
  * multiplied and added apart (no fusing), as the reference: the same bits
  * at every level. A row's vectors start at the one holding its diagonal,
  * so a few entries left of it are summed too (and not read). */
-GK_TARGET static void GK(cpd_gram)(const double *q, const double *p1, size_t m, size_t k,
-                                   size_t kp, double *ap)
+GK_TARGET static void GK(cpd_gram)(const double *q, const double *p1, size_t m, size_t k, size_t kp,
+                                   double *ap)
 {
 	for (size_t j = 0; j < m; j++) {
 		const double *qj = q + j * kp;

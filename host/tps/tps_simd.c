@@ -11,19 +11,19 @@
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #include <immintrin.h>
 
-#define TK_SFX              avx512
-#define TK_TARGET           __attribute__((target("avx512f,avx512vl,avx2,fma")))
-#define TK_W                8
-#define TK_FMA(a, b, c)     ((TK(vd))_mm512_fmadd_pd((__m512d)(a), (__m512d)(b), (__m512d)(c)))
-#define TK_F2D(v, q)        ((TK(vd))_mm512_cvtps_pd((__m256)(v)))
-#define TK_I2D(v, q)        ((TK(vd))_mm512_cvtepi32_pd((__m256i)(v)))
-#define TK_I2Q(v, q)        ((TK(vi))_mm512_cvtepi32_epi64((__m256i)(v)))
+#define TK_SFX          avx512
+#define TK_TARGET       __attribute__((target("avx512f,avx512vl,avx2,fma")))
+#define TK_W            8
+#define TK_FMA(a, b, c) ((TK(vd))_mm512_fmadd_pd((__m512d)(a), (__m512d)(b), (__m512d)(c)))
+#define TK_F2D(v, q)    ((TK(vd))_mm512_cvtps_pd((__m256)(v)))
+#define TK_I2D(v, q)    ((TK(vd))_mm512_cvtepi32_pd((__m256i)(v)))
+#define TK_I2Q(v, q)    ((TK(vi))_mm512_cvtepi32_epi64((__m256i)(v)))
 #include "tps/tps_simd_kern.h"
 
-#define TK_SFX                   avx2
-#define TK_TARGET                __attribute__((target("avx2,fma")))
-#define TK_W                     4
-#define TK_FMA(a, b, c)          ((TK(vd))_mm256_fmadd_pd((__m256d)(a), (__m256d)(b), (__m256d)(c)))
+#define TK_SFX          avx2
+#define TK_TARGET       __attribute__((target("avx2,fma")))
+#define TK_W            4
+#define TK_FMA(a, b, c) ((TK(vd))_mm256_fmadd_pd((__m256d)(a), (__m256d)(b), (__m256d)(c)))
 #define TK_HALF(v, q)                                                                              \
 	((q) ? _mm256_extracti128_si256((__m256i)(v), 1) : _mm256_castsi256_si128((__m256i)(v)))
 #define TK_F2D(v, q) ((TK(vd))_mm256_cvtps_pd(_mm_castsi128_ps(TK_HALF(v, q))))

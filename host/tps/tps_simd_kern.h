@@ -118,15 +118,16 @@ TK(block)(const struct rx_tps_model *m, const float *g, double ln_inv_l, double 
 		const TK(vd) s = f / (TK(splat)(2.0) + f), z = s * s, w = z * z;
 		/* R(z) = Lg1 z + … + Lg7 z^7 in two halves (odd and even powers
 		 * of w) for a shorter chain than Horner's. */
-		const TK(vd) t1 = w * TK_FMA(w, TK_FMA(w, TK(splat)(1.531383769920937332e-01),
-		                                       TK(splat)(2.222219843214978396e-01)),
+		const TK(vd) t1 = w * TK_FMA(w,
+		                             TK_FMA(w, TK(splat)(1.531383769920937332e-01),
+		                                    TK(splat)(2.222219843214978396e-01)),
 		                             TK(splat)(3.999999999940941908e-01));
-		const TK(vd) t2 =
-		        z * TK_FMA(w,
-		                   TK_FMA(w, TK_FMA(w, TK(splat)(1.479819860511658591e-01),
-		                                    TK(splat)(1.818357216161805012e-01)),
-		                          TK(splat)(2.857142874366239149e-01)),
-		                   TK(splat)(6.666666666666735130e-01));
+		const TK(vd) t2 = z * TK_FMA(w,
+		                             TK_FMA(w,
+		                                    TK_FMA(w, TK(splat)(1.479819860511658591e-01),
+		                                           TK(splat)(1.818357216161805012e-01)),
+		                                    TK(splat)(2.857142874366239149e-01)),
+		                             TK(splat)(6.666666666666735130e-01));
 		const TK(vd) sg = TK_F2D(gf, q) * TK(splat)(m->inv_l);
 		/* ln g − ln L = e ln 2 + ln z − ln L, ln z = 2 atanh s = s (2 + R) */
 		const TK(vd) ln = TK_FMA(s, TK(splat)(2.0) + (t1 + t2),

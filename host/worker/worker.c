@@ -8,8 +8,8 @@
 #include "core/rx.h"
 #include "worker/worker_impl.h"
 
-const char *const rx_worker_methods[RX_WORKER_METHODS] = {"default", "geodesic", "euclidean",
-                                                          "region",  "cpd",      "nricp", "isometric"};
+const char *const rx_worker_methods[RX_WORKER_METHODS] = {
+        "default", "geodesic", "euclidean", "region", "cpd", "nricp", "isometric"};
 
 void rx_worker_defaults(struct rx_worker_opts *o)
 {

@@ -8,7 +8,8 @@
 #include "worker/worker.h"
 
 #define RX_WORKER_METHODS                                                                          \
-	7 /* default, geodesic, euclidean, region, cpd, nricp, isometric: an engine each, made on use */
+	7 /* default, geodesic, euclidean, region, cpd, nricp, isometric: an engine each, made on  \
+	     use */
 
 struct rx_worker {
 	struct rx_worker_opts o;
