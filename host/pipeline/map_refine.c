@@ -77,6 +77,25 @@ struct refine {
 	double *buf;               /* 8 x nv: right-hand sides (data, rotated sides), solutions */
 };
 
+/* Side e of triangle t (from corner e to the next) of flat shapes p. */
+static inline void flat_side(const double (*p)[3][2], size_t t, int e, double d[2])
+{
+	int j = (e + 1) % 3;
+
+	d[0] = p[t][e][0] - p[t][j][0];
+	d[1] = p[t][e][1] - p[t][j][1];
+}
+
+/* The same side turned by the triangle's rotation (unit scale). */
+static inline void rotated_side(const struct refine *r, size_t t, int e, double rd[2])
+{
+	double d[2], c = r->rot[t][0], sn = r->rot[t][1];
+
+	flat_side((const double(*)[3][2])r->p, t, e, d);
+	rd[0] = c * d[0] - sn * d[1];
+	rd[1] = sn * d[0] + c * d[1];
+}
+
 /* The first scale: the median of mapped to 3D side length; and the
  * mapping's handedness against the flat shapes' (all one, the normal's):
  * the shapes mirrored into r->p when the mapping is. */
@@ -92,10 +111,10 @@ static double setup(struct refine *r, const double (*p)[3][2], const double *uv,
 			continue;
 		for (int e = 0; e < 3; e++) {
 			int i = e, j = (e + 1) % 3;
-			double dx = p[t][i][0] - p[t][j][0], dy = p[t][i][1] - p[t][j][1];
-			double du = uv[2 * v[i]] - uv[2 * v[j]],
-			       dv = uv[2 * v[i] + 1] - uv[2 * v[j] + 1];
-			ratio[nr++] = sqrt((du * du + dv * dv) / (dx * dx + dy * dy));
+			double d[2], du = uv[2 * v[i]] - uv[2 * v[j]],
+			             dv = uv[2 * v[i] + 1] - uv[2 * v[j] + 1];
+			flat_side(p, t, e, d);
+			ratio[nr++] = sqrt((du * du + dv * dv) / (d[0] * d[0] + d[1] * d[1]));
 		}
 		pu1 = uv[2 * v[1]] - uv[2 * v[0]];
 		pv1 = uv[2 * v[1] + 1] - uv[2 * v[0] + 1];
@@ -124,10 +143,11 @@ static void local_step(struct refine *r, const double *uv, double s, double smax
 			continue;
 		for (int e = 0; e < 3; e++) {
 			int i = e, j = (e + 1) % 3;
-			double dx = r->p[t][i][0] - r->p[t][j][0],
-			       dy = r->p[t][i][1] - r->p[t][j][1];
-			double du = uv[2 * v[i]] - uv[2 * v[j]],
-			       dv = uv[2 * v[i] + 1] - uv[2 * v[j] + 1];
+			double d[2], du = uv[2 * v[i]] - uv[2 * v[j]],
+			             dv = uv[2 * v[i] + 1] - uv[2 * v[j] + 1], dx, dy;
+			flat_side((const double(*)[3][2])r->p, t, e, d);
+			dx = d[0];
+			dy = d[1];
 			m00 += du * dx;
 			m01 += du * dy;
 			m10 += dv * dx;
@@ -195,14 +215,14 @@ static enum rx_status global_step(struct rx_ctx *ctx, struct refine *r, const do
 	memset(bb, 0, 2 * nv * sizeof(double));
 	for (size_t t = 0; t < r->nt; t++) {
 		const uint32_t *v = r->m->tri + 3 * t;
-		double c = r->rot[t][0], sn = r->rot[t][1];
 		if (!r->keep[t])
 			continue;
 		for (int e = 0; e < 3; e++) {
 			int i = e, j = (e + 1) % 3;
-			double dx = r->p[t][i][0] - r->p[t][j][0],
-			       dy = r->p[t][i][1] - r->p[t][j][1];
-			double ru = c * dx - sn * dy, rv = sn * dx + c * dy;
+			double rd[2], ru, rv;
+			rotated_side(r, t, e, rd);
+			ru = rd[0];
+			rv = rd[1];
 			bb[v[i]] += ru;
 			bb[nv + v[i]] += rv;
 			bb[v[j]] -= ru;
@@ -220,17 +240,18 @@ static enum rx_status global_step(struct rx_ctx *ctx, struct refine *r, const do
 	 * with w_i t = tw: a parabola in s. */
 	for (size_t t = 0; t < r->nt; t++) {
 		const uint32_t *v = r->m->tri + 3 * t;
-		double c = r->rot[t][0], sn = r->rot[t][1];
 		if (!r->keep[t])
 			continue;
 		for (int e = 0; e < 3; e++) {
 			int i = e, j = (e + 1) % 3;
-			double dx = r->p[t][i][0] - r->p[t][j][0],
-			       dy = r->p[t][i][1] - r->p[t][j][1];
-			double ru = c * dx - sn * dy, rv = sn * dx + c * dy;
-			double au = xa[v[i]] - xa[v[j]], av = xa[nv + v[i]] - xa[nv + v[j]];
-			double bu = xb[v[i]] - xb[v[j]] - ru,
-			       bv = xb[nv + v[i]] - xb[nv + v[j]] - rv;
+			double rd[2], ru, rv, au, av, bu, bv;
+			rotated_side(r, t, e, rd);
+			ru = rd[0];
+			rv = rd[1];
+			au = xa[v[i]] - xa[v[j]];
+			av = xa[nv + v[i]] - xa[nv + v[j]];
+			bu = xb[v[i]] - xb[v[j]] - ru;
+			bv = xb[nv + v[i]] - xb[nv + v[j]] - rv;
 			num += au * bu + av * bv;
 			den += bu * bu + bv * bv;
 		}
