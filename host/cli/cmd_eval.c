@@ -3,6 +3,7 @@
  * method maps the same scene part (made once per scene), and the errors
  * against the ground truth are pooled per garment type and method: Table 2
  * and the per-landmark chart of Figure 9 c/d. */
+#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -196,6 +197,17 @@ __attribute__((format(printf, 2, 3))) static void note(struct eval_state *e, con
 }
 
 /* Records method m failing on case c with message msg. */
+/* Each landmark's error, null where it was not visible or not reached: which part of a
+ * garment a method gets wrong is what the mean hides. */
+static void add_landmark_errs(cJSON *ps, const struct rx_eval_landmarks *lm, size_t n)
+{
+	cJSON *a = cJSON_AddArrayToObject(ps, "landmark_err_px");
+
+	for (size_t i = 0; a && i < n && i < RX_LANDMARKS_MAX; i++)
+		cJSON_AddItemToArray(a, isnan(lm->err[i]) ? cJSON_CreateNull()
+		                                          : cJSON_CreateNumber(lm->err[i]));
+}
+
 static void fail(struct eval_state *e, struct rx_eval_row *row, const struct eval_case *c,
                  enum rx_map_method m, const char *msg)
 {
@@ -263,6 +275,7 @@ static void eval_case(struct rx_ctx *ctx, const struct eval_opts *o, struct eval
 				cJSON_AddStringToObject(ps, "method", row->method);
 				cJSON_AddNumberToObject(ps, "landmarks", (double)lm.n);
 				cJSON_AddNumberToObject(ps, "landmark_mean_px", lm.mean_px);
+				add_landmark_errs(ps, &lm, c->g->n_landmarks);
 				cJSON_AddNumberToObject(ps, "dense_err_px", dense);
 				cJSON_AddNumberToObject(ps, "inside_fraction", inside);
 				cJSON_AddNumberToObject(ps, "inside_raw", r.inside_raw);

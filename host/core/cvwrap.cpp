@@ -1,6 +1,7 @@
 // The one C++ file: OpenCV behind extern "C". Everything here catches
 // exceptions so none crosses into C.
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -383,6 +384,36 @@ extern "C" enum rx_status rx_cv_outer_contour(struct rx_ctx *ctx, const struct r
 			(*pts)[i][1] = c[i].y;
 		}
 		*n = c.size();
+		return RX_OK;
+	});
+}
+
+extern "C" enum rx_status rx_cv_convexity_defects(struct rx_ctx *ctx, const double (*pts)[2],
+                                                  size_t n, struct rx_cv_defect *out, size_t max,
+                                                  size_t *n_out)
+{
+	*n_out = 0;
+	if (n < 4 || n > (size_t)INT_MAX)
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "convexity defects: %zu points", n);
+	return guarded(ctx, "convexity defects", [&]() {
+		std::vector<cv::Point> c(n);
+		std::vector<int> hull;
+		std::vector<cv::Vec4i> d;
+		for (size_t i = 0; i < n; i++)
+			c[i] = cv::Point((int)std::lround(pts[i][0]), (int)std::lround(pts[i][1]));
+		cv::convexHull(c, hull, false, false);
+		if (hull.size() < 3)
+			return RX_OK;
+		cv::convexityDefects(c, hull, d);
+		std::sort(d.begin(), d.end(),
+		          [](const cv::Vec4i &a, const cv::Vec4i &b) { return a[3] > b[3]; });
+		for (size_t i = 0; i < d.size() && i < max; i++) {
+			out[i].start = (size_t)d[i][0];
+			out[i].end = (size_t)d[i][1];
+			out[i].far = (size_t)d[i][2];
+			out[i].depth = d[i][3] / 256.0;
+		}
+		*n_out = d.size() < max ? d.size() : max;
 		return RX_OK;
 	});
 }

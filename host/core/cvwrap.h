@@ -78,6 +78,19 @@ enum rx_status rx_cv_gradient(struct rx_ctx *ctx, const struct rx_image *rgb, st
 enum rx_status rx_cv_outer_contour(struct rx_ctx *ctx, const struct rx_image *mask,
                                    double (**pts)[2], size_t *n);
 
+/* The convexity defects of the closed polygon pts (n >= 4 points, in contour
+ * order, rounded to whole pixels): each stretch of the polygon between two
+ * hull vertices that leaves the hull, as the indices of its ends (start, end),
+ * of its point farthest from the hull (far) and that distance in pixels
+ * (OpenCV's convexityDefects). Up to max defects into out, deepest first;
+ * *n the number written. */
+struct rx_cv_defect {
+	size_t start, end, far;
+	double depth;
+};
+enum rx_status rx_cv_convexity_defects(struct rx_ctx *ctx, const double (*pts)[2], size_t n,
+                                       struct rx_cv_defect *out, size_t max, size_t *n_out);
+
 /* Drawing into U8 images of 1 or 3 channels; value[c] per channel, clipped to
  * the image. A polygon is filled (it may be non-convex); thickness is a line's
  * full width in pixels. */

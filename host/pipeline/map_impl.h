@@ -72,6 +72,11 @@ enum rx_status rx_map_region(struct rx_ctx *ctx, struct rx_map_scene *ms,
  * as-rigid-as-possible flattening held to it (map_refine.c). */
 enum rx_status rx_map_refine(struct rx_ctx *ctx, struct rx_map_scene *ms,
                              const struct rx_map_garment *mg, double *uv);
+/* The armholes of a flat top (map_hinge.c): up to two segments x0, y0, x1, y1
+ * in photo pixels, from the underarm notch across the sleeve's root; *n = 0
+ * for a photo without notches beside the body. */
+enum rx_status rx_map_hinges(struct rx_ctx *ctx, const struct rx_map_garment *mg, double seg[2][4],
+                             int *n);
 /* Its scene part (flat triangles, weights, factored matrix), made once on
  * ms->ctx; rx_map_refine makes it when it is missing (map_refine.c). */
 struct rx_map_iso;

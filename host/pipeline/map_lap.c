@@ -9,6 +9,7 @@
 
 #include <suitesparse/cholmod.h>
 
+#include "core/par.h"
 #include "pipeline/map_impl.h"
 
 struct rx_map_lap {
@@ -120,29 +121,57 @@ nomem:
 	return rx_error(ctx, RX_ERR_NOMEM, "map refine: sparse factor: out of memory");
 }
 
-enum rx_status rx_map_lap_solve(struct rx_ctx *ctx, struct rx_map_lap *lp, const double *b,
-                                int nrhs, double *x)
+/* One slice of the columns, on a cholmod_common of its own (the caller's
+ * threads may solve on one factor at once). */
+struct slice {
+	struct rx_map_lap *lp;
+	const double *b;
+	double *x;
+	size_t ncol;
+	int ok;
+};
+
+static void slice_run(void *arg)
 {
-	cholmod_common c; /* the caller's own: garments may solve at once */
+	struct slice *j = arg;
+	cholmod_common c;
 	cholmod_dense bd, *xd;
-	enum rx_status st = RX_OK;
 
 	cholmod_start(&c);
 	c.print = 0;
 	memset(&bd, 0, sizeof(bd));
-	bd.nrow = lp->n;
-	bd.ncol = (size_t)nrhs;
-	bd.nzmax = lp->n * (size_t)nrhs;
-	bd.d = lp->n;
-	bd.x = (void *)b;
+	bd.nrow = j->lp->n;
+	bd.ncol = j->ncol;
+	bd.nzmax = j->lp->n * j->ncol;
+	bd.d = j->lp->n;
+	bd.x = (void *)j->b;
 	bd.xtype = CHOLMOD_REAL;
 	bd.dtype = CHOLMOD_DOUBLE;
-	if (!(xd = cholmod_solve(CHOLMOD_A, lp->l, &bd, &c))) {
-		st = rx_error(ctx, RX_ERR_NOMEM, "map refine: sparse solve: out of memory");
-	} else {
-		memcpy(x, xd->x, lp->n * (size_t)nrhs * sizeof(double));
+	if ((xd = cholmod_solve(CHOLMOD_A, j->lp->l, &bd, &c)) != NULL) {
+		memcpy(j->x, xd->x, j->lp->n * j->ncol * sizeof(double));
 		cholmod_free_dense(&xd, &c);
+		j->ok = 1;
 	}
 	cholmod_finish(&c);
-	return st;
+}
+
+/* The columns split over the context's threads: the two triangular solves
+ * are most of a refinement round, and a frame's refinement runs alone. */
+enum rx_status rx_map_lap_solve(struct rx_ctx *ctx, struct rx_map_lap *lp, const double *b,
+                                int nrhs, double *x)
+{
+	struct slice jobs[RX_PAR_MAX_THREADS];
+	size_t nt = nrhs > 0 ? rx_par_threads(ctx, (size_t)nrhs) : 1, done = 0;
+
+	for (size_t k = 0; k < nt; k++) {
+		size_t n = ((size_t)nrhs - done) / (nt - k);
+		jobs[k] = (struct slice){lp, b + done * lp->n, x + done * lp->n, n, 0};
+		done += n;
+	}
+	rx_par_run(nt, slice_run, jobs, sizeof(jobs[0]));
+	for (size_t k = 0; k < nt; k++)
+		if (!jobs[k].ok)
+			return rx_error(ctx, RX_ERR_NOMEM,
+			                "map refine: sparse solve: out of memory");
+	return RX_OK;
 }

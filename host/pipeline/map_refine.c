@@ -14,7 +14,9 @@
  * linear solve for all coordinates and the global scale (photo pixels per
  * metre) together. A triangle may come out up to REFINE_MAX_GROWTH larger
  * than its 3D shape, never smaller: cloth can hide between two seen points
- * (a crease at the underarm), not shrink. The flat shapes, the weights
+ * (a crease at the underarm), not shrink. Where the flat photo's sleeve
+ * joins the torso (map_hinge.c) triangles may also shear, so that the worn
+ * sleeve turns there to the photo's angle. The flat shapes, the weights
  * and the factored matrix depend on the scene only: made once per scene
  * (rx_map_scene_isometric), beside the garment's registration in a frame. */
 #include <math.h>
@@ -25,11 +27,17 @@
 
 /* Measured on retex eval (classic, along, beside layouts, t-shirts and long
  * sleeves, seeds 1-10; docs/eval.md): */
-#define REFINE_ITERATIONS 10   /* local/global rounds; 20 gain < 0.2 px */
+#define REFINE_ITERATIONS 15   /* local/global rounds, over-relaxed (below) */
 #define REFINE_W_INITIAL  2e-4 /* against a side's weight 1: placement only */
 #define REFINE_W_EDGE     2.0  /* cloth edge onto the flat outline */
 #define REFINE_W_INSIDE   0.5  /* outside the flat mask back onto it */
 #define REFINE_MAX_GROWTH 1.3  /* a triangle may map up to this much larger (hidden cloth) */
+#define REFINE_HINGE_BAND 0.05 /* of the photo's long side either side of an armhole */
+/* Each round's step taken REFINE_OMEGA times over: the free hinge band
+ * follows its neighbours slowly (its target is its own last shape), and 30
+ * plain rounds cost twice the frame's budget for what 15 over-relaxed ones
+ * give. A round that raises the energy is undone and the factor halved. */
+#define REFINE_OMEGA 2.0
 
 static int dcmp(const void *a, const void *b)
 {
@@ -70,7 +78,8 @@ struct refine {
 	const struct rx_mesh *m;
 	size_t nv, nt;
 	double (*p)[3][2];         /* each triangle's own flat shape, metres (mirrored) */
-	double (*rot)[2];          /* its rotation: cos, sin */
+	double (*rot)[4];          /* its rotation (2x2, row major), scaled */
+	unsigned char *free_t;     /* triangles free to shear (a hinge band), or NULL */
 	const unsigned char *keep; /* the scene's: triangles with an extent */
 	struct rx_map_lap *lap;    /* the scene's */
 	const double *w;           /* the scene's data weight per vertex */
@@ -89,11 +98,12 @@ static inline void flat_side(const double (*p)[3][2], size_t t, int e, double d[
 /* The same side turned by the triangle's rotation (unit scale). */
 static inline void rotated_side(const struct refine *r, size_t t, int e, double rd[2])
 {
-	double d[2], c = r->rot[t][0], sn = r->rot[t][1];
+	double d[2];
+	const double *q = r->rot[t];
 
 	flat_side((const double(*)[3][2])r->p, t, e, d);
-	rd[0] = c * d[0] - sn * d[1];
-	rd[1] = sn * d[0] + c * d[1];
+	rd[0] = q[0] * d[0] + q[1] * d[1];
+	rd[1] = q[2] * d[0] + q[3] * d[1];
 }
 
 /* The first scale: the median of mapped to 3D side length; and the
@@ -139,6 +149,7 @@ static void local_step(struct refine *r, const double *uv, double s, double smax
 	for (size_t t = 0; t < r->nt; t++) {
 		const uint32_t *v = r->m->tri + 3 * t;
 		double m00 = 0, m01 = 0, m10 = 0, m11 = 0, c, sn, h, pp = 0, sg;
+		double pxx = 0, pxy = 0, pyy = 0;
 		if (!r->keep[t])
 			continue;
 		for (int e = 0; e < 3; e++) {
@@ -153,6 +164,20 @@ static void local_step(struct refine *r, const double *uv, double s, double smax
 			m10 += dv * dx;
 			m11 += dv * dy;
 			pp += dx * dx + dy * dy;
+			pxx += dx * dx;
+			pxy += dx * dy;
+			pyy += dy * dy;
+		}
+		if (r->free_t && r->free_t[t] && s > 0) {
+			double det = pxx * pyy - pxy * pxy;
+			if (det > 0) {
+				double i00 = pyy / det, i01 = -pxy / det, i11 = pxx / det;
+				r->rot[t][0] = (m00 * i00 + m01 * i01) / s;
+				r->rot[t][1] = (m00 * i01 + m01 * i11) / s;
+				r->rot[t][2] = (m10 * i00 + m11 * i01) / s;
+				r->rot[t][3] = (m10 * i01 + m11 * i11) / s;
+				continue;
+			}
 		}
 		c = m00 + m11;
 		sn = m10 - m01;
@@ -162,7 +187,9 @@ static void local_step(struct refine *r, const double *uv, double s, double smax
 		sg = pp > 0 && s > 0 ? h / (s * pp) : 1;
 		sg = sg < 1 ? 1 : sg > smax ? smax : sg;
 		r->rot[t][0] = h > 0 ? sg * c / h : 1;
-		r->rot[t][1] = h > 0 ? sg * sn / h : 0;
+		r->rot[t][1] = h > 0 ? -sg * sn / h : 0;
+		r->rot[t][2] = h > 0 ? sg * sn / h : 0;
+		r->rot[t][3] = r->rot[t][0];
 	}
 }
 
@@ -176,11 +203,12 @@ static double data_weight(const struct rx_map_scene *ms, size_t i, const double 
 	return w[0] + (ms->rim[i] == 1 ? w[1] : ms->rim[i] == 2 ? w[2] : 0);
 }
 
-static void data_terms(struct refine *r, const struct rx_map_scene *ms,
-                       const struct rx_map_garment *mg, const int32_t *onr, const double *u0,
-                       const double *uv, const double w[3], double *tw)
+static double data_terms(struct refine *r, const struct rx_map_scene *ms,
+                         const struct rx_map_garment *mg, const int32_t *onr, const double *u0,
+                         const double *uv, const double w[3], double *tw)
 {
 	int gw = mg->mask.width, gh = mg->mask.height;
+	double c = 0;
 
 	for (size_t i = 0; i < r->nv; i++) {
 		long x = lround(uv[2 * i]), y = lround(uv[2 * i + 1]);
@@ -197,7 +225,36 @@ static void data_terms(struct refine *r, const struct rx_map_scene *ms,
 		}
 		tw[2 * i] = w[0] * u0[2 * i] + wk * t0;
 		tw[2 * i + 1] = w[0] * u0[2 * i + 1] + wk * t1;
+		c += w[0] * (u0[2 * i] * u0[2 * i] + u0[2 * i + 1] * u0[2 * i + 1]) +
+		     wk * (t0 * t0 + t1 * t1);
 	}
+	return c;
+}
+
+/* The whole energy at uv for the current rotations and data terms (c the
+ * data terms' constant part, from data_terms): what the accelerated rounds
+ * must lower. */
+static double energy(const struct refine *r, const double *uv, const double *tw, double c, double s)
+{
+	double e = c;
+
+	for (size_t t = 0; t < r->nt; t++) {
+		const uint32_t *v = r->m->tri + 3 * t;
+		if (!r->keep[t])
+			continue;
+		for (int k = 0; k < 3; k++) {
+			int i = k, j = (k + 1) % 3;
+			double rd[2], du, dv;
+			rotated_side(r, t, k, rd);
+			du = uv[2 * v[i]] - uv[2 * v[j]] - s * rd[0];
+			dv = uv[2 * v[i] + 1] - uv[2 * v[j] + 1] - s * rd[1];
+			e += du * du + dv * dv;
+		}
+	}
+	for (size_t i = 0; i < r->nv; i++)
+		e += r->w[i] * (uv[2 * i] * uv[2 * i] + uv[2 * i + 1] * uv[2 * i + 1]) -
+		     2 * (uv[2 * i] * tw[2 * i] + uv[2 * i + 1] * tw[2 * i + 1]);
+	return e;
 }
 
 /* Global step: u = A^-1 (data + s b1) with b1 the rotated sides at unit
@@ -343,12 +400,58 @@ enum rx_status rx_map_scene_isometric(struct rx_map_scene *ms)
 	return RX_OK;
 }
 
+/* The triangles the initial mapping puts within the hinge band of a flat
+ * top's armholes: free to shear there (map_hinge.c says why). */
+static enum rx_status hinge_band(struct rx_ctx *ctx, struct refine *r,
+                                 const struct rx_map_garment *mg, const double *uv)
+{
+	double seg[2][4], band;
+	unsigned char *ft;
+	int n;
+	enum rx_status st;
+
+	if ((st = rx_map_hinges(ctx, mg, seg, &n)) != RX_OK || !n)
+		return st;
+	band = REFINE_HINGE_BAND *
+	       (mg->mask.width > mg->mask.height ? mg->mask.width : mg->mask.height);
+	if (!(ft = rx_alloc_array(r->nt, 1)))
+		return rx_error(ctx, RX_ERR_NOMEM, "map refine: out of memory");
+	for (size_t t = 0; t < r->nt; t++) {
+		const uint32_t *v = r->m->tri + 3 * t;
+		double cx = (uv[2 * v[0]] + uv[2 * v[1]] + uv[2 * v[2]]) / 3;
+		double cy = (uv[2 * v[0] + 1] + uv[2 * v[1] + 1] + uv[2 * v[2] + 1]) / 3;
+		for (int k = 0; k < n; k++) {
+			double ex = seg[k][2] - seg[k][0], ey = seg[k][3] - seg[k][1];
+			double l2 = ex * ex + ey * ey, tt;
+			tt = l2 > 0 ? ((cx - seg[k][0]) * ex + (cy - seg[k][1]) * ey) / l2 : 0;
+			tt = tt < 0 ? 0 : tt > 1 ? 1 : tt;
+			if (hypot(cx - seg[k][0] - tt * ex, cy - seg[k][1] - tt * ey) < band)
+				ft[t] = 1;
+		}
+	}
+	r->free_t = ft;
+	return RX_OK;
+}
+
+/* One round's local step and data terms at uv; its energy. */
+static double round_start(struct refine *r, const struct rx_map_scene *ms,
+                          const struct rx_map_garment *mg, const int32_t *onr, const double *u0,
+                          const double *uv, const double w[3], double *tw, double s)
+{
+	double c;
+
+	local_step(r, uv, s, REFINE_MAX_GROWTH);
+	c = data_terms(r, ms, mg, onr, u0, uv, w, tw);
+	return energy(r, uv, tw, c, s);
+}
+
 enum rx_status rx_map_refine(struct rx_ctx *ctx, struct rx_map_scene *ms,
                              const struct rx_map_garment *mg, double *uv)
 {
 	struct refine r;
 	int32_t *onr = NULL;
-	double *u0 = NULL, *tw = NULL, s;
+	double *u0 = NULL, *tw = NULL, *prev = NULL, *plain, s, om = REFINE_OMEGA;
+	double e, e_prev = INFINITY;
 	const double w[3] = {REFINE_W_INITIAL, REFINE_W_EDGE, REFINE_W_INSIDE};
 	enum rx_status st;
 
@@ -369,25 +472,47 @@ enum rx_status rx_map_refine(struct rx_ctx *ctx, struct rx_map_scene *ms,
 	r.buf = rx_alloc_array(r.nv * 8 + 3 * r.nt, sizeof(double));
 	u0 = rx_alloc_array(r.nv * 2, sizeof(double));
 	tw = rx_alloc_array(r.nv * 2, sizeof(double));
-	if (!r.p || !r.rot || !r.buf || !u0 || !tw) {
+	prev = rx_alloc_array(r.nv * 4, sizeof(double));
+	if (!r.p || !r.rot || !r.buf || !u0 || !tw || !prev) {
 		st = rx_error(ctx, RX_ERR_NOMEM, "map refine: out of memory");
 		goto out;
 	}
+	plain = prev + 2 * r.nv;
 	memcpy(u0, uv, r.nv * 2 * sizeof(double));
+	if ((st = hinge_band(ctx, &r, mg, uv)) != RX_OK)
+		goto out;
 	if (!((s = setup(&r, (const double(*)[3][2])ms->iso->p, uv, r.buf)) > 0))
 		goto out; /* no triangle with an extent: nothing to refine */
-	for (int it = 0; it < REFINE_ITERATIONS; it++) {
-		local_step(&r, uv, s, REFINE_MAX_GROWTH);
-		data_terms(&r, ms, mg, onr, u0, uv, w, tw);
+	for (int it = 0;; it++) {
+		e = round_start(&r, ms, mg, onr, u0, uv, w, tw, s);
+		if (om > 1 && it > 1 && !(e <= e_prev)) {
+			/* the extrapolation overshot: back to the plain round's result,
+			 * which a local/global round never makes worse */
+			memcpy(uv, plain, r.nv * 2 * sizeof(double));
+			om = 1 + (om - 1) / 2;
+			om = om < 1.2 ? 1 : om;
+			e = round_start(&r, ms, mg, onr, u0, uv, w, tw, s);
+		}
+		e_prev = e;
+		if (it == REFINE_ITERATIONS)
+			break;
+		memcpy(prev, uv, r.nv * 2 * sizeof(double));
 		if ((st = global_step(ctx, &r, tw, uv, &s)) != RX_OK)
 			goto out;
+		if (om > 1 && it > 0) {
+			memcpy(plain, uv, r.nv * 2 * sizeof(double));
+			for (size_t i = 0; i < 2 * r.nv; i++)
+				uv[i] = prev[i] + om * (uv[i] - prev[i]);
+		}
 	}
 out:
 	free(onr);
 	free(u0);
 	free(tw);
+	free(prev);
 	free(r.p);
 	free(r.rot);
 	free(r.buf);
+	free(r.free_t);
 	return st;
 }
