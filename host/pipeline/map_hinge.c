@@ -11,8 +11,11 @@
  * On the photo's mask the armhole runs from the underarm notch (a deep
  * convexity defect beside the body, not the neckline's at the centre nor a
  * crotch's) across the sleeve's root: perpendicular to the sleeve's inner
- * edge, up to the outline. A photo without such a notch (sleeves laid along
- * the torso) gets no hinge: there the turn is small. */
+ * edge, up to the outline at the shoulder. A photo without such a notch
+ * (sleeves laid along the torso) gets no hinge: there the turn is small.
+ * Real photos have notches elsewhere too (a flared cuff, a ruffle, a sleeve
+ * bulging beside the body): the notch must be in the upper part and the
+ * hinge must reach the shoulders' height (checked on the shared photos). */
 #include <math.h>
 #include <string.h>
 
@@ -23,6 +26,8 @@
 #define HINGE_MIN_SIDE  0.12 /* of its width off the centre line: not the neckline */
 #define HINGE_EDGE_ARC  0.05 /* of its height along the sleeve's inner edge: its direction */
 #define HINGE_MAX_LEN   0.45 /* of its height: the armhole is shorter than this */
+#define HINGE_NOTCH_Y   0.6  /* of its height from the top: an underarm, not a cuff's or hem's */
+#define HINGE_TOP_Y     0.25 /* the far end this high: a shoulder, not across a hanging sleeve */
 #define HINGE_DEFECTS   16
 
 static int mask_on(const struct rx_image *m, double x, double y)
@@ -49,7 +54,8 @@ static size_t walk(const struct rx_segment_contour *c, size_t i, int dir, double
 
 /* From the notch at contour index f: the hinge's far end, marching across the
  * sleeve's root until the mask ends. 0 when it does not look like a sleeve. */
-static int across(const struct rx_map_garment *mg, size_t f, double cx, double h, double seg[4])
+static int across(const struct rx_map_garment *mg, size_t f, double cx, double top, double h,
+                  double seg[4])
 {
 	const struct rx_segment_contour *c = &mg->full;
 	const double *p = c->pts[f];
@@ -77,7 +83,7 @@ static int across(const struct rx_map_garment *mg, size_t f, double cx, double h
 			seg[1] = p[1];
 			seg[2] = p[0] + nx * t;
 			seg[3] = p[1] + ny * t;
-			return t > 2;
+			return t > 2 && seg[3] - top < HINGE_TOP_Y * h;
 		}
 	return 0;
 }
@@ -111,9 +117,10 @@ enum rx_status rx_map_hinges(struct rx_ctx *ctx, const struct rx_map_garment *mg
 		const double *p = c->pts[d[i].far];
 		int s = p[0] >= cx;
 		if (d[i].far >= c->n || d[i].depth < HINGE_MIN_DEPTH * h ||
-		    fabs(p[0] - cx) < HINGE_MIN_SIDE * w || taken[s])
+		    fabs(p[0] - cx) < HINGE_MIN_SIDE * w || p[1] - lo[1] > HINGE_NOTCH_Y * h ||
+		    taken[s])
 			continue;
-		if (across(mg, d[i].far, cx, h, seg[*n])) {
+		if (across(mg, d[i].far, cx, lo[1], h, seg[*n])) {
 			taken[s] = 1;
 			(*n)++;
 		}
