@@ -27,12 +27,13 @@
 
 /* Measured on retex eval (classic, along, beside layouts, t-shirts and long
  * sleeves, seeds 1-10; docs/eval.md): */
-#define REFINE_ITERATIONS 15   /* local/global rounds, over-relaxed (below) */
-#define REFINE_W_INITIAL  2e-4 /* against a side's weight 1: placement only */
-#define REFINE_W_EDGE     2.0  /* cloth edge onto the flat outline */
-#define REFINE_W_INSIDE   0.5  /* outside the flat mask back onto it */
-#define REFINE_MAX_GROWTH 1.3  /* a triangle may map up to this much larger (hidden cloth) */
-#define REFINE_HINGE_BAND 0.05 /* of the photo's long side either side of an armhole */
+#define REFINE_ITERATIONS       15   /* local/global rounds with a hinge, over-relaxed (below) */
+#define REFINE_PLAIN_ITERATIONS 10   /* without: 20 gain < 0.2 px */
+#define REFINE_W_INITIAL        2e-4 /* against a side's weight 1: placement only */
+#define REFINE_W_EDGE           2.0  /* cloth edge onto the flat outline */
+#define REFINE_W_INSIDE         0.5  /* outside the flat mask back onto it */
+#define REFINE_MAX_GROWTH       1.3  /* a triangle may map up to this much larger (hidden cloth) */
+#define REFINE_HINGE_BAND       0.05 /* of the photo's long side either side of an armhole */
 /* Each round's step taken REFINE_OMEGA times over: the free hinge band
  * follows its neighbours slowly (its target is its own last shape), and 30
  * plain rounds cost twice the frame's budget for what 15 over-relaxed ones
@@ -450,8 +451,9 @@ enum rx_status rx_map_refine(struct rx_ctx *ctx, struct rx_map_scene *ms,
 {
 	struct refine r;
 	int32_t *onr = NULL;
-	double *u0 = NULL, *tw = NULL, *prev = NULL, *plain, s, om = REFINE_OMEGA;
+	double *u0 = NULL, *tw = NULL, *prev = NULL, *plain, s, om;
 	double e, e_prev = INFINITY;
+	int rounds;
 	const double w[3] = {REFINE_W_INITIAL, REFINE_W_EDGE, REFINE_W_INSIDE};
 	enum rx_status st;
 
@@ -481,6 +483,10 @@ enum rx_status rx_map_refine(struct rx_ctx *ctx, struct rx_map_scene *ms,
 	memcpy(u0, uv, r.nv * 2 * sizeof(double));
 	if ((st = hinge_band(ctx, &r, mg, uv)) != RX_OK)
 		goto out;
+	/* without a hinge the plain rounds of before: more of them, converged
+	 * further, lost 0.1-1 px on the pants and long-sleeve photos */
+	om = r.free_t ? REFINE_OMEGA : 1;
+	rounds = r.free_t ? REFINE_ITERATIONS : REFINE_PLAIN_ITERATIONS;
 	if (!((s = setup(&r, (const double(*)[3][2])ms->iso->p, uv, r.buf)) > 0))
 		goto out; /* no triangle with an extent: nothing to refine */
 	for (int it = 0;; it++) {
@@ -494,7 +500,7 @@ enum rx_status rx_map_refine(struct rx_ctx *ctx, struct rx_map_scene *ms,
 			e = round_start(&r, ms, mg, onr, u0, uv, w, tw, s);
 		}
 		e_prev = e;
-		if (it == REFINE_ITERATIONS)
+		if (it == rounds)
 			break;
 		memcpy(prev, uv, r.nv * 2 * sizeof(double));
 		if ((st = global_step(ctx, &r, tw, uv, &s)) != RX_OK)
