@@ -34,7 +34,7 @@ static pid_t start_server(const char *cat)
 
 int main(void)
 {
-	char args[8192], cat[4200], dst[4300], cwd[4096];
+	char args[8192], cat[4200], cwd[4096];
 	struct part p[12];
 	struct reply r;
 	char *want;
@@ -42,21 +42,8 @@ int main(void)
 	pid_t pid;
 	int n;
 
-	bin = getenv("RETEX_BIN");
-	if (!bin)
-		RXT_SKIP("RETEX_BIN not set (run through ctest)");
-	RXT_REQUIRE(mkdtemp(tmp) != NULL, "tmpdir");
-	snprintf(args, sizeof(args), "synth --garment tshirt --seed 7 -o '%s/a'", tmp);
-	RXT_REQUIRE(run(args) == 0, "synth");
-	snprintf(args, sizeof(args),
-	         "run --scene '%s/a/scene' --garment '%s/a/garment' -o '%s/r' --render cpu", tmp,
-	         tmp, tmp);
-	RXT_REQUIRE(run(args) == 0, "retex run");
-	snprintf(cat, sizeof(cat), "%s/cat", tmp);
-	snprintf(dst, sizeof(dst), "%s/shirt7", cat);
-	RXT_REQUIRE(mkdir(cat, 0755) == 0, "catalogue");
-	snprintf(args, sizeof(args), "cp -r '%s/a/garment' '%s'", tmp, dst);
-	RXT_REQUIRE(system(args) == 0, "catalogue garment");
+	if ((n = serve_fixture(cat, sizeof(cat), &want, &nwant)))
+		return n;
 	/* Bare photos: one with its sidecar type and mask, two skipped. */
 	RXT_REQUIRE(getcwd(cwd, sizeof(cwd)) && chdir(tmp) == 0, "into tmp");
 	RXT_REQUIRE(
@@ -66,14 +53,6 @@ int main(void)
 	               "cat/badside.JPG && echo '{\"kind\": 1}' >cat/badside.json") == 0,
 	        "catalogue photos");
 	RXT_REQUIRE(chdir(cwd) == 0, "back from tmp");
-	color = slurp("a/scene/color.png", &ncolor);
-	depth = slurp("a/scene/depth.png", &ndepth);
-	ir = slurp("a/scene/ir.png", &nir);
-	mask = slurp("a/scene/mask.png", &nmask);
-	gphoto = slurp("a/garment/image.png", &ngphoto);
-	gmask = slurp("a/garment/mask.png", &ngmask);
-	want = slurp("r/retextured.png", &nwant);
-	RXT_REQUIRE(color && depth && ir && mask && gphoto && gmask && want, "inputs");
 
 	pid = start_server(cat);
 	RXT_REQUIRE(pid > 0, "server started");

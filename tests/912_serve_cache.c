@@ -67,7 +67,7 @@ static long find_file(const char *ext, char *path, size_t n)
 
 int main(void)
 {
-	char args[8192], dst[4300], id[64] = "", part[4400], upload[4400];
+	char id[64] = "", part[4400], upload[4400];
 	struct part g[3];
 	struct reply r;
 	char *want, *err;
@@ -76,30 +76,9 @@ int main(void)
 	int ff = 0;
 	pid_t pid;
 
-	bin = getenv("RETEX_BIN");
-	if (!bin)
-		RXT_SKIP("RETEX_BIN not set (run through ctest)");
-	RXT_REQUIRE(mkdtemp(tmp) != NULL, "tmpdir");
-	snprintf(args, sizeof(args), "synth --garment tshirt --seed 7 -o '%s/a'", tmp);
-	RXT_REQUIRE(run(args) == 0, "synth");
-	snprintf(args, sizeof(args),
-	         "run --scene '%s/a/scene' --garment '%s/a/garment' -o '%s/r' --render cpu", tmp,
-	         tmp, tmp);
-	RXT_REQUIRE(run(args) == 0, "retex run");
-	snprintf(cat, sizeof(cat), "%s/cat", tmp);
+	if ((ff = serve_fixture(cat, sizeof(cat), &want, &nwant)))
+		return ff;
 	snprintf(cache, sizeof(cache), "%s/cache", tmp);
-	snprintf(dst, sizeof(dst), "%s/shirt7", cat);
-	RXT_REQUIRE(mkdir(cat, 0755) == 0, "catalogue");
-	snprintf(args, sizeof(args), "cp -r '%s/a/garment' '%s'", tmp, dst);
-	RXT_REQUIRE(system(args) == 0, "catalogue garment");
-	color = slurp("a/scene/color.png", &ncolor);
-	depth = slurp("a/scene/depth.png", &ndepth);
-	ir = slurp("a/scene/ir.png", &nir);
-	mask = slurp("a/scene/mask.png", &nmask);
-	gphoto = slurp("a/garment/image.png", &ngphoto);
-	gmask = slurp("a/garment/mask.png", &ngmask);
-	want = slurp("r/retextured.png", &nwant);
-	RXT_REQUIRE(color && depth && ir && mask && gphoto && gmask && want, "inputs");
 
 	/* Run 1: an empty folder (made by the server), the parts made. */
 	RXT_REQUIRE((pid = start()) > 0, "run 1 started");

@@ -1,8 +1,8 @@
 /* A hand-written HTTP/1.1 client on loopback for the tests of retex serve
- * (910, 911): one request a connection (Connection: close), multipart bodies
- * built from parts, raw bytes for requests no client library would send, and
- * the server as a child process. Needs rxtest.h and rxtest_cli.h first (bin,
- * tmp, slurp). */
+ * (910, 911, 912): one request a connection (Connection: close), multipart
+ * bodies built from parts, raw bytes for requests no client library would
+ * send, the server as a child process, and the fixture the tests share.
+ * Needs rxtest.h and rxtest_cli.h first (bin, tmp, run, slurp). */
 #ifndef RX_TESTS_RXTEST_HTTP_H
 #define RX_TESTS_RXTEST_HTTP_H
 
@@ -12,6 +12,7 @@
 #include <string.h>
 #include <sys/prctl.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -192,6 +193,45 @@ static int get(const char *path, struct reply *r)
  * reads them). */
 static char *color, *depth, *ir, *mask, *gphoto, *gmask;
 static size_t ncolor, ndepth, nir, nmask, ngphoto, ngmask;
+
+/* The serve tests' fixture: bin from RETEX_BIN (else the test is skipped), a
+ * fresh tmp holding the synthetic scene and garment (seed 7) as a/, `retex
+ * run`'s result of them as r/, and the catalogue folder cat (tmp/cat, into
+ * cat) with the garment as shirt7; the scene's and garment's files read into
+ * color ... gmask and r/retextured.png into *want (*nwant bytes: what a
+ * try-on of shirt7 must answer byte for byte). 0, or rxt_done()'s status
+ * after a failed step (the test returns it). */
+static int serve_fixture(char *cat, size_t ncat, char **want, size_t *nwant)
+{
+	char args[8192], dst[4300];
+
+	*want = NULL;
+	*nwant = 0;
+	bin = getenv("RETEX_BIN");
+	if (!bin)
+		RXT_SKIP("RETEX_BIN not set (run through ctest)");
+	RXT_REQUIRE(mkdtemp(tmp) != NULL, "tmpdir");
+	snprintf(args, sizeof(args), "synth --garment tshirt --seed 7 -o '%s/a'", tmp);
+	RXT_REQUIRE(run(args) == 0, "synth");
+	snprintf(args, sizeof(args),
+	         "run --scene '%s/a/scene' --garment '%s/a/garment' -o '%s/r' --render cpu", tmp,
+	         tmp, tmp);
+	RXT_REQUIRE(run(args) == 0, "retex run");
+	snprintf(cat, ncat, "%s/cat", tmp);
+	snprintf(dst, sizeof(dst), "%s/shirt7", cat);
+	RXT_REQUIRE(mkdir(cat, 0755) == 0, "catalogue");
+	snprintf(args, sizeof(args), "cp -r '%s/a/garment' '%s'", tmp, dst);
+	RXT_REQUIRE(system(args) == 0, "catalogue garment");
+	color = slurp("a/scene/color.png", &ncolor);
+	depth = slurp("a/scene/depth.png", &ndepth);
+	ir = slurp("a/scene/ir.png", &nir);
+	mask = slurp("a/scene/mask.png", &nmask);
+	gphoto = slurp("a/garment/image.png", &ngphoto);
+	gmask = slurp("a/garment/mask.png", &ngmask);
+	*want = slurp("r/retextured.png", nwant);
+	RXT_REQUIRE(color && depth && ir && mask && gphoto && gmask && *want, "inputs");
+	return 0;
+}
 
 /* The scene's parts, optionally one replaced or dropped (NULL data). */
 static int scene_parts(struct part *p, const char *garment)
