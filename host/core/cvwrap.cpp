@@ -100,7 +100,12 @@ extern "C" enum rx_status rx_cv_encode_png(struct rx_ctx *ctx, const struct rx_i
 		else
 			bgr = src;
 		std::vector<unsigned char> v;
-		std::vector<int> params = {cv::IMWRITE_PNG_COMPRESSION, 3};
+		// No level: OpenCV then filters every row with SUB and deflates
+		// at Z_BEST_SPEED, here with Z_RLE. Level 3 (with libpng's adaptive
+		// filter) took 2.5x as long for a 512x424 try-on and wrote 10 %
+		// more bytes (docs/serving.md); every PNG retex writes (run's,
+		// serve's) comes from here, so they stay byte-identical.
+		std::vector<int> params = {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE};
 		if (!cv::imencode(".png", bgr, v, params))
 			return rx_error(ctx, RX_ERR_INTERNAL, "PNG encode failed");
 		*buf = rx_alloc_array(1, v.size() ? v.size() : 1);
