@@ -29,6 +29,13 @@ struct worker {
 	int busy;
 };
 
+/* An admitted request's own context, for the work outside a worker's turn
+ * (decoding its images, encoding its answer) and that work's errors. */
+struct slot {
+	struct rx_ctx *ctx;
+	int busy;
+};
+
 struct rx_serve {
 	struct rx_serve_opts o;
 	char *token; /* owned copy; NULL: none */
@@ -38,12 +45,14 @@ struct rx_serve {
 	atomic_size_t body_bytes; /* held by the bodies being read, at most body_budget */
 	size_t body_budget;
 	struct rx_store *store;
-	/* Admission: admitted = running + waiting, at most workers + queue. */
+	/* Admission: admitted (each with a slot) = running + the rest (waiting
+	 * for a worker, decoding or encoding), at most workers + queue. */
 	pthread_mutex_t lock;
 	pthread_cond_t free_worker;
 	struct worker *w;
-	int n_workers, admitted, running;
-	unsigned long next_ticket, started; /* admission order: tickets given, run */
+	struct slot *slots;
+	int n_workers, n_slots, admitted, running, waiting;
+	unsigned long next_ticket, started; /* the turns in order: tickets given, started */
 	/* Metrics, under lock. */
 	int codes[RT_COUNT][RX_SERVE_CODES];
 	unsigned long counts[RT_COUNT][RX_SERVE_CODES];
@@ -72,10 +81,15 @@ enum rx_status rx_serve_alloc(struct rx_ctx *ctx, const struct rx_serve_opts *o,
 enum rx_status rx_serve_workers(struct rx_ctx *ctx, struct rx_serve *s);
 void rx_serve_free(struct rx_serve *s);
 int rx_serve_in_flight(struct rx_serve *s);
-/* A worker for this request, waiting in the queue for one; NULL when the
- * queue is full (the caller answers 503). */
-struct worker *rx_serve_admit(struct rx_serve *s);
+/* Admission in two steps: a slot (NULL when the queue is full: the caller
+ * answers 503), then, once the request's images are decoded on the slot's
+ * context, a worker, first come (decoded), first served. The worker goes
+ * back as soon as the try-on is done, the slot after the answer is encoded,
+ * so one request's decode and encode overlap another's try-on. */
+struct slot *rx_serve_admit(struct rx_serve *s);
+struct worker *rx_serve_turn(struct rx_serve *s);
 void rx_serve_release(struct rx_serve *s, struct worker *w);
+void rx_serve_leave(struct rx_serve *s, struct slot *sl);
 /* 1 when a request arriving now would find the queue full. */
 int rx_serve_full(struct rx_serve *s);
 int rx_serve_http_status(enum rx_status st);

@@ -34,7 +34,8 @@ enum rx_status rx_serve_alloc(struct rx_ctx *ctx, const struct rx_serve_opts *o,
 		return rx_error(ctx, RX_ERR_NOMEM, "serve: no condition");
 	}
 	if ((o->token && !(s->token = rx_strdup(o->token))) ||
-	    !(s->w = rx_alloc_array((size_t)o->workers, sizeof(*s->w)))) {
+	    !(s->w = rx_alloc_array((size_t)o->workers, sizeof(*s->w))) ||
+	    !(s->slots = rx_alloc_array((size_t)(o->workers + o->queue), sizeof(*s->slots)))) {
 		rx_serve_free(s);
 		return rx_error(ctx, RX_ERR_NOMEM, "serve: out of memory");
 	}
@@ -57,6 +58,12 @@ enum rx_status rx_serve_workers(struct rx_ctx *ctx, struct rx_serve *s)
 		if ((st = rx_engine_create(w->ctx, &s->o.engine, &w->e)) != RX_OK)
 			return rx_error(ctx, st, "serve: worker %d: %s", i, rx_ctx_errmsg(w->ctx));
 	}
+	for (int i = 0; i < s->o.workers + s->o.queue; i++) {
+		if ((st = rx_ctx_create(&s->slots[i].ctx)) != RX_OK)
+			return rx_error(ctx, st, "serve: out of memory");
+		s->n_slots = i + 1;
+		rx_ctx_set_threads(s->slots[i].ctx, 1); /* PNG decode and encode: one thread */
+	}
 	return RX_OK;
 }
 
@@ -68,10 +75,13 @@ void rx_serve_free(struct rx_serve *s)
 		rx_engine_destroy(s->w[i].e);
 		rx_ctx_destroy(s->w[i].ctx);
 	}
+	for (int i = 0; i < s->n_slots; i++)
+		rx_ctx_destroy(s->slots[i].ctx);
 	rx_store_close(s->store);
 	pthread_cond_destroy(&s->free_worker);
 	pthread_mutex_destroy(&s->lock);
 	free(s->w);
+	free(s->slots);
 	free(s->token);
 	free(s);
 }
@@ -96,29 +106,47 @@ int rx_serve_full(struct rx_serve *s)
 	return full;
 }
 
-struct worker *rx_serve_admit(struct rx_serve *s)
+struct slot *rx_serve_admit(struct rx_serve *s)
 {
-	struct worker *w = NULL;
+	struct slot *sl = NULL;
 
 	pthread_mutex_lock(&s->lock);
-	if (s->admitted < s->n_workers + s->o.queue && s->n_workers > 0) {
-		/* First come, first served: a condition variable wakes any
-		 * waiter, so without tickets a request could wait behind
-		 * later ones (a p99 many times the queue's length). */
-		unsigned long ticket = s->next_ticket++;
+	/* admitted < n_slots: a slot is free. n_slots is 0 until the workers
+	 * are up. */
+	if (s->admitted < s->n_workers + s->o.queue && s->admitted < s->n_slots) {
+		for (int i = 0; i < s->n_slots && !sl; i++)
+			if (!s->slots[i].busy)
+				sl = &s->slots[i];
+		sl->busy = 1;
 		s->admitted++;
-		while (s->running >= s->n_workers || ticket != s->started)
-			pthread_cond_wait(&s->free_worker, &s->lock);
-		s->started++;
-		for (int i = 0; i < s->n_workers && !w; i++)
-			if (!s->w[i].busy)
-				w = &s->w[i];
-		w->busy = 1;
-		s->running++;
-		/* With another worker free, the next ticket may start too. */
-		if (s->running < s->n_workers)
-			pthread_cond_broadcast(&s->free_worker);
 	}
+	pthread_mutex_unlock(&s->lock);
+	return sl;
+}
+
+struct worker *rx_serve_turn(struct rx_serve *s)
+{
+	struct worker *w = NULL;
+	unsigned long ticket;
+
+	pthread_mutex_lock(&s->lock);
+	ticket = s->next_ticket++;
+	/* First come, first served: a condition variable wakes any waiter, so
+	 * without tickets a request could wait behind later ones (a p99 many
+	 * times the queue's length). */
+	s->waiting++;
+	while (s->running >= s->n_workers || ticket != s->started)
+		pthread_cond_wait(&s->free_worker, &s->lock);
+	s->waiting--;
+	s->started++;
+	for (int i = 0; i < s->n_workers && !w; i++)
+		if (!s->w[i].busy)
+			w = &s->w[i];
+	w->busy = 1;
+	s->running++;
+	/* With another worker free, the next ticket may start too. */
+	if (s->running < s->n_workers)
+		pthread_cond_broadcast(&s->free_worker);
 	pthread_mutex_unlock(&s->lock);
 	return w;
 }
@@ -129,9 +157,17 @@ void rx_serve_release(struct rx_serve *s, struct worker *w)
 	rx_ctx_clear_error(w->ctx);
 	w->busy = 0;
 	s->running--;
-	s->admitted--;
 	/* Every waiter checks its ticket; only the next one runs. */
 	pthread_cond_broadcast(&s->free_worker);
+	pthread_mutex_unlock(&s->lock);
+}
+
+void rx_serve_leave(struct rx_serve *s, struct slot *sl)
+{
+	pthread_mutex_lock(&s->lock);
+	rx_ctx_clear_error(sl->ctx);
+	sl->busy = 0;
+	s->admitted--;
 	pthread_mutex_unlock(&s->lock);
 }
 
@@ -233,7 +269,7 @@ char *rx_serve_metrics(struct rx_serve *s)
 	P("# TYPE retex_stage_seconds_total counter\n");
 	for (int i = 0; stage_names[i]; i++)
 		P("retex_stage_seconds_total{stage=\"%s\"} %.6f\n", stage_names[i], s->stage_s[i]);
-	P("# TYPE retex_queue_depth gauge\nretex_queue_depth %d\n", s->admitted - s->running);
+	P("# TYPE retex_queue_depth gauge\nretex_queue_depth %d\n", s->waiting);
 	P("# TYPE retex_in_flight gauge\nretex_in_flight %d\n", s->running);
 	pthread_mutex_unlock(&s->lock);
 	P("# TYPE retex_garment_cache_hits_total counter\nretex_garment_cache_hits_total %lu\n",

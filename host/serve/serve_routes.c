@@ -123,13 +123,15 @@ static enum MHD_Result post_garment(struct request *rq)
 	char id[24], body[64];
 	int created = 0;
 	struct worker *w;
+	struct slot *sl;
 	enum rx_status st;
 	enum MHD_Result r;
 
 	if (rx_form_garment(&rq->form, &photo, &type, &mask, &fe))
 		return rx_serve_error(rq, fe.http, fe.field, fe.msg);
-	if (!(w = rx_serve_admit(rq->srv)))
+	if (!(sl = rx_serve_admit(rq->srv)))
 		return rx_serve_error(rq, 503, "", "the server is busy: try again");
+	w = rx_serve_turn(rq->srv); /* preparing the garment's part: a try-on's work */
 	st = rx_store_add(rq->srv->store, w->ctx, &photo, type, mask.data ? &mask : NULL, id,
 	                  &created);
 	if (st != RX_OK) {
@@ -144,6 +146,7 @@ static enum MHD_Result post_garment(struct request *rq)
 		             strlen(body), 1);
 	}
 	rx_serve_release(rq->srv, w);
+	rx_serve_leave(rq->srv, sl);
 	return r;
 }
 

@@ -9,7 +9,7 @@
 #include "pipeline/map.h"
 
 /* One PNG, or multipart/mixed with one PNG part a garment in request order. */
-static enum MHD_Result send_pngs(struct request *rq, struct worker *w, const char **ids,
+static enum MHD_Result send_pngs(struct request *rq, struct rx_ctx *ctx, const char **ids,
                                  struct rx_result **res, size_t n)
 {
 	static const char boundary[] = "retex-0f3a9c5e-part";
@@ -21,8 +21,8 @@ static enum MHD_Result send_pngs(struct request *rq, struct worker *w, const cha
 	size_t len = 0;
 
 	for (size_t k = 0; k < n; k++) {
-		if (rx_result_png(w->ctx, res[k], &png[k], &sz[k]) != RX_OK) {
-			ok = rx_serve_error(rq, 500, "", rx_ctx_errmsg(w->ctx));
+		if (rx_result_png(ctx, res[k], &png[k], &sz[k]) != RX_OK) {
+			ok = rx_serve_error(rq, 500, "", rx_ctx_errmsg(ctx));
 			goto out;
 		}
 		total += sz[k] + strlen(ids[k]) + 200;
@@ -88,7 +88,8 @@ enum MHD_Result rx_serve_tryon(struct request *rq)
 	int hit[RX_FORM_MAX_GARMENTS] = {0}, report;
 	size_t n = 0, got = 0;
 	struct rx_capture *cap = NULL;
-	struct worker *w;
+	struct worker *w = NULL;
+	struct slot *sl;
 	enum MHD_Result ok;
 	enum rx_status st;
 
@@ -97,14 +98,16 @@ enum MHD_Result rx_serve_tryon(struct request *rq)
 	if (method && !same_method(method, s->o.engine.method))
 		return rx_serve_error(rq, 400, "method",
 		                      "method: this server maps with its --method only");
-	if (!(w = rx_serve_admit(s)))
+	if (!(sl = rx_serve_admit(s)))
 		return rx_serve_error(rq, 503, "", "the server is busy: try again");
-	if ((st = rx_capture_create(w->ctx, &d, &cap)) != RX_OK) {
+	/* Decoded before the worker's turn, beside another request's try-on. */
+	if ((st = rx_capture_create(sl->ctx, &d, &cap)) != RX_OK) {
 		ok = rx_serve_error(rq, rx_serve_http_status(st),
-		                    rx_form_capture_field(rx_ctx_errmsg(w->ctx)),
-		                    rx_ctx_errmsg(w->ctx));
+		                    rx_form_capture_field(rx_ctx_errmsg(sl->ctx)),
+		                    rx_ctx_errmsg(sl->ctx));
 		goto out;
 	}
+	w = rx_serve_turn(s);
 	for (; got < n; got++)
 		if ((st = rx_store_get(s->store, w->ctx, ids[got], &items[got], &hit[got])) !=
 		    RX_OK) {
@@ -117,17 +120,25 @@ enum MHD_Result rx_serve_tryon(struct request *rq)
 		ok = rx_serve_error(rq, rx_serve_http_status(st), "", rx_ctx_errmsg(w->ctx));
 		goto out;
 	}
+	/* The results are the request's own: the worker goes to the next
+	 * request while this one encodes its answer. */
+	for (; got > 0; got--)
+		rx_store_put(s->store, ids[got - 1]);
+	rx_serve_release(s, w);
+	w = NULL;
 	for (size_t k = 0; k < n; k++)
 		rx_serve_stages(s, rx_result_report(res[k]));
 	if (report || MHD_lookup_connection_value(rq->conn, MHD_HEADER_KIND, "X-Retex-Report"))
 		rq->report_hdr = rx_form_report_json(ids, hit, res, n);
-	ok = send_pngs(rq, w, ids, res, n);
+	ok = send_pngs(rq, sl->ctx, ids, res, n);
 out:
 	for (size_t k = 0; k < n; k++)
 		rx_result_destroy(res[k]);
 	for (size_t k = 0; k < got; k++)
 		rx_store_put(s->store, ids[k]);
 	rx_capture_destroy(cap);
-	rx_serve_release(s, w);
+	if (w)
+		rx_serve_release(s, w);
+	rx_serve_leave(s, sl);
 	return ok;
 }
