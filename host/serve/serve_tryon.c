@@ -126,6 +126,8 @@ enum MHD_Result rx_serve_tryon(struct request *rq)
 		rx_store_put(s->store, ids[got - 1]);
 	rx_serve_release(s, w);
 	w = NULL;
+	rx_capture_destroy(cap);
+	cap = NULL;
 	for (size_t k = 0; k < n; k++)
 		rx_serve_stages(s, rx_result_report(res[k]));
 	if (report || MHD_lookup_connection_value(rq->conn, MHD_HEADER_KIND, "X-Retex-Report"))
