@@ -6,7 +6,8 @@
 #     same frame through `retex bench pipeline --runs 5 --method default` (the
 #     server's method) for the comparison,
 #     and the two ratios of issue 17's goals: throughput at 8 / the bench's
-#     frame rate, p99 at 1 / the frame median.
+#     frame rate, p99 at 1 / the frame median. Each round also prints the
+#     server's CPU time per answered try-on.
 #   scripts/loadtest.sh --overload [BUILD_DIR] [SECONDS] [RENDER]
 #     64 connections for SECONDS (60 by default) against --queue 4: whether
 #     the server stayed up, its peak resident memory (VmRSS each second),
@@ -55,12 +56,22 @@ echo "loadtest: $URL, render $RENDER, workers ${WORKERS:-1}, queue ${QUEUE:-8}, 
 	"$(lscpu | sed -n 's/^Model name: *//p'), SIMD" \
 	"$(grep -qw avx512f /proc/cpuinfo && echo avx512f || (grep -qw avx2 /proc/cpuinfo && echo avx2 || echo none))"
 
+cpu_ticks() { # the server's user + system time so far, in clock ticks
+	awk '{ print $14 + $15 }' /proc/$PID/stat
+}
+
 drive() { # concurrency seconds -> the wrk summary on one line, into $TMP/c$1
 	before=$(load)
+	t0=$(cpu_ticks)
 	RETEX_SCENE="$TMP/a/scene" RETEX_GARMENT=g wrk -t 1 -c "$1" -d "$2s" --timeout 30s \
 		-s "$HERE/loadtest.lua" "$URL" | grep -E 'Requests/sec|loadtest:|Non-2xx' |
 		tr '\n' ' ' | tr -s ' ' >"$TMP/c$1"
-	echo "concurrency $1 ($before before, $(load) after): $(cat "$TMP/c$1")"
+	# CPU time per answered try-on: what the other loads on a shared
+	# machine change least (wall times stretch with them).
+	ok=$(sed -n 's/.* 200:\([0-9]*\).*/\1/p' "$TMP/c$1")
+	cpu=$(awk -v a="$t0" -v b="$(cpu_ticks)" -v n="${ok:-0}" -v hz="$(getconf CLK_TCK)" \
+		'BEGIN { if (n > 0) printf "%.1f ms", (b - a) * 1000 / hz / n; else printf "-" }')
+	echo "concurrency $1 ($before before, $(load) after): $(cat "$TMP/c$1") server CPU per 200: $cpu"
 }
 
 if [ $MODE = overload ]; then
