@@ -275,15 +275,22 @@ GK_TARGET static void GK(kmul)(const double *kmat, size_t m, size_t lo, size_t h
 		const size_t nr = hi - i < GK_KROWS ? hi - i : GK_KROWS;
 		GK(vd) ax[GK_KROWS][GK_N], ay[GK_KROWS][GK_N];
 
-		for (size_t r = 0; r < GK_KROWS; r++)
+		GK_UNROLL
+		for (size_t r = 0; r < GK_KROWS; r++) {
+			GK_UNROLL
 			for (int q = 0; q < GK_N; q++)
 				ax[r][q] = ay[r][q] = GK(splat)(0.0);
+		}
 		if (nr == GK_KROWS) {
 			for (size_t k = 0; k < m8; k += 8)
 				GK_UNROLL
 			for (int q = 0; q < GK_N; q++) {
 				const size_t o = k + (size_t)(q * GK_W);
 				const GK(vd) a = GK(ld)(vx + o), b = GK(ld)(vy + o);
+				/* Unrolled, or the accumulators live on the stack and
+				 * each FMA waits for a store (AVX-512's 4 rows were
+				 * not unrolled by default: 1.7× slower than AVX2). */
+				GK_UNROLL
 				for (size_t r = 0; r < GK_KROWS; r++) {
 					const GK(vd) kr = GK(ld)(kmat + (i + r) * m + o);
 					ax[r][q] = GK_FMA(kr, a, ax[r][q]);

@@ -10,10 +10,13 @@
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #include <immintrin.h>
 
+/* GK_KROWS 8 at AVX-512: 16 accumulators of the 32 registers; K streams
+ * from L2/L3, and more rows a pass load each chunk of v fewer times (4
+ * rows: 1.2x slower). */
 #define GK_SFX          avx512
 #define GK_TARGET       __attribute__((target("avx512f,avx512vl,avx2,fma")))
 #define GK_W            8
-#define GK_KROWS        4
+#define GK_KROWS        8
 #define GK_FMA(a, b, c) ((GK(vd))_mm512_fmadd_pd((__m512d)(a), (__m512d)(b), (__m512d)(c)))
 #define GK_LOOKUP(tbl, idx)                                                                        \
 	((GK(vd))_mm512_permutex2var_pd(_mm512_loadu_pd(tbl), (__m512i)(idx),                      \
