@@ -66,10 +66,15 @@ GK_TARGET static inline __attribute__((always_inline)) GK(vd) GK(sel)(GK(vi) m, 
 	return (GK(vd))(((GK(vi))a & m) | ((GK(vi))b & ~m));
 }
 
-/* The max of a and b, b where either is NaN (as maxpd). */
+/* The max of a and b, b where either is NaN (as maxpd: GK_MAX, where the
+ * includer gives it, is that instruction). */
 GK_TARGET static inline __attribute__((always_inline)) GK(vd) GK(max)(GK(vd) a, GK(vd) b)
 {
+#ifdef GK_MAX
+	return GK_MAX(a, b);
+#else
 	return GK(sel)(a > b, a, b);
+#endif
 }
 
 /*
@@ -84,7 +89,7 @@ GK_TARGET static inline __attribute__((always_inline)) GK(vd) GK(max)(GK(vd) a, 
  * poisons its sums as exp(NaN) does in the reference) and invalid lanes give 0.
  */
 struct GK(gc) {
-	GK(vd) ninv, nt16, l16hi, l16lo, magic, cut;
+	GK(vd) ninv, nt16, nl16hi, nl16lo, magic, cut;
 	const double *tbl;
 };
 
@@ -95,8 +100,9 @@ GK_TARGET static inline __attribute__((always_inline)) struct GK(gc)
 
 	c.ninv = GK(splat)(-inv_s2);
 	c.nt16 = GK(splat)(-inv_s2 * (16.0 * 1.4426950408889634));
-	c.l16hi = GK(splat)(6.93147180369123816490e-01 / 16);
-	c.l16lo = GK(splat)(1.90821492927058770002e-10 / 16);
+	/* −ln2/16, so that r needs no −k (fma(−k, a, x) = fma(k, −a, x)). */
+	c.nl16hi = GK(splat)(-6.93147180369123816490e-01 / 16);
+	c.nl16lo = GK(splat)(-1.90821492927058770002e-10 / 16);
 	c.magic = GK(splat)(6755399441055744.0); /* 1.5 · 2^52 */
 	c.cut = GK(splat)(-cut);
 	c.tbl = tbl;
@@ -110,7 +116,7 @@ GK_TARGET static inline __attribute__((always_inline)) GK(vd)
 	const GK(vd) x = d2 * c->ninv;
 	const GK(vd) t = GK_FMA(d2, c->nt16, c->magic);
 	const GK(vd) k = t - c->magic;
-	const GK(vd) r = GK_FMA(-k, c->l16lo, GK_FMA(-k, c->l16hi, x));
+	const GK(vd) r = GK_FMA(k, c->nl16lo, GK_FMA(k, c->nl16hi, x));
 	/* t's bits are those of 1.5·2^52 plus k: bits 0..3 are k mod 16, bits
 	 * 4..15 floor(k / 16) mod 2^12; shifted into the exponent field of the
 	 * table's entry (mod 2^64), that is 2^((k mod 16)/16) · 2^floor(k/16)
@@ -130,16 +136,34 @@ GK_TARGET static inline __attribute__((always_inline)) GK(vd)
 	return (GK(vd))((GK(vi))p & keep);
 }
 
-/* The lanes of a block: all, or those set in last for the final block. */
-GK_TARGET static inline __attribute__((always_inline)) void GK(valid)(const struct rx_gmm_set *s,
-                                                                      size_t b, GK(vi) v[GK_N])
+/* The lanes' masks of s's blocks, made once per call: vm[0] every lane,
+ * vm[1] those set in last (the final block; vm[b + 1 == nb]). Built in the
+ * loop, the masks went through the stack as two halves read back whole at
+ * AVX-512: a failed store forwarding per block, 1.6x the pairs' time. */
+GK_TARGET static inline __attribute__((always_inline)) void GK(masks)(const struct rx_gmm_set *s,
+                                                                      GK(vi) vm[2][GK_N])
 {
-	const unsigned bits = b + 1 == s->nb ? s->last : 0xffu;
-
 	for (int q = 0; q < GK_N; q++)
-		for (int l = 0; l < GK_W; l++)
-			v[q][l] = -(int64_t)((bits >> (q * GK_W + l)) & 1);
+		for (int l = 0; l < GK_W; l++) {
+			vm[0][q][l] = -1;
+			vm[1][q][l] = -(int64_t)((s->last >> (q * GK_W + l)) & 1);
+		}
 }
+
+#ifndef GK_MOVEMASK
+/* Bit l set where lane l of m is set (m: all ones or zero per lane); the
+ * includer may give the target's instruction. */
+GK_TARGET static inline __attribute__((always_inline)) unsigned GK(movemask)(GK(vi) m)
+{
+	unsigned bits = 0;
+
+	for (int l = 0; l < GK_W; l++)
+		bits |= (unsigned)(m[l] != 0) << l;
+	return bits;
+}
+#define GK_MOVEMASK(m) GK(movemask)(m)
+#define GK_MOVEMASK_GENERIC
+#endif
 
 /* The blocks of s from first on whose boxes are not wholly beyond the
  * cut-off of (ax, ay), as bits (block b: bit b % 64 of near[b / 64]), eight
@@ -154,7 +178,6 @@ GK_TARGET static void GK(near_blocks)(const struct rx_gmm_set *s, size_t first, 
 	const GK(vd) vax = GK(splat)(ax), vay = GK(splat)(ay), zero = GK(splat)(0.0);
 	const GK(vd) vinv = GK(splat)(inv_s2), cut = GK(splat)(cut_off * (1 + 1e-9));
 
-	memset(near, 0, (s->nb + 63) / 64 * sizeof(*near));
 	for (size_t g = first / 8; 8 * g < s->nb; g++) {
 		unsigned bits = 0;
 		for (int q = 0; q < GK_N; q++) {
@@ -166,13 +189,16 @@ GK_TARGET static void GK(near_blocks)(const struct rx_gmm_set *s, size_t first, 
 			ey = GK(max)(GK(max)(GK(ld)(s->by0 + o) - vay, vay - GK(ld)(s->by1 + o)),
 			             zero);
 			GK(vi) far = (ex * ex + ey * ey) * vinv > cut;
-			for (int l = 0; l < GK_W; l++)
-				bits |= (unsigned)(far[l] == 0) << (q * GK_W + l);
+			bits |= (~GK_MOVEMASK(far) & ((1u << GK_W) - 1)) << (q * GK_W);
 		}
 		if (8 * g < first)
 			bits &= 0xffu << (first - 8 * g);
 		if (8 * g + 8 > s->nb) /* the boxes past the last block are padding */
 			bits &= 0xffu >> (8 * g + 8 - s->nb);
+		/* Words from first's on are written (the callers read no other):
+		 * no memset call, with its vzeroupper, per point. */
+		if (g % 8 == 0 || g == first / 8)
+			near[g / 8] = 0;
 		near[g / 8] |= (unsigned long long)bits << (8 * (g % 8));
 	}
 }
@@ -193,16 +219,17 @@ GK_TARGET static void GK(cross)(double ax, double ay, const struct rx_gmm_set *y
 	const struct GK(gc) c = GK(consts)(inv_s2, RX_GMM_CUTOFF, tbl);
 	const GK(vd) vax = GK(splat)(ax), vay = GK(splat)(ay);
 	GK(vd) vs[GK_N], vx[GK_N], vy[GK_N];
-	GK(vi) valid[GK_N];
+	GK(vi) vm[2][GK_N];
 	unsigned long long near[RX_REGISTER_MAX_POINTS / 8 / 64];
 
 	for (int q = 0; q < GK_N; q++)
 		vs[q] = vx[q] = vy[q] = GK(splat)(0.0);
+	GK(masks)(y, vm);
 	GK(near_blocks)(y, 0, ax, ay, inv_s2, RX_GMM_CUTOFF, near);
 	for (size_t w = 0; 64 * w < y->nb; w++)
 		for (unsigned long long bits = near[w]; bits; bits &= bits - 1) {
 			const size_t b = 64 * w + (size_t)__builtin_ctzll(bits);
-			GK(valid)(y, b, valid);
+			const GK(vi) *valid = vm[b + 1 == y->nb];
 			GK_UNROLL
 			for (int q = 0; q < GK_N; q++) {
 				const size_t o = 8 * b + (size_t)(q * GK_W);
@@ -227,17 +254,18 @@ GK_TARGET static void GK(self)(double ax, double ay, const struct rx_gmm_set *t,
 	const struct GK(gc) c = GK(consts)(inv_s2, RX_GMM_CUTOFF, tbl);
 	const GK(vd) vax = GK(splat)(ax), vay = GK(splat)(ay);
 	GK(vd) vs[GK_N], vx[GK_N], vy[GK_N];
-	GK(vi) valid[GK_N];
+	GK(vi) vm[2][GK_N];
 	unsigned long long near[RX_REGISTER_MAX_POINTS / 8 / 64];
 
 	for (int q = 0; q < GK_N; q++)
 		vs[q] = vx[q] = vy[q] = GK(splat)(0.0);
+	GK(masks)(t, vm);
 	GK(near_blocks)(t, bi, ax, ay, inv_s2, RX_GMM_CUTOFF, near);
 	for (size_t w = bi / 64; 64 * w < t->nb; w++)
 		for (unsigned long long bits = near[w]; bits; bits &= bits - 1) {
 			const size_t k = 64 * w + (size_t)__builtin_ctzll(bits);
 			double *cc = col + 24 * k;
-			GK(valid)(t, k, valid);
+			const GK(vi) *valid = vm[k + 1 == t->nb];
 			GK_UNROLL
 			for (int q = 0; q < GK_N; q++) {
 				const size_t o = 8 * k + (size_t)(q * GK_W);
@@ -336,17 +364,18 @@ GK_TARGET static double GK(cpd_point)(double x0, double x1, const struct rx_gmm_
 	const struct GK(gc) gc = GK(consts)(inv2s, RX_CPD_CUTOFF, tbl);
 	const GK(vd) vx = GK(splat)(x0), vy = GK(splat)(x1);
 	GK(vd) vs[GK_N], vi;
-	GK(vi) valid[GK_N];
+	GK(vi) vm[2][GK_N];
 	unsigned long long near[RX_CPD_MAX_BLOCKS / 64];
 	double den;
 
 	for (int q = 0; q < GK_N; q++)
 		vs[q] = GK(splat)(0.0);
+	GK(masks)(t, vm);
 	GK(near_blocks)(t, 0, x0, x1, inv2s, RX_CPD_CUTOFF, near);
 	for (size_t w = 0; 64 * w < t->nb; w++)
 		for (unsigned long long bits = near[w]; bits; bits &= bits - 1) {
 			const size_t b = 64 * w + (size_t)__builtin_ctzll(bits);
-			GK(valid)(t, b, valid);
+			const GK(vi) *valid = vm[b + 1 == t->nb];
 			GK_UNROLL
 			for (int q = 0; q < GK_N; q++) {
 				const size_t o = 8 * b + (size_t)(q * GK_W);
@@ -409,3 +438,8 @@ static const struct rx_gmm_kernels GK(kernels) = {GK(cross), GK(self), GK(kmul),
 #undef GK_FMA
 #undef GK_LOOKUP
 #undef GK_KROWS
+#undef GK_MOVEMASK
+#undef GK_MAX
+#ifdef GK_MOVEMASK_GENERIC
+#undef GK_MOVEMASK_GENERIC
+#endif

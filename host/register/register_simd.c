@@ -21,6 +21,8 @@
 #define GK_LOOKUP(tbl, idx)                                                                        \
 	((GK(vd))_mm512_permutex2var_pd(_mm512_loadu_pd(tbl), (__m512i)(idx),                      \
 	                                _mm512_loadu_pd((tbl) + 8)))
+#define GK_MOVEMASK(m) ((unsigned)_mm512_test_epi64_mask((__m512i)(m), (__m512i)(m)))
+#define GK_MAX(a, b)   ((GK(vd))_mm512_max_pd((__m512d)(a), (__m512d)(b)))
 #include "register/register_gmm_kern.h"
 
 #define GK_SFX              avx2
@@ -29,6 +31,8 @@
 #define GK_KROWS            2
 #define GK_FMA(a, b, c)     ((GK(vd))_mm256_fmadd_pd((__m256d)(a), (__m256d)(b), (__m256d)(c)))
 #define GK_LOOKUP(tbl, idx) ((GK(vd))_mm256_i64gather_pd((tbl), (__m256i)(idx), 8))
+#define GK_MOVEMASK(m)      ((unsigned)_mm256_movemask_pd((__m256d)(m)))
+#define GK_MAX(a, b)        ((GK(vd))_mm256_max_pd((__m256d)(a), (__m256d)(b)))
 
 #include "register/register_gmm_kern.h"
 
@@ -39,6 +43,8 @@
 #define GK_KROWS            1
 #define GK_FMA(a, b, c)     ((a) * (b) + (c))
 #define GK_LOOKUP(tbl, idx) GK(lookup)((tbl), (idx))
+#define GK_MOVEMASK(m)      ((unsigned)_mm_movemask_pd((__m128d)(m)))
+#define GK_MAX(a, b)        ((GK(vd))_mm_max_pd((__m128d)(a), (__m128d)(b)))
 #include "register/register_gmm_kern.h"
 #endif
 
