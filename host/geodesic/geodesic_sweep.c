@@ -22,17 +22,49 @@
  * (15K vertices: 0.9 MB) stays in the L2 cache while it is swept. */
 #define SW_LANES 16
 
-struct sw_key {
-	double s;
-	uint32_t i;
-};
-
-static int by_key(const void *x, const void *y)
+/* A vertex's key as bits that sort as the double does (−0 as +0: the key
+ * comparison treats them as equal). */
+static uint64_t sw_key_bits(double k)
 {
-	const struct sw_key *p = x, *q = y;
-	if (p->s != q->s)
-		return p->s < q->s ? -1 : 1;
-	return p->i < q->i ? -1 : p->i > q->i;
+	uint64_t u;
+
+	if (k == 0)
+		k = 0;
+	memcpy(&u, &k, sizeof(u));
+	return u >> 63 ? ~u : u | (1ull << 63);
+}
+
+/* Stable LSD radix sort of n (key, val) pairs by key, 8 bits a pass (a pass
+ * whose byte is the same in every key is skipped); tk, tv: n scratch each.
+ * The pairs come in rank order, so equal keys keep it: the order qsort by
+ * (key, rank) gave, without its comparator calls. */
+static void sw_radix(uint64_t *key, uint32_t *val, uint64_t *tk, uint32_t *tv, uint32_t n)
+{
+	uint64_t *k0 = key, *k1 = tk;
+	uint32_t *v0 = val, *v1 = tv;
+
+	for (int sh = 0; sh < 64 && n; sh += 8) {
+		uint32_t cnt[256] = {0}, sum = 0;
+		for (uint32_t i = 0; i < n; i++)
+			cnt[k0[i] >> sh & 255]++;
+		if (cnt[k0[0] >> sh & 255] == n)
+			continue;
+		for (int d = 0; d < 256; d++) {
+			uint32_t c = cnt[d];
+			cnt[d] = sum;
+			sum += c;
+		}
+		for (uint32_t i = 0; i < n; i++) {
+			uint32_t at = cnt[k0[i] >> sh & 255]++;
+			k1[at] = k0[i];
+			v1[at] = v0[i];
+		}
+		uint64_t *kt = k0;
+		uint32_t *vt = v0;
+		k0 = k1, k1 = kt, v0 = v1, v1 = vt;
+	}
+	if (v0 != val)
+		memcpy(val, v0, (size_t)n * sizeof(*val));
 }
 
 void rx_geo_sweep_free(struct rx_geo_sweep *s)
@@ -99,62 +131,95 @@ void rx_geo_plane_axes(const struct rx_mesh *m, int *ax, int *ay)
 	*ay = narrow == 2 ? 1 : 2;
 }
 
-/* One of the two diagonal orders of rx_geo_sweep_build: the vertices sorted
- * by x + y (pass 0) or x − y (pass 1) in the mesh's plane, and their corner
- * entries in that order. The passes share only what they read. */
-struct sw_pass_job {
+/* rx_geo_sweep_build's steps, each on two threads where the context has
+ * them: 0, order k's sort by x + y (k 0) or x − y (k 1) in the mesh's plane
+ * and its entries' offsets; 1, order 0's corner entries for positions
+ * lo..hi; 2, order 1's entries for positions lo..hi, copied from order 0's
+ * (a vertex's corners are the same in both orders: made once). */
+struct sw_build_job {
 	const struct rx_mesh *m;
 	const struct rx_geo_topo *t;
 	struct rx_geo_sweep *s;
-	int ax, ay, pass;
+	uint32_t *pos0; /* rank → position in order 0 (step 0 of order 0 fills it) */
+	int ax, ay, k, step;
+	uint32_t lo, hi;
 	enum rx_status st;
 };
 
-static void sw_build_pass(void *arg)
+static void sw_build_sort(struct sw_build_job *j)
 {
-	struct sw_pass_job *j = arg;
 	const struct rx_mesh *m = j->m;
 	const struct rx_geo_topo *t = j->t;
 	struct rx_geo_sweep *s = j->s;
-	struct rx_geo_order *o = &s->ord[j->pass];
+	struct rx_geo_order *o = &s->ord[j->k];
 	const uint32_t nv = m->n_vertices;
-	struct sw_key *key = rx_alloc_array((size_t)nv + 1, sizeof(*key));
+	uint64_t *key = rx_alloc_array(2 * ((size_t)nv + 1), sizeof(*key));
+	uint32_t *tv = rx_alloc_array((size_t)nv + 1, sizeof(*tv));
 
-	if (!key) {
+	if (!key || !tv) {
+		free(key);
+		free(tv);
 		j->st = RX_ERR_NOMEM;
 		return;
 	}
-	for (uint32_t v = 0; v < nv; v++) {
-		const float *p = m->xyz + 3 * (size_t)v;
-		key[v] = (struct sw_key){j->pass ? (double)p[j->ax] - p[j->ay]
-		                                 : (double)p[j->ax] + p[j->ay],
-		                         s->rank[v]};
+	for (uint32_t r = 0; r < nv; r++) {
+		const float *p = m->xyz + 3 * (size_t)s->orig[r];
+		key[r] = sw_key_bits(j->k ? (double)p[j->ax] - p[j->ay]
+		                          : (double)p[j->ax] + p[j->ay]);
+		o->vert[r] = r;
 	}
-	qsort(key, nv, sizeof(*key), by_key);
-	for (uint32_t i = 0; i < nv; i++)
-		o->vert[i] = key[i].i;
+	sw_radix(key, o->vert, key + nv + 1, tv, nv);
+	free(key);
+	free(tv);
 	o->off[0] = 0;
 	for (uint32_t i = 0; i < nv; i++) {
-		uint32_t v = s->orig[o->vert[i]], n = 0;
+		uint32_t v = s->orig[o->vert[i]];
+		o->off[i + 1] = o->off[i] + (t->off[v + 1] - t->off[v]);
+		if (j->pos0)
+			j->pos0[o->vert[i]] = i;
+	}
+}
+
+static void sw_build_pass(void *arg)
+{
+	struct sw_build_job *j = arg;
+	const struct rx_mesh *m = j->m;
+	const struct rx_geo_topo *t = j->t;
+	struct rx_geo_sweep *s = j->s;
+	const struct rx_geo_order *o0 = &s->ord[0];
+	struct rx_geo_order *o1 = &s->ord[1];
+
+	if (j->step == 0) {
+		sw_build_sort(j);
+		return;
+	}
+	for (uint32_t i = j->lo; i < j->hi; i++) {
+		if (j->step == 2) {
+			const uint32_t p = j->pos0[o1->vert[i]];
+			memcpy(o1->ent + o1->off[i], o0->ent + o0->off[p],
+			       (o0->off[p + 1] - o0->off[p]) * sizeof(*o1->ent));
+			continue;
+		}
+		uint32_t v = s->orig[o0->vert[i]], n = 0;
 		const float *C = m->xyz + 3 * (size_t)v;
 		for (uint32_t e = t->off[v]; e < t->off[v + 1]; e++, n++) {
 			uint32_t a = t->opp[2 * e], b = t->opp[2 * e + 1];
-			struct rx_geo_entry *x = &o->ent[o->off[i] + n];
+			struct rx_geo_entry *x = &o0->ent[o0->off[i] + n];
 			sw_entry_make(x, C, m->xyz + 3 * (size_t)a, m->xyz + 3 * (size_t)b);
 			x->a = s->rank[a];
 			x->b = s->rank[b];
 		}
-		o->off[i + 1] = o->off[i] + n;
 	}
-	free(key);
 }
 
 enum rx_status rx_geo_sweep_build(struct rx_ctx *ctx, const struct rx_mesh *m,
                                   const struct rx_geo_topo *t, struct rx_geo_sweep *s)
 {
 	uint32_t nv = m->n_vertices, ne = t->off[nv];
-	struct sw_pass_job jobs[2];
+	struct sw_build_job jobs[2];
 	uint64_t *code;
+	uint32_t *pos0;
+	const int par = rx_par_threads(ctx, 2) > 1;
 	int ax, ay;
 
 	memset(s, 0, sizeof(*s));
@@ -181,19 +246,37 @@ enum rx_status rx_geo_sweep_build(struct rx_ctx *ctx, const struct rx_mesh *m,
 		s->rank[s->orig[i]] = i;
 	}
 	free(code);
-	/* The two orders on two threads (where the context has them). */
-	for (int k = 0; k < 2; k++)
-		jobs[k] = (struct sw_pass_job){m, t, s, ax, ay, k, RX_OK};
-	if (rx_par_threads(ctx, 2) > 1) {
-		rx_par_run(2, sw_build_pass, jobs, sizeof(jobs[0]));
-	} else {
-		sw_build_pass(&jobs[0]);
-		sw_build_pass(&jobs[1]);
-	}
-	if (jobs[0].st != RX_OK || jobs[1].st != RX_OK) {
+	pos0 = rx_alloc_array((size_t)nv + 1, sizeof(*pos0));
+	if (!pos0) {
 		rx_geo_sweep_free(s);
 		return rx_error(ctx, RX_ERR_NOMEM, "geodesic sweep: out of memory");
 	}
+	for (int step = 0; step < 3; step++) {
+		for (int k = 0; k < 2; k++) {
+			jobs[k] = (struct sw_build_job){m,
+			                                t,
+			                                s,
+			                                k == 0 || step ? pos0 : NULL,
+			                                ax,
+			                                ay,
+			                                k,
+			                                step,
+			                                k ? nv / 2 : 0,
+			                                k ? nv : nv / 2,
+			                                RX_OK};
+		}
+		if (par)
+			rx_par_run(2, sw_build_pass, jobs, sizeof(jobs[0]));
+		else
+			for (int k = 0; k < 2; k++)
+				sw_build_pass(&jobs[k]);
+		if (jobs[0].st != RX_OK || jobs[1].st != RX_OK) {
+			free(pos0);
+			rx_geo_sweep_free(s);
+			return rx_error(ctx, RX_ERR_NOMEM, "geodesic sweep: out of memory");
+		}
+	}
+	free(pos0);
 	return RX_OK;
 }
 
