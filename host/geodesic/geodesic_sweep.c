@@ -381,7 +381,13 @@ static int sw_chunk(struct sw_shared *sh, struct rx_geo_fmm *f, size_t c, float 
 
 	for (size_t i = 0; i < (size_t)nv * SW_LANES; i++)
 		uc[i] = INFINITY;
-	memset(dirty, 1, nv);
+	/* Dirty at first: the balls and their neighbours, the only vertices
+	 * with a finite value or a finite neighbour; any other vertex is
+	 * reached by the marks of a changed neighbour, and a visit before
+	 * that (all neighbours infinite) changes nothing. The same fields and
+	 * sweeps as all dirty, without the first sweep's visits upstream of
+	 * the chunk's sources. */
+	memset(dirty, 0, nv);
 	memset(fixed, 0, (size_t)nv * sizeof(*fixed));
 	for (size_t l = 0; l < nl; l++) {
 		uint32_t src = sh->sources[j0 + l];
@@ -395,6 +401,11 @@ static int sw_chunk(struct sw_shared *sh, struct rx_geo_fmm *f, size_t c, float 
 			uint32_t k = s->rank[ball[b]];
 			uc[(size_t)k * SW_LANES + l] = (float)sqrt(dx * dx + dy * dy + dz * dz);
 			fixed[k] |= (uint16_t)(1u << l);
+			dirty[k] = 1;
+			for (uint32_t e = sh->t->off[ball[b]]; e < sh->t->off[ball[b] + 1]; e++) {
+				dirty[s->rank[sh->t->opp[2 * e]]] = 1;
+				dirty[s->rank[sh->t->opp[2 * e + 1]]] = 1;
+			}
 		}
 	}
 	while (changed) {
