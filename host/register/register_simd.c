@@ -10,14 +10,19 @@
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #include <immintrin.h>
 
+/* GK_KROWS 8 at AVX-512: 16 accumulators of the 32 registers; K streams
+ * from L2/L3, and more rows a pass load each chunk of v fewer times (4
+ * rows: 1.2x slower). */
 #define GK_SFX          avx512
 #define GK_TARGET       __attribute__((target("avx512f,avx512vl,avx2,fma")))
 #define GK_W            8
-#define GK_KROWS        4
+#define GK_KROWS        8
 #define GK_FMA(a, b, c) ((GK(vd))_mm512_fmadd_pd((__m512d)(a), (__m512d)(b), (__m512d)(c)))
 #define GK_LOOKUP(tbl, idx)                                                                        \
 	((GK(vd))_mm512_permutex2var_pd(_mm512_loadu_pd(tbl), (__m512i)(idx),                      \
 	                                _mm512_loadu_pd((tbl) + 8)))
+#define GK_MOVEMASK(m) ((unsigned)_mm512_test_epi64_mask((__m512i)(m), (__m512i)(m)))
+#define GK_MAX(a, b)   ((GK(vd))_mm512_max_pd((__m512d)(a), (__m512d)(b)))
 #include "register/register_gmm_kern.h"
 
 #define GK_SFX              avx2
@@ -26,6 +31,8 @@
 #define GK_KROWS            2
 #define GK_FMA(a, b, c)     ((GK(vd))_mm256_fmadd_pd((__m256d)(a), (__m256d)(b), (__m256d)(c)))
 #define GK_LOOKUP(tbl, idx) ((GK(vd))_mm256_i64gather_pd((tbl), (__m256i)(idx), 8))
+#define GK_MOVEMASK(m)      ((unsigned)_mm256_movemask_pd((__m256d)(m)))
+#define GK_MAX(a, b)        ((GK(vd))_mm256_max_pd((__m256d)(a), (__m256d)(b)))
 
 #include "register/register_gmm_kern.h"
 
@@ -36,6 +43,8 @@
 #define GK_KROWS            1
 #define GK_FMA(a, b, c)     ((a) * (b) + (c))
 #define GK_LOOKUP(tbl, idx) GK(lookup)((tbl), (idx))
+#define GK_MOVEMASK(m)      ((unsigned)_mm_movemask_pd((__m128d)(m)))
+#define GK_MAX(a, b)        ((GK(vd))_mm_max_pd((__m128d)(a), (__m128d)(b)))
 #include "register/register_gmm_kern.h"
 #endif
 
