@@ -15,8 +15,8 @@
  * (sleeves laid along the torso) gets no hinge: there the turn is small.
  * Real photos have notches elsewhere too (a flared cuff, a ruffle, a sleeve
  * bulging beside the body): the notch must be in the upper part and the
- * hinge must end at a shoulder, high and off the neckline (checked on the
- * shared photos). */
+ * hinge must end at a shoulder: high, and not in towards the neckline
+ * (checked on the shared photos). */
 #include <math.h>
 #include <string.h>
 
@@ -29,7 +29,7 @@
 #define HINGE_MAX_LEN   0.45 /* of its height: the armhole is shorter than this */
 #define HINGE_NOTCH_Y   0.6  /* of its height from the top: an underarm, not a cuff's or hem's */
 #define HINGE_TOP_Y     0.25 /* the far end this high: a shoulder, not across a hanging sleeve */
-#define HINGE_END_SIDE  0.22 /* of the width off the centre line: a shoulder, not the neckline */
+#define HINGE_END_IN    0.8  /* the far end off the centre line at least this much of the notch */
 #define HINGE_DEFECTS   16
 
 static int mask_on(const struct rx_image *m, double x, double y)
@@ -56,8 +56,8 @@ static size_t walk(const struct rx_segment_contour *c, size_t i, int dir, double
 
 /* From the notch at contour index f: the hinge's far end, marching across the
  * sleeve's root until the mask ends. 0 when it does not look like a sleeve. */
-static int across(const struct rx_map_garment *mg, size_t f, double cx, double top, double w,
-                  double h, double seg[4])
+static int across(const struct rx_map_garment *mg, size_t f, double cx, double top, double h,
+                  double seg[4])
 {
 	const struct rx_segment_contour *c = &mg->full;
 	const double *p = c->pts[f];
@@ -86,7 +86,7 @@ static int across(const struct rx_map_garment *mg, size_t f, double cx, double t
 			seg[2] = p[0] + nx * t;
 			seg[3] = p[1] + ny * t;
 			return t > 2 && seg[3] - top < HINGE_TOP_Y * h &&
-			       fabs(seg[2] - cx) >= HINGE_END_SIDE * w;
+			       fabs(seg[2] - cx) >= HINGE_END_IN * fabs(p[0] - cx);
 		}
 	return 0;
 }
@@ -123,7 +123,7 @@ enum rx_status rx_map_hinges(struct rx_ctx *ctx, const struct rx_map_garment *mg
 		    fabs(p[0] - cx) < HINGE_MIN_SIDE * w || p[1] - lo[1] > HINGE_NOTCH_Y * h ||
 		    taken[s])
 			continue;
-		if (across(mg, d[i].far, cx, lo[1], w, h, seg[*n])) {
+		if (across(mg, d[i].far, cx, lo[1], h, seg[*n])) {
 			taken[s] = 1;
 			(*n)++;
 		}
