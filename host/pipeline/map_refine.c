@@ -40,10 +40,39 @@
  * give. A round that raises the energy is undone and the factor halved. */
 #define REFINE_OMEGA 2.0
 
-static int dcmp(const void *a, const void *b)
+/* The k-th smallest of a[0..n) (Hoare's selection; a is reordered): the
+ * median of 85k side ratios without sorting them all (a sort was 3% of a
+ * frame). */
+static double select_kth(double *a, size_t n, size_t k)
 {
-	double x = *(const double *)a, y = *(const double *)b;
-	return x < y ? -1 : x > y;
+	size_t lo = 0, hi = n - 1;
+
+	while (lo < hi) {
+		double piv = a[lo + (hi - lo) / 2];
+		size_t i = lo, j = hi;
+		while (i <= j) {
+			while (a[i] < piv)
+				i++;
+			while (a[j] > piv)
+				j--;
+			if (i <= j) {
+				double t = a[i];
+				a[i] = a[j];
+				a[j] = t;
+				i++;
+				if (j == 0)
+					break;
+				j--;
+			}
+		}
+		if (k <= j)
+			hi = j;
+		else if (k >= i)
+			lo = i;
+		else
+			return a[k];
+	}
+	return a[k];
 }
 
 /* Nearest outline pixel of every photo pixel (an index y*w + x). */
@@ -80,6 +109,7 @@ struct refine {
 	size_t nv, nt;
 	double (*p)[3][2];         /* each triangle's own flat shape, metres (mirrored) */
 	double (*rot)[4];          /* its rotation (2x2, row major), scaled */
+	double (*rs)[6];           /* its sides turned by it: the global step's, once a round */
 	unsigned char *free_t;     /* triangles free to shear (a hinge band), or NULL */
 	const unsigned char *keep; /* the scene's: triangles with an extent */
 	struct rx_map_lap *lap;    /* the scene's */
@@ -140,58 +170,64 @@ static double setup(struct refine *r, const double (*p)[3][2], const double *uv,
 			r->p[t][c][0] = p[t][c][0];
 			r->p[t][c][1] = sdet < 0 ? -p[t][c][1] : p[t][c][1];
 		}
-	qsort(ratio, nr, sizeof(double), dcmp);
-	return ratio[nr / 2];
+	return select_kth(ratio, nr, nr / 2);
 }
 
-/* Local step: each kept triangle's rotation closest to its mapped shape. */
-static void local_step(struct refine *r, const double *uv, double s, double smax)
+/* Local step: each kept triangle's rotation closest to its mapped shape
+ * (the best affine map in a hinge band). Returns the sides' energy at uv
+ * for those targets, from the same sums: sum |d uv|^2 - 2 s tr(Q^T M) +
+ * s^2 tr(Q P Q^T), M = sum d uv d^T, P = sum d d^T. */
+static double local_step(struct refine *r, const double *uv, double s, double smax)
 {
+	double energy = 0;
+
 	for (size_t t = 0; t < r->nt; t++) {
 		const uint32_t *v = r->m->tri + 3 * t;
-		double m00 = 0, m01 = 0, m10 = 0, m11 = 0, c, sn, h, pp = 0, sg;
-		double pxx = 0, pxy = 0, pyy = 0;
+		double m00 = 0, m01 = 0, m10 = 0, m11 = 0, c, sn, h, sg, uu = 0;
+		double pxx = 0, pxy = 0, pyy = 0, *q = r->rot[t], det;
 		if (!r->keep[t])
 			continue;
 		for (int e = 0; e < 3; e++) {
 			int i = e, j = (e + 1) % 3;
 			double d[2], du = uv[2 * v[i]] - uv[2 * v[j]],
-			             dv = uv[2 * v[i] + 1] - uv[2 * v[j] + 1], dx, dy;
+			             dv = uv[2 * v[i] + 1] - uv[2 * v[j] + 1];
 			flat_side((const double(*)[3][2])r->p, t, e, d);
-			dx = d[0];
-			dy = d[1];
-			m00 += du * dx;
-			m01 += du * dy;
-			m10 += dv * dx;
-			m11 += dv * dy;
-			pp += dx * dx + dy * dy;
-			pxx += dx * dx;
-			pxy += dx * dy;
-			pyy += dy * dy;
+			m00 += du * d[0];
+			m01 += du * d[1];
+			m10 += dv * d[0];
+			m11 += dv * d[1];
+			pxx += d[0] * d[0];
+			pxy += d[0] * d[1];
+			pyy += d[1] * d[1];
+			uu += du * du + dv * dv;
 		}
-		if (r->free_t && r->free_t[t] && s > 0) {
-			double det = pxx * pyy - pxy * pxy;
-			if (det > 0) {
-				double i00 = pyy / det, i01 = -pxy / det, i11 = pxx / det;
-				r->rot[t][0] = (m00 * i00 + m01 * i01) / s;
-				r->rot[t][1] = (m00 * i01 + m01 * i11) / s;
-				r->rot[t][2] = (m10 * i00 + m11 * i01) / s;
-				r->rot[t][3] = (m10 * i01 + m11 * i11) / s;
-				continue;
-			}
+		det = pxx * pyy - pxy * pxy;
+		if (r->free_t && r->free_t[t] && s > 0 && det > 0) {
+			double i00 = pyy / det, i01 = -pxy / det, i11 = pxx / det;
+			q[0] = (m00 * i00 + m01 * i01) / s;
+			q[1] = (m00 * i01 + m01 * i11) / s;
+			q[2] = (m10 * i00 + m11 * i01) / s;
+			q[3] = (m10 * i01 + m11 * i11) / s;
+		} else {
+			c = m00 + m11;
+			sn = m10 - m01;
+			h = sqrt(c * c + sn * sn);
+			/* cloth may hide between two seen points (a crease), never
+			 * shrink: a triangle may come out larger than its 3D shape,
+			 * up to smax */
+			sg = pxx + pyy > 0 && s > 0 ? h / (s * (pxx + pyy)) : 1;
+			sg = sg < 1 ? 1 : sg > smax ? smax : sg;
+			q[0] = h > 0 ? sg * c / h : 1;
+			q[1] = h > 0 ? -sg * sn / h : 0;
+			q[2] = h > 0 ? sg * sn / h : 0;
+			q[3] = q[0];
 		}
-		c = m00 + m11;
-		sn = m10 - m01;
-		h = sqrt(c * c + sn * sn);
-		/* cloth may hide between two seen points (a crease), never shrink:
-		 * a triangle may come out larger than its 3D shape, up to smax */
-		sg = pp > 0 && s > 0 ? h / (s * pp) : 1;
-		sg = sg < 1 ? 1 : sg > smax ? smax : sg;
-		r->rot[t][0] = h > 0 ? sg * c / h : 1;
-		r->rot[t][1] = h > 0 ? -sg * sn / h : 0;
-		r->rot[t][2] = h > 0 ? sg * sn / h : 0;
-		r->rot[t][3] = r->rot[t][0];
+		energy += uu - 2 * s * (q[0] * m00 + q[1] * m01 + q[2] * m10 + q[3] * m11) +
+		          s * s *
+		                  (q[0] * q[0] * pxx + 2 * q[0] * q[1] * pxy + q[1] * q[1] * pyy +
+		                   q[2] * q[2] * pxx + 2 * q[2] * q[3] * pxy + q[3] * q[3] * pyy);
 	}
+	return energy;
 }
 
 /* The data terms, with weights fixed so that the matrix is factored once:
@@ -204,6 +240,8 @@ static double data_weight(const struct rx_map_scene *ms, size_t i, const double 
 	return w[0] + (ms->rim[i] == 1 ? w[1] : ms->rim[i] == 2 ? w[2] : 0);
 }
 
+/* Fills tw = w0 u0 + wk t (t each vertex's target) and returns the data
+ * terms' energy at uv. */
 static double data_terms(struct refine *r, const struct rx_map_scene *ms,
                          const struct rx_map_garment *mg, const int32_t *onr, const double *u0,
                          const double *uv, const double w[3], double *tw)
@@ -226,36 +264,13 @@ static double data_terms(struct refine *r, const struct rx_map_scene *ms,
 		}
 		tw[2 * i] = w[0] * u0[2 * i] + wk * t0;
 		tw[2 * i + 1] = w[0] * u0[2 * i + 1] + wk * t1;
-		c += w[0] * (u0[2 * i] * u0[2 * i] + u0[2 * i + 1] * u0[2 * i + 1]) +
+		/* w0 |u - u0|^2 + wk |u - t|^2 */
+		c += r->w[i] * (uv[2 * i] * uv[2 * i] + uv[2 * i + 1] * uv[2 * i + 1]) -
+		     2 * (uv[2 * i] * tw[2 * i] + uv[2 * i + 1] * tw[2 * i + 1]) +
+		     w[0] * (u0[2 * i] * u0[2 * i] + u0[2 * i + 1] * u0[2 * i + 1]) +
 		     wk * (t0 * t0 + t1 * t1);
 	}
 	return c;
-}
-
-/* The whole energy at uv for the current rotations and data terms (c the
- * data terms' constant part, from data_terms): what the accelerated rounds
- * must lower. */
-static double energy(const struct refine *r, const double *uv, const double *tw, double c, double s)
-{
-	double e = c;
-
-	for (size_t t = 0; t < r->nt; t++) {
-		const uint32_t *v = r->m->tri + 3 * t;
-		if (!r->keep[t])
-			continue;
-		for (int k = 0; k < 3; k++) {
-			int i = k, j = (k + 1) % 3;
-			double rd[2], du, dv;
-			rotated_side(r, t, k, rd);
-			du = uv[2 * v[i]] - uv[2 * v[j]] - s * rd[0];
-			dv = uv[2 * v[i] + 1] - uv[2 * v[j] + 1] - s * rd[1];
-			e += du * du + dv * dv;
-		}
-	}
-	for (size_t i = 0; i < r->nv; i++)
-		e += r->w[i] * (uv[2 * i] * uv[2 * i] + uv[2 * i + 1] * uv[2 * i + 1]) -
-		     2 * (uv[2 * i] * tw[2 * i] + uv[2 * i + 1] * tw[2 * i + 1]);
-	return e;
 }
 
 /* Global step: u = A^-1 (data + s b1) with b1 the rotated sides at unit
@@ -279,8 +294,8 @@ static enum rx_status global_step(struct rx_ctx *ctx, struct refine *r, const do
 			int i = e, j = (e + 1) % 3;
 			double rd[2], ru, rv;
 			rotated_side(r, t, e, rd);
-			ru = rd[0];
-			rv = rd[1];
+			ru = r->rs[t][2 * e] = rd[0];
+			rv = r->rs[t][2 * e + 1] = rd[1];
 			bb[v[i]] += ru;
 			bb[nv + v[i]] += rv;
 			bb[v[j]] -= ru;
@@ -302,10 +317,7 @@ static enum rx_status global_step(struct rx_ctx *ctx, struct refine *r, const do
 			continue;
 		for (int e = 0; e < 3; e++) {
 			int i = e, j = (e + 1) % 3;
-			double rd[2], ru, rv, au, av, bu, bv;
-			rotated_side(r, t, e, rd);
-			ru = rd[0];
-			rv = rd[1];
+			double ru = r->rs[t][2 * e], rv = r->rs[t][2 * e + 1], au, av, bu, bv;
 			au = xa[v[i]] - xa[v[j]];
 			av = xa[nv + v[i]] - xa[nv + v[j]];
 			bu = xb[v[i]] - xb[v[j]] - ru;
@@ -439,11 +451,9 @@ static double round_start(struct refine *r, const struct rx_map_scene *ms,
                           const struct rx_map_garment *mg, const int32_t *onr, const double *u0,
                           const double *uv, const double w[3], double *tw, double s)
 {
-	double c;
+	double e = local_step(r, uv, s, REFINE_MAX_GROWTH);
 
-	local_step(r, uv, s, REFINE_MAX_GROWTH);
-	c = data_terms(r, ms, mg, onr, u0, uv, w, tw);
-	return energy(r, uv, tw, c, s);
+	return e + data_terms(r, ms, mg, onr, u0, uv, w, tw);
 }
 
 enum rx_status rx_map_refine(struct rx_ctx *ctx, struct rx_map_scene *ms,
@@ -471,11 +481,12 @@ enum rx_status rx_map_refine(struct rx_ctx *ctx, struct rx_map_scene *ms,
 	r.lap = ms->iso->lap;
 	r.p = rx_alloc_array(r.nt, sizeof(*r.p));
 	r.rot = rx_alloc_array(r.nt, sizeof(*r.rot));
+	r.rs = rx_alloc_array(r.nt, sizeof(*r.rs));
 	r.buf = rx_alloc_array(r.nv * 8 + 3 * r.nt, sizeof(double));
 	u0 = rx_alloc_array(r.nv * 2, sizeof(double));
 	tw = rx_alloc_array(r.nv * 2, sizeof(double));
 	prev = rx_alloc_array(r.nv * 4, sizeof(double));
-	if (!r.p || !r.rot || !r.buf || !u0 || !tw || !prev) {
+	if (!r.p || !r.rot || !r.rs || !r.buf || !u0 || !tw || !prev) {
 		st = rx_error(ctx, RX_ERR_NOMEM, "map refine: out of memory");
 		goto out;
 	}
@@ -518,6 +529,7 @@ out:
 	free(prev);
 	free(r.p);
 	free(r.rot);
+	free(r.rs);
 	free(r.buf);
 	free(r.free_t);
 	return st;
