@@ -23,6 +23,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/select.h"
 #include "pipeline/map_impl.h"
 
 /* Measured on retex eval (classic, along, beside layouts, t-shirts and long
@@ -39,41 +40,6 @@
  * plain rounds cost twice the frame's budget for what 15 over-relaxed ones
  * give. A round that raises the energy is undone and the factor halved. */
 #define REFINE_OMEGA 2.0
-
-/* The k-th smallest of a[0..n) (Hoare's selection; a is reordered): the
- * median of 85k side ratios without sorting them all (a sort was 3% of a
- * frame). */
-static double select_kth(double *a, size_t n, size_t k)
-{
-	size_t lo = 0, hi = n - 1;
-
-	while (lo < hi) {
-		double piv = a[lo + (hi - lo) / 2];
-		size_t i = lo, j = hi;
-		while (i <= j) {
-			while (a[i] < piv)
-				i++;
-			while (a[j] > piv)
-				j--;
-			if (i <= j) {
-				double t = a[i];
-				a[i] = a[j];
-				a[j] = t;
-				i++;
-				if (j == 0)
-					break;
-				j--;
-			}
-		}
-		if (k <= j)
-			hi = j;
-		else if (k >= i)
-			lo = i;
-		else
-			return a[k];
-	}
-	return a[k];
-}
 
 /* Nearest outline pixel of every photo pixel (an index y*w + x). */
 static enum rx_status outline_nearest(struct rx_ctx *ctx, const struct rx_map_garment *mg,
@@ -170,7 +136,7 @@ static double setup(struct refine *r, const double (*p)[3][2], const double *uv,
 			r->p[t][c][0] = p[t][c][0];
 			r->p[t][c][1] = sdet < 0 ? -p[t][c][1] : p[t][c][1];
 		}
-	return select_kth(ratio, nr, nr / 2);
+	return rx_select_kth_f64(ratio, nr, nr / 2);
 }
 
 /* Local step: each kept triangle's rotation closest to its mapped shape

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "core/registry.h"
+#include "core/select.h"
 #include "render/render_impl.h"
 
 void rx_render_defaults(struct rx_render_params *p)
@@ -154,40 +155,6 @@ enum rx_status rx_render_set_garment(struct rx_render *r, const struct rx_image 
 	return RX_OK;
 }
 
-/* The k-th smallest of v[0..n) (0-based), reordering v so that v[0..k) are
- * no larger (Hoare's selection: linear on average, where sorting the
- * garment's ~20K values was a visible share of a frame). */
-static float select_kth(float *v, size_t n, size_t k)
-{
-	size_t lo = 0, hi = n - 1;
-
-	while (lo < hi) {
-		float pivot = v[lo + (hi - lo) / 2], t;
-		size_t i = lo, j = hi;
-		while (i <= j) {
-			while (v[i] < pivot)
-				i++;
-			while (v[j] > pivot)
-				j--;
-			if (i <= j) {
-				t = v[i], v[i] = v[j], v[j] = t;
-				i++;
-				if (j == 0)
-					break;
-				j--;
-			}
-		}
-		/* v[lo..j] <= pivot, v[i..hi] >= pivot, in between == pivot */
-		if (k <= j && j != (size_t)-1)
-			hi = j;
-		else if (k >= i)
-			lo = i;
-		else
-			return v[k];
-	}
-	return v[k];
-}
-
 /* Median of the positive values of q at mask pixels (the mean of the two
  * middle ones for an even count); 0 when fewer than min_count. */
 static enum rx_status median_of(struct rx_ctx *ctx, const float *q, const uint8_t *mask, size_t n,
@@ -203,7 +170,7 @@ static enum rx_status median_of(struct rx_ctx *ctx, const float *q, const uint8_
 		if (mask[i] && q[i] > 0.0f && isfinite(q[i]))
 			v[k++] = q[i];
 	if (k >= min_count && k > 0) {
-		float hi = select_kth(v, k, k / 2), lo = hi;
+		float hi = rx_select_kth_f32(v, k, k / 2), lo = hi;
 		if (k % 2 == 0) { /* the largest of v[0..k/2) */
 			lo = v[0];
 			for (size_t i = 1; i < k / 2; i++)
