@@ -77,11 +77,43 @@ enum rx_status rx_map_refine(struct rx_ctx *ctx, struct rx_map_scene *ms,
  * for a photo without notches beside the body. */
 enum rx_status rx_map_hinges(struct rx_ctx *ctx, const struct rx_map_garment *mg, double seg[2][4],
                              int *n);
-/* Its scene part (flat triangles, weights, factored matrix), made once on
- * ms->ctx; rx_map_refine makes it when it is missing (map_refine.c). */
-struct rx_map_iso;
+/* Its scene part, made once on ms->ctx (map_iso.c; rx_map_refine makes it
+ * when it is missing): per level (the fine mesh, its coarse level) the flat
+ * triangles, the data weights and the factored matrix. */
+struct rx_map_iso_level {
+	size_t nv, nt;
+	const uint32_t *tri; /* the level's mesh's */
+	const uint8_t *rim;  /* ms->rim, or the coarse level's */
+	double wt[3];        /* the data weights (initial, edge, inside) */
+	double (*p)[3][2];   /* each triangle's own flat shape, metres */
+	unsigned char *keep; /* triangles with an extent */
+	double *w;           /* the data weight per vertex */
+	struct rx_map_lap *lap;
+};
+
+struct rx_map_iso {
+	struct rx_map_iso_level fine, coarse;
+	struct rx_map_coarse *co; /* NULL: no coarse level (too few vertices) */
+};
+
 enum rx_status rx_map_scene_isometric(struct rx_map_scene *ms);
 void rx_map_iso_free(struct rx_map_iso *iso); /* NULL is fine */
+/* The refinement's coarse level (map_coarse.c): the depth mesh m on every
+ * second pixel each way, never across a gap of m's; and the way back, each
+ * fine vertex's coarse triangle (or nearest coarse vertex) and weights. */
+struct rx_map_coarse {
+	struct rx_mesh mesh; /* xyz, tri only; vertices m's at even pixels */
+	uint32_t *fine;      /* fine vertex of each coarse one */
+	uint32_t (*pv)[3];   /* per fine vertex: coarse vertices */
+	float (*pw)[3];      /* and their weights (all 0: none near) */
+	uint8_t *rim;        /* per coarse vertex, as ms->rim (a neighbour's on the outline) */
+};
+enum rx_status rx_map_coarse_create(struct rx_ctx *ctx, const struct rx_mesh *m, const uint8_t *rim,
+                                    struct rx_map_coarse **out);
+void rx_map_coarse_destroy(struct rx_map_coarse *c); /* NULL is fine */
+/* uv (nv fine vertices x 2) moved by the coarse level's displacement cu - cu0. */
+void rx_map_coarse_prolong(const struct rx_map_coarse *c, size_t nv, const double *cu,
+                           const double *cu0, double *uv);
 /* ms->rim from the scene's depth and mask (map_rim.c). */
 enum rx_status rx_map_rim(struct rx_ctx *ctx, struct rx_map_scene *ms, const struct rx_scene *s);
 

@@ -17,12 +17,15 @@
  * (a crease at the underarm), not shrink. Where the flat photo's sleeve
  * joins the torso (map_hinge.c) triangles may also shear, so that the worn
  * sleeve turns there to the photo's angle. The flat shapes, the weights
- * and the factored matrix depend on the scene only: made once per scene
- * (rx_map_scene_isometric), beside the garment's registration in a frame. */
+ * and the factored matrix depend on the scene only (map_iso.c). Most rounds
+ * run on a coarse level of the mesh, every second pixel each way
+ * (map_coarse.c), whose displacement is carried back to the fine mesh for
+ * a few rounds more. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/par.h"
 #include "core/select.h"
 #include "pipeline/map_impl.h"
 
@@ -30,11 +33,15 @@
  * sleeves, seeds 1-10; docs/eval.md): */
 #define REFINE_ITERATIONS       15   /* local/global rounds with a hinge, over-relaxed (below) */
 #define REFINE_PLAIN_ITERATIONS 10   /* without: 20 gain < 0.2 px */
-#define REFINE_W_INITIAL        2e-4 /* against a side's weight 1: placement only */
-#define REFINE_W_EDGE           2.0  /* cloth edge onto the flat outline */
-#define REFINE_W_INSIDE         0.5  /* outside the flat mask back onto it */
 #define REFINE_MAX_GROWTH       1.3  /* a triangle may map up to this much larger (hidden cloth) */
 #define REFINE_HINGE_BAND       0.05 /* of the photo's long side either side of an armhole */
+#define REFINE_CHUNKS           8    /* pieces of a round's loops, dealt round the threads */
+/* With a coarse level (map_coarse.c; meshes of REFINE_COARSE_MIN vertices
+ * or more) the rounds above run there, those with a hinge for longer
+ * (each a sixth of a fine one: 15 measured 0.2-0.5 px worse on t-shirts),
+ * then a few on the fine mesh for the detail (3 plain: 0.1-0.3 px worse). */
+#define REFINE_COARSE_ITERATIONS 25
+#define REFINE_FINE_ITERATIONS   4
 /* Each round's step taken REFINE_OMEGA times over: the free hinge band
  * follows its neighbours slowly (its target is its own last shape), and 30
  * plain rounds cost twice the frame's budget for what 15 over-relaxed ones
@@ -70,10 +77,18 @@ static enum rx_status outline_nearest(struct rx_ctx *ctx, const struct rx_map_ga
 	return st;
 }
 
+/* A triangle's flat sides (corner e to the next) and their sums P. */
+struct tside {
+	double d[3][2];
+	double pxx, pxy, pyy;
+};
+
 struct refine {
-	const struct rx_mesh *m;
+	struct rx_ctx *ctx;  /* its threads */
+	const uint32_t *tri; /* the level's triangles */
+	const uint8_t *rim;  /* and its vertices' rim (ms->rim's meaning) */
 	size_t nv, nt;
-	double (*p)[3][2];         /* each triangle's own flat shape, metres (mirrored) */
+	struct tside *sd;          /* each triangle's flat sides, metres (mirrored) */
 	double (*rot)[4];          /* its rotation (2x2, row major), scaled */
 	double (*rs)[6];           /* its sides turned by it: the global step's, once a round */
 	unsigned char *free_t;     /* triangles free to shear (a hinge band), or NULL */
@@ -92,17 +107,6 @@ static inline void flat_side(const double (*p)[3][2], size_t t, int e, double d[
 	d[1] = p[t][e][1] - p[t][j][1];
 }
 
-/* The same side turned by the triangle's rotation (unit scale). */
-static inline void rotated_side(const struct refine *r, size_t t, int e, double rd[2])
-{
-	double d[2];
-	const double *q = r->rot[t];
-
-	flat_side((const double(*)[3][2])r->p, t, e, d);
-	rd[0] = q[0] * d[0] + q[1] * d[1];
-	rd[1] = q[2] * d[0] + q[3] * d[1];
-}
-
 /* The first scale: the median of mapped to 3D side length; and the
  * mapping's handedness against the flat shapes' (all one, the normal's):
  * the shapes mirrored into r->p when the mapping is. */
@@ -112,7 +116,7 @@ static double setup(struct refine *r, const double (*p)[3][2], const double *uv,
 	double sdet = 0;
 
 	for (size_t t = 0; t < r->nt; t++) {
-		const uint32_t *v = r->m->tri + 3 * t;
+		const uint32_t *v = r->tri + 3 * t;
 		double pu1, pv1, pu2, pv2;
 		if (!r->keep[t])
 			continue;
@@ -131,40 +135,47 @@ static double setup(struct refine *r, const double (*p)[3][2], const double *uv,
 	}
 	if (!nr)
 		return 0;
-	for (size_t t = 0; t < r->nt; t++)
-		for (int c = 0; c < 3; c++) {
-			r->p[t][c][0] = p[t][c][0];
-			r->p[t][c][1] = sdet < 0 ? -p[t][c][1] : p[t][c][1];
+	for (size_t t = 0; t < r->nt; t++) {
+		struct tside *q = &r->sd[t];
+		q->pxx = q->pxy = q->pyy = 0;
+		for (int e = 0; e < 3; e++) {
+			flat_side(p, t, e, q->d[e]);
+			if (sdet < 0)
+				q->d[e][1] = -q->d[e][1];
+			q->pxx += q->d[e][0] * q->d[e][0];
+			q->pxy += q->d[e][0] * q->d[e][1];
+			q->pyy += q->d[e][1] * q->d[e][1];
 		}
+	}
 	return rx_select_kth_f64(ratio, nr, nr / 2);
 }
 
-/* Local step: each kept triangle's rotation closest to its mapped shape
- * (the best affine map in a hinge band). Returns the sides' energy at uv
- * for those targets, from the same sums: sum |d uv|^2 - 2 s tr(Q^T M) +
+/* Local step on triangles t0..t1: each kept triangle's rotation closest
+ * to its mapped shape (the best affine map in a hinge band), and its sides
+ * turned by it (the global step's). Returns the sides' energy at uv for
+ * those targets, from the same sums: sum |d uv|^2 - 2 s tr(Q^T M) +
  * s^2 tr(Q P Q^T), M = sum d uv d^T, P = sum d d^T. */
-static double local_step(struct refine *r, const double *uv, double s, double smax)
+static double local_step(struct refine *r, const double *uv, double s, double smax, size_t t0,
+                         size_t t1)
 {
 	double energy = 0;
 
-	for (size_t t = 0; t < r->nt; t++) {
-		const uint32_t *v = r->m->tri + 3 * t;
+	for (size_t t = t0; t < t1; t++) {
+		const uint32_t *v = r->tri + 3 * t;
+		const struct tside *sd = &r->sd[t];
 		double m00 = 0, m01 = 0, m10 = 0, m11 = 0, c, sn, h, sg, uu = 0;
-		double pxx = 0, pxy = 0, pyy = 0, *q = r->rot[t], det;
+		double pxx = sd->pxx, pxy = sd->pxy, pyy = sd->pyy, *q = r->rot[t], det;
 		if (!r->keep[t])
 			continue;
 		for (int e = 0; e < 3; e++) {
 			int i = e, j = (e + 1) % 3;
-			double d[2], du = uv[2 * v[i]] - uv[2 * v[j]],
-			             dv = uv[2 * v[i] + 1] - uv[2 * v[j] + 1];
-			flat_side((const double(*)[3][2])r->p, t, e, d);
+			const double *d = sd->d[e];
+			double du = uv[2 * v[i]] - uv[2 * v[j]],
+			       dv = uv[2 * v[i] + 1] - uv[2 * v[j] + 1];
 			m00 += du * d[0];
 			m01 += du * d[1];
 			m10 += dv * d[0];
 			m11 += dv * d[1];
-			pxx += d[0] * d[0];
-			pxy += d[0] * d[1];
-			pyy += d[1] * d[1];
 			uu += du * du + dv * dv;
 		}
 		det = pxx * pyy - pxy * pxy;
@@ -188,6 +199,11 @@ static double local_step(struct refine *r, const double *uv, double s, double sm
 			q[2] = h > 0 ? sg * sn / h : 0;
 			q[3] = q[0];
 		}
+		for (int e = 0; e < 3; e++) {
+			const double *d = sd->d[e];
+			r->rs[t][2 * e] = q[0] * d[0] + q[1] * d[1];
+			r->rs[t][2 * e + 1] = q[2] * d[0] + q[3] * d[1];
+		}
 		energy += uu - 2 * s * (q[0] * m00 + q[1] * m01 + q[2] * m10 + q[3] * m11) +
 		          s * s *
 		                  (q[0] * q[0] * pxx + 2 * q[0] * q[1] * pxy + q[1] * q[1] * pyy +
@@ -201,29 +217,24 @@ static double local_step(struct refine *r, const double *uv, double s, double sm
  * flat outline's nearest point; another boundary vertex (a wrap, an
  * occlusion) onto the flat mask's nearest pixel when it is outside, else
  * where it is (no force: the constraint is one-sided). */
-static double data_weight(const struct rx_map_scene *ms, size_t i, const double w[3])
-{
-	return w[0] + (ms->rim[i] == 1 ? w[1] : ms->rim[i] == 2 ? w[2] : 0);
-}
-
 /* Fills tw = w0 u0 + wk t (t each vertex's target) and returns the data
  * terms' energy at uv. */
-static double data_terms(struct refine *r, const struct rx_map_scene *ms,
-                         const struct rx_map_garment *mg, const int32_t *onr, const double *u0,
-                         const double *uv, const double w[3], double *tw)
+static double data_terms(struct refine *r, const struct rx_map_garment *mg, const int32_t *onr,
+                         const double *u0, const double *uv, const double w[3], double *tw,
+                         size_t i0, size_t i1)
 {
 	int gw = mg->mask.width, gh = mg->mask.height;
 	double c = 0;
 
-	for (size_t i = 0; i < r->nv; i++) {
+	for (size_t i = i0; i < i1; i++) {
 		long x = lround(uv[2 * i]), y = lround(uv[2 * i + 1]);
 		double t0 = uv[2 * i], t1 = uv[2 * i + 1], wk = r->w[i] - w[0];
 		int32_t here, k;
 		x = x < 0 ? 0 : x >= gw ? gw - 1 : x;
 		y = y < 0 ? 0 : y >= gh ? gh - 1 : y;
 		here = (int32_t)(y * gw + x);
-		k = ms->rim[i] == 1 ? onr[here] : mg->nearest[here];
-		if (ms->rim[i] == 1 || k != here || x != lround(uv[2 * i]) ||
+		k = r->rim[i] == 1 ? onr[here] : mg->nearest[here];
+		if (r->rim[i] == 1 || k != here || x != lround(uv[2 * i]) ||
 		    y != lround(uv[2 * i + 1])) {
 			t0 = k % gw;
 			t1 = k / gw;
@@ -253,15 +264,12 @@ static enum rx_status global_step(struct rx_ctx *ctx, struct refine *r, const do
 
 	memset(bb, 0, 2 * nv * sizeof(double));
 	for (size_t t = 0; t < r->nt; t++) {
-		const uint32_t *v = r->m->tri + 3 * t;
+		const uint32_t *v = r->tri + 3 * t;
 		if (!r->keep[t])
 			continue;
 		for (int e = 0; e < 3; e++) {
 			int i = e, j = (e + 1) % 3;
-			double rd[2], ru, rv;
-			rotated_side(r, t, e, rd);
-			ru = r->rs[t][2 * e] = rd[0];
-			rv = r->rs[t][2 * e + 1] = rd[1];
+			double ru = r->rs[t][2 * e], rv = r->rs[t][2 * e + 1];
 			bb[v[i]] += ru;
 			bb[nv + v[i]] += rv;
 			bb[v[j]] -= ru;
@@ -278,7 +286,7 @@ static enum rx_status global_step(struct rx_ctx *ctx, struct refine *r, const do
 	/* E(s) = sum_sides |D xa + s (D xb - R p)|^2 + sum_i w_i |xa - t + s xb|^2,
 	 * with w_i t = tw: a parabola in s. */
 	for (size_t t = 0; t < r->nt; t++) {
-		const uint32_t *v = r->m->tri + 3 * t;
+		const uint32_t *v = r->tri + 3 * t;
 		if (!r->keep[t])
 			continue;
 		for (int e = 0; e < 3; e++) {
@@ -311,92 +319,21 @@ static enum rx_status global_step(struct rx_ctx *ctx, struct refine *r, const do
 	return RX_OK;
 }
 
-struct rx_map_iso {
-	double (*p)[3][2];
-	unsigned char *keep;
-	double *w;
-	struct rx_map_lap *lap;
-};
-
-void rx_map_iso_free(struct rx_map_iso *iso)
-{
-	if (!iso)
-		return;
-	rx_map_lap_destroy(iso->lap);
-	free(iso->p);
-	free(iso->keep);
-	free(iso->w);
-	free(iso);
-}
-
-/* The scene's part of the refinement (it does not depend on the garment):
- * each triangle laid flat in its own plane, the data weights from the rim,
- * the matrix ordered and factored. */
-enum rx_status rx_map_scene_isometric(struct rx_map_scene *ms)
-{
-	const struct rx_mesh *m = &ms->mesh;
-	const double w[3] = {REFINE_W_INITIAL, REFINE_W_EDGE, REFINE_W_INSIDE};
-	size_t nv = m->n_vertices, nt = m->n_triangles;
-	struct rx_map_iso *iso;
-	enum rx_status st;
-
-	if (ms->iso)
-		return RX_OK;
-	if (!ms->finished || !ms->rim)
-		return rx_error(ms->ctx, RX_ERR_INVALID_ARG, "map: isometric part before the mesh");
-	if (!(iso = rx_alloc_array(1, sizeof(*iso))) ||
-	    !(iso->p = rx_alloc_array(nt + 1, sizeof(*iso->p))) ||
-	    !(iso->keep = rx_alloc_array(nt + 1, 1)) ||
-	    !(iso->w = rx_alloc_array(nv + 1, sizeof(double)))) {
-		rx_map_iso_free(iso);
-		return rx_error(ms->ctx, RX_ERR_NOMEM, "map: out of memory");
-	}
-	for (size_t t = 0; t < nt; t++) {
-		const uint32_t *v = m->tri + 3 * t;
-		const double *a0 = ms->x + 3 * (size_t)v[0], *a1 = ms->x + 3 * (size_t)v[1],
-		             *a2 = ms->x + 3 * (size_t)v[2];
-		double e1[3] = {a1[0] - a0[0], a1[1] - a0[1], a1[2] - a0[2]};
-		double e2[3] = {a2[0] - a0[0], a2[1] - a0[1], a2[2] - a0[2]};
-		double l1 = sqrt(e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2]);
-		double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-		               e1[0] * e2[1] - e1[1] * e2[0]};
-		double ln = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-		if (l1 <= 0 || ln <= 1e-12 * l1 * l1)
-			continue; /* no extent: nothing to keep rigid */
-		iso->p[t][1][0] = l1;
-		iso->p[t][2][0] = (e2[0] * e1[0] + e2[1] * e1[1] + e2[2] * e1[2]) / l1;
-		iso->p[t][2][1] = ln / l1;
-		iso->keep[t] = 1;
-	}
-	for (size_t i = 0; i < nv; i++)
-		iso->w[i] = data_weight(ms, i, w);
-	if ((st = rx_map_lap_create(ms->ctx, nv, m->tri, iso->keep, nt, iso->w, &iso->lap)) !=
-	    RX_OK) {
-		rx_map_iso_free(iso);
-		return st;
-	}
-	ms->iso = iso;
-	return RX_OK;
-}
-
 /* The triangles the initial mapping puts within the hinge band of a flat
  * top's armholes: free to shear there (map_hinge.c says why). */
-static enum rx_status hinge_band(struct rx_ctx *ctx, struct refine *r,
-                                 const struct rx_map_garment *mg, const double *uv)
+static enum rx_status hinge_band(struct rx_ctx *ctx, struct refine *r, const double seg[2][4],
+                                 int n, double band, const double *uv)
 {
-	double seg[2][4], band;
 	unsigned char *ft;
-	int n;
-	enum rx_status st;
 
-	if ((st = rx_map_hinges(ctx, mg, seg, &n)) != RX_OK || !n)
-		return st;
-	band = REFINE_HINGE_BAND *
-	       (mg->mask.width > mg->mask.height ? mg->mask.width : mg->mask.height);
+	free(r->free_t);
+	r->free_t = NULL;
+	if (!n)
+		return RX_OK;
 	if (!(ft = rx_alloc_array(r->nt, 1)))
 		return rx_error(ctx, RX_ERR_NOMEM, "map refine: out of memory");
 	for (size_t t = 0; t < r->nt; t++) {
-		const uint32_t *v = r->m->tri + 3 * t;
+		const uint32_t *v = r->tri + 3 * t;
 		double cx = (uv[2 * v[0]] + uv[2 * v[1]] + uv[2 * v[2]]) / 3;
 		double cy = (uv[2 * v[0] + 1] + uv[2 * v[1] + 1] + uv[2 * v[2] + 1]) / 3;
 		for (int k = 0; k < n; k++) {
@@ -412,88 +349,177 @@ static enum rx_status hinge_band(struct rx_ctx *ctx, struct refine *r,
 	return RX_OK;
 }
 
-/* One round's local step and data terms at uv; its energy. */
-static double round_start(struct refine *r, const struct rx_map_scene *ms,
-                          const struct rx_map_garment *mg, const int32_t *onr, const double *u0,
-                          const double *uv, const double w[3], double *tw, double s)
-{
-	double e = local_step(r, uv, s, REFINE_MAX_GROWTH);
+/* A round's local step and data terms, split into REFINE_CHUNKS pieces
+ * of triangles and vertices, dealt round the threads; the energy summed
+ * piece by piece in order, so that it does not depend on the threads. */
+struct round_job {
+	struct refine *r;
+	const struct rx_map_garment *mg;
+	const int32_t *onr;
+	const double *u0, *uv, *w;
+	double *tw, s, *e; /* e: REFINE_CHUNKS energies */
+	size_t k, nth;
+};
 
-	return e + data_terms(r, ms, mg, onr, u0, uv, w, tw);
+static void round_run(void *arg)
+{
+	struct round_job *j = arg;
+	struct refine *r = j->r;
+
+	for (size_t c = j->k; c < REFINE_CHUNKS; c += j->nth)
+		j->e[c] = local_step(r, j->uv, j->s, REFINE_MAX_GROWTH, r->nt * c / REFINE_CHUNKS,
+		                     r->nt * (c + 1) / REFINE_CHUNKS) +
+		          data_terms(r, j->mg, j->onr, j->u0, j->uv, j->w, j->tw,
+		                     r->nv * c / REFINE_CHUNKS, r->nv * (c + 1) / REFINE_CHUNKS);
+}
+
+/* One round's local step and data terms at uv; its energy. */
+static double round_start(struct refine *r, const struct rx_map_garment *mg, const int32_t *onr,
+                          const double *u0, const double *uv, const double w[3], double *tw,
+                          double s)
+{
+	struct round_job jobs[RX_PAR_MAX_THREADS];
+	double e[REFINE_CHUNKS], sum = 0;
+	size_t nth = rx_par_threads(r->ctx, REFINE_CHUNKS);
+
+	for (size_t k = 0; k < nth; k++)
+		jobs[k] = (struct round_job){r, mg, onr, u0, uv, w, tw, s, e, k, nth};
+	rx_par_run(nth, round_run, jobs, sizeof(jobs[0]));
+	for (int c = 0; c < REFINE_CHUNKS; c++)
+		sum += e[c];
+	return sum;
+}
+
+/* Scratch for a level's rounds, sized for the fine level. */
+struct scratch {
+	double *tw, *prev, *plain;
+};
+
+/* rounds local/global rounds of level l from uv (its vertices' mapping,
+ * held weakly to u0), over-relaxed by om (1: plain); *s the scale in and
+ * out (0 in: the median side ratio of uv). */
+static enum rx_status run_level(struct rx_ctx *ctx, struct refine *r,
+                                const struct rx_map_iso_level *l, const struct rx_map_garment *mg,
+                                const int32_t *onr, const double *u0, double *uv, int rounds,
+                                double om, double *s, struct scratch *sc)
+{
+	double e, e_prev = INFINITY, s0;
+	enum rx_status st;
+
+	r->tri = l->tri;
+	r->rim = l->rim;
+	r->nv = l->nv;
+	r->nt = l->nt;
+	r->keep = l->keep;
+	r->w = l->w;
+	r->lap = l->lap;
+	s0 = setup(r, (const double(*)[3][2])l->p, uv, r->buf);
+	if (!(*s > 0))
+		*s = s0;
+	if (!(*s > 0))
+		return RX_OK; /* no triangle with an extent: nothing to refine */
+	for (int it = 0;; it++) {
+		e = round_start(r, mg, onr, u0, uv, l->wt, sc->tw, *s);
+		if (om > 1 && it > 1 && !(e <= e_prev)) {
+			/* the extrapolation overshot: back to the plain round's result,
+			 * which a local/global round never makes worse */
+			memcpy(uv, sc->plain, r->nv * 2 * sizeof(double));
+			om = 1 + (om - 1) / 2;
+			om = om < 1.2 ? 1 : om;
+			e = round_start(r, mg, onr, u0, uv, l->wt, sc->tw, *s);
+		}
+		e_prev = e;
+		if (it == rounds)
+			break;
+		memcpy(sc->prev, uv, r->nv * 2 * sizeof(double));
+		if ((st = global_step(ctx, r, sc->tw, uv, s)) != RX_OK)
+			return st;
+		if (om > 1 && it > 0) {
+			memcpy(sc->plain, uv, r->nv * 2 * sizeof(double));
+			for (size_t i = 0; i < 2 * r->nv; i++)
+				uv[i] = sc->prev[i] + om * (uv[i] - sc->prev[i]);
+		}
+	}
+	return RX_OK;
 }
 
 enum rx_status rx_map_refine(struct rx_ctx *ctx, struct rx_map_scene *ms,
                              const struct rx_map_garment *mg, double *uv)
 {
 	struct refine r;
+	struct scratch sc = {0};
+	const struct rx_map_iso *iso;
 	int32_t *onr = NULL;
-	double *u0 = NULL, *tw = NULL, *prev = NULL, *plain, s, om;
-	double e, e_prev = INFINITY;
-	int rounds;
-	const double w[3] = {REFINE_W_INITIAL, REFINE_W_EDGE, REFINE_W_INSIDE};
+	double *u0 = NULL, *cu = NULL, *cu0 = NULL, s = 0, seg[2][4], band;
+	int nh = 0, hinge;
+	size_t nv = ms->mesh.n_vertices, nt = ms->mesh.n_triangles;
 	enum rx_status st;
 
 	memset(&r, 0, sizeof(r));
-	r.m = &ms->mesh;
-	r.nv = r.m->n_vertices;
-	r.nt = r.m->n_triangles;
-	if (!r.nv || !r.nt)
+	if (!nv || !nt)
 		return RX_OK;
 	if ((st = rx_map_scene_isometric(ms)) != RX_OK ||
-	    (st = outline_nearest(ctx, mg, &onr)) != RX_OK)
-		return st;
-	r.keep = ms->iso->keep;
-	r.w = ms->iso->w;
-	r.lap = ms->iso->lap;
-	r.p = rx_alloc_array(r.nt, sizeof(*r.p));
-	r.rot = rx_alloc_array(r.nt, sizeof(*r.rot));
-	r.rs = rx_alloc_array(r.nt, sizeof(*r.rs));
-	r.buf = rx_alloc_array(r.nv * 8 + 3 * r.nt, sizeof(double));
-	u0 = rx_alloc_array(r.nv * 2, sizeof(double));
-	tw = rx_alloc_array(r.nv * 2, sizeof(double));
-	prev = rx_alloc_array(r.nv * 4, sizeof(double));
-	if (!r.p || !r.rot || !r.rs || !r.buf || !u0 || !tw || !prev) {
+	    (st = outline_nearest(ctx, mg, &onr)) != RX_OK ||
+	    (st = rx_map_hinges(ctx, mg, seg, &nh)) != RX_OK)
+		goto out;
+	iso = ms->iso;
+	hinge = nh > 0;
+	band = REFINE_HINGE_BAND *
+	       (mg->mask.width > mg->mask.height ? mg->mask.width : mg->mask.height);
+	r.ctx = ctx;
+	r.sd = rx_alloc_array(nt, sizeof(*r.sd));
+	r.rot = rx_alloc_array(nt, sizeof(*r.rot));
+	r.rs = rx_alloc_array(nt, sizeof(*r.rs));
+	r.buf = rx_alloc_array(nv * 8 + 3 * nt, sizeof(double));
+	u0 = rx_alloc_array(nv * 2, sizeof(double));
+	sc.tw = rx_alloc_array(nv * 2, sizeof(double));
+	sc.prev = rx_alloc_array(nv * 4, sizeof(double));
+	if (!r.sd || !r.rot || !r.rs || !r.buf || !u0 || !sc.tw || !sc.prev) {
 		st = rx_error(ctx, RX_ERR_NOMEM, "map refine: out of memory");
 		goto out;
 	}
-	plain = prev + 2 * r.nv;
-	memcpy(u0, uv, r.nv * 2 * sizeof(double));
-	if ((st = hinge_band(ctx, &r, mg, uv)) != RX_OK)
-		goto out;
+	sc.plain = sc.prev + 2 * nv;
+	memcpy(u0, uv, nv * 2 * sizeof(double));
 	/* without a hinge the plain rounds of before: more of them, converged
 	 * further, lost 0.1-1 px on the pants and long-sleeve photos */
-	om = r.free_t ? REFINE_OMEGA : 1;
-	rounds = r.free_t ? REFINE_ITERATIONS : REFINE_PLAIN_ITERATIONS;
-	if (!((s = setup(&r, (const double(*)[3][2])ms->iso->p, uv, r.buf)) > 0))
-		goto out; /* no triangle with an extent: nothing to refine */
-	for (int it = 0;; it++) {
-		e = round_start(&r, ms, mg, onr, u0, uv, w, tw, s);
-		if (om > 1 && it > 1 && !(e <= e_prev)) {
-			/* the extrapolation overshot: back to the plain round's result,
-			 * which a local/global round never makes worse */
-			memcpy(uv, plain, r.nv * 2 * sizeof(double));
-			om = 1 + (om - 1) / 2;
-			om = om < 1.2 ? 1 : om;
-			e = round_start(&r, ms, mg, onr, u0, uv, w, tw, s);
-		}
-		e_prev = e;
-		if (it == rounds)
-			break;
-		memcpy(prev, uv, r.nv * 2 * sizeof(double));
-		if ((st = global_step(ctx, &r, tw, uv, &s)) != RX_OK)
+	if (iso->co) {
+		size_t nc = iso->coarse.nv;
+		if (!(cu = rx_alloc_array(nc * 2, sizeof(double))) ||
+		    !(cu0 = rx_alloc_array(nc * 2, sizeof(double)))) {
+			st = rx_error(ctx, RX_ERR_NOMEM, "map refine: out of memory");
 			goto out;
-		if (om > 1 && it > 0) {
-			memcpy(plain, uv, r.nv * 2 * sizeof(double));
-			for (size_t i = 0; i < 2 * r.nv; i++)
-				uv[i] = prev[i] + om * (uv[i] - prev[i]);
 		}
+		for (size_t i = 0; i < nc; i++) {
+			cu0[2 * i] = uv[2 * (size_t)iso->co->fine[i]];
+			cu0[2 * i + 1] = uv[2 * (size_t)iso->co->fine[i] + 1];
+		}
+		memcpy(cu, cu0, nc * 2 * sizeof(double));
+		r.nt = iso->coarse.nt;
+		r.tri = iso->coarse.tri;
+		if ((st = hinge_band(ctx, &r, (const double(*)[4])seg, nh, band, cu)) != RX_OK ||
+		    (st = run_level(ctx, &r, &iso->coarse, mg, onr, cu0, cu,
+		                    hinge ? REFINE_COARSE_ITERATIONS : REFINE_PLAIN_ITERATIONS,
+		                    hinge ? REFINE_OMEGA : 1, &s, &sc)) != RX_OK)
+			goto out;
+		rx_map_coarse_prolong(iso->co, nv, cu, cu0, uv);
 	}
+	r.nt = nt;
+	r.tri = ms->mesh.tri;
+	if ((st = hinge_band(ctx, &r, (const double(*)[4])seg, nh, band, u0)) != RX_OK ||
+	    (st = run_level(ctx, &r, &iso->fine, mg, onr, u0, uv,
+	                    iso->co ? REFINE_FINE_ITERATIONS
+	                    : hinge ? REFINE_ITERATIONS
+	                            : REFINE_PLAIN_ITERATIONS,
+	                    hinge ? REFINE_OMEGA : 1, &s, &sc)) != RX_OK)
+		goto out;
 out:
 	free(onr);
 	free(u0);
-	free(tw);
-	free(prev);
-	free(r.p);
+	free(cu);
+	free(cu0);
+	free(sc.tw);
+	free(sc.prev);
+	free(r.sd);
 	free(r.rot);
 	free(r.rs);
 	free(r.buf);
