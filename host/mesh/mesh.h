@@ -96,6 +96,10 @@ enum rx_status rx_mesh_validate(struct rx_ctx *ctx, const struct rx_mesh *m);
 enum rx_status rx_mesh_alloc(struct rx_ctx *ctx, struct rx_mesh *m, uint32_t n_v, uint32_t n_t);
 void rx_mesh_free(struct rx_mesh *m); /* frees every array, zeroes the struct */
 
+/* 4√3·area / Σ edge² of the 3D triangle a, b, c: 1 for an equilateral
+ * triangle, 0 for a degenerate one (the depth mesh's diagonal rule). */
+double rx_mesh_triangle_quality(const float *a, const float *b, const float *c);
+
 /* Mean length of the triangles' edges (each edge once per triangle side);
  * 0 for a mesh without triangles. */
 double rx_mesh_mean_edge(const struct rx_mesh *m);

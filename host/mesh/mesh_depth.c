@@ -12,8 +12,7 @@ void rx_mesh_params_default(struct rx_mesh_params *p)
 	p->max_rel_spread = 0.03;
 }
 
-/* 4√3·area / Σ edge²: 1 for an equilateral triangle, 0 for a degenerate one. */
-static double quality(const float *a, const float *b, const float *c)
+double rx_mesh_triangle_quality(const float *a, const float *b, const float *c)
 {
 	double u[3], v[3], w[3], n[3], s;
 
@@ -241,10 +240,12 @@ enum rx_status rx_mesh_from_depth(struct rx_ctx *ctx, struct rx_smooth *smoother
 			if (!(lo > 0) || (hi - lo) >= p->max_rel_spread * mean)
 				continue;
 			/* Diagonal a–d: (a,c,d) (a,d,b); diagonal b–c: (a,c,b) (b,c,d). */
-			double q_ad = min2(quality(P + 3 * a, P + 3 * c, P + 3 * d),
-			                   quality(P + 3 * a, P + 3 * d, P + 3 * b));
-			double q_bc = min2(quality(P + 3 * a, P + 3 * c, P + 3 * b),
-			                   quality(P + 3 * b, P + 3 * c, P + 3 * d));
+			double q_ad =
+			        min2(rx_mesh_triangle_quality(P + 3 * a, P + 3 * c, P + 3 * d),
+			             rx_mesh_triangle_quality(P + 3 * a, P + 3 * d, P + 3 * b));
+			double q_bc =
+			        min2(rx_mesh_triangle_quality(P + 3 * a, P + 3 * c, P + 3 * b),
+			             rx_mesh_triangle_quality(P + 3 * b, P + 3 * c, P + 3 * d));
 			uint32_t *t = tri + 3 * nt;
 			if (q_ad > q_bc) {
 				uint32_t s6[6] = {a, c, d, a, d, b};

@@ -35,23 +35,11 @@ static unsigned char *fine_blocks(const struct rx_mesh *m)
 	return b;
 }
 
-/* 4 sqrt(3) area / sum of squared sides of the 3D triangle (1: equilateral). */
+/* Mesh m's quality of the triangle of vertices v. */
 static double quality(const struct rx_mesh *m, const int32_t v[3])
 {
-	const float *a = m->xyz + 3 * (size_t)v[0], *b = m->xyz + 3 * (size_t)v[1],
-	            *c = m->xyz + 3 * (size_t)v[2];
-	double e1[3], e2[3], e3[3], n[3], s = 0;
-
-	for (int k = 0; k < 3; k++) {
-		e1[k] = (double)b[k] - a[k];
-		e2[k] = (double)c[k] - a[k];
-		e3[k] = (double)c[k] - b[k];
-		s += e1[k] * e1[k] + e2[k] * e2[k] + e3[k] * e3[k];
-	}
-	n[0] = e1[1] * e2[2] - e1[2] * e2[1];
-	n[1] = e1[2] * e2[0] - e1[0] * e2[2];
-	n[2] = e1[0] * e2[1] - e1[1] * e2[0];
-	return s > 0 ? 2 * sqrt(3.0) * sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) / s : 0;
+	return rx_mesh_triangle_quality(m->xyz + 3 * (size_t)v[0], m->xyz + 3 * (size_t)v[1],
+	                                m->xyz + 3 * (size_t)v[2]);
 }
 
 /* The four triangles a coarse block may have: corners (0 top-left, 1

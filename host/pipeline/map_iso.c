@@ -105,14 +105,12 @@ enum rx_status rx_map_scene_isometric(struct rx_map_scene *ms)
 	if (ms->mesh.n_vertices >= REFINE_COARSE_MIN) {
 		if ((st = rx_map_coarse_create(ms->ctx, &ms->mesh, ms->rim, &iso->co)) != RX_OK)
 			goto fail;
-		if (iso->co->mesh.n_triangles &&
-		    (st = level_create(ms->ctx, &iso->co->mesh, iso->co->rim, wc, &iso->coarse)) !=
-		            RX_OK)
-			goto fail;
-		if (!iso->co->mesh.n_triangles) {
+		if (!iso->co->mesh.n_triangles) { /* nothing meshed at two pixels */
 			rx_map_coarse_destroy(iso->co);
 			iso->co = NULL;
-		}
+		} else if ((st = level_create(ms->ctx, &iso->co->mesh, iso->co->rim, wc,
+		                              &iso->coarse)) != RX_OK)
+			goto fail;
 	}
 	ms->iso = iso;
 	return RX_OK;
