@@ -321,8 +321,9 @@ static enum rx_status global_step(struct rx_ctx *ctx, struct refine *r, const do
 
 /* The triangles the initial mapping puts within the hinge band of a flat
  * top's armholes: free to shear there (map_hinge.c says why). */
-static enum rx_status hinge_band(struct rx_ctx *ctx, struct refine *r, const double seg[2][4],
-                                 int n, double band, const double *uv)
+static enum rx_status hinge_band(struct rx_ctx *ctx, struct refine *r,
+                                 const struct rx_map_iso_level *l, const double seg[2][4], int n,
+                                 double band, const double *uv)
 {
 	unsigned char *ft;
 
@@ -330,10 +331,10 @@ static enum rx_status hinge_band(struct rx_ctx *ctx, struct refine *r, const dou
 	r->free_t = NULL;
 	if (!n)
 		return RX_OK;
-	if (!(ft = rx_alloc_array(r->nt, 1)))
+	if (!(ft = rx_alloc_array(l->nt, 1)))
 		return rx_error(ctx, RX_ERR_NOMEM, "map refine: out of memory");
-	for (size_t t = 0; t < r->nt; t++) {
-		const uint32_t *v = r->tri + 3 * t;
+	for (size_t t = 0; t < l->nt; t++) {
+		const uint32_t *v = l->tri + 3 * t;
 		double cx = (uv[2 * v[0]] + uv[2 * v[1]] + uv[2 * v[2]]) / 3;
 		double cy = (uv[2 * v[0] + 1] + uv[2 * v[1] + 1] + uv[2 * v[2] + 1]) / 3;
 		for (int k = 0; k < n; k++) {
@@ -482,7 +483,7 @@ enum rx_status rx_map_refine(struct rx_ctx *ctx, struct rx_map_scene *ms,
 	memcpy(u0, uv, nv * 2 * sizeof(double));
 	/* without a hinge the plain rounds of before: more of them, converged
 	 * further, lost 0.1-1 px on the pants and long-sleeve photos */
-	if (iso->co) {
+	if (iso->co) { /* most rounds on the coarse level, its displacement carried back */
 		size_t nc = iso->coarse.nv;
 		if (!(cu = rx_alloc_array(nc * 2, sizeof(double))) ||
 		    !(cu0 = rx_alloc_array(nc * 2, sizeof(double)))) {
@@ -494,18 +495,16 @@ enum rx_status rx_map_refine(struct rx_ctx *ctx, struct rx_map_scene *ms,
 			cu0[2 * i + 1] = uv[2 * (size_t)iso->co->fine[i] + 1];
 		}
 		memcpy(cu, cu0, nc * 2 * sizeof(double));
-		r.nt = iso->coarse.nt;
-		r.tri = iso->coarse.tri;
-		if ((st = hinge_band(ctx, &r, (const double(*)[4])seg, nh, band, cu)) != RX_OK ||
+		if ((st = hinge_band(ctx, &r, &iso->coarse, (const double(*)[4])seg, nh, band,
+		                     cu)) != RX_OK ||
 		    (st = run_level(ctx, &r, &iso->coarse, mg, onr, cu0, cu,
 		                    hinge ? REFINE_COARSE_ITERATIONS : REFINE_PLAIN_ITERATIONS,
 		                    hinge ? REFINE_OMEGA : 1, &s, &sc)) != RX_OK)
 			goto out;
 		rx_map_coarse_prolong(iso->co, nv, cu, cu0, uv);
 	}
-	r.nt = nt;
-	r.tri = ms->mesh.tri;
-	if ((st = hinge_band(ctx, &r, (const double(*)[4])seg, nh, band, u0)) != RX_OK ||
+	if ((st = hinge_band(ctx, &r, &iso->fine, (const double(*)[4])seg, nh, band, u0)) !=
+	            RX_OK ||
 	    (st = run_level(ctx, &r, &iso->fine, mg, onr, u0, uv,
 	                    iso->co ? REFINE_FINE_ITERATIONS
 	                    : hinge ? REFINE_ITERATIONS
