@@ -212,22 +212,34 @@ int main(void)
 		reply_free(&r);
 	}
 	{
-		/* A full queue (one worker, no queue): 503 with Retry-After. */
-		char *body = NULL;
-		size_t len = 0;
-		int fa;
+		/* A full queue (one worker, no queue): 503 with Retry-After. The
+		 * requests go out together and are read after, so whether one is
+		 * refused does not hang on how long a try-on takes: at most one is
+		 * admitted at a time, the others arrive while it runs. */
+		enum { NQ = 6 };
+		int fq[NQ], n200 = 0, n503 = 0, nbad = 0;
 		n = scene_parts(p, "shirt7");
-		fa = request_fd("POST", "/v1/tryon", NULL, p, n, &len, &body);
-		RXT_REQUIRE(fa >= 0 && !send_all(fa, body, len), "first request");
-		free(body);
-		usleep(150000); /* admitted: its try-on takes longer than this */
-		RXT_CHECK(post("/v1/tryon", NULL, p, n, &r) == 0 && r.code == 503 &&
-		                  strstr(r.head, "Retry-After: "),
-		          "a full queue: %d", r.code);
-		reply_free(&r);
-		RXT_CHECK(read_reply(fa, &r) == 0 && r.code == 200 && r.len == nwant,
-		          "the first one is served: %d", r.code);
-		reply_free(&r);
+		for (int i = 0; i < NQ; i++) {
+			char *body = NULL;
+			size_t len = 0;
+			fq[i] = request_fd("POST", "/v1/tryon", NULL, p, n, &len, &body);
+			RXT_REQUIRE(fq[i] >= 0 && !send_all(fq[i], body, len), "request %d sent",
+			            i);
+			free(body);
+		}
+		for (int i = 0; i < NQ; i++) {
+			if (read_reply(fq[i], &r) == 0 && r.code == 503 &&
+			    strstr(r.head, "Retry-After: "))
+				n503++;
+			else if (r.code == 200 && r.len == nwant)
+				n200++;
+			else
+				nbad++;
+			reply_free(&r);
+		}
+		RXT_CHECK(n503 >= 1 && n200 >= 1 && nbad == 0,
+		          "a full queue: %d refused with Retry-After, %d served, %d else", n503,
+		          n200, nbad);
 	}
 	RXT_CHECK(get("/metrics", &r) == 0 && r.code == 200 &&
 	                  strstr(r.body, "retex_requests_total{route=\"tryon\",code=\"200\"}") &&
