@@ -314,6 +314,19 @@ const double *rx_map_scene_times(const struct rx_map_scene *ms)
 	return ms->times;
 }
 
+static enum rx_status inside_bits(struct rx_ctx *ctx, const struct rx_image *mask, uint64_t **out)
+{
+	size_t n = (size_t)mask->width * (size_t)mask->height;
+	const uint8_t *m = mask->data;
+	uint64_t *b = rx_alloc_array(n / 64 + 1, sizeof(*b));
+
+	if (!(*out = b))
+		return rx_error(ctx, RX_ERR_NOMEM, "map: out of memory");
+	for (size_t i = 0; i < n; i++)
+		b[i >> 6] |= (uint64_t)(m[i] != 0) << (i & 63);
+	return RX_OK;
+}
+
 enum rx_status rx_map_garment_create(struct rx_ctx *ctx, const struct rx_garment *g,
                                      const struct rx_map_opts *o, struct rx_map_garment **out)
 {
@@ -332,7 +345,8 @@ enum rx_status rx_map_garment_create(struct rx_ctx *ctx, const struct rx_garment
 	if ((st = rx_segment_garment(ctx, g, &so, &mg->mask, NULL)) != RX_OK ||
 	    (st = rx_segment_contour(ctx, &mg->mask, &mg->full)) != RX_OK ||
 	    (st = rx_segment_resample(ctx, &mg->full, (size_t)o->reg_points, &mg->reg)) != RX_OK ||
-	    (st = rx_map_nearest_inside(ctx, &mg->mask, &mg->nearest)) != RX_OK) {
+	    (st = rx_map_nearest_inside(ctx, &mg->mask, &mg->nearest)) != RX_OK ||
+	    (st = inside_bits(ctx, &mg->mask, &mg->inside)) != RX_OK) {
 		rx_map_garment_destroy(mg);
 		return st;
 	}
@@ -348,6 +362,7 @@ void rx_map_garment_destroy(struct rx_map_garment *mg)
 	rx_segment_contour_free(&mg->full);
 	rx_segment_contour_free(&mg->reg);
 	free(mg->nearest);
+	free(mg->inside);
 	free(mg);
 }
 

@@ -37,6 +37,10 @@ struct rx_map_garment {
 	struct rx_segment_contour full; /* every boundary pixel: the partners' polyline */
 	struct rx_segment_contour reg;  /* reg_points */
 	int32_t *nearest;               /* nearest mask pixel of each pixel (projection) */
+	/* the mask as bits (pixel y*w + x at bit i & 63 of word i >> 6): the
+	 * refinement's inside test for every vertex each round, which on
+	 * nearest (4 bytes a pixel) missed the cache on most of them */
+	uint64_t *inside;
 };
 
 /* For every pixel of mask (U8 × 1), the index y·w + x of its nearest set
@@ -58,6 +62,15 @@ enum rx_status rx_map_result_image(struct rx_ctx *ctx, const struct rx_mesh *m,
                                    struct rx_map_result *out);
 
 struct rx_map_cpd;
+/* CPD's EM iterations for the isometric method, whose refinement moves
+ * every vertex after it (CPD's own 150 for cpd and region): retex eval
+ * (docs/eval.md) measured 70 as accurate on the procedural sets and more
+ * so on the photos, 50 worse on long sleeves in varied poses. */
+#define RX_MAP_ISO_CPD_ITERATIONS 70
+static inline int rx_map_cpd_iterations(enum rx_map_method method)
+{
+	return method == RX_MAP_ISOMETRIC ? RX_MAP_ISO_CPD_ITERATIONS : 0;
+}
 /* rx_map_pair for RX_MAP_REGION and RX_MAP_ISOMETRIC (map_region.c); the
  * same from CPD's registration made already (rx_map_cpd_register). */
 enum rx_status rx_map_region_warped(struct rx_ctx *ctx, struct rx_map_scene *ms,

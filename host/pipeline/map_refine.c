@@ -233,7 +233,9 @@ static double data_terms(struct refine *r, const struct rx_map_garment *mg, cons
 		x = x < 0 ? 0 : x >= gw ? gw - 1 : x;
 		y = y < 0 ? 0 : y >= gh ? gh - 1 : y;
 		here = (int32_t)(y * gw + x);
-		k = r->rim[i] == 1 ? onr[here] : mg->nearest[here];
+		k = r->rim[i] == 1                                       ? onr[here]
+		    : mg->inside[(uint32_t)here >> 6] >> (here & 63) & 1 ? here
+		                                                         : mg->nearest[here];
 		if (r->rim[i] == 1 || k != here || x != lround(uv[2 * i]) ||
 		    y != lround(uv[2 * i + 1])) {
 			t0 = k % gw;
