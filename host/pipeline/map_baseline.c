@@ -97,7 +97,8 @@ static void blend(const double (*t)[2], const double (*y)[2], size_t m, double p
 }
 
 enum rx_status rx_map_cpd_register(struct rx_ctx *ctx, const struct rx_map_scene *ms,
-                                   const struct rx_map_garment *mg, struct rx_map_cpd *out)
+                                   const struct rx_map_garment *mg, int max_iter,
+                                   struct rx_map_cpd *out)
 {
 	const double(*sc)[2], (*gc)[2];
 	double(*x)[2] = NULL, t0 = rx_now_ms();
@@ -109,6 +110,8 @@ enum rx_status rx_map_cpd_register(struct rx_ctx *ctx, const struct rx_map_scene
 	sc = rx_map_scene_contour(ms, &nsc);
 	gc = rx_map_garment_contour(mg, &ngc);
 	rx_cpd_defaults(&o);
+	if (max_iter > 0)
+		o.max_iter = max_iter;
 	if ((st = sample(ctx, rx_map_scene_mask(ms), sc, nsc, CPD_OUTLINE, CPD_INNER, &x, &n)) !=
 	            RX_OK ||
 	    (st = sample(ctx, rx_map_garment_mask(mg), gc, ngc, CPD_OUTLINE, CPD_INNER, &out->y,
@@ -158,7 +161,7 @@ static enum rx_status map_cpd(struct rx_ctx *ctx, const struct rx_map_scene *ms,
 	enum rx_status st;
 	double t0;
 
-	if ((st = rx_map_cpd_register(ctx, ms, mg, &c)) != RX_OK)
+	if ((st = rx_map_cpd_register(ctx, ms, mg, 0, &c)) != RX_OK)
 		return st;
 	out->register_ms = c.ms;
 	t0 = rx_now_ms();

@@ -15,8 +15,9 @@ enum rx_status rx_map_baseline(struct rx_ctx *ctx, const struct rx_map_scene *ms
                                struct rx_map_result *out);
 
 /* CPD's registration alone (it needs the masks and contours only, so it may
- * run beside the scene's mesh: rx_map_scene_begin is enough), then its
- * dense blend at every mesh vertex (finished scene) into uv (n_vertices x 2). */
+ * run beside the scene's mesh: rx_map_scene_begin is enough), at most
+ * max_iter EM iterations (0: CPD's own default), then its dense blend at
+ * every mesh vertex (finished scene) into uv (n_vertices x 2). */
 struct rx_map_cpd {
 	double (*y)[2]; /* the flat garment's points, photo pixels */
 	double (*t)[2]; /* where CPD moved them, scene pixels */
@@ -24,7 +25,8 @@ struct rx_map_cpd {
 	double ms; /* time taken */
 };
 enum rx_status rx_map_cpd_register(struct rx_ctx *ctx, const struct rx_map_scene *ms,
-                                   const struct rx_map_garment *mg, struct rx_map_cpd *out);
+                                   const struct rx_map_garment *mg, int max_iter,
+                                   struct rx_map_cpd *out);
 void rx_map_cpd_blend(const struct rx_map_scene *ms, const struct rx_map_cpd *c, double *uv);
 /* The blend at one scene pixel (px, py) into uv. */
 void rx_map_cpd_at(const struct rx_map_cpd *c, double px, double py, double uv[2]);

@@ -145,7 +145,8 @@ enum rx_status rx_map_register(struct rx_ctx *ctx, const struct rx_map_scene *ms
 	w->ctx = ctx;
 	if (method == RX_MAP_REGION || method == RX_MAP_ISOMETRIC) {
 		w->is_cpd = 1;
-		if ((st = rx_map_cpd_register(ctx, ms, mg, &w->cpd)) != RX_OK) {
+		if ((st = rx_map_cpd_register(ctx, ms, mg, rx_map_cpd_iterations(method),
+		                              &w->cpd)) != RX_OK) {
 			rx_map_warp_destroy(w);
 			return st;
 		}

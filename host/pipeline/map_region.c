@@ -78,7 +78,7 @@ enum rx_status rx_map_region(struct rx_ctx *ctx, struct rx_map_scene *ms,
 	enum rx_status st;
 
 	memset(out, 0, sizeof(*out));
-	if ((st = rx_map_cpd_register(ctx, ms, mg, &c)) != RX_OK)
+	if ((st = rx_map_cpd_register(ctx, ms, mg, rx_map_cpd_iterations(method), &c)) != RX_OK)
 		return st;
 	st = rx_map_region_warped(ctx, ms, mg, method, o, &c, out);
 	rx_map_cpd_free(&c);
