@@ -236,6 +236,8 @@ enum rx_status rx_item_part_load(struct rx_ctx *ctx, struct rx_item *it, uint64_
 			              path, i);
 			goto out;
 		}
+	if ((st = rx_map_garment_derive(ctx, mg)) != RX_OK)
+		goto out;
 	rx_map_garment_destroy(it->part);
 	it->part = mg;
 	it->g.prepared = mg;

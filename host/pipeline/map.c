@@ -314,16 +314,18 @@ const double *rx_map_scene_times(const struct rx_map_scene *ms)
 	return ms->times;
 }
 
-static enum rx_status inside_bits(struct rx_ctx *ctx, const struct rx_image *mask, uint64_t **out)
+enum rx_status rx_map_garment_derive(struct rx_ctx *ctx, struct rx_map_garment *mg)
 {
-	size_t n = (size_t)mask->width * (size_t)mask->height;
-	const uint8_t *m = mask->data;
+	size_t n = (size_t)mg->mask.width * (size_t)mg->mask.height;
+	const uint8_t *m = mg->mask.data;
 	uint64_t *b = rx_alloc_array(n / 64 + 1, sizeof(*b));
 
-	if (!(*out = b))
+	if (!b)
 		return rx_error(ctx, RX_ERR_NOMEM, "map: out of memory");
 	for (size_t i = 0; i < n; i++)
 		b[i >> 6] |= (uint64_t)(m[i] != 0) << (i & 63);
+	free(mg->inside);
+	mg->inside = b;
 	return RX_OK;
 }
 
@@ -346,7 +348,7 @@ enum rx_status rx_map_garment_create(struct rx_ctx *ctx, const struct rx_garment
 	    (st = rx_segment_contour(ctx, &mg->mask, &mg->full)) != RX_OK ||
 	    (st = rx_segment_resample(ctx, &mg->full, (size_t)o->reg_points, &mg->reg)) != RX_OK ||
 	    (st = rx_map_nearest_inside(ctx, &mg->mask, &mg->nearest)) != RX_OK ||
-	    (st = inside_bits(ctx, &mg->mask, &mg->inside)) != RX_OK) {
+	    (st = rx_map_garment_derive(ctx, mg)) != RX_OK) {
 		rx_map_garment_destroy(mg);
 		return st;
 	}

@@ -252,3 +252,12 @@ void rx_map_coarse_prolong(const struct rx_map_coarse *c, size_t nv, const doubl
 			uv[2 * f + 1] += wk * (cu[2 * q + 1] - cu0[2 * q + 1]);
 		}
 }
+
+void rx_map_coarse_interp(const struct rx_map_coarse *c, size_t nv, const double *cx, double *x)
+{
+	for (size_t f = 0; f < nv; f++) {
+		x[f] = 0;
+		for (int k = 0; k < 3; k++)
+			x[f] += c->pw[f][k] * cx[c->pv[f][k]];
+	}
+}

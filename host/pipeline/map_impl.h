@@ -43,6 +43,10 @@ struct rx_map_garment {
 	uint64_t *inside;
 };
 
+/* mg's parts made from its mask (inside): rx_map_garment_create's last
+ * step, and that of a part read back from a file (host/api/part_cache.c). */
+enum rx_status rx_map_garment_derive(struct rx_ctx *ctx, struct rx_map_garment *mg);
+
 /* For every pixel of mask (U8 × 1), the index y·w + x of its nearest set
  * pixel (itself when set). *out malloc'd, caller frees. An empty mask is
  * RX_ERR_INVALID_ARG. */
@@ -127,19 +131,29 @@ void rx_map_coarse_destroy(struct rx_map_coarse *c); /* NULL is fine */
 /* uv (nv fine vertices x 2) moved by the coarse level's displacement cu - cu0. */
 void rx_map_coarse_prolong(const struct rx_map_coarse *c, size_t nv, const double *cu,
                            const double *cu0, double *uv);
+/* x (nv fine values) interpolated from cx (one per coarse vertex); 0 where
+ * no coarse vertex is near. */
+void rx_map_coarse_interp(const struct rx_map_coarse *c, size_t nv, const double *cx, double *x);
 /* ms->rim from the scene's depth and mask (map_rim.c). */
 enum rx_status rx_map_rim(struct rx_ctx *ctx, struct rx_map_scene *ms, const struct rx_scene *s);
 
 /* A = the graph Laplacian of a mesh's kept triangles (weight 1 a side) plus
- * diag(w), w > 0 per vertex: factored by create (map_lap.c); solve solves
- * A x = b for nrhs columns of n (b and x column-major, n x nrhs), and may
- * run on several threads at once on one factor. */
+ * diag(w), w > 0 per vertex: factored by create when factor != 0
+ * (map_lap.c); solve solves A x = b for nrhs columns of n (b and x
+ * column-major, n x nrhs) on a factored one, and may run on several threads
+ * at once on one factor. solve_2grid solves a fine level's A x = b
+ * iteratively from x, with the coarse level's factored matrix and the way
+ * between them (rx_map_coarse's pv, pw); RX_ERR_SINGULAR when it does not
+ * converge. */
 struct rx_map_lap;
 enum rx_status rx_map_lap_create(struct rx_ctx *ctx, size_t nv, const uint32_t *tri,
-                                 const unsigned char *keep, size_t nt, const double *w,
+                                 const unsigned char *keep, size_t nt, const double *w, int factor,
                                  struct rx_map_lap **out);
 enum rx_status rx_map_lap_solve(struct rx_ctx *ctx, struct rx_map_lap *lp, const double *b,
                                 int nrhs, double *x);
+enum rx_status rx_map_lap_solve_2grid(struct rx_ctx *ctx, const struct rx_map_lap *fine,
+                                      const struct rx_map_lap *coarse, const uint32_t (*pv)[3],
+                                      const float (*pw)[3], const double *b, int nrhs, double *x);
 void rx_map_lap_destroy(struct rx_map_lap *lp); /* NULL is fine */
 
 #endif

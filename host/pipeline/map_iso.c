@@ -45,7 +45,7 @@ void rx_map_iso_free(struct rx_map_iso *iso)
 /* Each triangle of mesh m laid flat in its own plane; the weights, the
  * matrix ordered and factored. */
 static enum rx_status level_create(struct rx_ctx *ctx, const struct rx_mesh *m, const uint8_t *rim,
-                                   const double wt[3], struct rx_map_iso_level *l)
+                                   const double wt[3], int factor, struct rx_map_iso_level *l)
 {
 	size_t nv = m->n_vertices, nt = m->n_triangles;
 
@@ -79,7 +79,7 @@ static enum rx_status level_create(struct rx_ctx *ctx, const struct rx_mesh *m, 
 	}
 	for (size_t i = 0; i < nv; i++)
 		l->w[i] = data_weight(rim[i], wt);
-	return rx_map_lap_create(ctx, nv, m->tri, l->keep, nt, l->w, &l->lap);
+	return rx_map_lap_create(ctx, nv, m->tri, l->keep, nt, l->w, factor, &l->lap);
 }
 
 /* The scene's part of the refinement (it does not depend on the garment):
@@ -100,18 +100,19 @@ enum rx_status rx_map_scene_isometric(struct rx_map_scene *ms)
 		return rx_error(ms->ctx, RX_ERR_INVALID_ARG, "map: isometric part before the mesh");
 	if (!(iso = rx_alloc_array(1, sizeof(*iso))))
 		return rx_error(ms->ctx, RX_ERR_NOMEM, "map: out of memory");
-	if ((st = level_create(ms->ctx, &ms->mesh, ms->rim, w, &iso->fine)) != RX_OK)
-		goto fail;
 	if (ms->mesh.n_vertices >= REFINE_COARSE_MIN) {
 		if ((st = rx_map_coarse_create(ms->ctx, &ms->mesh, ms->rim, &iso->co)) != RX_OK)
 			goto fail;
 		if (!iso->co->mesh.n_triangles) { /* nothing meshed at two pixels */
 			rx_map_coarse_destroy(iso->co);
 			iso->co = NULL;
-		} else if ((st = level_create(ms->ctx, &iso->co->mesh, iso->co->rim, wc,
+		} else if ((st = level_create(ms->ctx, &iso->co->mesh, iso->co->rim, wc, 1,
 		                              &iso->coarse)) != RX_OK)
 			goto fail;
 	}
+	/* with a coarse level the fine one is solved on it (rx_map_lap_solve_2grid) */
+	if ((st = level_create(ms->ctx, &ms->mesh, ms->rim, w, !iso->co, &iso->fine)) != RX_OK)
+		goto fail;
 	ms->iso = iso;
 	return RX_OK;
 fail:

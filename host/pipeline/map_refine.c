@@ -94,8 +94,13 @@ struct refine {
 	unsigned char *free_t;     /* triangles free to shear (a hinge band), or NULL */
 	const unsigned char *keep; /* the scene's: triangles with an extent */
 	struct rx_map_lap *lap;    /* the scene's */
-	const double *w;           /* the scene's data weight per vertex */
-	double *buf;               /* 8 x nv: right-hand sides (data, rotated sides), solutions */
+	/* the fine level's solves on the coarse one (NULL: lap is factored);
+	 * the solutions in buf then start the next round's */
+	const struct rx_map_iso_level *coarse;
+	const struct rx_map_coarse *co;
+	const double *x0; /* the first solve's start (4 columns of nv), NULL: 0 */
+	const double *w;  /* the scene's data weight per vertex */
+	double *buf;      /* 8 x nv: right-hand sides (data, rotated sides), solutions */
 };
 
 /* Side e of triangle t (from corner e to the next) of flat shapes p. */
@@ -283,7 +288,10 @@ static enum rx_status global_step(struct rx_ctx *ctx, struct refine *r, const do
 		ba[nv + i] = tw[2 * i + 1];
 	}
 	/* four right-hand sides, one factor: xa, xb (u then v columns each) */
-	if ((st = rx_map_lap_solve(ctx, r->lap, ba, 4, xa)) != RX_OK)
+	if ((st = r->coarse ? rx_map_lap_solve_2grid(ctx, r->lap, r->coarse->lap,
+	                                             (const uint32_t(*)[3])r->co->pv,
+	                                             (const float(*)[3])r->co->pw, ba, 4, xa)
+	                    : rx_map_lap_solve(ctx, r->lap, ba, 4, xa)) != RX_OK)
 		return st;
 	/* E(s) = sum_sides |D xa + s (D xb - R p)|^2 + sum_i w_i |xa - t + s xb|^2,
 	 * with w_i t = tw: a parabola in s. */
@@ -419,6 +427,10 @@ static enum rx_status run_level(struct rx_ctx *ctx, struct refine *r,
 	s0 = setup(r, (const double(*)[3][2])l->p, uv, r->buf);
 	if (!(*s > 0))
 		*s = s0;
+	if (r->x0)
+		memcpy(r->buf + 4 * r->nv, r->x0, 4 * r->nv * sizeof(double));
+	else
+		memset(r->buf + 4 * r->nv, 0, 4 * r->nv * sizeof(double));
 	if (!(*s > 0))
 		return RX_OK; /* no triangle with an extent: nothing to refine */
 	for (int it = 0;; it++) {
@@ -453,7 +465,7 @@ enum rx_status rx_map_refine(struct rx_ctx *ctx, struct rx_map_scene *ms,
 	struct scratch sc = {0};
 	const struct rx_map_iso *iso;
 	int32_t *onr = NULL;
-	double *u0 = NULL, *cu = NULL, *cu0 = NULL, s = 0, seg[2][4], band;
+	double *u0 = NULL, *cu = NULL, *cu0 = NULL, *x0 = NULL, s = 0, seg[2][4], band;
 	int nh = 0, hinge;
 	size_t nv = ms->mesh.n_vertices, nt = ms->mesh.n_triangles;
 	enum rx_status st;
@@ -461,6 +473,10 @@ enum rx_status rx_map_refine(struct rx_ctx *ctx, struct rx_map_scene *ms,
 	memset(&r, 0, sizeof(r));
 	if (!nv || !nt)
 		return RX_OK;
+	if (!mg->inside)
+		return rx_error(
+		        ctx, RX_ERR_INVALID_ARG,
+		        "map refine: a garment part without its mask bits (rx_map_garment_derive)");
 	if ((st = rx_map_scene_isometric(ms)) != RX_OK ||
 	    (st = outline_nearest(ctx, mg, &onr)) != RX_OK ||
 	    (st = rx_map_hinges(ctx, mg, seg, &nh)) != RX_OK)
@@ -504,6 +520,19 @@ enum rx_status rx_map_refine(struct rx_ctx *ctx, struct rx_map_scene *ms,
 		                    hinge ? REFINE_OMEGA : 1, &s, &sc)) != RX_OK)
 			goto out;
 		rx_map_coarse_prolong(iso->co, nv, cu, cu0, uv);
+		/* the coarse level's last solutions carried over: the fine one's
+		 * first solve starts near its end */
+		if (!(x0 = rx_malloc_array(4 * nv, sizeof(double)))) {
+			st = rx_error(ctx, RX_ERR_NOMEM, "map refine: out of memory");
+			goto out;
+		}
+		for (int c = 0; c < 4; c++)
+			rx_map_coarse_interp(iso->co, nv, r.buf + 4 * nc + c * nc, x0 + c * nv);
+		r.x0 = x0;
+	}
+	if (iso->co) {
+		r.coarse = &iso->coarse;
+		r.co = iso->co;
 	}
 	if ((st = hinge_band(ctx, &r, &iso->fine, (const double(*)[4])seg, nh, band, u0)) !=
 	            RX_OK ||
@@ -518,6 +547,7 @@ out:
 	free(u0);
 	free(cu);
 	free(cu0);
+	free(x0);
 	free(sc.tw);
 	free(sc.prev);
 	free(r.sd);
