@@ -68,8 +68,8 @@ static int check_scene(struct rx_ctx *ctx, enum rx_garment_type type, int seed)
 	                                   (const uint32_t(*)[3])iso->co->pv,
 	                                   (const float(*)[3])iso->co->pw, b, 4, x2));
 	RXT_CHECK(!memcmp(x1, x2, 4 * n * sizeof(*x1)), "seed %d: one thread and two differ", seed);
-	/* Measured 7e-8 to 1.2e-6 (tolerance 1e-6 on the residual; t-shirt
-	 * and pants seeds 1-2); the bound 80x over the worst. */
+	/* Measured up to 6.7e-6 (tolerance 1e-5 on the residual; t-shirt and
+	 * pants seeds 1-2); the bound 15x over the worst. */
 	for (int c = 0; c < 4; c++) {
 		err = rel(x1 + c * n, xd + c * n, n);
 		fprintf(stderr, "%s seed %d column %d: %zu vertices, relative error %.2g\n",

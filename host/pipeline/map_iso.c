@@ -1,8 +1,9 @@
 /* The isometric refinement's scene part (map_refine.c says what it is):
  * for the fine mesh and its coarse level (map_coarse.c) each triangle laid
- * flat in its own plane, the data weights from the rim, the matrix ordered
- * and factored. None of it depends on the garment: made once per scene,
- * beside the garment's registration in a frame. */
+ * flat in its own plane, the data weights from the rim, the matrix (the
+ * coarse level's ordered and factored; the fine one's solved on it when
+ * there is a coarse level). None of it depends on the garment: made once
+ * per scene, beside the garment's registration in a frame. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -83,7 +84,7 @@ static enum rx_status level_create(struct rx_ctx *ctx, const struct rx_mesh *m, 
 }
 
 /* The scene's part of the refinement (it does not depend on the garment):
- * both levels' flat triangles, weights and factors. */
+ * both levels' flat triangles, weights and matrices. */
 enum rx_status rx_map_scene_isometric(struct rx_map_scene *ms)
 {
 	const double w[3] = {REFINE_W_INITIAL, REFINE_W_EDGE, REFINE_W_INSIDE};

@@ -251,9 +251,9 @@ enum rx_status rx_map_lap_solve(struct rx_ctx *ctx, struct rx_map_lap *lp, const
  * pair on a thread with its own vectors and cholmod_common, so that the
  * result does not depend on the threads. The tolerance is a column's
  * relative residual: retex eval's table came out as with the fine
- * factor's solves to two decimals (docs/eval.md); 1e-10 was twice the
- * iterations. */
-#define TWOGRID_TOL      1e-6
+ * factor's solves to about 0.01 px at 1e-5 and 1e-6 (docs/eval.md);
+ * 1e-10 was three times the iterations of 1e-5. */
+#define TWOGRID_TOL      1e-5
 #define TWOGRID_MAX_ITER 200
 
 struct tg_slice {

@@ -17,10 +17,11 @@
  * (a crease at the underarm), not shrink. Where the flat photo's sleeve
  * joins the torso (map_hinge.c) triangles may also shear, so that the worn
  * sleeve turns there to the photo's angle. The flat shapes, the weights
- * and the factored matrix depend on the scene only (map_iso.c). Most rounds
+ * and the matrices depend on the scene only (map_iso.c). Most rounds
  * run on a coarse level of the mesh, every second pixel each way
  * (map_coarse.c), whose displacement is carried back to the fine mesh for
- * a few rounds more. */
+ * a few rounds more, their solves preconditioned by the coarse level's
+ * factor (map_lap.c). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
