@@ -218,6 +218,7 @@ int main(void)
 		 * admitted at a time, the others arrive while it runs. */
 		enum { NQ = 6 };
 		int fq[NQ], n200 = 0, n503 = 0, nbad = 0;
+		char codes[64] = "";
 		n = scene_parts(p, "shirt7");
 		for (int i = 0; i < NQ; i++) {
 			char *body = NULL;
@@ -228,8 +229,10 @@ int main(void)
 			free(body);
 		}
 		for (int i = 0; i < NQ; i++) {
-			if (read_reply(fq[i], &r) == 0 && r.code == 503 &&
-			    strstr(r.head, "Retry-After: "))
+			int got = read_reply(fq[i], &r) == 0;
+			snprintf(codes + strlen(codes), sizeof(codes) - strlen(codes), " %d",
+			         got ? r.code : -1);
+			if (got && r.code == 503 && strstr(r.head, "Retry-After: "))
 				n503++;
 			else if (r.code == 200 && r.len == nwant)
 				n200++;
@@ -238,8 +241,8 @@ int main(void)
 			reply_free(&r);
 		}
 		RXT_CHECK(n503 >= 1 && n200 >= 1 && nbad == 0,
-		          "a full queue: %d refused with Retry-After, %d served, %d else", n503,
-		          n200, nbad);
+		          "a full queue: %d refused with Retry-After, %d served, %d else (%s)",
+		          n503, n200, nbad, codes);
 	}
 	RXT_CHECK(get("/metrics", &r) == 0 && r.code == 200 &&
 	                  strstr(r.body, "retex_requests_total{route=\"tryon\",code=\"200\"}") &&
@@ -259,10 +262,16 @@ int main(void)
 		size_t len = 0;
 		int fa;
 		n = scene_parts(p, "shirt7");
+		const char *ok200 = "retex_requests_total{route=\"tryon\",code=\"200\"}";
+		double served = metric(ok200), t0 = rx_now_ms();
 		fa = request_fd("POST", "/v1/tryon", NULL, p, n, &len, &body);
 		RXT_REQUIRE(fa >= 0 && !send_all(fa, body, len), "last request");
 		free(body);
-		usleep(150000);
+		/* SIGTERM once it is admitted (a fixed wait was too short on a
+		 * loaded machine), or answered already on a fast one */
+		while (metric("retex_in_flight") < 1 && metric(ok200) == served &&
+		       rx_now_ms() - t0 < 20000)
+			usleep(2000);
 		kill(pid, SIGTERM);
 		RXT_CHECK(read_reply(fa, &r) == 0 && r.code == 200 && r.len == nwant,
 		          "in flight at SIGTERM: answered %d", r.code);
