@@ -1,8 +1,8 @@
 /* The refinement's fine-level solves (host/pipeline/map_lap.c): on a
  * synthetic scene's depth mesh, the two-grid conjugate gradients against
  * the same matrix factored by CHOLMOD, the same result on one thread and
- * on two, a warm start that is already the solution left as it is, and an
- * odd column count refused. */
+ * on two, a warm start that is already the solution left as it is, an odd
+ * column count and a direct solve on the unfactored matrix refused. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -87,6 +87,8 @@ static int check_scene(struct rx_ctx *ctx, enum rx_garment_type type, int seed)
 	                  ctx, f->lap, iso->coarse.lap, (const uint32_t(*)[3])iso->co->pv,
 	                  (const float(*)[3])iso->co->pw, b, 3, x1) == RX_ERR_INVALID_ARG,
 	          "three columns refused");
+	RXT_CHECK(rx_map_lap_solve(ctx, f->lap, b, 4, x2) == RX_ERR_INVALID_ARG,
+	          "a direct solve on the unfactored fine matrix refused");
 	rx_map_lap_destroy(direct);
 	free(b);
 	free(xd);

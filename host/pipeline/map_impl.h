@@ -140,8 +140,8 @@ enum rx_status rx_map_rim(struct rx_ctx *ctx, struct rx_map_scene *ms, const str
 /* A = the graph Laplacian of a mesh's kept triangles (weight 1 a side) plus
  * diag(w), w > 0 per vertex: factored by create when factor != 0
  * (map_lap.c); solve solves A x = b for nrhs columns of n (b and x
- * column-major, n x nrhs) on a factored one, and may run on several threads
- * at once on one factor. solve_2grid solves a fine level's A x = b
+ * column-major, n x nrhs) on a factored one (RX_ERR_INVALID_ARG on another),
+ * and may run on several threads at once on one factor. solve_2grid solves a fine level's A x = b
  * iteratively from x, with the coarse level's factored matrix and the way
  * between them (rx_map_coarse's pv, pw); RX_ERR_SINGULAR when it does not
  * converge. */

@@ -167,9 +167,11 @@ enum rx_status rx_map_lap_create(struct rx_ctx *ctx, size_t nv, const uint32_t *
 	cp[nv] = (int)k;
 	free(h);
 	h = NULL;
-	if (rows_make(lp))
-		goto nomem;
+	/* the rows only for the iterative solves: a factored level has no use
+	 * for them */
 	if (!factor) {
+		if (rows_make(lp))
+			goto nomem;
 		*out = lp;
 		return RX_OK;
 	}
@@ -233,6 +235,9 @@ enum rx_status rx_map_lap_solve(struct rx_ctx *ctx, struct rx_map_lap *lp, const
 	struct slice jobs[RX_PAR_MAX_THREADS];
 	size_t nt = nrhs > 0 ? rx_par_threads(ctx, (size_t)nrhs) : 1, done = 0;
 
+	if (!lp->l)
+		return rx_error(ctx, RX_ERR_INVALID_ARG,
+		                "map refine: a direct solve on a matrix not factored");
 	for (size_t k = 0; k < nt; k++) {
 		size_t n = ((size_t)nrhs - done) / (nt - k);
 		jobs[k] = (struct slice){lp, b + done * lp->n, x + done * lp->n, n, 0};
@@ -457,10 +462,11 @@ enum rx_status rx_map_lap_solve_2grid(struct rx_ctx *ctx, const struct rx_map_la
 	size_t np = nrhs > 0 ? (size_t)nrhs / 2 : 0, nt = rx_par_threads(ctx, np ? np : 1),
 	       done = 0;
 
-	if (!coarse->l || nrhs % 2)
+	if (!coarse->l || !fine->rp || nrhs % 2)
 		return rx_error(
 		        ctx, RX_ERR_INVALID_ARG,
-		        "map refine: two-grid solve without a coarse factor or of %d columns",
+		        "map refine: two-grid solve without a coarse factor, the fine rows or "
+		        "of %d columns",
 		        nrhs);
 	for (size_t k = 0; k < nt; k++) {
 		size_t n = (np - done) / (nt - k);
