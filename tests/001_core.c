@@ -1,11 +1,50 @@
-/* Core: status strings, context error messages, checked sizes, fs writes. */
+/* Core: status strings, context error messages, checked sizes, fs writes,
+ * the pair sort. */
+#include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include "core/fs.h"
 #include "core/image.h"
+#include "core/sort.h"
 #include "rxtest.h"
+
+static int major_cmp; /* the member qsort's reference compares first */
+
+static int pair_cmp(const void *a, const void *b)
+{
+	const uint32_t *x = a, *y = b;
+
+	if (x[major_cmp] != y[major_cmp])
+		return x[major_cmp] < y[major_cmp] ? -1 : 1;
+	return x[!major_cmp] < y[!major_cmp] ? -1 : x[!major_cmp] > y[!major_cmp];
+}
+
+/* rx_sort_pairs_u32 against qsort, by either member, with repeated pairs
+ * and keys up to nkeys - 1. */
+static void check_sort(void)
+{
+	enum { N = 5000, KEYS = 97 };
+	static uint32_t p[2 * N], q[2 * N];
+	uint32_t lcg = 12345;
+
+	for (int major = 0; major < 2; major++) {
+		for (int k = 0; k < 2 * N; k++) {
+			lcg = lcg * 1664525u + 1013904223u;
+			p[k] = q[k] = (lcg >> 8) % KEYS;
+		}
+		p[0] = q[0] = KEYS - 1;
+		RXT_CHECK(rx_sort_pairs_u32(p, N, KEYS, major) == 0, "sort");
+		major_cmp = major;
+		qsort(q, N, 2 * sizeof(uint32_t), pair_cmp);
+		RXT_CHECK(memcmp(p, q, sizeof(p)) == 0, "pairs by member %d as qsort", major);
+	}
+	p[0] = 3;
+	p[1] = 1;
+	RXT_CHECK(rx_sort_pairs_u32(p, 1, 4, 0) == 0 && p[0] == 3 && p[1] == 1, "one pair");
+	RXT_CHECK(rx_sort_pairs_u32(NULL, 0, 4, 0) == 0, "no pairs");
+}
 
 int main(void)
 {
@@ -72,6 +111,7 @@ int main(void)
 		RXT_CHECK(stat(stg.tmp, &sb) != 0 || stg.tmp[0] == 0, "abort removes staging");
 	}
 	RXT_OK(ctx, rx_fs_remove_tree(ctx, dir));
+	check_sort();
 	rx_ctx_destroy(ctx);
 	return rxt_done();
 }

@@ -14,6 +14,7 @@
 #include <suitesparse/cholmod.h>
 
 #include "core/par.h"
+#include "core/sort.h"
 #include "pipeline/map_impl.h"
 
 struct rx_map_lap {
@@ -33,15 +34,6 @@ struct rx_map_lap {
 struct half {
 	uint32_t i, j;
 };
-
-static int half_cmp(const void *a, const void *b)
-{
-	const struct half *x = a, *y = b;
-
-	if (x->j != y->j) /* column-major: by column, then row */
-		return x->j < y->j ? -1 : 1;
-	return x->i < y->i ? -1 : x->i > y->i;
-}
 
 void rx_map_lap_destroy(struct rx_map_lap *lp)
 {
@@ -139,7 +131,10 @@ enum rx_status rx_map_lap_create(struct rx_ctx *ctx, size_t nv, const uint32_t *
 	}
 	for (uint32_t i = 0; i < nv; i++)
 		h[nh++] = (struct half){i, i};
-	qsort(h, nh, sizeof(*h), half_cmp);
+	/* column-major: by column, then row */
+	_Static_assert(sizeof(struct half) == 2 * sizeof(uint32_t), "a half is two indices");
+	if (rx_sort_pairs_u32(&h->i, nh, (uint32_t)nv, 1))
+		goto nomem;
 	cholmod_start(&lp->c);
 	lp->started = 1;
 	lp->c.print = 0;

@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/sort.h"
 #include "pipeline/map_impl.h"
 
 /* Facing the camera: |cos| between the normal and the line of sight above
@@ -26,15 +27,6 @@ struct edge {
 	uint32_t a, b;
 };
 
-static int edge_cmp(const void *x, const void *y)
-{
-	const struct edge *p = x, *q = y;
-
-	if (p->a != q->a)
-		return p->a < q->a ? -1 : 1;
-	return p->b < q->b ? -1 : p->b > q->b;
-}
-
 enum rx_status rx_map_rim(struct rx_ctx *ctx, struct rx_map_scene *ms, const struct rx_scene *s)
 {
 	const struct rx_mesh *m = &ms->mesh;
@@ -51,13 +43,8 @@ enum rx_status rx_map_rim(struct rx_ctx *ctx, struct rx_map_scene *ms, const str
 	nrm = rx_alloc_array(nv * 3 + 1, sizeof(*nrm));
 	rim = rx_alloc_array(nv + 1, 1);
 	cosv = rx_alloc_array(nv + 1, sizeof(*cosv));
-	if (!e || !nrm || !rim || !cosv) {
-		free(cosv);
-		free(e);
-		free(nrm);
-		free(rim);
-		return rx_error(ctx, RX_ERR_NOMEM, "map: out of memory");
-	}
+	if (!e || !nrm || !rim || !cosv)
+		goto nomem;
 	for (size_t t = 0; t < nt; t++) {
 		const uint32_t *v = m->tri + 3 * t;
 		const float *a = m->xyz + 3 * (size_t)v[0], *b = m->xyz + 3 * (size_t)v[1],
@@ -73,7 +60,9 @@ enum rx_status rx_map_rim(struct rx_ctx *ctx, struct rx_map_scene *ms, const str
 				nrm[3 * (size_t)v[k] + c3] += n[c3]; /* area-weighted */
 		}
 	}
-	qsort(e, ne, sizeof(*e), edge_cmp);
+	_Static_assert(sizeof(struct edge) == 2 * sizeof(uint32_t), "an edge is two indices");
+	if (rx_sort_pairs_u32(&e->a, ne, (uint32_t)nv, 0))
+		goto nomem;
 	for (size_t i = 0; i < ne;) {
 		size_t j = i + 1;
 		while (j < ne && e[j].a == e[i].a && e[j].b == e[i].b)
@@ -141,4 +130,10 @@ enum rx_status rx_map_rim(struct rx_ctx *ctx, struct rx_map_scene *ms, const str
 	free(cosv);
 	ms->rim = rim;
 	return RX_OK;
+nomem:
+	free(cosv);
+	free(e);
+	free(nrm);
+	free(rim);
+	return rx_error(ctx, RX_ERR_NOMEM, "map: out of memory");
 }
