@@ -29,6 +29,8 @@ struct rx_map_lap {
 	 * diagonal */
 	uint32_t *rp, *ci, *mid; /* mid[i]: row i's first column above i */
 	double *cv, *diag;
+	double *idiag; /* 1 / diag: the sweeps multiply (a divide's latency was
+	                * most of a sweep's time: each row waits for the last) */
 };
 
 struct half {
@@ -50,6 +52,7 @@ void rx_map_lap_destroy(struct rx_map_lap *lp)
 	free(lp->ci);
 	free(lp->cv);
 	free(lp->diag);
+	free(lp->idiag);
 	free(lp);
 }
 
@@ -67,6 +70,7 @@ static int rows_make(struct rx_map_lap *lp)
 	    !(lp->ci = rx_alloc_array(2 * nz + 1, sizeof(*lp->ci))) ||
 	    !(lp->cv = rx_alloc_array(2 * nz + 1, sizeof(*lp->cv))) ||
 	    !(lp->diag = rx_alloc_array(n + 1, sizeof(*lp->diag))) ||
+	    !(lp->idiag = rx_alloc_array(n + 1, sizeof(*lp->idiag))) ||
 	    !(fill = rx_alloc_array(n + 1, sizeof(*fill))))
 		return -1;
 	for (size_t j = 0; j < n; j++)
@@ -93,6 +97,8 @@ static int rows_make(struct rx_map_lap *lp)
 			lp->cv[fill[j]++] = ax[q];
 		}
 	free(fill);
+	for (size_t i = 0; i < n; i++)
+		lp->idiag[i] = 1 / lp->diag[i];
 	for (size_t i = 0; i < n; i++) {
 		uint32_t q = lp->rp[i];
 		while (q < lp->rp[i + 1] && lp->ci[q] < i)
@@ -266,27 +272,37 @@ struct tg_slice {
 	int ok;
 };
 
-/* The sums of row i's entries in [q0, q1) times z (two columns). */
-static inline void row_sum2(const struct rx_map_lap *lp, uint32_t q0, uint32_t q1, const double *z,
-                            double *s0, double *s1)
+/* Two columns interleaved: a row's two sums in one register (SSE2, NEON). */
+typedef double v2d __attribute__((vector_size(16)));
+
+static inline v2d ld2(const double *p)
 {
-	for (uint32_t q = q0; q < q1; q++) {
-		const double a = lp->cv[q];
-		const uint32_t c = lp->ci[q];
-		*s0 += a * z[2 * c];
-		*s1 += a * z[2 * c + 1];
-	}
+	v2d v;
+
+	memcpy(&v, p, sizeof(v));
+	return v;
+}
+
+static inline void st2(double *p, v2d v)
+{
+	memcpy(p, &v, sizeof(v));
+}
+
+/* s + the sums of row i's entries in [q0, q1) times z (two columns). */
+static inline v2d row_sum2(const struct rx_map_lap *lp, uint32_t q0, uint32_t q1, const double *z,
+                           v2d s)
+{
+	for (uint32_t q = q0; q < q1; q++)
+		s += lp->cv[q] * ld2(z + 2 * (size_t)lp->ci[q]);
+	return s;
 }
 
 /* y = A x, x and y two columns interleaved */
 static void lap_mul2(const struct rx_map_lap *lp, const double *x, double *y)
 {
-	for (size_t i = 0; i < lp->n; i++) {
-		double s0 = lp->diag[i] * x[2 * i], s1 = lp->diag[i] * x[2 * i + 1];
-		row_sum2(lp, lp->rp[i], lp->rp[i + 1], x, &s0, &s1);
-		y[2 * i] = s0;
-		y[2 * i + 1] = s1;
-	}
+	for (size_t i = 0; i < lp->n; i++)
+		st2(y + 2 * i,
+		    row_sum2(lp, lp->rp[i], lp->rp[i + 1], x, lp->diag[i] * ld2(x + 2 * i)));
 }
 
 static void dot2(const double *a, const double *b, size_t n, double d[2])
@@ -315,18 +331,12 @@ static int tg_precond(const struct tg_slice *j, const double *r, double *z, doub
 
 	/* Gauss-Seidel forward from z = 0: only the columns below the diagonal
 	 * count, and the residual r - A z left is -U z */
-	for (size_t i = 0; i < n; i++) {
-		double s0 = 0, s1 = 0;
-		row_sum2(lp, lp->rp[i], lp->mid[i], z, &s0, &s1);
-		z[2 * i] = (r[2 * i] - s0) / lp->diag[i];
-		z[2 * i + 1] = (r[2 * i + 1] - s1) / lp->diag[i];
-	}
-	for (size_t i = 0; i < n; i++) {
-		double s0 = 0, s1 = 0;
-		row_sum2(lp, lp->mid[i], lp->rp[i + 1], z, &s0, &s1);
-		t[2 * i] = -s0;
-		t[2 * i + 1] = -s1;
-	}
+	for (size_t i = 0; i < n; i++)
+		st2(z + 2 * i,
+		    (ld2(r + 2 * i) - row_sum2(lp, lp->rp[i], lp->mid[i], z, (v2d){0, 0})) *
+		            lp->idiag[i]);
+	for (size_t i = 0; i < n; i++)
+		st2(t + 2 * i, -row_sum2(lp, lp->mid[i], lp->rp[i + 1], z, (v2d){0, 0}));
 	memset(rcx, 0, 2 * nc * sizeof(*rcx));
 	for (size_t i = 0; i < n; i++)
 		for (int k = 0; k < 3; k++) {
@@ -344,12 +354,10 @@ static int tg_precond(const struct tg_slice *j, const double *r, double *z, doub
 			z[2 * i + 1] += w * ecx[nc + j->pv[i][k]];
 		}
 	/* and backward, from there */
-	for (size_t k = n; k-- > 0;) {
-		double s0 = 0, s1 = 0;
-		row_sum2(lp, lp->rp[k], lp->rp[k + 1], z, &s0, &s1);
-		z[2 * k] = (r[2 * k] - s0) / lp->diag[k];
-		z[2 * k + 1] = (r[2 * k + 1] - s1) / lp->diag[k];
-	}
+	for (size_t k = n; k-- > 0;)
+		st2(z + 2 * k,
+		    (ld2(r + 2 * k) - row_sum2(lp, lp->rp[k], lp->rp[k + 1], z, (v2d){0, 0})) *
+		            lp->idiag[k]);
 	return 0;
 }
 
