@@ -3,6 +3,8 @@
 #include <stdlib.h>
 
 #include "api/api_impl.h"
+#include "api/part_cache.h"
+#include "pipeline/map_impl.h"
 #include "io/inputs.h"
 
 static enum rx_status new_capture(struct rx_ctx *ctx, struct rx_capture **out)
@@ -107,6 +109,11 @@ enum rx_status rx_item_prepare(struct rx_ctx *ctx, struct rx_item *it,
 	it->g.prepared = NULL;
 	if ((st = rx_map_garment_create(ctx, &it->g, &po.map, &it->part)) != RX_OK)
 		return st;
+	if ((st = rx_item_part_finish(ctx, it, o)) != RX_OK) {
+		rx_map_garment_destroy(it->part);
+		it->part = NULL;
+		return st;
+	}
 	it->g.prepared = it->part;
 	return RX_OK;
 }
@@ -118,8 +125,10 @@ size_t rx_item_bytes(const struct rx_item *it)
 	if (!it)
 		return 0;
 	px = (size_t)it->g.image.width * (size_t)it->g.image.height;
-	/* photo RGB, its mask; the part's mask and nearest-pixel table */
-	return sizeof(*it) + px * 3 + (it->g.mask.data ? px : 0) + (it->part ? px * 5 : 0);
+	/* photo RGB, its mask; the part's mask and nearest-pixel table, its
+	 * outline table */
+	return sizeof(*it) + px * 3 + (it->g.mask.data ? px : 0) + (it->part ? px * 5 : 0) +
+	       (it->part && it->part->outline ? px * 4 : 0);
 }
 
 void rx_item_destroy(struct rx_item *it)

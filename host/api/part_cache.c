@@ -66,6 +66,23 @@ uint64_t rx_item_part_key(struct rx_ctx *ctx, const struct rx_item *it,
 	return h ? h : 1;
 }
 
+enum rx_status rx_item_part_finish(struct rx_ctx *ctx, struct rx_item *it,
+                                   const struct rx_engine_opts *eo)
+{
+	struct rx_engine_opts def;
+	struct rx_pipeline_opts po;
+	enum rx_status st;
+
+	if (!eo) {
+		rx_engine_defaults(&def);
+		eo = &def;
+	}
+	if ((st = rx_api_pipeline_opts(ctx, eo, &po)) != RX_OK)
+		return st;
+	return it->part && po.method == RX_MAP_ISOMETRIC ? rx_map_garment_outline(ctx, it->part)
+	                                                 : RX_OK;
+}
+
 /* buf to path: a temp file beside it, fsync'ed, renamed over it, the folder
  * fsync'ed, so a crash leaves the old file or the new one, never a part. */
 static enum rx_status write_atomic(struct rx_ctx *ctx, const char *path, const void *buf,

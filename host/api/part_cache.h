@@ -24,6 +24,11 @@
  * options do not parse (errors on ctx). */
 uint64_t rx_item_part_key(struct rx_ctx *ctx, const struct rx_item *it,
                           const struct rx_engine_opts *eo);
+/* What it's part (prepared or read back) gets beyond the file, for engines
+ * of options eo (NULL: defaults): the outline table where they map
+ * isometric (the default), so that its try-ons skip it. */
+enum rx_status rx_item_part_finish(struct rx_ctx *ctx, struct rx_item *it,
+                                   const struct rx_engine_opts *eo);
 /* Writes it's part (prepared already) to path. */
 enum rx_status rx_item_part_save(struct rx_ctx *ctx, const struct rx_item *it, uint64_t key,
                                  const char *path);

@@ -365,6 +365,7 @@ void rx_map_garment_destroy(struct rx_map_garment *mg)
 	rx_segment_contour_free(&mg->reg);
 	free(mg->nearest);
 	free(mg->inside);
+	free(mg->outline);
 	free(mg);
 }
 

@@ -78,6 +78,18 @@ static enum rx_status outline_nearest(struct rx_ctx *ctx, const struct rx_map_ga
 	return st;
 }
 
+enum rx_status rx_map_garment_outline(struct rx_ctx *ctx, struct rx_map_garment *mg)
+{
+	int32_t *nr;
+	enum rx_status st;
+
+	if (mg->outline)
+		return RX_OK;
+	if ((st = outline_nearest(ctx, mg, &nr)) == RX_OK)
+		mg->outline = nr;
+	return st;
+}
+
 /* A triangle's flat sides (corner e to the next) and their sums P. */
 struct tside {
 	double d[3][2];
@@ -465,7 +477,8 @@ enum rx_status rx_map_refine(struct rx_ctx *ctx, struct rx_map_scene *ms,
 	struct refine r;
 	struct scratch sc = {0};
 	const struct rx_map_iso *iso;
-	int32_t *onr = NULL;
+	const int32_t *onr = mg->outline;
+	int32_t *own = NULL; /* onr when the part has none */
 	double *u0 = NULL, *cu = NULL, *cu0 = NULL, *x0 = NULL, s = 0, seg[2][4], band;
 	int nh = 0, hinge;
 	size_t nv = ms->mesh.n_vertices, nt = ms->mesh.n_triangles;
@@ -479,9 +492,11 @@ enum rx_status rx_map_refine(struct rx_ctx *ctx, struct rx_map_scene *ms,
 		        ctx, RX_ERR_INVALID_ARG,
 		        "map refine: a garment part without its mask bits (rx_map_garment_derive)");
 	if ((st = rx_map_scene_isometric(ms)) != RX_OK ||
-	    (st = outline_nearest(ctx, mg, &onr)) != RX_OK ||
+	    (!onr && (st = outline_nearest(ctx, mg, &own)) != RX_OK) ||
 	    (st = rx_map_hinges(ctx, mg, seg, &nh)) != RX_OK)
 		goto out;
+	if (!onr)
+		onr = own;
 	iso = ms->iso;
 	hinge = nh > 0;
 	band = REFINE_HINGE_BAND *
@@ -544,7 +559,7 @@ enum rx_status rx_map_refine(struct rx_ctx *ctx, struct rx_map_scene *ms,
 	                    hinge ? REFINE_OMEGA : 1, &s, &sc)) != RX_OK)
 		goto out;
 out:
-	free(onr);
+	free(own);
 	free(u0);
 	free(cu);
 	free(cu0);

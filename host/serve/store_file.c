@@ -47,6 +47,8 @@ enum rx_status rx_store_file_prepare(struct rx_store_files *f, struct rx_ctx *ct
 		return RX_ERR_INVALID_ARG; /* options that do not parse: on ctx */
 	snprintf(path, sizeof(path), "%s/%016llx.part", f->dir, (unsigned long long)key);
 	st = rx_item_part_load(ctx, it, key, path);
+	if (st == RX_OK && (st = rx_item_part_finish(ctx, it, eo)) != RX_OK)
+		return st; /* out of memory: the file was good */
 	if (st == RX_OK) {
 		atomic_fetch_add(&f->hits, 1);
 		*from_file = 1;
