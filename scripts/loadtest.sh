@@ -1,6 +1,6 @@
 #!/bin/sh
 # Drives retex serve with wrk on loopback (docs/serving.md): one synthetic
-# 512x424 scene and its garment.
+# 512x424 scene and its garment (the bench frame's).
 #   scripts/loadtest.sh [BUILD_DIR] [SECONDS] [RENDER]
 #     concurrency 1, 2, 8 and 32 for SECONDS each (10 by default), then the
 #     same frame through `retex bench pipeline --runs 5 --method default` (the
@@ -41,7 +41,11 @@ load() { # the 1, 5 and 15 minute load averages
 	printf 'load %s' "$(cut -d' ' -f1-3 /proc/loadavg)"
 }
 
-"$BIN" synth --garment tshirt --seed 7 -o "$TMP/a" >/dev/null
+# Seed 1's scene and its own garment: the frame `retex bench pipeline`
+# times, so that the ratios below compare the same work (seed 7's scene
+# took ~25 % longer a frame than seed 1's, which the ratios counted as the
+# server's overhead).
+"$BIN" synth --garment tshirt --seed 1 -o "$TMP/a" >/dev/null
 mkdir "$TMP/cat" && cp -r "$TMP/a/garment" "$TMP/cat/g"
 "$BIN" serve --listen 127.0.0.1:0 --catalogue "$TMP/cat" --render "$RENDER" \
 	--workers "${WORKERS:-1}" --queue "${QUEUE:-8}" >"$TMP/srv.out" 2>"$TMP/srv.err" &

@@ -151,6 +151,7 @@ int rx_cmd_serve(struct rx_ctx *ctx, int argc, char **argv)
 	sigaddset(&set, SIGINT);
 	pthread_sigmask(SIG_BLOCK, &set, NULL);
 	signal(SIGPIPE, SIG_IGN);
+	rx_cli_server_malloc(o.workers);
 	st = rx_serve_start(ctx, &o, &srv);
 	free(token);
 	if (st != RX_OK)

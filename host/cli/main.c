@@ -3,6 +3,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include <errno.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 
 #include "cli/cli.h"
 #include "core/registry.h"
@@ -117,6 +120,25 @@ int rx_cli_parse_long(const char *s, long lo, long hi, long *out)
 		return -1;
 	*out = v;
 	return 0;
+}
+
+/* retex serve runs each try-on on the thread of its connection, so under
+ * glibc's defaults its ~100 MB of buffers went to whichever thread's arena
+ * and were given back to the kernel when freed: ~3 600 page faults a try-on
+ * (one-shot runs and the bench reuse theirs: ~50), ~8 % of its CPU, and a
+ * peak resident size that grew with the connections. A few arenas shared by
+ * every thread (as many as try-ons at once, and one), buffers up to 32 MiB
+ * from them and up to 128 MiB kept free at their tops: 6 faults a try-on,
+ * peak resident 275 -> 187 MB under scripts/loadtest.sh (docs/serving.md). */
+void rx_cli_server_malloc(int workers)
+{
+#ifdef __GLIBC__
+	mallopt(M_ARENA_MAX, workers + 1 > 2 ? workers + 1 : 2);
+	mallopt(M_MMAP_THRESHOLD, 32 << 20);
+	mallopt(M_TRIM_THRESHOLD, 128 << 20);
+#else
+	(void)workers;
+#endif
 }
 
 int rx_cli_parse_double(const char *s, double *out)
