@@ -4,6 +4,7 @@
 
 #include <cjson/cJSON.h>
 
+#include "core/par.h"
 #include "io/bundle_decode.h"
 #include "io/imageio.h"
 #include "io/inputs.h"
@@ -26,19 +27,63 @@ static enum rx_status read_blob(struct rx_ctx *ctx, const struct rx_blob *b, con
 	return rx_png_decode(ctx, b->data, b->size, what, out);
 }
 
-/* Reads b and checks it: type, channels (0: any), the size w x h (w > 0). */
-static enum rx_status read_checked(struct rx_ctx *ctx, const struct rx_blob *b, const char *what,
-                                   enum rx_pixtype type, int channels, int w, int h,
-                                   const char *size_from, struct rx_image *out)
+/* Reads b (unless decoded: in out already) and checks it: type, channels
+ * (0: any), the size w x h (w > 0). */
+static enum rx_status read_checked(struct rx_ctx *ctx, int decoded, const struct rx_blob *b,
+                                   const char *what, enum rx_pixtype type, int channels, int w,
+                                   int h, const char *size_from, struct rx_image *out)
 {
 	const char *name = b->path && b->path[0] ? b->path : what;
-	enum rx_status st = read_blob(ctx, b, what, out);
+	enum rx_status st = decoded ? RX_OK : read_blob(ctx, b, what, out);
 
 	if (st == RX_OK)
 		st = rx_bundle_check_decoded(ctx, name, type, channels, w, h, size_from, out);
 	if (st != RX_OK && name != what) /* else the message starts with what */
 		rx_ctx_prefix_error(ctx, "%s: ", what);
 	return st;
+}
+
+/* A scene's images decoded on two threads, the colour on one and the rest
+ * on the other (a try-on's 512x424 colour, depth and IR: ~10 ms on one, a
+ * served request's latency beside its frame). No context: where one fails,
+ * the caller decodes again on its own for the message. */
+struct decode_job {
+	const struct rx_blob *b[3];
+	const char *what[3];
+	struct rx_image *out[3];
+	enum rx_status st;
+};
+
+static void decode_run(void *arg)
+{
+	struct decode_job *j = arg;
+
+	j->st = RX_OK;
+	for (int k = 0; k < 3 && j->b[k] && j->st == RX_OK; k++)
+		if (rx_blob_given(j->b[k]))
+			j->st = read_blob(NULL, j->b[k], j->what[k], j->out[k]);
+}
+
+/* 1 when d's images are all in out (unchecked), 0 when not (out freed). */
+static int decode_parallel(struct rx_ctx *ctx, const struct rx_capture_desc *d,
+                           struct rx_scene *out)
+{
+	struct decode_job jobs[2] = {
+	        {{&d->color}, {"color"}, {&out->color}, RX_OK},
+	        {{&d->depth, &d->ir, &d->mask},
+	         {"depth", "ir", "mask"},
+	         {&out->depth, &out->ir, &out->mask},
+	         RX_OK},
+	};
+
+	if (rx_ctx_threads(ctx) < 2)
+		return 0;
+	rx_par_run(2, decode_run, jobs, sizeof(jobs[0]));
+	if (jobs[0].st == RX_OK && jobs[1].st == RX_OK)
+		return 1;
+	rx_scene_free(out);
+	memset(out, 0, sizeof(*out));
+	return 0;
 }
 
 static enum rx_status parse_joints(struct rx_ctx *ctx, const char *text, struct rx_scene *s)
@@ -65,6 +110,7 @@ enum rx_status rx_scene_from_desc(struct rx_ctx *ctx, const struct rx_capture_de
 {
 	struct rx_intrinsics *k;
 	enum rx_status st;
+	int dec;
 
 	if (!out)
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "rx_scene_from_desc: no output");
@@ -72,7 +118,11 @@ enum rx_status rx_scene_from_desc(struct rx_ctx *ctx, const struct rx_capture_de
 	if (!d || !rx_blob_given(&d->color) || !rx_blob_given(&d->depth))
 		return rx_error(ctx, RX_ERR_INVALID_ARG,
 		                "scene: a colour and a depth image are needed");
-	if ((st = read_blob(ctx, &d->color, "color", &out->color)) != RX_OK) {
+	/* decoded or not, the same checks in the same order: a scene that
+	 * fails to decode is decoded again one image at a time, for the
+	 * message of the first failure */
+	dec = decode_parallel(ctx, d, out);
+	if (!dec && (st = read_blob(ctx, &d->color, "color", &out->color)) != RX_OK) {
 		if (d->color.path && d->color.path[0]) /* else the message starts with color */
 			rx_ctx_prefix_error(ctx, "color: ");
 		goto fail;
@@ -82,13 +132,13 @@ enum rx_status rx_scene_from_desc(struct rx_ctx *ctx, const struct rx_capture_de
 	out->width = out->color.width;
 	out->height = out->color.height;
 	/* An 8-bit depth is a picture of depth, not a measurement: refused. */
-	if ((st = read_checked(ctx, &d->depth, "depth", RX_PIX_U16, 1, out->width, out->height,
+	if ((st = read_checked(ctx, dec, &d->depth, "depth", RX_PIX_U16, 1, out->width, out->height,
 	                       "the colour image is", &out->depth)) != RX_OK ||
 	    (rx_blob_given(&d->ir) &&
-	     (st = read_checked(ctx, &d->ir, "ir", RX_PIX_U16, 1, out->width, out->height,
+	     (st = read_checked(ctx, dec, &d->ir, "ir", RX_PIX_U16, 1, out->width, out->height,
 	                        "the colour image is", &out->ir)) != RX_OK) ||
 	    (rx_blob_given(&d->mask) &&
-	     (st = read_checked(ctx, &d->mask, "mask", RX_PIX_U8, 1, out->width, out->height,
+	     (st = read_checked(ctx, dec, &d->mask, "mask", RX_PIX_U8, 1, out->width, out->height,
 	                        "the colour image is", &out->mask)) != RX_OK))
 		goto fail;
 	k = &out->intrinsics;
@@ -137,8 +187,8 @@ enum rx_status rx_garment_from_photo(struct rx_ctx *ctx, const struct rx_blob *p
 	if ((st = rx_garment_to_rgb(ctx, "photo", &out->image)) != RX_OK)
 		goto fail;
 	if (rx_blob_given(mask) &&
-	    (st = read_checked(ctx, mask, "mask", RX_PIX_U8, 1, out->image.width, out->image.height,
-	                       "the photo is", &out->mask)) != RX_OK)
+	    (st = read_checked(ctx, 0, mask, "mask", RX_PIX_U8, 1, out->image.width,
+	                       out->image.height, "the photo is", &out->mask)) != RX_OK)
 		goto fail;
 	return RX_OK;
 fail:

@@ -62,7 +62,8 @@ enum rx_status rx_serve_workers(struct rx_ctx *ctx, struct rx_serve *s)
 		if ((st = rx_ctx_create(&s->slots[i].ctx)) != RX_OK)
 			return rx_error(ctx, st, "serve: out of memory");
 		s->n_slots = i + 1;
-		rx_ctx_set_threads(s->slots[i].ctx, 1); /* PNG decode and encode: one thread */
+		/* PNG decode (the colour beside the rest) and encode */
+		rx_ctx_set_threads(s->slots[i].ctx, rx_ctx_threads(ctx) > 1 ? 2 : 1);
 	}
 	return RX_OK;
 }
