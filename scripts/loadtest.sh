@@ -3,7 +3,7 @@
 # 512x424 scene and its garment (the bench frame's).
 #   scripts/loadtest.sh [BUILD_DIR] [SECONDS] [RENDER]
 #     concurrency 1, 2, 8 and 32 for SECONDS each (10 by default), then the
-#     same frame through `retex bench pipeline --runs 5 --method default` (the
+#     same frame through `retex bench pipeline --runs 15 --method default` (the
 #     server's method) for the comparison,
 #     and the two ratios of issue 17's goals: throughput at 8 / the bench's
 #     frame rate, p99 at 1 / the frame median. Each round also prints the
@@ -105,7 +105,9 @@ done
 echo "serve peak resident: $(sed -n 's/^VmHWM:[[:space:]]*//p' /proc/$PID/status)"
 kill -TERM "$PID"; wait "$PID" && echo "serve: drained and exited 0"; PID=
 echo "bench pipeline frame (same machine, in-process; $(load) before):"
-"$BIN" bench pipeline --impl "$RENDER" --runs 5 --method default 2>/dev/null | grep -E '^ *frame' | tee "$TMP/bench" || true
+# 15 runs: the ratios' denominator; 5 runs' median moved 80-99 ms between
+# runs a minute apart (docs/serving.md, session 9).
+"$BIN" bench pipeline --impl "$RENDER" --runs "${BENCH_RUNS:-15}" --method default 2>/dev/null | grep -E '^ *frame' | tee "$TMP/bench" || true
 # The goals' ratios (issue 17): >= 0.9 and <= 1.3.
 MED=$(sed -n 's/.* median *\([0-9.]*\) ms.*/\1/p' "$TMP/bench")
 RPS8=$(sed -n 's/.*Requests\/sec: *\([0-9.]*\).*/\1/p' "$TMP/c8")
