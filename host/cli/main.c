@@ -125,10 +125,10 @@ int rx_cli_parse_long(const char *s, long lo, long hi, long *out)
 /* retex serve runs each try-on on the thread of its connection, so under
  * glibc's defaults its ~100 MB of buffers went to whichever thread's arena
  * and were given back to the kernel when freed: ~3 600 page faults a try-on
- * (one-shot runs and the bench reuse theirs: ~50), ~8 % of its CPU, and a
+ * (one-shot runs and the bench reuse theirs: ~50), ~10 % of its CPU, and a
  * peak resident size that grew with the connections. A few arenas shared by
  * every thread (as many as try-ons at once, and one), buffers up to 32 MiB
- * from them and up to 128 MiB kept free at their tops: 6 faults a try-on,
+ * from them and up to 128 MiB kept free at their tops: 15 faults a try-on,
  * peak resident 275 -> 187 MB under scripts/loadtest.sh (docs/serving.md). */
 void rx_cli_server_malloc(int workers)
 {
