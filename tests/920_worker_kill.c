@@ -84,7 +84,10 @@ int main(void)
 	          "retex submit's retextured.png is retex run's");
 	free(sub);
 	RXT_CHECK(rxr_xlen(c, "retex:dead") == 0, "dead letters: %lld", rxr_xlen(c, "retex:dead"));
-	RXT_CHECK(rxr_pending(c) == 0, "pending after all results: %lld", rxr_pending(c));
+	{
+		long long pend = rxr_pending_settled(c);
+		RXT_CHECK(pend == 0, "pending after all results: %lld", pend);
+	}
 	kill(w[1], SIGTERM);
 	kill(w[2], SIGTERM);
 	RXT_CHECK(rxr_wait(w[1], 60) == 0 && rxr_wait(w[2], 60) == 0, "SIGTERM: exit 0");

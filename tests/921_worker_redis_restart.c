@@ -53,9 +53,10 @@ int main(void)
 	freeReplyObject(r);
 	fprintf(stderr, "%d jobs, %d results\n", N_JOBS, total);
 	RXT_CHECK(rxr_xlen(c, "retex:dead") == 0, "dead letters: %lld", rxr_xlen(c, "retex:dead"));
-	for (int t = 0; t < 100 && rxr_pending(c) != 0; t++)
-		usleep(50000); /* the last XACK may trail its result */
-	RXT_CHECK(rxr_pending(c) == 0, "pending: %lld", rxr_pending(c));
+	{
+		long long pend = rxr_pending_settled(c);
+		RXT_CHECK(pend == 0, "pending: %lld", pend);
+	}
 	/* SIGUSR1: the counters, the worker serving on. */
 	kill(w[0], SIGUSR1);
 	RXT_CHECK(rxr_printed("w1", "retex_worker_jobs_total{outcome=\"ok\"}", 30) &&

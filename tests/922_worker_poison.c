@@ -136,9 +136,10 @@ int main(void)
 			          "a string for reply: %s %s", id->str, e->str);
 	}
 	freeReplyObject(r);
-	for (int t = 0; t < 100 && rxr_pending(c) != 0; t++)
-		usleep(50000);
-	RXT_CHECK(rxr_pending(c) == 0, "pending: %lld", rxr_pending(c));
+	{
+		long long pend = rxr_pending_settled(c);
+		RXT_CHECK(pend == 0, "pending: %lld", pend);
+	}
 	RXT_CHECK(kill(w[0], 0) == 0 && kill(w[1], 0) == 0, "the workers are alive");
 	kill(w[0], SIGTERM);
 	kill(w[1], SIGTERM);

@@ -486,4 +486,15 @@ static long long rxr_pending(redisContext *c)
 	return n;
 }
 
+/* Pending once settled: a worker writes a job's result before its XACK (so
+ * a crash between the two repeats the job rather than loses it), so the
+ * last ack may trail the last result a reader sees. Up to 5 s. */
+static long long rxr_pending_settled(redisContext *c)
+{
+	long long n;
+	for (int t = 0; (n = rxr_pending(c)) != 0 && t < 100; t++)
+		usleep(50000);
+	return n;
+}
+
 #endif
