@@ -51,6 +51,8 @@ pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
 pkg_check_modules(MHD REQUIRED IMPORTED_TARGET libmicrohttpd)
 # retex worker's Redis Streams queue (libhiredis-dev; docs/scaling.md).
 pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET hiredis)
+# PNG writing (libdeflate-dev; host/core/png.c).
+pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 find_library(LAPACKE_LIB lapacke REQUIRED)
 # CPD's subspace iteration (cblas_dsymm; Debian's libopenblas-dev provides it).
 find_library(BLAS_LIB blas REQUIRED)
@@ -93,7 +95,7 @@ target_include_directories(rx_usage INTERFACE ${CMAKE_SOURCE_DIR}/include ${CMAK
 target_compile_definitions(rx_usage INTERFACE CL_TARGET_OPENCL_VERSION=120
                            RETEX_VERSION="${PROJECT_VERSION}")
 target_link_libraries(rx_usage INTERFACE OpenCL::OpenCL Vulkan::Vulkan ${OpenCV_LIBS}
-                      PkgConfig::CJSON PkgConfig::OPENNI2 PkgConfig::MHD PkgConfig::HIREDIS ${LAPACKE_LIB} ${BLAS_LIB} ${LBFGS_LIB} ${CHOLMOD_LIB}
+                      PkgConfig::CJSON PkgConfig::OPENNI2 PkgConfig::MHD PkgConfig::HIREDIS PkgConfig::DEFLATE ${LAPACKE_LIB} ${BLAS_LIB} ${LBFGS_LIB} ${CHOLMOD_LIB}
                       ${MATH_LIB} Threads::Threads)
 add_library(rx_objs OBJECT ${RX_HOST_C} ${RX_HOST_CXX} ${RX_KERNEL_C} ${RX_SHADER_C})
 add_library(rx_bench_objs OBJECT ${RX_BENCH_C})

@@ -16,7 +16,7 @@ libsuitesparse-dev
 libcjson-dev
 libmicrohttpd-dev wrk
 libhiredis-dev redis-server
-libpng-dev
+libpng-dev libdeflate-dev
 clang-14 libclang-rt-14-dev
 gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user"
 # The last line: scripts/arm.sh cross-builds the NEON kernels (the C library

@@ -1,5 +1,6 @@
 /* Core: status strings, context error messages, checked sizes, fs writes,
- * the pair sort. */
+ * the pair sort, PNG encoding (read back by OpenCV's libpng: every sample
+ * type, channel count and a few sizes). */
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -8,6 +9,7 @@
 #include "core/fs.h"
 #include "core/image.h"
 #include "core/sort.h"
+#include "io/imageio.h"
 #include "rxtest.h"
 
 static int major_cmp; /* the member qsort's reference compares first */
@@ -44,6 +46,58 @@ static void check_sort(void)
 	p[1] = 1;
 	RXT_CHECK(rx_sort_pairs_u32(p, 1, 4, 0) == 0 && p[0] == 3 && p[1] == 1, "one pair");
 	RXT_CHECK(rx_sort_pairs_u32(NULL, 0, 4, 0) == 0, "no pairs");
+}
+
+/* rx_png_encode's file decodes to the same pixels; the same pixels give
+ * the same bytes; two channels and no pixels are refused. */
+static void check_png(struct rx_ctx *ctx)
+{
+	static const int sizes[][2] = {{1, 1}, {7, 5}, {513, 3}, {64, 64}};
+	static const int chans[] = {1, 3, 4};
+	uint32_t lcg = 99;
+
+	for (int t = 1; t <= 2; t++)
+		for (size_t c = 0; c < 3; c++)
+			for (size_t z = 0; z < 4; z++) {
+				struct rx_image im, back;
+				void *b1 = NULL, *b2 = NULL;
+				size_t n1 = 0, n2 = 0;
+				uint8_t *px;
+				RXT_OK(ctx, rx_image_alloc(ctx, &im, sizes[z][0], sizes[z][1],
+				                           chans[c], (enum rx_pixtype)t));
+				px = im.data;
+				/* half noise, half smooth ramps: both of deflate's cases */
+				for (size_t i = 0; i < rx_image_bytes(&im); i++) {
+					lcg = lcg * 1664525u + 1013904223u;
+					px[i] = i % 7 < 3 ? (uint8_t)(lcg >> 24) : (uint8_t)(i / 5);
+				}
+				RXT_OK(ctx, rx_png_encode(ctx, &im, &b1, &n1));
+				RXT_OK(ctx, rx_png_encode(ctx, &im, &b2, &n2));
+				RXT_CHECK(n1 == n2 && b1 && b2 && !memcmp(b1, b2, n1),
+				          "png: the same pixels, other bytes");
+				RXT_OK(ctx, rx_png_decode(ctx, b1, n1, "png", &back));
+				RXT_CHECK(back.width == im.width && back.height == im.height &&
+				                  back.channels == im.channels &&
+				                  back.type == im.type &&
+				                  !memcmp(back.data, im.data, rx_image_bytes(&im)),
+				          "png %d-bit %d channels %dx%d: not the pixels back",
+				          8 * t, chans[c], sizes[z][0], sizes[z][1]);
+				free(b1);
+				free(b2);
+				rx_image_free(&back);
+				rx_image_free(&im);
+			}
+	{
+		struct rx_image im;
+		void *b = NULL;
+		size_t n = 0;
+		RXT_OK(ctx, rx_image_alloc(ctx, &im, 4, 4, 2, RX_PIX_U8));
+		RXT_CHECK(rx_png_encode(ctx, &im, &b, &n) == RX_ERR_INVALID_ARG && !b && !n,
+		          "png: two channels");
+		rx_image_free(&im);
+		RXT_CHECK(rx_png_encode(ctx, &im, &b, &n) == RX_ERR_INVALID_ARG && !b,
+		          "png: no pixels");
+	}
 }
 
 int main(void)
@@ -112,6 +166,7 @@ int main(void)
 	}
 	RXT_OK(ctx, rx_fs_remove_tree(ctx, dir));
 	check_sort();
+	check_png(ctx);
 	rx_ctx_destroy(ctx);
 	return rxt_done();
 }

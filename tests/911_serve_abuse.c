@@ -86,7 +86,7 @@ static char *png_of(int w, int h, enum rx_pixtype t, size_t *len)
 	if (rx_image_alloc(NULL, &im, w, h, 1, t) != RX_OK)
 		return NULL;
 	memset(im.data, 0x11, (size_t)w * (size_t)h * (size_t)t);
-	if (rx_cv_encode_png(NULL, &im, &buf, len) != RX_OK)
+	if (rx_png_encode(NULL, &im, &buf, len) != RX_OK)
 		buf = NULL;
 	rx_image_free(&im);
 	return buf;

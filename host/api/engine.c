@@ -237,7 +237,7 @@ enum rx_status rx_result_png(struct rx_ctx *ctx, const struct rx_result *r, void
 	*data = NULL;
 	*size = 0;
 	/* The encoder rx_png_write uses: the bytes of run's retextured.png. */
-	return rx_cv_encode_png(ctx, &r->image, data, size);
+	return rx_png_encode(ctx, &r->image, data, size);
 }
 
 const char *rx_result_report(const struct rx_result *r)

@@ -84,44 +84,6 @@ extern "C" enum rx_status rx_cv_decode(struct rx_ctx *ctx, const void *buf, size
 	}
 }
 
-extern "C" enum rx_status rx_cv_encode_png(struct rx_ctx *ctx, const struct rx_image *img,
-                                           void **buf, size_t *len)
-{
-	*buf = nullptr;
-	*len = 0;
-	if (!img->data || (img->type != RX_PIX_U8 && img->type != RX_PIX_U16) || img->channels == 2)
-		return rx_error(ctx, RX_ERR_INVALID_ARG,
-		                "PNG encode: need 8/16-bit samples and 1, 3 or 4 channels");
-	try {
-		cv::Mat src = as_mat(img), bgr;
-		if (img->channels == 3)
-			cv::cvtColor(src, bgr, cv::COLOR_RGB2BGR);
-		else if (img->channels == 4)
-			cv::cvtColor(src, bgr, cv::COLOR_RGBA2BGRA);
-		else
-			bgr = src;
-		std::vector<unsigned char> v;
-		// No level: OpenCV then filters every row with SUB and deflates
-		// at Z_BEST_SPEED, here with Z_RLE. Level 3 (with libpng's adaptive
-		// filter) took 2.5x as long for a 512x424 try-on and wrote 10 %
-		// more bytes (docs/serving.md); every PNG retex writes (run's,
-		// serve's) comes from here, so they stay byte-identical.
-		std::vector<int> params = {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE};
-		if (!cv::imencode(".png", bgr, v, params))
-			return rx_error(ctx, RX_ERR_INTERNAL, "PNG encode failed");
-		*buf = rx_alloc_array(1, v.size() ? v.size() : 1);
-		if (!*buf)
-			return rx_error(ctx, RX_ERR_NOMEM, "PNG encode: out of memory");
-		std::memcpy(*buf, v.data(), v.size());
-		*len = v.size();
-		return RX_OK;
-	} catch (const cv::Exception &e) {
-		return rx_error(ctx, RX_ERR_INTERNAL, "PNG encode: OpenCV: %s", e.what());
-	} catch (...) {
-		return rx_error(ctx, RX_ERR_NOMEM, "PNG encode: out of memory");
-	}
-}
-
 // ---- segmentation helpers. Each one runs its body through guarded(), which
 // turns any exception into a status so none crosses into C.
 namespace

@@ -19,11 +19,6 @@ extern "C" {
 enum rx_status rx_cv_decode(struct rx_ctx *ctx, const void *buf, size_t len, const char *what,
                             struct rx_image *out);
 
-/* Encodes img as PNG into a malloc'ed buffer (*buf, caller frees). U8 and U16
- * with 1, 3 or 4 channels; RGB(A) order in memory. */
-enum rx_status rx_cv_encode_png(struct rx_ctx *ctx, const struct rx_image *img, void **buf,
-                                size_t *len);
-
 /* ---- segmentation (host/segment/). Masks are U8 × 1, 0 = off, 255 = on. */
 
 /* GrabCut labels, as OpenCV numbers them. */

@@ -30,6 +30,12 @@ void rx_image_free(struct rx_image *img); /* frees data and zeroes the struct */
 /* Total bytes of pixel data. */
 size_t rx_image_bytes(const struct rx_image *img);
 
+/* img as PNG in a malloc'ed buffer (*buf, the caller frees): U8 or U16
+ * samples, 1, 3 or 4 channels (grey, RGB, RGBA in memory); png.c. The same
+ * pixels give the same bytes (run's and serve's files are compared). */
+enum rx_status rx_png_encode(struct rx_ctx *ctx, const struct rx_image *img, void **buf,
+                             size_t *len);
+
 static inline uint8_t *rx_image_u8(const struct rx_image *img, int x, int y)
 {
 	return (uint8_t *)img->data +

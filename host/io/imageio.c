@@ -117,7 +117,7 @@ enum rx_status rx_png_write(struct rx_ctx *ctx, const char *path, const struct r
 	void *buf = NULL;
 	size_t len = 0;
 
-	st = rx_cv_encode_png(ctx, img, &buf, &len);
+	st = rx_png_encode(ctx, img, &buf, &len);
 	if (st != RX_OK) {
 		rx_ctx_prefix_error(ctx, "%s: ", path);
 		return st;
