@@ -20,6 +20,8 @@ static const struct bo_op ops[] = {
          br_sums_cmp, br_teardown},
         {"k-products", BO_SIMD | BO_OPENCL, "1e-13 cpu, 1e-12 device, of max", br_setup,
          br_kmul_run, br_kmul_cmp, br_teardown},
+        {"cpd-mstep", BO_SIMD, "the bits of the reference loops", bc_setup, bc_run, bc_cmp,
+         br_teardown},
         {"gmm-cost-grad", BO_SIMD | BO_OPENCL, "cost 1e-9 rel, grad 1e-9 of max", br_setup,
          br_cost_run, br_cost_cmp, br_teardown},
         {"geodesic-fields", BO_SIMD | BO_OPENCL, "mean rel 1e-3 vs fast marching", bg_fields_setup,

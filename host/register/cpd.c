@@ -43,6 +43,11 @@ struct em {
 	 * multiple of 8) and the k × kp matrix it fills. */
 	double *qp, *ap;
 	size_t kp;
+	/* The M-step's products by the kernels: Q transposed (k × mp, mp a
+	 * multiple of 16, zero beyond m) and the padded z (2 kp). NULL: the
+	 * reference loops. us: Q z (2 mp), on either path. */
+	double *qt, *zs, *us;
+	size_t mp;
 };
 
 /* (p - mean) / scale into out, scale the root-mean-square radius; -1 when a
@@ -247,17 +252,63 @@ static void estep(struct em *e, double *sxx, double *np)
 	e->l = l + D * *np / 2 * log(e->sigma2);
 }
 
+/* z = Q^T b (k interleaved pairs), each entry over j in order. */
+static void qt_times(struct em *e, const double (*b)[2])
+{
+	const size_t m = e->m, k = (size_t)e->k;
+
+	if (e->qt) {
+		memset(e->zs, 0, 2 * e->kp * sizeof(double));
+		e->gk->cpd_qt(e->qp, m, e->kp, b, e->zs, e->zs + e->kp);
+		for (size_t r = 0; r < k; r++) {
+			e->z[2 * r] = e->zs[r];
+			e->z[2 * r + 1] = e->zs[e->kp + r];
+		}
+		return;
+	}
+	memset(e->z, 0, k * 2 * sizeof(double));
+	for (size_t j = 0; j < m; j++)
+		for (size_t r = 0; r < k; r++) {
+			e->z[2 * r] += e->q[j * k + r] * b[j][0];
+			e->z[2 * r + 1] += e->q[j * k + r] * b[j][1];
+		}
+}
+
+/* Q z into u0, u1 (m each), each entry over r in order from 0. */
+static void q_times(struct em *e, double *u0, double *u1)
+{
+	const size_t m = e->m, k = (size_t)e->k;
+
+	if (e->qt) {
+		e->gk->cpd_q(e->qt, e->mp, k, e->z, u0, u1);
+		return;
+	}
+	for (size_t j = 0; j < m; j++) {
+		const double *qj = e->q + j * k;
+		double a = 0, c = 0;
+		for (size_t r = 0; r < k; r++) {
+			a += qj[r] * e->z[2 * r];
+			c += qj[r] * e->z[2 * r + 1];
+		}
+		u0[j] = a;
+		u1[j] = c;
+	}
+}
+
 /* M-step: W from (d(P1) G + s I) W = PX - d(P1) Y with G = Q L Q^T through
  * Woodbury, W = (B - d(P1) Q (s L^-1 + Q^T d(P1) Q)^-1 Q^T B) / s; then
  * T = Y + G W and sigma^2. Returns the regulariser tr(W^T G W). */
 static enum rx_status mstep(struct rx_ctx *ctx, struct em *e, double sxx, double np, double *reg)
 {
 	size_t m = e->m, k = (size_t)e->k;
-	double s = e->lambda * e->sigma2, num = sxx;
+	double s = e->lambda * e->sigma2, num = sxx, *u0 = e->us, *u1 = e->us + e->mp;
 	lapack_int info;
 
 	memset(e->a, 0, k * k * sizeof(double));
-	memset(e->z, 0, k * 2 * sizeof(double));
+	for (size_t j = 0; j < m; j++) {
+		e->b[j][0] = e->px[j][0] - e->p1[j] * e->y[j][0];
+		e->b[j][1] = e->px[j][1] - e->p1[j] * e->y[j][1];
+	}
 	if (e->qp) {
 		/* The kernel's entries are the loop's below, bit for bit. */
 		memset(e->ap, 0, k * e->kp * sizeof(double));
@@ -265,18 +316,15 @@ static enum rx_status mstep(struct rx_ctx *ctx, struct em *e, double sxx, double
 		for (size_t r = 0; r < k; r++)
 			memcpy(e->a + r * k + r, e->ap + r * e->kp + r, (k - r) * sizeof(double));
 	}
-	for (size_t j = 0; j < m; j++) {
+	for (size_t j = 0; !e->qp && j < m; j++) {
 		const double *qj = e->q + j * k;
-		e->b[j][0] = e->px[j][0] - e->p1[j] * e->y[j][0];
-		e->b[j][1] = e->px[j][1] - e->p1[j] * e->y[j][1];
 		for (size_t r = 0; r < k; r++) {
 			double pq = e->p1[j] * qj[r];
-			for (size_t c = r; !e->qp && c < k; c++)
+			for (size_t c = r; c < k; c++)
 				e->a[r * k + c] += pq * qj[c];
-			e->z[2 * r] += qj[r] * e->b[j][0];
-			e->z[2 * r + 1] += qj[r] * e->b[j][1];
 		}
 	}
+	qt_times(e, (const double(*)[2])e->b);
 	for (size_t r = 0; r < k; r++)
 		e->a[r * k + r] += s / e->lam[r];
 	info = LAPACKE_dposv(LAPACK_ROW_MAJOR, 'U', (lapack_int)k, 2, e->a, (lapack_int)k, e->z, 2);
@@ -284,37 +332,22 @@ static enum rx_status mstep(struct rx_ctx *ctx, struct em *e, double sxx, double
 		return rx_error(ctx, RX_ERR_SINGULAR,
 		                "cpd: M-step system not positive definite (%d)", (int)info);
 	/* W, then Q^T W (reusing z) for T and the regulariser. */
+	q_times(e, u0, u1);
 	for (size_t j = 0; j < m; j++) {
-		const double *qj = e->q + j * k;
-		double u0 = 0, u1 = 0;
-		for (size_t r = 0; r < k; r++) {
-			u0 += qj[r] * e->z[2 * r];
-			u1 += qj[r] * e->z[2 * r + 1];
-		}
-		e->w[j][0] = (e->b[j][0] - e->p1[j] * u0) / s;
-		e->w[j][1] = (e->b[j][1] - e->p1[j] * u1) / s;
+		e->w[j][0] = (e->b[j][0] - e->p1[j] * u0[j]) / s;
+		e->w[j][1] = (e->b[j][1] - e->p1[j] * u1[j]) / s;
 	}
-	memset(e->z, 0, k * 2 * sizeof(double));
-	for (size_t j = 0; j < m; j++)
-		for (size_t r = 0; r < k; r++) {
-			e->z[2 * r] += e->q[j * k + r] * e->w[j][0];
-			e->z[2 * r + 1] += e->q[j * k + r] * e->w[j][1];
-		}
+	qt_times(e, (const double(*)[2])e->w);
 	*reg = 0;
 	for (size_t r = 0; r < k; r++) {
 		*reg += e->lam[r] * (e->z[2 * r] * e->z[2 * r] + e->z[2 * r + 1] * e->z[2 * r + 1]);
 		e->z[2 * r] *= e->lam[r];
 		e->z[2 * r + 1] *= e->lam[r];
 	}
+	q_times(e, u0, u1);
 	for (size_t j = 0; j < m; j++) {
-		const double *qj = e->q + j * k;
-		double g0 = 0, g1 = 0;
-		for (size_t r = 0; r < k; r++) {
-			g0 += qj[r] * e->z[2 * r];
-			g1 += qj[r] * e->z[2 * r + 1];
-		}
-		e->t[j][0] = e->y[j][0] + g0;
-		e->t[j][1] = e->y[j][1] + g1;
+		e->t[j][0] = e->y[j][0] + u0[j];
+		e->t[j][1] = e->y[j][1] + u1[j];
 		num += e->p1[j] * (e->t[j][0] * e->t[j][0] + e->t[j][1] * e->t[j][1]) -
 		       2 * (e->px[j][0] * e->t[j][0] + e->px[j][1] * e->t[j][1]);
 	}
@@ -380,7 +413,9 @@ enum rx_status rx_cpd_run(struct rx_ctx *ctx, const double (*x)[2], size_t n, co
 		goto out;
 	e.a = rx_alloc_array((size_t)e.k * (size_t)e.k, sizeof(double));
 	e.z = rx_alloc_array((size_t)e.k * 2, sizeof(double));
-	if (!e.a || !e.z) {
+	e.mp = (m + 15) / 16 * 16;
+	e.us = rx_alloc_array(2 * e.mp, sizeof(double));
+	if (!e.a || !e.z || !e.us) {
 		st = rx_error(ctx, RX_ERR_NOMEM, "cpd: out of memory");
 		goto out;
 	}
@@ -408,6 +443,14 @@ enum rx_status rx_cpd_run(struct rx_ctx *ctx, const double (*x)[2], size_t n, co
 		for (size_t j = 0; e.qp && j < m; j++)
 			memcpy(e.qp + j * e.kp, e.q + j * (size_t)e.k,
 			       (size_t)e.k * sizeof(double));
+		if (e.qp && (e.qt = rx_alloc_array((size_t)e.k * e.mp, sizeof(double))) != NULL &&
+		    !(e.zs = rx_alloc_array(2 * e.kp, sizeof(double)))) {
+			free(e.qt);
+			e.qt = NULL; /* the reference loops then */
+		}
+		for (size_t r = 0; e.qt && r < (size_t)e.k; r++)
+			for (size_t j = 0; j < m; j++)
+				e.qt[r * e.mp + j] = e.q[j * (size_t)e.k + r];
 	}
 	memcpy(e.t, e.y, m * sizeof(*e.t));
 	/* sigma^2 = sum |x_i - y_j|^2 / (D m n), from the moments of the sets. */
@@ -481,5 +524,8 @@ out:
 	free(e.lam);
 	free(e.a);
 	free(e.z);
+	free(e.qt);
+	free(e.zs);
+	free(e.us);
 	return st;
 }

@@ -424,8 +424,48 @@ GK_TARGET static void GK(cpd_gram)(const double *q, const double *p1, size_t m, 
 	}
 }
 
-static const struct rx_gmm_kernels GK(kernels) = {GK(cross), GK(self), GK(kmul), GK(cpd_point),
-                                                  GK(cpd_gram)};
+/* CPD's M-step products (cpd.c), multiplied and added apart in the
+ * reference's order: the same bits at every level. cpd_qt: z0, z1 (kp
+ * each, zeroed by the caller) += Σ_j q_j b_j (q m × kp, zero beyond k;
+ * over j in order). cpd_q: u0_j, u1_j = Σ_r qt_rj z_r (qt k × mp, zero
+ * beyond m; z k pairs; over r in order, from 0), for j < mp. */
+GK_TARGET static void GK(cpd_qt)(const double *q, size_t m, size_t kp, const double (*b)[2],
+                                 double *z0, double *z1)
+{
+	for (size_t j = 0; j < m; j++) {
+		const double *qj = q + j * kp;
+		const GK(vd) b0 = GK(splat)(b[j][0]), b1 = GK(splat)(b[j][1]);
+		for (size_t c = 0; c < kp; c += GK_W) {
+			const GK(vd) v = GK(ld)(qj + c);
+			GK(st)(z0 + c, GK(ld)(z0 + c) + v * b0);
+			GK(st)(z1 + c, GK(ld)(z1 + c) + v * b1);
+		}
+	}
+}
+
+GK_TARGET static void GK(cpd_q)(const double *qt, size_t mp, size_t k, const double *z, double *u0,
+                                double *u1)
+{
+	for (size_t j = 0; j < mp; j += 2 * GK_W) {
+		GK(vd) a0 = GK(splat)(0.0), a1 = a0, c0 = a0, c1 = a0;
+		for (size_t r = 0; r < k; r++) {
+			const GK(vd) za = GK(splat)(z[2 * r]), zb = GK(splat)(z[2 * r + 1]);
+			const GK(vd) v = GK(ld)(qt + r * mp + j),
+			             w = GK(ld)(qt + r * mp + j + GK_W);
+			a0 = a0 + v * za;
+			a1 = a1 + v * zb;
+			c0 = c0 + w * za;
+			c1 = c1 + w * zb;
+		}
+		GK(st)(u0 + j, a0);
+		GK(st)(u1 + j, a1);
+		GK(st)(u0 + j + GK_W, c0);
+		GK(st)(u1 + j + GK_W, c1);
+	}
+}
+
+static const struct rx_gmm_kernels GK(kernels) = {GK(cross),    GK(self),   GK(kmul), GK(cpd_point),
+                                                  GK(cpd_gram), GK(cpd_qt), GK(cpd_q)};
 
 #undef GK_N
 #undef GK_UNROLL

@@ -141,6 +141,14 @@ struct rx_gmm_kernels {
 	 * reference's bits. */
 	void (*cpd_gram)(const double *q, const double *p1, size_t m, size_t k, size_t kp,
 	                 double *ap);
+	/* CPD's M-step products, the reference's bits: z0, z1 (kp each,
+	 * zeroed) += Σ_j q_j b_j over the m rows of q (m × kp, zero beyond k);
+	 * and u0_j, u1_j = Σ_r qt_rj z_r (qt k × mp, mp a multiple of 16, zero
+	 * beyond m; z k interleaved pairs) for j < mp. */
+	void (*cpd_qt)(const double *q, size_t m, size_t kp, const double (*b)[2], double *z0,
+	               double *z1);
+	void (*cpd_q)(const double *qt, size_t mp, size_t k, const double *z, double *u0,
+	              double *u1);
 };
 /* The level's kernels; NULL for RX_SIMD_SCALAR (the plain loops) or a level
  * this build has none for. The caller checks rx_simd_supported. */
