@@ -4,6 +4,7 @@
  * OpenCL sums run the same call on the same prepared sets. */
 #include "backend_ops.h"
 #include "bench/reg_shapes.h"
+#include "cpd_fixture.h"
 #include "register/register_impl.h"
 
 #define BR_NM 403 /* not a multiple of any vector width: the tails run too */
@@ -183,90 +184,31 @@ static void br_teardown(void *st)
 	free(st);
 }
 
-/* CPD's M-step kernels (cpd.c: the gram matrix, Q^T B and Q z) on a fixed
- * Q (m x k, padded to kp columns and, transposed, to mp rows), P1, B and
- * z; the reference is the loops of cpd.c's scalar path. */
-#define BC_M  397 /* not a multiple of any vector width */
-#define BC_K  60
-#define BC_KP 64
-#define BC_MP 400
-
-struct bc_state {
-	double q[BC_M * BC_KP], qt[BC_K * BC_MP], p1[BC_M], b[BC_M][2], z[2 * BC_K];
-};
-
+/* CPD's M-step kernels, cpd_fixture.h's input. */
 static enum rx_status bc_setup(struct rx_ctx *ctx, void **out)
 {
-	struct bc_state *s = calloc(1, sizeof(*s));
+	struct bc_state *s = malloc(sizeof(*s));
 
 	(void)ctx;
 	if (!s)
 		return RX_ERR_NOMEM;
-	for (size_t j = 0; j < BC_M; j++) {
-		for (size_t r = 0; r < BC_K; r++) {
-			s->q[j * BC_KP + r] = sin(0.37 * (double)(j * BC_K + r)) / (1 + 0.01 * r);
-			s->qt[r * BC_MP + j] = s->q[j * BC_KP + r];
-		}
-		s->p1[j] = 0.5 + 0.4 * cos(0.11 * (double)j);
-		s->b[j][0] = sin(0.9 * (double)j) - 0.1;
-		s->b[j][1] = cos(1.3 * (double)j) + 0.2;
-	}
-	for (size_t r = 0; r < 2 * BC_K; r++)
-		s->z[r] = cos(0.7 * (double)r) * 3;
+	bc_fill(s);
 	*out = s;
 	return RX_OK;
 }
 
-/* The gram's upper triangle (k (k + 1) / 2), Q^T B (2 k), Q z (2 m). */
 static enum rx_status bc_run(struct rx_ctx *ctx, void *sv, const struct bo_col *col,
                              struct bo_out *out)
 {
-	struct bc_state *s = sv;
 	const struct rx_gmm_kernels *k = col ? rx_gmm_kernels(col->simd) : NULL;
-	static double ap[BC_K * BC_KP], z0[BC_KP], z1[BC_KP], u0[BC_MP], u1[BC_MP];
-	enum rx_status st = bo_alloc(out, BC_K * (BC_K + 1) / 2 + 2 * BC_K + 2 * BC_M);
-	double *v = out->v;
+	enum rx_status st;
 
 	(void)ctx;
-	if (st != RX_OK)
-		return st;
 	if (col && !k)
 		return RX_ERR_UNSUPPORTED;
-	memset(ap, 0, sizeof(ap));
-	memset(z0, 0, sizeof(z0));
-	memset(z1, 0, sizeof(z1));
-	if (k) {
-		k->cpd_gram(s->q, s->p1, BC_M, BC_K, BC_KP, ap);
-		k->cpd_qt(s->q, BC_M, BC_KP, (const double(*)[2])s->b, z0, z1);
-		k->cpd_q(s->qt, BC_MP, BC_K, s->z, u0, u1);
-	} else {
-		for (size_t j = 0; j < BC_M; j++) {
-			const double *qj = s->q + j * BC_KP;
-			for (size_t r = 0; r < BC_K; r++) {
-				double pq = s->p1[j] * qj[r];
-				for (size_t c = r; c < BC_K; c++)
-					ap[r * BC_KP + c] += pq * qj[c];
-				z0[r] += qj[r] * s->b[j][0];
-				z1[r] += qj[r] * s->b[j][1];
-			}
-		}
-		for (size_t j = 0; j < BC_M; j++) {
-			double a = 0, c = 0;
-			for (size_t r = 0; r < BC_K; r++) {
-				a += s->q[j * BC_KP + r] * s->z[2 * r];
-				c += s->q[j * BC_KP + r] * s->z[2 * r + 1];
-			}
-			u0[j] = a;
-			u1[j] = c;
-		}
-	}
-	for (size_t r = 0; r < BC_K; r++)
-		for (size_t c = r; c < BC_K; c++)
-			*v++ = ap[r * BC_KP + c];
-	memcpy(v, z0, BC_K * sizeof(double));
-	memcpy(v + BC_K, z1, BC_K * sizeof(double));
-	memcpy(v + 2 * BC_K, u0, BC_M * sizeof(double));
-	memcpy(v + 2 * BC_K + BC_M, u1, BC_M * sizeof(double));
+	if ((st = bo_alloc(out, BC_N)) != RX_OK)
+		return st;
+	bc_compute(k, sv, out->v);
 	return RX_OK;
 }
 
@@ -274,11 +216,9 @@ static enum rx_status bc_run(struct rx_ctx *ctx, void *sv, const struct bo_col *
 static int bc_cmp(void *sv, const struct bo_col *col, const struct bo_out *ref,
                   const struct bo_out *got, char *msg, size_t n)
 {
-	size_t differ = 0;
+	const size_t differ = bc_differ(ref->v, got->v, BC_N);
 
 	(void)sv, (void)col;
-	for (size_t i = 0; i < ref->n; i++)
-		differ += memcmp(&ref->v[i], &got->v[i], sizeof(double)) != 0;
 	snprintf(msg, n, "%zu differ", differ);
-	return differ == 0 && ref->n == got->n;
+	return differ == 0;
 }

@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "bench/reg_shapes.h"
+#include "tests/cpd_fixture.h"
 #include "geodesic/geodesic.h"
 #include "register/register_impl.h"
 #include "tps/tps_impl.h"
@@ -90,6 +91,26 @@ static void check_kmul(void)
 	}
 	d = isfinite(d) && s > 0 ? d / s : INFINITY;
 	report("k-products", d <= 1e-13, "max error %.2g of max |K v| (tolerance 1e-13)", d);
+}
+
+/* Test 013's cpd-mstep: the reference loops' bits. */
+static void check_cpd_mstep(void)
+{
+	static struct bc_state s;
+	static double ref[BC_N], got[BC_N];
+	const struct rx_gmm_kernels *k = rx_gmm_kernels(RX_SIMD_NEON);
+
+	if (!k) {
+		printf("FAIL cpd-mstep neon: no NEON kernels in this build\n");
+		failed++;
+		return;
+	}
+	bc_fill(&s);
+	bc_compute(NULL, &s, ref);
+	bc_compute(k, &s, got);
+	report("cpd-mstep", bc_differ(ref, got, BC_N) == 0,
+	       "%.0f values differ from the reference loops (tolerance 0)",
+	       (double)bc_differ(ref, got, BC_N));
 }
 
 /* Test 013's tps-eval on the rows alone: a model with fixed weights (the
@@ -241,6 +262,7 @@ int main(void)
 	}
 	check_sums();
 	check_kmul();
+	check_cpd_mstep();
 	check_tps_rows();
 	check_sweep();
 	printf("%d failed\n", failed);
