@@ -395,6 +395,45 @@ static void body_budget(void)
 	alive("the bodies' budget");
 }
 
+/* A body that arrives in two pieces, the second the last d bytes: d 21-24
+ * split the closing delimiter's "\r\n--" (24 bytes with its "--\r\n"),
+ * where libmicrohttpd's post processor gave those bytes to the last field
+ * (server.c, feed). The answers must be those of the whole body. */
+static void split_at(const struct part *p, int n, size_t d, int code, const char *want,
+                     size_t nwant)
+{
+	char *body = NULL;
+	size_t len = 0;
+	int fd = request_fd("POST", "/v1/tryon", NULL, p, n, &len, &body);
+	struct reply r = {0};
+	int ok = fd >= 0 && len > d && !send_all(fd, body, len - d);
+
+	usleep(20000); /* the server reads the first piece alone */
+	ok = ok && !send_all(fd, body + len - d, d) && read_reply(fd, &r) == 0;
+	RXT_CHECK(ok && r.code == code &&
+	                  (!want ? r.body && strstr(r.body, "\"field\":\"color\"")
+	                         : r.len == nwant && !memcmp(r.body, want, nwant)),
+	          "a body split %zu bytes before its end: %d %s", d, r.code,
+	          r.body && !want ? r.body : "");
+	if (fd >= 0)
+		close(fd);
+	reply_free(&r);
+	free(body);
+}
+
+static void split_bodies(const char *want, size_t nwant)
+{
+	struct part p[8];
+	int n = scene_parts(p, "shirt7");
+
+	p[0].len = ncolor / 2; /* a truncated colour: a quick 422 */
+	for (size_t d = 20; d <= 26; d++)
+		split_at(p, n, d, 422, NULL, 0);
+	n = scene_parts(p, "shirt7");
+	split_at(p, n, 22, 200, want, nwant);
+	alive("bodies split in the closing delimiter");
+}
+
 /* Sends a whole try-on of shirt7 on a new connection; its fd (-1: failed). */
 static int send_tryon(void)
 {
@@ -512,6 +551,7 @@ int main(void)
 	catalogue_http();
 	slow_client();
 	body_budget();
+	split_bodies(want, nwant);
 	fprintf(stderr, "%d bad requests\n", n_bad);
 	RXT_CHECK(n_bad >= 30, "the catalogue has %d bad requests", n_bad);
 	first_come_first_served();

@@ -74,6 +74,9 @@ struct request {
 	int pend_code;     /* a refusal answered at the body's end (0: none) */
 	size_t held;       /* body bytes counted in srv->body_bytes */
 	const char *pend_msg;
+	/* Body bytes not yet given to the post processor (server.c, feed). */
+	char *pbuf;
+	size_t npbuf, cappbuf;
 };
 
 enum rx_status rx_serve_alloc(struct rx_ctx *ctx, const struct rx_serve_opts *o,

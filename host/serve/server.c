@@ -36,18 +36,65 @@ static enum MHD_Result on_field(void *cls, enum MHD_ValueKind kind, const char *
                                 size_t size)
 {
 	struct request *rq = cls;
-	struct rx_serve *s = rq->srv;
 
 	(void)kind, (void)filename, (void)content_type, (void)transfer_encoding;
-	/* The bodies being read hold at most (workers + queue) bodies' worth
-	 * between them: beyond, this one is refused (503) and dropped. */
-	rq->held += size;
-	if (atomic_fetch_add(&s->body_bytes, size) + size > s->body_budget) {
-		rq->pend_code = 503;
-		rq->pend_msg = "the server is busy: try again";
-		return MHD_NO;
-	}
 	return rx_form_add(&rq->form, key, data, (size_t)off, size) ? MHD_NO : MHD_YES;
+}
+
+/*
+ * The body is kept whole and given to the post processor in one call at its
+ * end. libmicrohttpd 0.9.75's processor, given a short field's value in two
+ * calls (wherever the network split the body there), reported the field
+ * twice from offset 0: first empty, then whole, so a try-on's garment "g"
+ * arrived as the two ids "" and "g" (test 911 met it under load; ~1 body
+ * in 10^4 on loopback). The bodies' budget counts these bytes as they
+ * come. Returns 0, or -1 with the refusal pending or the processor failed.
+ */
+static int feed(struct request *rq, const char *data, size_t n, int last)
+{
+	struct rx_serve *s = rq->srv;
+
+	if (n) {
+		/* The bodies being read hold at most (workers + queue) bodies'
+		 * worth between them: beyond, this one is refused (503) and
+		 * dropped. */
+		rq->held += n;
+		if (atomic_fetch_add(&s->body_bytes, n) + n > s->body_budget) {
+			rq->pend_code = 503;
+			rq->pend_msg = "the server is busy: try again";
+			return -1;
+		}
+		if (rq->npbuf + n > s->o.max_body) {
+			rq->pend_code = 413;
+			rq->pend_msg = "the body is larger than the limit";
+			return -1;
+		}
+		if (rq->npbuf + n > rq->cappbuf) {
+			size_t cap = rq->cappbuf ? rq->cappbuf : 64 * 1024;
+			char *p;
+			while (cap < rq->npbuf + n)
+				cap *= 2;
+			if (!(p = rx_realloc_array(rq->pbuf, cap, 1))) {
+				rq->pend_code = 503;
+				rq->pend_msg = "out of memory";
+				return -1;
+			}
+			rq->pbuf = p;
+			rq->cappbuf = cap;
+		}
+		memcpy(rq->pbuf + rq->npbuf, data, n);
+		rq->npbuf += n;
+	}
+	if (!last)
+		return 0;
+	n = rq->npbuf;
+	rq->npbuf = 0;
+	if (n && MHD_post_process(rq->pp, rq->pbuf, n) != MHD_YES)
+		return -1;
+	free(rq->pbuf); /* the form holds the fields now */
+	rq->pbuf = NULL;
+	rq->cappbuf = 0;
+	return 0;
 }
 
 static enum MHD_Result refuse_later(struct request *rq, int code, const char *msg)
@@ -130,11 +177,14 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const cha
 		/* A body refused part way is read to its end and dropped, then
 		 * answered (as in begin); the deadline above bounds the reading. */
 		if (rq->pp && !rq->pp_failed && !rq->pend_code &&
-		    MHD_post_process(rq->pp, upload_data, *upload_data_size) != MHD_YES)
+		    feed(rq, upload_data, *upload_data_size, 0))
 			rq->pp_failed = 1;
 		*upload_data_size = 0;
 		return MHD_YES;
 	}
+	/* The body's last bytes (feed kept them back). */
+	if (rq->pp && !rq->pp_failed && !rq->pend_code && feed(rq, "", 0, 1))
+		rq->pp_failed = 1;
 	if (rq->pend_code)
 		return rx_serve_error(rq, rq->pend_code, "", rq->pend_msg);
 	if (!strcmp(method, "GET") || !strcmp(method, "HEAD"))
@@ -158,6 +208,7 @@ static void on_done(void *cls, struct MHD_Connection *c, void **con_cls,
 	if (rq->pp)
 		MHD_destroy_post_processor(rq->pp);
 	rx_form_free(&rq->form);
+	free(rq->pbuf);
 	atomic_fetch_sub(&rq->srv->body_bytes, rq->held);
 	free(rq->report_hdr);
 	free(rq);
