@@ -1,9 +1,9 @@
-/* The shape of test 210 (after ggml's test-backend-ops): an op is a row
+/* The shape of test 013 (after ggml's test-backend-ops): an op is a row
  * that builds a fixed input, runs it on the reference (the scalar C code:
  * SIMD level scalar, the CPU implementation) and on one implementation,
  * and compares the two under the op's stated tolerance. The columns are
  * every implementation this build knows: each vector level (core/simd.h),
- * OpenCL, Vulkan. Included by 210_backend_ops.c and its op files. */
+ * OpenCL, Vulkan. Included by 013_backend_ops.c and its op files. */
 #ifndef RX_TESTS_BACKEND_OPS_H
 #define RX_TESTS_BACKEND_OPS_H
 

@@ -1,4 +1,4 @@
-/* Test 210's geodesic ops: the fields of 20 sources on the analytic shapes'
+/* Test 013's geodesic ops: the fields of 20 sources on the analytic shapes'
  * depth meshes (fast marching the reference), the sweep's bits at each
  * SIMD level, the OpenCL solvers. */
 #include "backend_ops.h"

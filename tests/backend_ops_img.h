@@ -1,4 +1,4 @@
-/* Test 210's image ops: masked smoothing (depth and IR, with and without a
+/* Test 013's image ops: masked smoothing (depth and IR, with and without a
  * mask, small and wide sigmas) and the renderer (raster, IR shading and
  * composite of a synthetic scene, with and without IR). */
 #include "backend_ops.h"

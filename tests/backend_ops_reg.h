@@ -1,4 +1,4 @@
-/* Test 210's registration ops: the Gaussian sums, the K products, and the
+/* Test 013's registration ops: the Gaussian sums, the K products, CPD's M-step and the
  * cost with its gradient, through the registration's implementation
  * interface (register_impl.h) so that the CPU at each SIMD level and the
  * OpenCL sums run the same call on the same prepared sets. */

@@ -1,4 +1,4 @@
-/* Test 210's spline op: solve and evaluate the same splines (geodesic and
+/* Test 013's spline op: solve and evaluate the same splines (geodesic and
  * Euclidean tables, λ = 0 and λ > 0, another n, a planar contour), twice
  * over so that the second pass reuses buffers that have grown. */
 #include "backend_ops.h"

@@ -182,7 +182,7 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const cha
 		*upload_data_size = 0;
 		return MHD_YES;
 	}
-	/* The body's last bytes (feed kept them back). */
+	/* The whole body to the post processor (feed kept it). */
 	if (rq->pp && !rq->pp_failed && !rq->pend_code && feed(rq, "", 0, 1))
 		rq->pp_failed = 1;
 	if (rq->pend_code)
