@@ -40,6 +40,13 @@ int rx_bench_wants(const struct rx_bench *b, const char *impl)
 	return !b->opts.impl || !strcmp(b->opts.impl, impl);
 }
 
+/* Whether result r's case and implementation are the ones asked for. */
+static int wanted(const struct rx_bench *b, const struct rx_bench_result *r)
+{
+	return rx_bench_wants(b, r->impl) &&
+	       (!b->opts.only_case || !strcmp(b->opts.only_case, r->case_name));
+}
+
 enum rx_status rx_bench_time(struct rx_bench *b, enum rx_status (*fn)(void *arg), void *arg,
                              struct rx_bench_result *r)
 {
@@ -47,7 +54,7 @@ enum rx_status rx_bench_time(struct rx_bench *b, enum rx_status (*fn)(void *arg)
 	double *t = rx_alloc_array((size_t)runs, sizeof(double));
 	enum rx_status st = RX_OK;
 
-	if (!rx_bench_wants(b, r->impl)) {
+	if (!wanted(b, r)) {
 		free(t);
 		r->runs = 0;
 		return RX_OK;
@@ -65,6 +72,7 @@ enum rx_status rx_bench_time(struct rx_bench *b, enum rx_status (*fn)(void *arg)
 		qsort(t, (size_t)runs, sizeof(double), cmp_double);
 		r->runs = runs;
 		r->min_ms = t[0];
+		r->max_ms = t[runs - 1];
 		r->median_ms = runs % 2 ? t[runs / 2] : 0.5 * (t[runs / 2 - 1] + t[runs / 2]);
 	}
 	free(t);
@@ -81,7 +89,7 @@ void rx_bench_metric(struct rx_bench_result *r, const char *name, double value)
 
 enum rx_status rx_bench_add(struct rx_bench *b, const struct rx_bench_result *r)
 {
-	if (!r->runs && !rx_bench_wants(b, r->impl))
+	if (!r->runs && !wanted(b, r))
 		return RX_OK;
 	if (b->n == b->cap) {
 		size_t cap = b->cap ? 2 * b->cap : 16;
@@ -93,8 +101,8 @@ enum rx_status rx_bench_add(struct rx_bench *b, const struct rx_bench_result *r)
 	}
 	b->results[b->n++] = *r;
 	if (!b->opts.json) {
-		printf("  %-16s %-10s median %10.3f ms  min %10.3f ms  (%d runs)", r->case_name,
-		       r->impl, r->median_ms, r->min_ms, r->runs);
+		printf("  %-16s %-10s median %10.3f ms  min %10.3f ms  max %10.3f ms  (%d runs)",
+		       r->case_name, r->impl, r->median_ms, r->min_ms, r->max_ms, r->runs);
 		for (int i = 0; i < r->n_metrics; i++)
 			printf("  %s=%g", r->metric_name[i], r->metric[i]);
 		printf("\n");
@@ -170,6 +178,7 @@ static enum rx_status print_json(struct rx_bench *b, const char *stage, const ch
 		cJSON_AddStringToObject(o, "impl", r->impl);
 		cJSON_AddNumberToObject(o, "median_ms", r->median_ms);
 		cJSON_AddNumberToObject(o, "min_ms", r->min_ms);
+		cJSON_AddNumberToObject(o, "max_ms", r->max_ms);
 		cJSON_AddNumberToObject(o, "runs", r->runs);
 		for (int m = 0; m < r->n_metrics; m++)
 			add_metric(o, r->metric_name[m], r->metric[m]);
@@ -205,9 +214,12 @@ enum rx_status rx_bench_main(struct rx_ctx *ctx, const char *stage, const struct
 		       sysconf(_SC_NPROCESSORS_ONLN), cpu, rx_simd_name(rx_ctx_simd(ctx)));
 	}
 	st = def->run(&b);
-	if (st == RX_OK && b.opts.impl && !b.n)
-		fprintf(stderr, "retex bench %s: no implementation called '%s' ran\n", stage,
-		        b.opts.impl);
+	/* Not an error: an implementation this machine lacks (opencl without
+	 * a device) gives an empty report, so that scripts can ask for it. */
+	if (st == RX_OK && (b.opts.impl || b.opts.only_case) && !b.n)
+		fprintf(stderr, "retex bench %s: no case ran (--impl %s, --case %s)\n", stage,
+		        b.opts.impl ? b.opts.impl : "any",
+		        b.opts.only_case ? b.opts.only_case : "any");
 	if (st == RX_OK && b.opts.json)
 		st = print_json(&b, stage, cl, vk);
 	free(b.results);

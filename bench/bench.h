@@ -4,7 +4,8 @@
  * median; with --json one object goes to stdout:
  *   {"bench": STAGE, "device": {"opencl": name, "vulkan": name, "cpus": n,
  *    "cpu": model name, "simd": level (core/simd.h)},
- *    "results": [{"case": str, "impl": str, "median_ms": f, "runs": n, ...}]}
+ *    "results": [{"case": str, "impl": str, "median_ms": f, "min_ms": f,
+ *    "max_ms": f, "runs": n, ...}]}
  * A benchmark measures and never asserts a speed.
  */
 #ifndef RX_BENCH_BENCH_H
@@ -19,6 +20,7 @@ struct rx_bench_result {
 	char impl[32];
 	double median_ms;
 	double min_ms;
+	double max_ms; /* the slowest run: on a shared host, the tail's size */
 	int runs;
 	int n_metrics;
 	char metric_name[RX_BENCH_MAX_METRICS][48];
@@ -34,6 +36,9 @@ struct rx_bench_opts {
 	/* Only the implementation of this name (NULL: all). Not owned; must
 	 * outlive the call. */
 	const char *impl;
+	/* Only the case of this name (NULL: all); the others' set-up may still
+	 * run. Not owned, as impl. */
+	const char *only_case;
 	/* The pipeline stage's method (enum rx_map_method); -1: the paper's
 	 * geodesic spline, as docs/benchmarks.md measured it. */
 	int method;
@@ -43,8 +48,8 @@ struct rx_bench_opts {
 int rx_bench_wants(const struct rx_bench *b, const char *impl);
 /* Times fn(arg) opts->warmup + opts->runs times; fills r's timing fields.
  * Stops at the first failing call and returns its status. An implementation
- * (r->impl) that rx_bench_wants refuses is not run: r->runs stays 0 and
- * rx_bench_add drops it. */
+ * (r->impl) that rx_bench_wants refuses, or a case (r->case_name) other than
+ * opts->only_case, is not run: r->runs stays 0 and rx_bench_add drops it. */
 enum rx_status rx_bench_time(struct rx_bench *b, enum rx_status (*fn)(void *arg), void *arg,
                              struct rx_bench_result *r);
 /* Adds a named metric to a result (ignored past RX_BENCH_MAX_METRICS). */

@@ -12,17 +12,30 @@
 #     64 connections for SECONDS (60 by default) against --queue 4: whether
 #     the server stayed up, its peak resident memory (VmRSS each second),
 #     the 503s and how many carried Retry-After, wrk's time-outs.
+#   scripts/loadtest.sh --paired [BUILD_DIR] [ROUNDS] [RENDER]
+#     ROUNDS (5 by default) rounds of: the bench's frame (--runs 30), wrk at
+#     concurrency 1 for 10 s, wrk at 8 for 10 s. Each round's two ratios use
+#     that round's own frame median, taken the same half-minute, and the
+#     medians of the rounds' ratios are printed last, with the frame's own
+#     slowest run over its median beside them: on a shared machine the
+#     frame moved 89-181 ms between minutes (docs/serving.md, session 10), so
+#     a bench a few minutes after the load measured the host more than the
+#     server.
 # WORKERS and QUEUE set the server's --workers and --queue. Each figure is
 # printed with the load average beside it (a shared machine is noisy).
 # Prints numbers; judges nothing. Needs wrk (scripts/deps.sh).
 set -eu
 MODE=ramp
-if [ "${1:-}" = --overload ]; then
-	MODE=overload
-	shift
-fi
+case "${1:-}" in
+--overload) MODE=overload; shift ;;
+--paired) MODE=paired; shift ;;
+esac
 BUILD=${1:-build}
-if [ $MODE = overload ]; then SECS=${2:-60}; else SECS=${2:-10}; fi
+case $MODE in
+overload) SECS=${2:-60} ;;
+paired) ROUNDS=${2:-5}; SECS=${SECS:-10} ;;
+*) SECS=${2:-10} ;;
+esac
 RENDER=${3:-cpu}
 [ $MODE = overload ] && QUEUE=${QUEUE:-4}
 BIN="$BUILD/retex"
@@ -97,6 +110,44 @@ if [ $MODE = overload ]; then
 	exit 0
 fi
 
+bench() { # runs -> the bench's frame line, into $TMP/bench
+	"$BIN" bench pipeline --impl "$RENDER" --case frame --runs "$1" --method default 2>/dev/null |
+		grep -E '^ *frame' >"$TMP/bench" || true
+}
+
+ratios() { # label -> the two ratios of $TMP/bench, $TMP/c8 and $TMP/c1
+	MED=$(sed -n 's/.* median *\([0-9.]*\) ms.*/\1/p' "$TMP/bench")
+	RPS8=$(sed -n 's/.*Requests\/sec: *\([0-9.]*\).*/\1/p' "$TMP/c8")
+	MAX=$(sed -n 's/.* max *\([0-9.]*\) ms.*/\1/p' "$TMP/bench")
+	P99=$(sed -n 's/.*p99 \([0-9.]*\) ms.*/\1/p' "$TMP/c1")
+	[ -n "$MED" ] && [ -n "$RPS8" ] && [ -n "$P99" ] || { echo "$1: no figures"; return 0; }
+	awk -v m="$MED" -v r="$RPS8" -v p="$P99" -v x="${MAX:-0}" -v l="$1" 'BEGIN {
+		printf "%s: throughput at 8 / bench frame rate: %.2f (%.2f req/s / %.2f frames/s; goal >= 0.9)\n", l, r * m / 1000, r, 1000 / m
+		printf "%s: p99 at 1 / frame median: %.2f (%.1f ms / %.1f ms; goal <= 1.3)\n", l, p / m, p, m
+		printf "%s: the bench frame, its own max / median: %.2f (the host alone, no server)\n", l, x / m }' |
+		tee -a "$TMP/ratios"
+}
+
+if [ $MODE = paired ]; then
+	r=1
+	while [ $r -le "$ROUNDS" ]; do
+		echo "round $r: bench pipeline frame ($(load) before): $(bench "${BENCH_RUNS:-30}"; tr -s ' ' <"$TMP/bench")"
+		drive 1 "$SECS"; sleep 3
+		drive 8 "$SECS"; sleep 3
+		ratios "round $r"
+		r=$((r + 1))
+	done
+	for what in "throughput at 8" "p99 at 1" "its own max"; do
+		grep "$what" "$TMP/ratios" | sed 's/.*: \([0-9.]*\) (.*/\1/' | sort -n |
+			awk -v w="$what" '{ v[NR] = $1 } END {
+				printf "median over %d rounds, %s ratio: %.2f (min %.2f, max %.2f)\n", NR, w,
+					NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2, v[1], v[NR] }'
+	done
+	echo "serve peak resident: $(sed -n 's/^VmHWM:[[:space:]]*//p' /proc/$PID/status)"
+	kill -TERM "$PID"; wait "$PID" && echo "serve: drained and exited 0"; PID=
+	exit 0
+fi
+
 for c in 1 2 8 32; do
 	drive "$c" "$SECS"
 	# Requests wrk left in flight finish before the next round counts.
@@ -107,13 +158,7 @@ kill -TERM "$PID"; wait "$PID" && echo "serve: drained and exited 0"; PID=
 echo "bench pipeline frame (same machine, in-process; $(load) before):"
 # 15 runs: the ratios' denominator; 5 runs' median moved 80-99 ms between
 # runs a minute apart (docs/serving.md, session 9).
-"$BIN" bench pipeline --impl "$RENDER" --runs "${BENCH_RUNS:-15}" --method default 2>/dev/null | grep -E '^ *frame' | tee "$TMP/bench" || true
+bench "${BENCH_RUNS:-15}"
+cat "$TMP/bench"
 # The goals' ratios (issue 17): >= 0.9 and <= 1.3.
-MED=$(sed -n 's/.* median *\([0-9.]*\) ms.*/\1/p' "$TMP/bench")
-RPS8=$(sed -n 's/.*Requests\/sec: *\([0-9.]*\).*/\1/p' "$TMP/c8")
-P99=$(sed -n 's/.*p99 \([0-9.]*\) ms.*/\1/p' "$TMP/c1")
-if [ -n "$MED" ] && [ -n "$RPS8" ] && [ -n "$P99" ]; then
-	awk -v m="$MED" -v r="$RPS8" -v p="$P99" 'BEGIN {
-		printf "throughput at 8 / bench frame rate: %.2f (%.2f req/s / %.2f frames/s; goal >= 0.9)\n", r * m / 1000, r, 1000 / m
-		printf "p99 at 1 / frame median: %.2f (%.1f ms / %.1f ms; goal <= 1.3)\n", p / m, p, m }'
-fi
+ratios ramp

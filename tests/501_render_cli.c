@@ -159,6 +159,38 @@ int main(void)
 		cJSON_Delete(j);
 	}
 	free(out);
+	/* --case keeps one case's; a case not in the stage keeps none. min <=
+	 * median <= max on every result. */
+	RXT_CHECK(run("bench render --json --runs 3 --warmup 0 --impl cpu --case frame512") == 0,
+	          "bench --case");
+	out = slurp("out", NULL);
+	{
+		cJSON *j = out ? cJSON_Parse(out) : NULL;
+		cJSON *r0 = cJSON_GetArrayItem(cJSON_GetObjectItemCaseSensitive(j, "results"), 0);
+		cJSON *lo = cJSON_GetObjectItemCaseSensitive(r0, "min_ms");
+		cJSON *me = cJSON_GetObjectItemCaseSensitive(r0, "median_ms");
+		cJSON *hi = cJSON_GetObjectItemCaseSensitive(r0, "max_ms");
+		RXT_CHECK(cJSON_GetArraySize(cJSON_GetObjectItemCaseSensitive(j, "results")) == 1 &&
+		                  cJSON_IsNumber(lo) && cJSON_IsNumber(me) && cJSON_IsNumber(hi) &&
+		                  lo->valuedouble <= me->valuedouble &&
+		                  me->valuedouble <= hi->valuedouble,
+		          "--case frame512: one result, min <= median <= max: %s",
+		          out ? out : "(none)");
+		cJSON_Delete(j);
+	}
+	free(out);
+	RXT_CHECK(run("bench render --json --runs 1 --warmup 0 --case nosuch") == 0,
+	          "bench --case nosuch");
+	out = slurp("out", NULL);
+	{
+		cJSON *j = out ? cJSON_Parse(out) : NULL;
+		RXT_CHECK(j && cJSON_GetArraySize(cJSON_GetObjectItemCaseSensitive(j, "results")) ==
+		                          0,
+		          "--case nosuch: no results");
+		cJSON_Delete(j);
+	}
+	free(out);
+	RXT_CHECK(run("bench render --case") == 2, "--case without a name");
 	RXT_CHECK(run("bench render --impl") == 2, "--impl without a name");
 	rx_scene_free(&scene);
 	rx_ctx_destroy(ctx);

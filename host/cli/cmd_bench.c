@@ -9,18 +9,18 @@
 void rx_usage_bench(void)
 {
 	printf("usage: retex bench STAGE [--json] [--runs N] [--warmup N] [--impl NAME]\n"
-	       "                   [--method M]\n"
+	       "                   [--case NAME] [--method M]\n"
 	       "\n"
 	       "Runs each implementation of the stage's cases --warmup times untimed, then --runs\n"
-	       "times, and prints the median. With --json: one JSON object on stdout,\n"
-	       "{\"bench\", \"device\": {\"opencl\", \"vulkan\", \"cpus\", \"cpu\", \"simd\"},\n"
-	       "\"results\": [{\"case\", \"impl\", \"median_ms\", \"runs\", ...}]} (cpu: the "
-	       "CPU's\n"
-	       "model name; simd: the vector level, RETEX_SIMD or --simd). Benchmarks measure;\n"
-	       "they never judge. --impl NAME times only the implementation called NAME (as the\n"
-	       "report names it, e.g. cpu, opencl, cpu+vulkan; in bench simd a level): for a\n"
-	       "profiler. --method M: the pipeline stage's method ('default' as retex run's;\n"
-	       "geodesic, the paper's, without it).\n"
+	       "times, and prints the median, the fastest and the slowest run. With --json: one\n"
+	       "JSON object on stdout, {\"bench\", \"device\": {\"opencl\", \"vulkan\", \"cpus\",\n"
+	       "\"cpu\", \"simd\"}, \"results\": [{\"case\", \"impl\", \"median_ms\", \"min_ms\",\n"
+	       "\"max_ms\", \"runs\", ...}]} (cpu: the CPU's model name; simd: the vector level,\n"
+	       "RETEX_SIMD or --simd). Benchmarks measure; they never judge. --impl NAME times\n"
+	       "only the implementation called NAME (as the report names it, e.g. cpu, opencl,\n"
+	       "cpu+vulkan; in bench simd a level): for a profiler. --case NAME times only that\n"
+	       "case (e.g. frame). --method M: the pipeline stage's method ('default' as retex\n"
+	       "run's; geodesic, the paper's, without it).\n"
 	       "\n"
 	       "stages:\n");
 	for (const struct rx_bench_def *d = rx_bench_defs; d->stage; d++)
@@ -29,7 +29,7 @@ void rx_usage_bench(void)
 
 int rx_cmd_bench(struct rx_ctx *ctx, int argc, char **argv)
 {
-	struct rx_bench_opts o = {5, 1, 0, NULL, -1};
+	struct rx_bench_opts o = {.runs = 5, .warmup = 1, .method = -1};
 	const char *stage = NULL;
 	long n;
 	enum rx_status st;
@@ -55,6 +55,10 @@ int rx_cmd_bench(struct rx_ctx *ctx, int argc, char **argv)
 				                          "run' does (default, geodesic, ...)");
 			o.method = (int)m;
 			i++;
+		} else if (!strcmp(argv[i], "--case")) {
+			if (i + 1 >= argc || !argv[i + 1][0])
+				return rx_cli_usage_error("bench", "--case takes a name");
+			o.only_case = argv[++i];
 		} else if (!strcmp(argv[i], "--impl")) {
 			if (i + 1 >= argc || !argv[i + 1][0])
 				return rx_cli_usage_error("bench", "--impl takes a name");
