@@ -3,6 +3,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <cjson/cJSON.h>
@@ -47,11 +48,26 @@ static int wanted(const struct rx_bench *b, const struct rx_bench_result *r)
 	       (!b->opts.only_case || !strcmp(b->opts.only_case, r->case_name));
 }
 
+static double process_cpu_ms(void)
+{
+	struct timespec ts;
+
+	if (clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts))
+		return 0;
+	return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
+}
+
+static double median_of(double *t, int n)
+{
+	qsort(t, (size_t)n, sizeof(double), cmp_double);
+	return n % 2 ? t[n / 2] : 0.5 * (t[n / 2 - 1] + t[n / 2]);
+}
+
 enum rx_status rx_bench_time(struct rx_bench *b, enum rx_status (*fn)(void *arg), void *arg,
                              struct rx_bench_result *r)
 {
 	int runs = b->opts.runs > 0 ? b->opts.runs : 5;
-	double *t = rx_alloc_array((size_t)runs, sizeof(double));
+	double *t = rx_alloc_array(2 * (size_t)runs, sizeof(double)), *cpu = t + runs;
 	enum rx_status st = RX_OK;
 
 	if (!wanted(b, r)) {
@@ -64,16 +80,17 @@ enum rx_status rx_bench_time(struct rx_bench *b, enum rx_status (*fn)(void *arg)
 	for (int i = 0; i < b->opts.warmup && st == RX_OK; i++)
 		st = fn(arg);
 	for (int i = 0; i < runs && st == RX_OK; i++) {
-		double t0 = rx_now_ms();
+		double c0 = process_cpu_ms(), t0 = rx_now_ms();
 		st = fn(arg);
 		t[i] = rx_now_ms() - t0;
+		cpu[i] = process_cpu_ms() - c0;
 	}
 	if (st == RX_OK) {
-		qsort(t, (size_t)runs, sizeof(double), cmp_double);
 		r->runs = runs;
+		r->median_ms = median_of(t, runs);
 		r->min_ms = t[0];
 		r->max_ms = t[runs - 1];
-		r->median_ms = runs % 2 ? t[runs / 2] : 0.5 * (t[runs / 2 - 1] + t[runs / 2]);
+		r->cpu_median_ms = median_of(cpu, runs);
 	}
 	free(t);
 	return st;
@@ -101,8 +118,10 @@ enum rx_status rx_bench_add(struct rx_bench *b, const struct rx_bench_result *r)
 	}
 	b->results[b->n++] = *r;
 	if (!b->opts.json) {
-		printf("  %-16s %-10s median %10.3f ms  min %10.3f ms  max %10.3f ms  (%d runs)",
-		       r->case_name, r->impl, r->median_ms, r->min_ms, r->max_ms, r->runs);
+		printf("  %-16s %-10s median %10.3f ms  min %10.3f ms  max %10.3f ms  (%d runs)  "
+		       "cpu %.3f ms",
+		       r->case_name, r->impl, r->median_ms, r->min_ms, r->max_ms, r->runs,
+		       r->cpu_median_ms);
 		for (int i = 0; i < r->n_metrics; i++)
 			printf("  %s=%g", r->metric_name[i], r->metric[i]);
 		printf("\n");
@@ -179,6 +198,7 @@ static enum rx_status print_json(struct rx_bench *b, const char *stage, const ch
 		cJSON_AddNumberToObject(o, "median_ms", r->median_ms);
 		cJSON_AddNumberToObject(o, "min_ms", r->min_ms);
 		cJSON_AddNumberToObject(o, "max_ms", r->max_ms);
+		cJSON_AddNumberToObject(o, "cpu_median_ms", r->cpu_median_ms);
 		cJSON_AddNumberToObject(o, "runs", r->runs);
 		for (int m = 0; m < r->n_metrics; m++)
 			add_metric(o, r->metric_name[m], r->metric[m]);

@@ -5,7 +5,7 @@
  *   {"bench": STAGE, "device": {"opencl": name, "vulkan": name, "cpus": n,
  *    "cpu": model name, "simd": level (core/simd.h)},
  *    "results": [{"case": str, "impl": str, "median_ms": f, "min_ms": f,
- *    "max_ms": f, "runs": n, ...}]}
+ *    "max_ms": f, "cpu_median_ms": f, "runs": n, ...}]}
  * A benchmark measures and never asserts a speed.
  */
 #ifndef RX_BENCH_BENCH_H
@@ -21,6 +21,9 @@ struct rx_bench_result {
 	double median_ms;
 	double min_ms;
 	double max_ms; /* the slowest run: on a shared host, the tail's size */
+	/* The median run's process CPU time, every thread's: what another
+	 * tenant's load (the hypervisor's steal) changes least. */
+	double cpu_median_ms;
 	int runs;
 	int n_metrics;
 	char metric_name[RX_BENCH_MAX_METRICS][48];

@@ -170,6 +170,9 @@ int main(void)
 		cJSON *lo = cJSON_GetObjectItemCaseSensitive(r0, "min_ms");
 		cJSON *me = cJSON_GetObjectItemCaseSensitive(r0, "median_ms");
 		cJSON *hi = cJSON_GetObjectItemCaseSensitive(r0, "max_ms");
+		cJSON *cpu = cJSON_GetObjectItemCaseSensitive(r0, "cpu_median_ms");
+		RXT_CHECK(cJSON_IsNumber(cpu) && cpu->valuedouble > 0, "cpu_median_ms: %s",
+		          out ? out : "(none)");
 		RXT_CHECK(cJSON_GetArraySize(cJSON_GetObjectItemCaseSensitive(j, "results")) == 1 &&
 		                  cJSON_IsNumber(lo) && cJSON_IsNumber(me) && cJSON_IsNumber(hi) &&
 		                  lo->valuedouble <= me->valuedouble &&
