@@ -37,6 +37,12 @@
  * OpenBLAS, sets its thread count to 1 (retex splits its own work; OpenBLAS's
  * threads only spin against it). Devices are picked by RETEX_CL_DEVICE and
  * RETEX_VK_DEVICE (an index of rx_device_list or a substring of the name).
+ * The allocator is the program's: under glibc's defaults a frame's large
+ * buffers go back to the kernel when freed and are faulted in again by the
+ * next (~4 000 page faults a frame, 8-10 % of it); a program that tries on
+ * many frames should keep them, as retex's own does (mallopt M_MMAP_THRESHOLD
+ * 32 MiB, M_TRIM_THRESHOLD 128 MiB; a server also M_ARENA_MAX: its try-ons
+ * at once, and one).
  */
 #ifndef RETEX_H
 #define RETEX_H

@@ -81,10 +81,11 @@ struct cJSON;
  * report's devices object. */
 void rx_cli_report_cpu(struct rx_ctx *ctx, struct cJSON *devices);
 
-/* The allocator of a long-running server with `workers` try-ons at once
- * (glibc; elsewhere nothing): see main.c. A process setting, so the
- * program's and not the library's. */
-void rx_cli_server_malloc(int workers);
+/* The allocator's settings for frames run one after another (glibc;
+ * elsewhere nothing): see main.c. arenas > 0 caps glibc's arenas (a server
+ * with that many try-ons at once, and one). A process setting, so the
+ * program's and not the library's: main() sets it for every command. */
+void rx_cli_malloc(int arenas);
 
 /* Option parsing helpers: parse a whole string as a number or fail. */
 int rx_cli_parse_long(const char *s, long lo, long hi, long *out);

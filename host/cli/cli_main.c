@@ -4,5 +4,6 @@
 
 int main(int argc, char **argv)
 {
+	rx_cli_malloc(0);
 	return rx_cli_main(argc, argv);
 }

@@ -151,7 +151,7 @@ int rx_cmd_serve(struct rx_ctx *ctx, int argc, char **argv)
 	sigaddset(&set, SIGINT);
 	pthread_sigmask(SIG_BLOCK, &set, NULL);
 	signal(SIGPIPE, SIG_IGN);
-	rx_cli_server_malloc(o.workers);
+	rx_cli_malloc(o.workers + 1 > 2 ? o.workers + 1 : 2);
 	st = rx_serve_start(ctx, &o, &srv);
 	free(token);
 	if (st != RX_OK)

@@ -122,22 +122,32 @@ int rx_cli_parse_long(const char *s, long lo, long hi, long *out)
 	return 0;
 }
 
-/* retex serve runs each try-on on the thread of its connection, so under
- * glibc's defaults its ~100 MB of buffers went to whichever thread's arena
- * and were given back to the kernel when freed: ~3 600 page faults a try-on
- * (one-shot runs and the bench reuse theirs: ~50), ~10 % of its CPU, and a
- * peak resident size that grew with the connections. A few arenas shared by
- * every thread (as many as try-ons at once, and one), buffers up to 32 MiB
- * from them and up to 128 MiB kept free at their tops: 15 faults a try-on,
- * peak resident 275 -> 187 MB under scripts/loadtest.sh (docs/serving.md). */
-void rx_cli_server_malloc(int workers)
+/* Large buffers from the heap and kept there (glibc; elsewhere nothing).
+ * Under glibc's defaults a frame's freed buffers went back to the kernel
+ * (heap tops trimmed, blocks past the sliding mmap threshold unmapped) and
+ * were faulted in and zeroed again by the next frame:
+ *  - retex serve runs each try-on on the thread of its connection: ~3 600
+ *    page faults a try-on, ~10 % of its CPU, a peak resident size that grew
+ *    with the connections; so a few arenas shared by every thread (arenas:
+ *    as many as try-ons at once, and one): 15 faults a try-on, peak resident
+ *    275 -> 187 MB under scripts/loadtest.sh (docs/serving.md);
+ *  - a program that tries on through the engine (as serve does) without
+ *    these settings: ~4 000 faults a default-method frame, 7 with them, and
+ *    the frame 8-10 % faster (docs/benchmarks.md, "Session 11"). run and
+ *    bench took ~50 a frame either way; their set-up took 222 000 -> 35 000
+ *    faults (bench pipeline).
+ * Buffers up to 32 MiB come from the arenas, and up to 128 MiB stay free at
+ * their tops. A process setting, so the program's and not the library's;
+ * arenas 0 leaves their number to glibc. */
+void rx_cli_malloc(int arenas)
 {
 #ifdef __GLIBC__
-	mallopt(M_ARENA_MAX, workers + 1 > 2 ? workers + 1 : 2);
+	if (arenas > 0)
+		mallopt(M_ARENA_MAX, arenas);
 	mallopt(M_MMAP_THRESHOLD, 32 << 20);
 	mallopt(M_TRIM_THRESHOLD, 128 << 20);
 #else
-	(void)workers;
+	(void)arenas;
 #endif
 }
 
