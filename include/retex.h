@@ -35,8 +35,12 @@
  * Process-wide state: rx_ctx_create installs retex's allocator as cJSON's
  * (the same every time; it only counts failures) and, where the BLAS is
  * OpenBLAS, sets its thread count to 1 (retex splits its own work; OpenBLAS's
- * threads only spin against it). Devices are picked by RETEX_CL_DEVICE and
- * RETEX_VK_DEVICE (an index of rx_device_list or a substring of the name).
+ * threads only spin against it). Work split over the CPUs runs on helper
+ * threads that retex starts on first use and keeps for the process (at most
+ * 64, idle between frames; a fork() child starts its own): a program must
+ * not unload the library while they exist. Devices are picked by
+ * RETEX_CL_DEVICE and RETEX_VK_DEVICE (an index of rx_device_list or a
+ * substring of the name).
  * The allocator is the program's: under glibc's defaults a frame's large
  * buffers go back to the kernel when freed and are faulted in again by the
  * next (~4 000 page faults a frame, 8-10 % of it); a program that tries on
