@@ -207,7 +207,12 @@ enum rx_status rx_map_scene_finish(struct rx_ctx *ctx, struct rx_map_scene *ms,
 	t0 = rx_now_ms();
 	if (o->isometric && (st = rx_map_scene_isometric(ms)) != RX_OK)
 		goto done;
-	ms->times[1] += rx_now_ms() - t0; /* the refinement's matrix: part of the mesh's */
+	/* the scene's side of a frame ended ~5 ms before the registration's
+	 * (bench pipeline's stages): room for the ~3 ms of these tables */
+	if (o->straight_tables && (st = rx_map_scene_prepare(ms, RX_MAP_EUCLIDEAN)) != RX_OK)
+		goto done;
+	/* the refinement's matrix and the tables: part of the mesh's time */
+	ms->times[1] += rx_now_ms() - t0;
 	rx_segment_contour_free(&ms->inner);
 done:
 	rx_smooth_destroy(sm);

@@ -64,6 +64,10 @@ struct rx_map_opts {
 	/* 1: rx_map_scene_finish makes the isometric method's scene part too
 	 * (its factored matrix); 0 (default): on first use. */
 	int isometric;
+	/* 1: rx_map_scene_finish makes the straight-distance tables too (the
+	 * euclidean, region and isometric splines'), beside a frame's
+	 * registration instead of after it; 0 (default): on first use. */
+	int straight_tables;
 	struct rx_mesh_params mesh;
 	struct rx_register_opts reg;
 };

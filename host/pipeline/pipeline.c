@@ -44,9 +44,11 @@ enum rx_status rx_pipeline_create(struct rx_ctx *ctx, const struct rx_pipeline_o
 		p->o = *o;
 	else
 		rx_pipeline_defaults(&p->o);
-	/* geodesic fields only for the method that uses them */
+	/* each scene table only for the methods that use it */
 	p->o.map.geodesic_fields = p->o.method == RX_MAP_GEODESIC;
 	p->o.map.isometric = p->o.method == RX_MAP_ISOMETRIC;
+	p->o.map.straight_tables = p->o.method == RX_MAP_EUCLIDEAN ||
+	                           p->o.method == RX_MAP_REGION || p->o.method == RX_MAP_ISOMETRIC;
 	p->side_by_side = 1;
 	p->render_rule = "given";
 	if (p->o.render_auto) {
