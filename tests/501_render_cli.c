@@ -42,6 +42,25 @@ static void check_output(struct rx_ctx *ctx, const struct rx_scene *s, const cha
 	rx_image_free(&img);
 }
 
+/* The results in the JSON report of `retex ARGS` (with --json), or -1 when
+ * it fails or writes no report. */
+static int bench_results(const char *args)
+{
+	char *out;
+	cJSON *j;
+	int n = -1;
+
+	if (run(args) != 0)
+		return -1;
+	out = slurp("out", NULL);
+	j = out ? cJSON_Parse(out) : NULL;
+	if (cJSON_IsArray(cJSON_GetObjectItemCaseSensitive(j, "results")))
+		n = cJSON_GetArraySize(cJSON_GetObjectItemCaseSensitive(j, "results"));
+	cJSON_Delete(j);
+	free(out);
+	return n;
+}
+
 int main(void)
 {
 	struct rx_ctx *ctx = NULL;
@@ -148,17 +167,8 @@ int main(void)
 		cJSON_Delete(j);
 	}
 	free(out);
-	RXT_CHECK(run("bench render --json --runs 1 --warmup 0 --impl nosuch") == 0,
-	          "bench --impl nosuch");
-	out = slurp("out", NULL);
-	{
-		cJSON *j = out ? cJSON_Parse(out) : NULL;
-		RXT_CHECK(j && cJSON_GetArraySize(cJSON_GetObjectItemCaseSensitive(j, "results")) ==
-		                          0,
-		          "--impl nosuch: no results");
-		cJSON_Delete(j);
-	}
-	free(out);
+	RXT_CHECK(bench_results("bench render --json --runs 1 --warmup 0 --impl nosuch") == 0,
+	          "--impl nosuch: exit 0 and no results");
 	/* --case keeps one case's; a case not in the stage keeps none. min <=
 	 * median <= max on every result. */
 	RXT_CHECK(run("bench render --json --runs 3 --warmup 0 --impl cpu --case frame512") == 0,
@@ -182,17 +192,8 @@ int main(void)
 		cJSON_Delete(j);
 	}
 	free(out);
-	RXT_CHECK(run("bench render --json --runs 1 --warmup 0 --case nosuch") == 0,
-	          "bench --case nosuch");
-	out = slurp("out", NULL);
-	{
-		cJSON *j = out ? cJSON_Parse(out) : NULL;
-		RXT_CHECK(j && cJSON_GetArraySize(cJSON_GetObjectItemCaseSensitive(j, "results")) ==
-		                          0,
-		          "--case nosuch: no results");
-		cJSON_Delete(j);
-	}
-	free(out);
+	RXT_CHECK(bench_results("bench render --json --runs 1 --warmup 0 --case nosuch") == 0,
+	          "--case nosuch: exit 0 and no results");
 	RXT_CHECK(run("bench render --case") == 2, "--case without a name");
 	RXT_CHECK(run("bench render --impl") == 2, "--impl without a name");
 	rx_scene_free(&scene);
