@@ -48,7 +48,7 @@ static int wanted(const struct rx_bench *b, const struct rx_bench_result *r)
 	       (!b->opts.only_case || !strcmp(b->opts.only_case, r->case_name));
 }
 
-static double process_cpu_ms(void)
+double rx_bench_cpu_ms(void)
 {
 	struct timespec ts;
 
@@ -80,10 +80,10 @@ enum rx_status rx_bench_time(struct rx_bench *b, enum rx_status (*fn)(void *arg)
 	for (int i = 0; i < b->opts.warmup && st == RX_OK; i++)
 		st = fn(arg);
 	for (int i = 0; i < runs && st == RX_OK; i++) {
-		double c0 = process_cpu_ms(), t0 = rx_now_ms();
+		double c0 = rx_bench_cpu_ms(), t0 = rx_now_ms();
 		st = fn(arg);
 		t[i] = rx_now_ms() - t0;
-		cpu[i] = process_cpu_ms() - c0;
+		cpu[i] = rx_bench_cpu_ms() - c0;
 	}
 	if (st == RX_OK) {
 		r->runs = runs;

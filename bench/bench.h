@@ -47,6 +47,10 @@ struct rx_bench_opts {
 	int method;
 };
 
+/* The process's CPU time so far, every thread's, in ms (0 where the clock
+ * cannot be read). */
+double rx_bench_cpu_ms(void);
+
 /* Whether opts->impl lets implementation impl run. */
 int rx_bench_wants(const struct rx_bench *b, const char *impl);
 /* Times fn(arg) opts->warmup + opts->runs times; fills r's timing fields.

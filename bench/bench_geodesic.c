@@ -7,7 +7,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "bench/bench.h"
 #include "geodesic/geodesic.h"
@@ -26,22 +25,15 @@ struct geo_case {
 	double cpu_ms; /* least process CPU time of a call, every thread's */
 };
 
-static double process_cpu_ms(void)
-{
-	struct timespec t;
-	clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-	return 1e3 * (double)t.tv_sec + 1e-6 * (double)t.tv_nsec;
-}
-
 /* Also the least process CPU time of a call (all threads, PoCL's included):
  * on a loaded machine wall time mostly measures the other jobs, CPU time much
  * less so. */
 static enum rx_status run_fields(void *arg)
 {
 	struct geo_case *c = arg;
-	double t0 = process_cpu_ms();
+	double t0 = rx_bench_cpu_ms();
 	enum rx_status st = rx_geodesic_fields(c->g, c->m, c->src, c->n, c->dist);
-	double t = process_cpu_ms() - t0;
+	double t = rx_bench_cpu_ms() - t0;
 	if (!(c->cpu_ms <= t))
 		c->cpu_ms = t;
 	return st;

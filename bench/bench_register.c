@@ -3,66 +3,30 @@
  * image under a known smooth warp, sampled differently), per implementation,
  * with the accuracy against the known warp in [0,1] units, and cpu_ms: the
  * median process CPU time of one run (all threads; on a shared machine it
- * says more about the work than the wall time does). */
+ * says more about the work than the wall time does): the runner's
+ * cpu_median_ms, under the name this bench's figures were given with. */
 #include <math.h>
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "bench/bench.h"
 #include "register/register.h"
 #include "bench/reg_shapes.h" /* the same contours as tests/200_register.c */
 
-#define NM       400
-#define NT       397
-#define MAX_RUNS 1024 /* CPU times kept for the median; later runs not counted */
+#define NM 400
+#define NT 397
 
 struct reg_case {
 	struct rx_register *r;
 	const double (*model)[2], (*target)[2];
 	struct rx_register_stats stats;
-	double cpu_ms[MAX_RUNS];
-	int n_cpu;
 };
-
-static double cpu_now_ms(void)
-{
-	struct timespec t;
-
-	if (clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t))
-		return 0;
-	return (double)t.tv_sec * 1e3 + (double)t.tv_nsec * 1e-6;
-}
 
 static enum rx_status run_reg(void *arg)
 {
 	struct reg_case *c = arg;
-	double t0 = cpu_now_ms();
-	enum rx_status st = rx_register_run(c->r, c->model, NM, c->target, NT, NULL, &c->stats);
 
-	if (c->n_cpu < MAX_RUNS)
-		c->cpu_ms[c->n_cpu++] = cpu_now_ms() - t0;
-	return st;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-	double x = *(const double *)a, y = *(const double *)b;
-
-	return (x > y) - (x < y);
-}
-
-/* The median of the timed runs' CPU times (the first `warmup` are not). */
-static double median_cpu(struct reg_case *c, int warmup)
-{
-	int n = c->n_cpu - warmup;
-	double *v = c->cpu_ms + warmup;
-
-	if (n <= 0)
-		return 0;
-	qsort(v, (size_t)n, sizeof(*v), cmp_double);
-	return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+	return rx_register_run(c->r, c->model, NM, c->target, NT, NULL, &c->stats);
 }
 
 enum rx_status rx_bench_register(struct rx_bench *b)
@@ -118,8 +82,7 @@ enum rx_status rx_bench_register(struct rx_bench *b)
 			rx_bench_metric(&res, "mean_err", mean);
 			rx_bench_metric(&res, "max_err", worst);
 			rx_bench_metric(&res, "evals", evals);
-			rx_bench_metric(&res, "cpu_ms",
-			                median_cpu(&c, rx_bench_options(b)->warmup));
+			rx_bench_metric(&res, "cpu_ms", res.cpu_median_ms);
 			rx_bench_metric(&res, "points", NM);
 			st = rx_bench_add(b, &res);
 		}
