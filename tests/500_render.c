@@ -334,6 +334,46 @@ static void check_cpu_cases(const char *scene, struct scene_case *c, struct fram
 	          f[C_BAD_MESH].info.triangles_dropped);
 }
 
+/* The CPU renderer splits a frame over the context's threads: 1 and 5 (an
+ * odd split of the rows) give the bytes of the default context's frames. */
+static void check_threads(const char *scene, struct scene_case *c, struct frame fc[N_CASES])
+{
+	static const int threads[] = {1, 5};
+
+	for (size_t t = 0; t < sizeof(threads) / sizeof(threads[0]); t++) {
+		struct rx_ctx *ctx = NULL;
+		struct rx_render *r = NULL;
+		struct frame f[N_CASES];
+
+		RXT_CHECK(rx_ctx_create(&ctx) == RX_OK, "context");
+		if (!ctx)
+			continue;
+		rx_ctx_set_threads(ctx, threads[t]);
+		RXT_OK(ctx, rx_render_create(ctx, RX_IMPL_CPU, &r));
+		if (r) {
+			render_cases(ctx, r, c, f);
+			for (int i = 0; i < N_CASES; i++) {
+				RXT_CHECK(f[i].st == fc[i].st &&
+				                  (fc[i].st != RX_OK ||
+				                   (f[i].out.data && fc[i].out.data &&
+				                    !memcmp(f[i].out.data, fc[i].out.data,
+				                            rx_image_bytes(&fc[i].out)) &&
+				                    !memcmp(f[i].shade.data, fc[i].shade.data,
+				                            rx_image_bytes(&fc[i].shade)) &&
+				                    f[i].info.pixels_drawn ==
+				                            fc[i].info.pixels_drawn &&
+				                    f[i].info.triangles_dropped ==
+				                            fc[i].info.triangles_dropped)),
+				          "%s %s: %d threads differ from the default", scene,
+				          case_names[i], threads[t]);
+				frame_free(&f[i]);
+			}
+		}
+		rx_render_destroy(r);
+		rx_ctx_destroy(ctx);
+	}
+}
+
 static void check_args(struct rx_ctx *ctx, struct scene_case *c)
 {
 	struct rx_render *r = NULL;
@@ -413,6 +453,7 @@ int main(void)
 				check_args(ctx, &c);
 			render_cases(ctx, cpu, &c, fc);
 			check_cpu_cases(scenes[k].name, &c, fc);
+			check_threads(scenes[k].name, &c, fc);
 			if (gpu) {
 				render_cases(ctx, gpu, &c, fg);
 				for (int i = 0; i < N_CASES; i++) {

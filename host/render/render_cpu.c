@@ -3,6 +3,7 @@
  * the two agree to rounding. */
 #include <stdlib.h>
 
+#include "core/par.h"
 #include "render/render_impl.h"
 
 static float clampf(float v, float lo, float hi)
@@ -42,12 +43,12 @@ static int tangent(const struct rx_render_job *j, int x, int y, int dx, int dy, 
 	return 1;
 }
 
-/* Step 1: S per pixel (shade.comp). */
-static void shade(const struct rx_render_job *j)
+/* Step 1: S per pixel (shade.comp), rows y0..y1 − 1. */
+static void shade(const struct rx_render_job *j, int y0, int y1)
 {
 	const struct rx_render_params *p = &j->p;
 
-	for (int y = 0; y < j->height; y++)
+	for (int y = y0; y < y1; y++)
 		for (int x = 0; x < j->width; x++) {
 			size_t i = (size_t)y * j->width + x;
 			float q = j->q[i], s = 1.0f, tx[3], ty[3], pt[3], n[3];
@@ -110,55 +111,83 @@ static void trilinear(const struct rx_render_tex *t, float lod, float u, float v
 	}
 }
 
-/* Steps 2-3: nearest depth per pixel (ties to the lower index), then colour. */
-static enum rx_status cpu_run(struct rx_render *r, struct rx_render_job *j)
+/*
+ * Steps 2-3 on the context's threads: every triangle set up once (split by
+ * triangle), then bands of rows, each with its pixels' shade, depth test
+ * and colour. A pixel reads only the set-ups and its own depth and id, so
+ * the split cannot change it; the colour pass reads the set-up its pixel
+ * won instead of making it again.
+ */
+struct cpu_frame {
+	const struct rx_render_job *j;
+	struct rx_rtri *tri; /* n_triangles set-ups */
+	uint8_t *drawn;      /* 1 where tri[t] covers a pixel centre */
+	uint32_t *zkey, *id; /* width × height */
+	size_t parts;
+};
+
+struct cpu_part {
+	const struct cpu_frame *f;
+	size_t k;
+	size_t dropped; /* set-up: triangles dropped in its range */
+};
+
+static void setup_part(void *arg)
 {
-	const size_t n = (size_t)j->width * (size_t)j->height;
-	uint32_t *zkey = rx_alloc_array(n, sizeof(uint32_t));
-	uint32_t *id = rx_alloc_array(n, sizeof(uint32_t));
-	enum rx_status st = RX_OK;
-	struct rx_rtri o;
-	float l[3];
+	struct cpu_part *p = arg;
+	const struct cpu_frame *f = p->f;
+	const size_t n = f->j->mesh->n_triangles;
 	int dropped;
 
-	if (!zkey || !id) {
-		st = rx_error(r->ctx, RX_ERR_NOMEM, "render cpu: out of memory");
-		goto done;
+	for (size_t t = n * p->k / f->parts; t < n * (p->k + 1) / f->parts; t++) {
+		f->drawn[t] = (uint8_t)rx_rtri_setup(f->j, (uint32_t)t, &f->tri[t], &dropped);
+		if (!f->drawn[t])
+			p->dropped += (size_t)dropped;
 	}
-	shade(j);
-	memset(zkey, 0xff, n * sizeof(uint32_t));
-	memset(id, 0xff, n * sizeof(uint32_t));
-	j->dropped = 0;
+}
+
+static void band_part(void *arg)
+{
+	const struct cpu_part *p = arg;
+	const struct cpu_frame *f = p->f;
+	const struct rx_render_job *j = f->j;
+	const int y0 = (int)((size_t)j->height * p->k / f->parts),
+	          y1 = (int)((size_t)j->height * (p->k + 1) / f->parts);
+	const size_t row0 = (size_t)y0 * j->width, rows = (size_t)(y1 - y0) * j->width;
+	float l[3];
+
+	shade(j, y0, y1);
+	memset(f->zkey + row0, 0xff, rows * sizeof(uint32_t));
+	memset(f->id + row0, 0xff, rows * sizeof(uint32_t));
 	for (uint32_t t = 0; t < (uint32_t)j->mesh->n_triangles; t++) {
-		if (!rx_rtri_setup(j, t, &o, &dropped)) {
-			j->dropped += (size_t)dropped;
+		const struct rx_rtri *o = &f->tri[t];
+		if (!f->drawn[t] || o->by1 < y0 || o->by0 >= y1)
 			continue;
-		}
-		for (int y = o.by0; y <= o.by1; y++)
-			for (int x = o.bx0; x <= o.bx1; x++) {
+		for (int y = o->by0 > y0 ? o->by0 : y0; y <= o->by1 && y < y1; y++)
+			for (int x = o->bx0; x <= o->bx1; x++) {
 				size_t i = (size_t)y * j->width + x;
-				if (!rx_rtri_eval(&o, x, y, l))
+				if (!rx_rtri_eval(o, x, y, l))
 					continue;
-				uint32_t k = rx_float_bits(rx_rtri_z(&o, l));
+				uint32_t k = rx_float_bits(rx_rtri_z(o, l));
 				/* t rises: an equal key keeps the lower index. */
-				if (k < zkey[i]) {
-					zkey[i] = k;
-					id[i] = t;
+				if (k < f->zkey[i]) {
+					f->zkey[i] = k;
+					f->id[i] = t;
 				}
 			}
 	}
-	for (int y = 0; y < j->height; y++)
+	for (int y = y0; y < y1; y++)
 		for (int x = 0; x < j->width; x++) {
 			size_t i = (size_t)y * j->width + x;
+			const struct rx_rtri *o = f->id[i] == UINT32_MAX ? NULL : &f->tri[f->id[i]];
 			float c[3], iz;
 			j->rgba[i] = 0;
-			if (id[i] == UINT32_MAX || !rx_rtri_setup(j, id[i], &o, &dropped) ||
-			    !rx_rtri_eval(&o, x, y, l))
+			if (!o || !rx_rtri_eval(o, x, y, l))
 				continue;
-			iz = l[0] * o.iz[0] + l[1] * o.iz[1] + l[2] * o.iz[2];
-			trilinear(j->tex, o.lod,
-			          (l[0] * o.uz[0] + l[1] * o.uz[1] + l[2] * o.uz[2]) / iz,
-			          (l[0] * o.vz[0] + l[1] * o.vz[1] + l[2] * o.vz[2]) / iz, c);
+			iz = l[0] * o->iz[0] + l[1] * o->iz[1] + l[2] * o->iz[2];
+			trilinear(j->tex, o->lod,
+			          (l[0] * o->uz[0] + l[1] * o->uz[1] + l[2] * o->uz[2]) / iz,
+			          (l[0] * o->vz[0] + l[1] * o->vz[1] + l[2] * o->vz[2]) / iz, c);
 			uint32_t v = 0xffu << 24;
 			for (int k = 0; k < 3; k++)
 				v |= (uint32_t)floorf(
@@ -166,9 +195,37 @@ static enum rx_status cpu_run(struct rx_render *r, struct rx_render_job *j)
 				     << 8 * k;
 			j->rgba[i] = v;
 		}
+}
+
+static enum rx_status cpu_run(struct rx_render *r, struct rx_render_job *j)
+{
+	const size_t n = (size_t)j->width * (size_t)j->height, nt = j->mesh->n_triangles;
+	/* Bands of at least 32 rows: fewer are not worth a thread. */
+	struct cpu_frame f = {j,    NULL, NULL,
+	                      NULL, NULL, rx_par_threads(r->ctx, (size_t)j->height / 32)};
+	struct cpu_part parts[RX_PAR_MAX_THREADS];
+	enum rx_status st = RX_OK;
+
+	f.tri = rx_alloc_array(nt + 1, sizeof(*f.tri));
+	f.drawn = rx_alloc_array(nt + 1, 1);
+	f.zkey = rx_alloc_array(n, sizeof(uint32_t));
+	f.id = rx_alloc_array(n, sizeof(uint32_t));
+	if (!f.tri || !f.drawn || !f.zkey || !f.id) {
+		st = rx_error(r->ctx, RX_ERR_NOMEM, "render cpu: out of memory");
+		goto done;
+	}
+	for (size_t k = 0; k < f.parts; k++)
+		parts[k] = (struct cpu_part){&f, k, 0};
+	rx_par_run(f.parts, setup_part, parts, sizeof(parts[0]));
+	j->dropped = 0;
+	for (size_t k = 0; k < f.parts; k++)
+		j->dropped += parts[k].dropped;
+	rx_par_run(f.parts, band_part, parts, sizeof(parts[0]));
 done:
-	free(zkey);
-	free(id);
+	free(f.tri);
+	free(f.drawn);
+	free(f.zkey);
+	free(f.id);
 	return st;
 }
 
