@@ -40,14 +40,20 @@ SW_TARGET static uint32_t SW_PASS(const struct rx_geo_order *o, uint32_t nv, int
 			best[s] = old[s] = uc[(size_t)k * SW_N + s];
 		for (uint32_t e = o->off[i]; e < o->off[i + 1]; e++) {
 			const struct rx_geo_entry *x = &o->ent[e];
+			const wf p = (wf){0} + x->p, q = (wf){0} + x->q, g11 = (wf){0} + x->g11,
+			         g22 = (wf){0} + x->g22;
 			for (int s = 0; s < SW_N; s++) {
 				wf a = uc[(size_t)x->a * SW_N + s], b = uc[(size_t)x->b * SW_N + s];
 				wf e1 = a + x->l1, e2 = b + x->l2;
-				wf edge = WSEL(e1 < e2, e1, e2), m = WSEL(a < b, a, b);
-				wf w1 = a - m, w2 = b - m;
-				wf bb = x->p * w1 + x->q * w2;
-				wf cc = x->g22 * w1 * w1 - 2.0f * x->g12 * w1 * w2 +
-				        x->g11 * w2 * w2 - x->det;
+				wi lt = a < b;
+				wf edge = WSEL(e1 < e2, e1, e2), m = WSEL(lt, a, b);
+				wf w1 = a - m, w2 = b - m, w = w1 + w2;
+				/* One of w1, w2 is the lesser value's 0, and its
+				 * terms vanish exactly: p w1 + q w2 and g22 w1² −
+				 * 2 g12 w1 w2 + g11 w2² − det to the bit (where a
+				 * value is infinite, disc is NaN either way). */
+				wf bb = WSEL(lt, q, p) * w;
+				wf cc = WSEL(lt, g11, g22) * w * w - x->det;
 				wf disc = bb * bb - x->qa * cc;
 				wf r = (wf)((wi)disc & (disc > 0.0f)), u;
 				SW_SQRT(&r);
