@@ -37,7 +37,7 @@ struct em {
 	/* The vector E-step (NULL: the reference loops): the level's kernels,
 	 * the table of their exp, T as a block set, P1 and PX apart (m8 each). */
 	const struct rx_gmm_kernels *gk;
-	double tbl[16];
+	double tbl[RX_GMM_TABLE];
 	double *tset, *vp1, *vpx0, *vpx1; /* tset: rx_gmm_split_set's buffer */
 	/* The M-step's matrix by the kernel: Q with rows padded to kp (a
 	 * multiple of 8) and the k × kp matrix it fills. */
@@ -429,8 +429,7 @@ enum rx_status rx_cpd_run(struct rx_ctx *ctx, const double (*x)[2], size_t n, co
 		e.vpx1 = rx_alloc_array(m8, sizeof(double));
 		if (!e.tset || !e.vp1 || !e.vpx0 || !e.vpx1)
 			e.gk = NULL;
-		for (int i = 0; i < 16; i++)
-			e.tbl[i] = exp2(i / 16.0);
+		rx_gmm_table(e.tbl);
 	}
 	if (e.gk) {
 		e.kp = ((size_t)e.k + 7) / 8 * 8;

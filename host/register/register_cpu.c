@@ -128,7 +128,7 @@ struct rx_gmm_set rx_gmm_split_set(const double *p, size_t n, double *buf)
 static int sums_sym(const struct rx_gmm_kernels *k, struct rx_register_pool *pool, const double *t,
                     size_t m, const double *y, size_t n, double inv_s2, double *out)
 {
-	double tbl[16]; /* 2^(i/16), for the exp of the kernels */
+	double tbl[RX_GMM_TABLE]; /* 2^(i/16), for the exp of the kernels */
 	const size_t nb = (m + 7) / 8, nyb = (n + 7) / 8;
 	size_t slab_lo[RX_GMM_TASKS + 1], total = 0, acc = 0, s = 1;
 	double *buf =
@@ -137,8 +137,7 @@ static int sums_sym(const struct rx_gmm_kernels *k, struct rx_register_pool *poo
 
 	if (!buf)
 		return -1;
-	for (int i = 0; i < 16; i++)
-		tbl[i] = exp2(i / 16.0);
+	rx_gmm_table(tbl);
 	job.t = rx_gmm_split_set(t, m, buf);
 	job.y = rx_gmm_split_set(y, n, buf + 24 * nb + 32);
 	job.col = buf + 24 * nb + 24 * nyb + 64;

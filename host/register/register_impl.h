@@ -118,7 +118,7 @@ struct rx_gmm_set {
  * doubles (nb = ⌈n / 8⌉; zeros beyond n); register_cpu.c. */
 struct rx_gmm_set rx_gmm_split_set(const double *p, size_t n, double *buf);
 /* The vector kernels of one SIMD level (register_simd.c, written once in
- * register_gmm_kern.h). tbl: 16 doubles 2^(i/16). cross: one point against
+ * register_gmm_kern.h). tbl: rx_gmm_table's. cross: one point against
  * all of y; self: row point a of block bi against t's blocks bi.., adding
  * the pairs of blocks > bi to col (24 doubles a block). kmul: rows lo..hi−1
  * of K (m × m) times vx and vy. */
@@ -150,6 +150,10 @@ struct rx_gmm_kernels {
 	void (*cpd_q)(const double *qt, size_t mp, size_t k, const double *z, double *u0,
 	              double *u1);
 };
+/* The kernels' exp table: 2^(i/16) for i 0..15, then the same 16 entries
+ * split into their low and high 32-bit halves (the AVX2 lookup's form). */
+#define RX_GMM_TABLE 32
+void rx_gmm_table(double tbl[RX_GMM_TABLE]);
 /* The level's kernels; NULL for RX_SIMD_SCALAR (the plain loops) or a level
  * this build has none for. The caller checks rx_simd_supported. */
 const struct rx_gmm_kernels *rx_gmm_kernels(enum rx_simd s);

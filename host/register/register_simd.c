@@ -2,6 +2,7 @@
  * register_tps.c drive them): register_gmm_kern.h instantiated for each
  * SIMD level this architecture has (core/simd.h). */
 #include <float.h>
+#include <math.h>
 #include <stdint.h>
 #include <string.h>
 
@@ -25,12 +26,34 @@
 #define GK_MAX(a, b)   ((GK(vd))_mm512_max_pd((__m512d)(a), (__m512d)(b)))
 #include "register/register_gmm_kern.h"
 
+/* tbl[idx] (idx 0..15 a lane) without a gather, slow on AMD's cores before
+ * Zen 4. vpermps picks dwords across the register by the low 3 bits of
+ * each index: the entries' low dwords from one pair of registers, their
+ * high dwords from another, bit 3 of idx choosing the register. The entry
+ * itself, so the gather's bits. tbl: 32 doubles, entries 0..15 as their
+ * low dwords then their high dwords (rx_gmm_split_table). */
+__attribute__((target("avx2"))) static inline __m256d rx_lookup16_avx2(const double *tbl,
+                                                                       __m256i idx)
+{
+	const float *t = (const float *)(tbl + 16);
+	const __m256i d = _mm256_shuffle_epi32(idx, 0xa0); /* each lane's index in both dwords */
+	const __m256 hi3 = _mm256_castsi256_ps(_mm256_slli_epi32(d, 28));
+	const __m256 lo =
+	        _mm256_blendv_ps(_mm256_permutevar8x32_ps(_mm256_loadu_ps(t), d),
+	                         _mm256_permutevar8x32_ps(_mm256_loadu_ps(t + 8), d), hi3);
+	const __m256 hi =
+	        _mm256_blendv_ps(_mm256_permutevar8x32_ps(_mm256_loadu_ps(t + 16), d),
+	                         _mm256_permutevar8x32_ps(_mm256_loadu_ps(t + 24), d), hi3);
+
+	return _mm256_castps_pd(_mm256_blend_ps(lo, hi, 0xaa));
+}
+
 #define GK_SFX              avx2
 #define GK_TARGET           __attribute__((target("avx2,fma")))
 #define GK_W                4
 #define GK_KROWS            2
 #define GK_FMA(a, b, c)     ((GK(vd))_mm256_fmadd_pd((__m256d)(a), (__m256d)(b), (__m256d)(c)))
-#define GK_LOOKUP(tbl, idx) ((GK(vd))_mm256_i64gather_pd((tbl), (__m256i)(idx), 8))
+#define GK_LOOKUP(tbl, idx) ((GK(vd))rx_lookup16_avx2((tbl), (__m256i)(idx)))
 #define GK_MOVEMASK(m)      ((unsigned)_mm256_movemask_pd((__m256d)(m)))
 #define GK_MAX(a, b)        ((GK(vd))_mm256_max_pd((__m256d)(a), (__m256d)(b)))
 
@@ -59,6 +82,20 @@
 #define GK_LOOKUP(tbl, idx) GK(lookup)((tbl), (idx))
 #include "register/register_gmm_kern.h"
 #endif
+
+void rx_gmm_table(double tbl[RX_GMM_TABLE])
+{
+	uint32_t half[32];
+
+	for (int i = 0; i < 16; i++) {
+		uint64_t u;
+		tbl[i] = exp2(i / 16.0);
+		memcpy(&u, &tbl[i], sizeof(u));
+		half[i] = (uint32_t)u;
+		half[16 + i] = (uint32_t)(u >> 32);
+	}
+	memcpy(tbl + 16, half, sizeof(half));
+}
 
 const struct rx_gmm_kernels *rx_gmm_kernels(enum rx_simd s)
 {
