@@ -26,12 +26,12 @@
 #define GK_MAX(a, b)   ((GK(vd))_mm512_max_pd((__m512d)(a), (__m512d)(b)))
 #include "register/register_gmm_kern.h"
 
-/* tbl[idx] (idx 0..15 a lane) without a gather, slow on AMD's cores before
- * Zen 4. vpermps picks dwords across the register by the low 3 bits of
- * each index: the entries' low dwords from one pair of registers, their
- * high dwords from another, bit 3 of idx choosing the register. The entry
- * itself, so the gather's bits. tbl: 32 doubles, entries 0..15 as their
- * low dwords then their high dwords (rx_gmm_split_table). */
+/* tbl[idx] (idx 0..15 a lane) without a gather: AMD's cores before Zen 4
+ * run gathers as microcode, and on this Zen 4 the two are as fast. vpermps picks dwords across the
+ * register by the low 3 bits of each index: the entries' low dwords from one pair of registers,
+ * their high dwords from another, bit 3 of idx choosing the register. The entry itself, so the
+ * gather's bits. tbl: 32 doubles, entries 0..15 as their low dwords then their high dwords
+ * (rx_gmm_table). */
 __attribute__((target("avx2"))) static inline __m256d rx_lookup16_avx2(const double *tbl,
                                                                        __m256i idx)
 {
