@@ -334,8 +334,14 @@ enum rx_status rx_map_garment_derive(struct rx_ctx *ctx, struct rx_map_garment *
 	return RX_OK;
 }
 
-enum rx_status rx_map_garment_create(struct rx_ctx *ctx, const struct rx_garment *g,
-                                     const struct rx_map_opts *o, struct rx_map_garment **out)
+enum rx_status rx_map_garment_nearest(struct rx_ctx *ctx, struct rx_map_garment *mg)
+{
+	return mg->nearest ? RX_OK : rx_map_nearest_inside(ctx, &mg->mask, &mg->nearest);
+}
+
+static enum rx_status garment_make(struct rx_ctx *ctx, const struct rx_garment *g,
+                                   const struct rx_map_opts *o, int nearest,
+                                   struct rx_map_garment **out)
 {
 	struct rx_map_garment *mg;
 	struct rx_segment_opts so;
@@ -352,13 +358,26 @@ enum rx_status rx_map_garment_create(struct rx_ctx *ctx, const struct rx_garment
 	if ((st = rx_segment_garment(ctx, g, &so, &mg->mask, NULL)) != RX_OK ||
 	    (st = rx_segment_contour(ctx, &mg->mask, &mg->full)) != RX_OK ||
 	    (st = rx_segment_resample(ctx, &mg->full, (size_t)o->reg_points, &mg->reg)) != RX_OK ||
-	    (st = rx_map_nearest_inside(ctx, &mg->mask, &mg->nearest)) != RX_OK ||
+	    (nearest && (st = rx_map_garment_nearest(ctx, mg)) != RX_OK) ||
 	    (st = rx_map_garment_derive(ctx, mg)) != RX_OK) {
 		rx_map_garment_destroy(mg);
 		return st;
 	}
 	*out = mg;
 	return RX_OK;
+}
+
+enum rx_status rx_map_garment_create(struct rx_ctx *ctx, const struct rx_garment *g,
+                                     const struct rx_map_opts *o, struct rx_map_garment **out)
+{
+	return garment_make(ctx, g, o, 1, out);
+}
+
+enum rx_status rx_map_garment_create_deferred(struct rx_ctx *ctx, const struct rx_garment *g,
+                                              const struct rx_map_opts *o,
+                                              struct rx_map_garment **out)
+{
+	return garment_make(ctx, g, o, 0, out);
 }
 
 void rx_map_garment_destroy(struct rx_map_garment *mg)

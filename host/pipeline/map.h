@@ -110,6 +110,14 @@ const double *rx_map_scene_times(const struct rx_map_scene *ms);
 struct rx_map_garment; /* opaque: mask and contours of a flat garment */
 enum rx_status rx_map_garment_create(struct rx_ctx *ctx, const struct rx_garment *g,
                                      const struct rx_map_opts *o, struct rx_map_garment **out);
+/* The same without the nearest-pixel table (the spline's last step, and
+ * the refinement's, need it; nothing before): rx_map_garment_nearest makes
+ * it, on any thread, while the garment is otherwise only read (a frame's
+ * idle side, tryon.c). */
+enum rx_status rx_map_garment_create_deferred(struct rx_ctx *ctx, const struct rx_garment *g,
+                                              const struct rx_map_opts *o,
+                                              struct rx_map_garment **out);
+enum rx_status rx_map_garment_nearest(struct rx_ctx *ctx, struct rx_map_garment *mg);
 void rx_map_garment_destroy(struct rx_map_garment *mg); /* NULL is fine */
 const struct rx_image *rx_map_garment_mask(const struct rx_map_garment *mg);
 const double (*rx_map_garment_contour(const struct rx_map_garment *mg, size_t *n))[2];

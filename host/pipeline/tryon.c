@@ -1,4 +1,5 @@
 /* One garment on a scene: the pair part of the pipeline (see tryon.h). */
+#include <stdatomic.h>
 #include <string.h>
 
 #include "core/par.h"
@@ -73,6 +74,28 @@ enum rx_status rx_tryon_garment(struct rx_ctx *ctx, struct rx_map_scene *ms,
 	return st == RX_OK ? rx_tryon_render(rd, ms, s, g, rp, out) : st;
 }
 
+/* What the frame's sides share: the garment's nearest-pixel table, which
+ * only the step after both needs, is made by the first side to be idle
+ * with the garment made. In the paper's frame the scene's side ends 10-17
+ * ms before the registration (2 cores) and makes it; in the default one
+ * CPD ends first. Either way the same table. */
+struct frame_shared {
+	struct rx_map_garment *mg; /* set before ready */
+	atomic_int ready;          /* mg is made here, not prepared */
+	atomic_int claimed;
+	struct rx_ctx *by; /* the claimer's context */
+	enum rx_status st; /* its status */
+};
+
+static void frame_nearest(struct frame_shared *sh, struct rx_ctx *ctx)
+{
+	if (atomic_load_explicit(&sh->ready, memory_order_acquire) &&
+	    !atomic_exchange(&sh->claimed, 1)) {
+		sh->by = ctx;
+		sh->st = rx_map_garment_nearest(ctx, sh->mg);
+	}
+}
+
 /* One side of a frame: the scene's second step (job 0, the caller's
  * context, where its devices are) or the garment's contours and
  * registration (job 1, a context of its own). */
@@ -85,6 +108,7 @@ struct frame_job {
 	enum rx_map_method method;
 	struct rx_tryon *out;
 	struct rx_map_warp *w;
+	struct frame_shared *sh;
 	enum rx_status st;
 };
 
@@ -92,7 +116,8 @@ static void frame_scene(void *arg)
 {
 	struct frame_job *j = arg;
 
-	j->st = rx_map_scene_finish(j->ctx, j->ms, j->s, j->o);
+	if ((j->st = rx_map_scene_finish(j->ctx, j->ms, j->s, j->o)) == RX_OK)
+		frame_nearest(j->sh, j->ctx);
 }
 
 static void frame_garment(void *arg)
@@ -100,10 +125,21 @@ static void frame_garment(void *arg)
 	struct frame_job *j = arg;
 	double t0 = rx_now_ms();
 
-	if ((j->st = rx_tryon_garment_part(j->ctx, j->g, j->o, j->out)) != RX_OK)
+	if (j->g->prepared) {
+		j->st = rx_tryon_garment_part(j->ctx, j->g, j->o, j->out);
+	} else {
+		j->out->mg_borrowed = 0;
+		j->st = rx_map_garment_create_deferred(j->ctx, j->g, j->o, &j->out->mg);
+		if (j->st == RX_OK) {
+			j->sh->mg = j->out->mg;
+			atomic_store_explicit(&j->sh->ready, 1, memory_order_release);
+		}
+	}
+	if (j->st != RX_OK)
 		return;
 	j->out->stages_ms[RX_TRYON_SEGMENT_GARMENT] = rx_now_ms() - t0;
 	j->st = rx_map_register(j->ctx, j->ms, j->out->mg, j->method, j->o, &j->w);
+	frame_nearest(j->sh, j->ctx);
 }
 
 static void frame_side(void *arg)
@@ -123,6 +159,7 @@ enum rx_status rx_tryon_frame(struct rx_ctx *ctx, const struct rx_scene *s,
                               struct rx_tryon *out, int *garment_failed)
 {
 	struct frame_job jobs[2];
+	struct frame_shared sh = {NULL, 0, 0, NULL, RX_OK};
 	struct rx_ctx *wctx = NULL;
 	const int threads = rx_ctx_threads(ctx);
 	int saved, garment = 0;
@@ -146,13 +183,15 @@ enum rx_status rx_tryon_frame(struct rx_ctx *ctx, const struct rx_scene *s,
 	rx_ctx_set_threads(wctx, threads / 2);
 	rx_ctx_set_simd(wctx, rx_ctx_simd(ctx)); /* supported: ctx runs it */
 	saved = rx_ctx_set_threads(ctx, threads - threads / 2);
-	jobs[0] = (struct frame_job){ctx, *ms, s, g, o, method, NULL, NULL, RX_OK};
-	jobs[1] = (struct frame_job){wctx, *ms, s, g, o, method, out, NULL, RX_OK};
+	jobs[0] = (struct frame_job){ctx, *ms, s, g, o, method, NULL, NULL, &sh, RX_OK};
+	jobs[1] = (struct frame_job){wctx, *ms, s, g, o, method, out, NULL, &sh, RX_OK};
 	rx_par_run(2, frame_side, jobs, sizeof(jobs[0]));
 	rx_ctx_set_threads(ctx, saved);
 	garment = jobs[0].st == RX_OK;
 	if ((st = jobs[0].st) == RX_OK && (st = jobs[1].st) != RX_OK)
 		rx_error(ctx, st, "%s", rx_ctx_errmsg(wctx));
+	if (st == RX_OK && (st = sh.st) != RX_OK && sh.by != ctx)
+		rx_error(ctx, st, "%s", rx_ctx_errmsg(sh.by));
 	if (st == RX_OK && (st = rx_map_pair_warped(ctx, *ms, out->mg, method, o, jobs[1].w,
 	                                            &out->map)) == RX_OK) {
 		out->stages_ms[RX_TRYON_REGISTER] = out->map.register_ms;
