@@ -1,5 +1,7 @@
 /* Correspondences: closest points on a polyline, the cyclic monotone fit,
  * and partners after a registration against the known warp's truth. */
+#include <math.h>
+#include <stdint.h>
 #include <string.h>
 
 #include "bench/reg_shapes.h"
@@ -29,6 +31,59 @@ static void check_closest(void)
 		          "closest to (%g, %g): s %g at (%g, %g), want %g", c[i].q[0], c[i].q[1], s,
 		          p[0], p[1], c[i].s);
 	}
+}
+
+static uint64_t next(uint64_t *x) /* xorshift64 */
+{
+	*x ^= *x << 13;
+	*x ^= *x >> 7;
+	*x ^= *x << 17;
+	return *x;
+}
+
+/* The blocked queries against the one-query loop, to the bit: a wavy
+ * closed curve of 1000 vertices (one repeated: a zero-length segment),
+ * queries near it, on it, at its vertices and far away. */
+static void check_blocked(struct rx_ctx *ctx)
+{
+	enum { NV = 1000, NQ = 3000 };
+	static double poly[NV][2];
+	struct rx_register_polyline *pl = NULL;
+	uint64_t seed = 12345;
+	size_t differ = 0;
+
+	for (int i = 0; i < NV; i++) {
+		double a = 2 * M_PI * i / NV, r = 300 + 40 * sin(7 * a) + 15 * cos(23 * a);
+		poly[i][0] = 400 + r * cos(a);
+		poly[i][1] = 300 + r * sin(a);
+	}
+	poly[500][0] = poly[499][0];
+	poly[500][1] = poly[499][1];
+	RXT_OK(ctx, rx_register_polyline_create(ctx, (const double(*)[2])poly, NV, &pl));
+	if (!pl)
+		return;
+	for (int k = 0; k < NQ; k++) {
+		double q[2], p0[2], p1[2], s0, s1;
+		if (k % 3 == 0) { /* a vertex, or a little off one */
+			int v = (int)(next(&seed) % NV);
+			q[0] = poly[v][0] + (k % 2 ? 1e-7 : 0);
+			q[1] = poly[v][1];
+		} else {
+			double spread = k % 3 == 1 ? 20 : 2000;
+			q[0] = 400 + spread * ((double)(next(&seed) % 2000001) / 1e6 - 1);
+			q[1] = 300 + spread * ((double)(next(&seed) % 2000001) / 1e6 - 1);
+			if (k % 3 == 1) { /* near the curve */
+				int v = (int)(next(&seed) % NV);
+				q[0] += poly[v][0] - 400;
+				q[1] += poly[v][1] - 300;
+			}
+		}
+		s0 = rx_register_closest_on_polyline((const double(*)[2])poly, NV, q, p0);
+		s1 = rx_register_polyline_closest(pl, q, p1);
+		differ += memcmp(&s0, &s1, sizeof(s0)) || memcmp(p0, p1, sizeof(p0));
+	}
+	RXT_CHECK(differ == 0, "blocked closest points: %zu of %d queries differ", differ, NQ);
+	rx_register_polyline_destroy(pl);
 }
 
 /* Every cyclic step goes the same way and the steps add up to one lap. */
@@ -156,6 +211,7 @@ int main(void)
 
 	RXT_REQUIRE(rx_ctx_create(&ctx) == RX_OK, "context");
 	check_closest();
+	check_blocked(ctx);
 	check_monotone();
 	check_resample(ctx);
 	check_partners(ctx);

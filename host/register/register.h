@@ -158,6 +158,18 @@ enum rx_status rx_register_correspond(struct rx_register *r, const double (*pts)
  * its arc-length position and writes the point to out. */
 double rx_register_closest_on_polyline(const double (*poly)[2], size_t n, const double q[2],
                                        double out[2]);
+/* The same for many queries: the polyline (borrowed; n >= 2) made once
+ * into blocks of segments with boxes, so a query skips the blocks that
+ * cannot hold a nearer point. Each query returns what
+ * rx_register_closest_on_polyline does, to the bit (the same operations
+ * per segment, the first least distance). Read-only after create: queries
+ * may run on any threads. */
+struct rx_register_polyline;
+enum rx_status rx_register_polyline_create(struct rx_ctx *ctx, const double (*poly)[2], size_t n,
+                                           struct rx_register_polyline **out);
+double rx_register_polyline_closest(const struct rx_register_polyline *pl, const double q[2],
+                                    double out[2]);
+void rx_register_polyline_destroy(struct rx_register_polyline *pl); /* NULL is fine */
 /* Makes k positions on a closed curve of length len cyclic monotone in place
  * (least-squares isotonic fit along the majority direction). Returns 0, or -1
  * when out of memory (pos then unchanged: not monotone). */

@@ -35,6 +35,105 @@ double rx_register_closest_on_polyline(const double (*poly)[2], size_t n, const 
 	return best_s;
 }
 
+/* Segments a block: a query tests the block's box before its segments. */
+#define RX_POLY_BLOCK 16
+
+struct rx_register_polyline {
+	const double (*p)[2];
+	size_t n, nb;
+	double *seg; /* n × 5: ex, ey, e2, its root, the arc position of the start */
+	double *box; /* nb × 4: x min, x max, y min, y max of the block's ends */
+};
+
+enum rx_status rx_register_polyline_create(struct rx_ctx *ctx, const double (*poly)[2], size_t n,
+                                           struct rx_register_polyline **out)
+{
+	struct rx_register_polyline *pl = rx_alloc_array(1, sizeof(*pl));
+	double s = 0;
+
+	*out = NULL;
+	if (!pl)
+		return rx_error(ctx, RX_ERR_NOMEM, "register: out of memory");
+	pl->p = poly;
+	pl->n = n;
+	pl->nb = (n + RX_POLY_BLOCK - 1) / RX_POLY_BLOCK;
+	pl->seg = rx_alloc_array(5 * n + 1, sizeof(double));
+	pl->box = rx_alloc_array(4 * pl->nb + 1, sizeof(double));
+	if (!pl->seg || !pl->box) {
+		rx_register_polyline_destroy(pl);
+		return rx_error(ctx, RX_ERR_NOMEM, "register: out of memory");
+	}
+	/* The one-query loop's values, in its order (the arc sums too). */
+	for (size_t i = 0; i < n; i++) {
+		const double *a = poly[i], *b = poly[(i + 1) % n];
+		double *g = pl->seg + 5 * i, *bx = pl->box + 4 * (i / RX_POLY_BLOCK);
+		g[0] = b[0] - a[0];
+		g[1] = b[1] - a[1];
+		g[2] = g[0] * g[0] + g[1] * g[1];
+		g[3] = sqrt(g[2]);
+		g[4] = s;
+		s += sqrt(g[2]);
+		if (i % RX_POLY_BLOCK == 0) {
+			bx[0] = bx[1] = a[0];
+			bx[2] = bx[3] = a[1];
+		}
+		for (int e = 0; e < 2; e++) {
+			const double *v = e ? b : a;
+			bx[0] = fmin(bx[0], v[0]);
+			bx[1] = fmax(bx[1], v[0]);
+			bx[2] = fmin(bx[2], v[1]);
+			bx[3] = fmax(bx[3], v[1]);
+		}
+	}
+	*out = pl;
+	return RX_OK;
+}
+
+void rx_register_polyline_destroy(struct rx_register_polyline *pl)
+{
+	if (!pl)
+		return;
+	free(pl->seg);
+	free(pl->box);
+	free(pl);
+}
+
+double rx_register_polyline_closest(const struct rx_register_polyline *pl, const double q[2],
+                                    double out[2])
+{
+	double best = INFINITY, best_s = 0;
+
+	out[0] = pl->p[0][0];
+	out[1] = pl->p[0][1];
+	for (size_t k = 0; k < pl->nb; k++) {
+		const double *bx = pl->box + 4 * k;
+		const double dx = fmax(fmax(bx[0] - q[0], q[0] - bx[1]), 0.0),
+		             dy = fmax(fmax(bx[2] - q[1], q[1] - bx[3]), 0.0);
+		/* Every point of the block is at least this far: skipped only
+		 * where, with a margin well beyond the rounding of either side,
+		 * no segment could be the strictly nearer one the loop takes. */
+		if (dx * dx + dy * dy > best * (1 + 1e-9) + 1e-12)
+			continue;
+		for (size_t i = k * RX_POLY_BLOCK; i < pl->n && i < (k + 1) * RX_POLY_BLOCK; i++) {
+			const double *a = pl->p[i], *g = pl->seg + 5 * i;
+			const double ex = g[0], ey = g[1], e2 = g[2];
+			double u = e2 > 0 ? ((q[0] - a[0]) * ex + (q[1] - a[1]) * ey) / e2 : 0;
+			double px, py, d2;
+			u = fmin(fmax(u, 0.0), 1.0);
+			px = a[0] + u * ex;
+			py = a[1] + u * ey;
+			d2 = (q[0] - px) * (q[0] - px) + (q[1] - py) * (q[1] - py);
+			if (d2 < best) {
+				best = d2;
+				best_s = g[4] + u * g[3];
+				out[0] = px;
+				out[1] = py;
+			}
+		}
+	}
+	return best_s;
+}
+
 /* Least-squares non-decreasing fit of v (n values) in place: pool adjacent
  * violators. blk_v / blk_w / blk_n are n-sized scratch. */
 static void isotonic(double *v, size_t n, double *blk_v, double *blk_w, size_t *blk_n)
@@ -158,6 +257,7 @@ enum rx_status rx_register_correspond(struct rx_register *r, const double (*pts)
                                       double (*partners)[2], double *pos)
 {
 	double(*moved)[2] = NULL, *s = NULL, *cum = NULL;
+	struct rx_register_polyline *pl = NULL;
 	enum rx_status st = RX_OK;
 
 	if (!r)
@@ -186,10 +286,11 @@ enum rx_status rx_register_correspond(struct rx_register *r, const double (*pts)
 		              "register correspond: target has length 0");
 		goto done;
 	}
-	if ((st = rx_register_warp(r, pts, k, moved)) != RX_OK)
+	if ((st = rx_register_warp(r, pts, k, moved)) != RX_OK ||
+	    (st = rx_register_polyline_create(r->ctx, target, n_target, &pl)) != RX_OK)
 		goto done;
 	for (size_t j = 0; j < k; j++)
-		s[j] = rx_register_closest_on_polyline(target, n_target, moved[j], partners[j]);
+		s[j] = rx_register_polyline_closest(pl, moved[j], partners[j]);
 	if (rx_register_monotone(s, k, cum[n_target]) != 0) {
 		st = rx_error(r->ctx, RX_ERR_NOMEM, "register correspond: out of memory");
 		goto done;
@@ -200,6 +301,7 @@ enum rx_status rx_register_correspond(struct rx_register *r, const double (*pts)
 			pos[j] = s[j];
 	}
 done:
+	rx_register_polyline_destroy(pl);
 	free(moved);
 	free(s);
 	free(cum);
