@@ -8,6 +8,20 @@
 
 #include "register/register_impl.h"
 
+/* q's closest point on the segment from a along (ex, ey), e2 its squared
+ * length: the point into p, its parameter into *u; returns the squared
+ * distance. The one body of both searches below, so they agree to the bit. */
+static double segment_point(const double a[2], double ex, double ey, double e2, const double q[2],
+                            double *u, double p[2])
+{
+	double t = e2 > 0 ? ((q[0] - a[0]) * ex + (q[1] - a[1]) * ey) / e2 : 0;
+
+	*u = t = fmin(fmax(t, 0.0), 1.0);
+	p[0] = a[0] + t * ex;
+	p[1] = a[1] + t * ey;
+	return (q[0] - p[0]) * (q[0] - p[0]) + (q[1] - p[1]) * (q[1] - p[1]);
+}
+
 double rx_register_closest_on_polyline(const double (*poly)[2], size_t n, const double q[2],
                                        double out[2])
 {
@@ -17,18 +31,13 @@ double rx_register_closest_on_polyline(const double (*poly)[2], size_t n, const 
 	out[1] = poly[0][1];
 	for (size_t i = 0; i < n; i++) {
 		const double *a = poly[i], *b = poly[(i + 1) % n];
-		double ex = b[0] - a[0], ey = b[1] - a[1], e2 = ex * ex + ey * ey;
-		double u = e2 > 0 ? ((q[0] - a[0]) * ex + (q[1] - a[1]) * ey) / e2 : 0;
-		double px, py, d2;
-		u = fmin(fmax(u, 0.0), 1.0);
-		px = a[0] + u * ex;
-		py = a[1] + u * ey;
-		d2 = (q[0] - px) * (q[0] - px) + (q[1] - py) * (q[1] - py);
+		double ex = b[0] - a[0], ey = b[1] - a[1], e2 = ex * ex + ey * ey, u, p[2];
+		double d2 = segment_point(a, ex, ey, e2, q, &u, p);
 		if (d2 < best) {
 			best = d2;
 			best_s = s + u * sqrt(e2);
-			out[0] = px;
-			out[1] = py;
+			out[0] = p[0];
+			out[1] = p[1];
 		}
 		s += sqrt(e2);
 	}
@@ -115,19 +124,13 @@ double rx_register_polyline_closest(const struct rx_register_polyline *pl, const
 		if (dx * dx + dy * dy > best * (1 + 1e-9) + 1e-12)
 			continue;
 		for (size_t i = k * RX_POLY_BLOCK; i < pl->n && i < (k + 1) * RX_POLY_BLOCK; i++) {
-			const double *a = pl->p[i], *g = pl->seg + 5 * i;
-			const double ex = g[0], ey = g[1], e2 = g[2];
-			double u = e2 > 0 ? ((q[0] - a[0]) * ex + (q[1] - a[1]) * ey) / e2 : 0;
-			double px, py, d2;
-			u = fmin(fmax(u, 0.0), 1.0);
-			px = a[0] + u * ex;
-			py = a[1] + u * ey;
-			d2 = (q[0] - px) * (q[0] - px) + (q[1] - py) * (q[1] - py);
+			const double *g = pl->seg + 5 * i;
+			double u, p[2], d2 = segment_point(pl->p[i], g[0], g[1], g[2], q, &u, p);
 			if (d2 < best) {
 				best = d2;
 				best_s = g[4] + u * g[3];
-				out[0] = px;
-				out[1] = py;
+				out[0] = p[0];
+				out[1] = p[1];
 			}
 		}
 	}
