@@ -2,6 +2,7 @@
  * checks and timing on every implementation (each device against the
  * reference: test 013, op "smooth"). */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "core/vk.h"
@@ -99,6 +100,94 @@ static void check_reference(struct rx_ctx *ctx, struct rx_smooth *cpu, const str
 	rx_image_free(&ramp);
 }
 
+/* The definition, pixel by pixel (what the reference computed before its
+ * loops ran tap by tap): rows into num/den skipping invalid samples, then
+ * columns; 0 outside the valid pixels. */
+static void smooth_def(const struct rx_image *src, const struct rx_image *mask, float sigma,
+                       float *out)
+{
+	const int w = src->width, h = src->height, r = (int)ceil(3.0 * (double)sigma);
+	double g[64], *num = malloc(sizeof(double) * (size_t)w * (size_t)h),
+	              *den = malloc(sizeof(double) * (size_t)w * (size_t)h);
+
+	for (int k = 0; k <= r; k++)
+		g[k] = exp(-(double)k * k / (2.0 * (double)sigma * (double)sigma));
+	for (int y = 0; y < h; y++)
+		for (int x = 0; x < w; x++) {
+			double n = 0, d = 0;
+			for (int xx = x - r < 0 ? 0 : x - r; xx <= x + r && xx < w; xx++) {
+				if (!valid_px(src, mask, xx, y))
+					continue;
+				n += g[abs(xx - x)] * (src->type == RX_PIX_U16
+				                               ? (double)*rx_image_u16(src, xx, y)
+				                               : (double)*rx_image_f32(src, xx, y));
+				d += g[abs(xx - x)];
+			}
+			num[(size_t)y * w + x] = n;
+			den[(size_t)y * w + x] = d;
+		}
+	for (int y = 0; y < h; y++)
+		for (int x = 0; x < w; x++) {
+			double n = 0, d = 0;
+			for (int yy = y - r < 0 ? 0 : y - r; yy <= y + r && yy < h; yy++) {
+				n += g[abs(yy - y)] * num[(size_t)yy * w + x];
+				d += g[abs(yy - y)] * den[(size_t)yy * w + x];
+			}
+			out[(size_t)y * w + x] = valid_px(src, mask, x, y) ? (float)(n / d) : 0.0f;
+		}
+	free(num);
+	free(den);
+}
+
+/* The reference is the definition to the bit: U16 with holes and a mask,
+ * float with negative and -0 samples, no mask, and images narrower and
+ * shorter than the window (every tap clipped at both sides). */
+static void check_definition(struct rx_ctx *ctx, struct rx_smooth *cpu,
+                             const struct rx_image *depth, const struct rx_image *mask)
+{
+	static const int sizes[][2] = {{W, H}, {1, 1}, {3, 40}, {40, 3}, {7, 9}, {13, 1}};
+	long diff = 0, total = 0;
+
+	for (size_t c = 0; c < sizeof(sizes) / sizeof(sizes[0]); c++)
+		for (int kind = 0; kind < 3; kind++) {
+			const int w = sizes[c][0], h = sizes[c][1];
+			struct rx_image src, m, out = {0};
+			float *want = malloc(sizeof(float) * (size_t)w * (size_t)h);
+			RXT_OK(ctx, rx_image_alloc(ctx, &src, w, h, 1,
+			                           kind == 1 ? RX_PIX_F32 : RX_PIX_U16));
+			RXT_OK(ctx, rx_image_alloc(ctx, &m, w, h, 1, RX_PIX_U8));
+			for (int y = 0; y < h; y++)
+				for (int x = 0; x < w; x++) {
+					*rx_image_u8(&m, x, y) = *rx_image_u8(mask, x, y);
+					if (kind == 1)
+						*rx_image_f32(&src, x, y) =
+						        (x + y) % 5 == 0 ? -0.0f
+						                         : (float)(*rx_image_u16(
+						                                   depth, x, y)) -
+						                                   1500.0f;
+					else
+						*rx_image_u16(&src, x, y) =
+						        *rx_image_u16(depth, x, y);
+				}
+			for (int k = 0; k < 2 && want; k++) {
+				const float sigma = k ? 4.0f : 1.5f;
+				const struct rx_image *mk = kind == 2 ? NULL : &m;
+				smooth_def(&src, mk, sigma, want);
+				RXT_OK(ctx, rx_smooth_masked(cpu, &src, mk, sigma, &out));
+				for (size_t i = 0; out.data && i < (size_t)w * (size_t)h;
+				     i++, total++)
+					diff += memcmp((float *)out.data + i, want + i,
+					               sizeof(float)) != 0;
+				rx_image_free(&out);
+			}
+			free(want);
+			rx_image_free(&src);
+			rx_image_free(&m);
+		}
+	RXT_CHECK(diff == 0 && total > 2 * W * H, "the definition's bits: %ld of %ld pixels differ",
+	          diff, total);
+}
+
 static void check_args(struct rx_ctx *ctx, struct rx_smooth *s, const struct rx_image *depth,
                        const struct rx_image *mask)
 {
@@ -194,6 +283,7 @@ int main(void)
 	RXT_OK(ctx, rx_smooth_create(ctx, RX_IMPL_CPU, &cpu));
 	RXT_REQUIRE(cpu != NULL, "cpu");
 	check_reference(ctx, cpu, &in.mask);
+	check_definition(ctx, cpu, &in.depth, &in.mask);
 	check_args(ctx, cpu, &in.depth, &in.mask);
 	run_impl(ctx, RX_IMPL_CPU, &in); /* timing */
 	devices += run_impl(ctx, RX_IMPL_OPENCL, &in);

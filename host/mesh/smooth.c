@@ -1,5 +1,8 @@
 /* Masked Gaussian smoothing: the interface (argument checks, taps, choice of
  * implementation) and the CPU reference. */
+#ifndef __clang__ /* -O2's cost model vectorises no loop of unknown length */
+#pragma GCC optimize("O3")
+#endif
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -29,58 +32,75 @@ static enum rx_status cpu_init(struct rx_smooth *s)
 	return RX_OK;
 }
 
-/* Two separable passes in double: rows into num/den, then columns. */
+/* n[x] += g·a[x], d[x] += g·b[x]: one tap over a row (the arrays apart). */
+static void taps(double *restrict n, double *restrict d, const double *restrict a,
+                 const double *restrict b, size_t len, double g)
+{
+	for (size_t x = 0; x < len; x++) {
+		n[x] += g * a[x];
+		d[x] += g * b[x];
+	}
+}
+
+/* Two separable passes in double: rows into num/den, then columns. Each
+ * runs tap by tap over a whole row, so the loops are branch-free and
+ * vectorise; every pixel still adds its taps in window order. An invalid
+ * sample adds g·0 = +0 where the per-pixel loop skipped it: the same bits,
+ * since a sum that starts at +0 is never −0. The masked-off outputs are
+ * computed (0/0 at worst) and then replaced by 0. */
 static enum rx_status cpu_run(struct rx_smooth *s, const struct rx_smooth_job *j)
 {
 	const size_t w = (size_t)j->width, h = (size_t)j->height;
-	const int r = j->radius;
-	double *num, *den;
+	const size_t r = (size_t)j->radius;
+	double *num, *den, *val, *in, *an, *ad;
 	enum rx_status st = RX_OK;
 
 	num = rx_alloc_array(w * h, sizeof(*num));
 	den = rx_alloc_array(w * h, sizeof(*den));
-	if (!num || !den) {
+	val = rx_alloc_array(4 * w, sizeof(*val)); /* a row's samples, its 0/1, two sums */
+	if (!num || !den || !val) {
 		st = rx_error(s->ctx, RX_ERR_NOMEM, "smooth %zux%zu: out of memory", w, h);
 		goto done;
 	}
+	in = val + w;
+	an = in + w;
+	ad = an + w;
 	for (size_t y = 0; y < h; y++) {
+		double *n = num + y * w, *d = den + y * w;
 		for (size_t x = 0; x < w; x++) {
-			size_t lo = x >= (size_t)r ? x - (size_t)r : 0;
-			size_t hi = x + (size_t)r < w ? x + (size_t)r : w - 1;
-			double n = 0, d = 0;
-			for (size_t xx = lo; xx <= hi; xx++) {
-				size_t i = y * w + xx;
-				double g = j->weights[xx > x ? xx - x : x - xx];
-				if (!is_valid(j, i))
-					continue;
-				n += g * sample(j, i);
-				d += g;
-			}
-			num[y * w + x] = n;
-			den[y * w + x] = d;
+			const int ok = is_valid(j, y * w + x);
+			val[x] = ok ? sample(j, y * w + x) : 0.0;
+			in[x] = ok ? 1.0 : 0.0;
+			n[x] = d[x] = 0.0;
+		}
+		/* Tap t (offset k = t − r) adds sample x + k to the pixels x
+		 * that have it: from lo on, with samples from `from` on (one of
+		 * the two is 0). */
+		for (size_t t = 0; t <= 2 * r; t++) {
+			const double g = j->weights[t < r ? r - t : t - r];
+			const size_t lo = t < r ? r - t : 0, from = t < r ? 0 : t - r;
+			if (w > lo + from)
+				taps(n + lo, d + lo, val + from, in + from, w - lo - from, g);
 		}
 	}
 	for (size_t y = 0; y < h; y++) {
-		size_t lo = y >= (size_t)r ? y - (size_t)r : 0;
-		size_t hi = y + (size_t)r < h ? y + (size_t)r : h - 1;
-		for (size_t x = 0; x < w; x++) {
-			double n = 0, d = 0;
-			if (!is_valid(j, y * w + x)) {
-				j->out[y * w + x] = 0.0f;
-				continue;
-			}
-			for (size_t yy = lo; yy <= hi; yy++) {
-				double g = j->weights[yy > y ? yy - y : y - yy];
-				n += g * num[yy * w + x];
-				d += g * den[yy * w + x];
-			}
-			/* d >= g(0)^2 = 1 here: p itself is valid. */
-			j->out[y * w + x] = (float)(n / d);
+		const size_t lo = y >= r ? y - r : 0, hi = y + r < h ? y + r : h - 1;
+		float *o = j->out + y * w;
+		for (size_t x = 0; x < w; x++)
+			an[x] = ad[x] = 0.0;
+		for (size_t yy = lo; yy <= hi; yy++) {
+			const double g = j->weights[yy > y ? yy - y : y - yy];
+			const double *n = num + yy * w, *d = den + yy * w;
+			taps(an, ad, n, d, w, g);
 		}
+		/* d >= g(0)^2 = 1 where p itself is valid. */
+		for (size_t x = 0; x < w; x++)
+			o[x] = is_valid(j, y * w + x) ? (float)(an[x] / ad[x]) : 0.0f;
 	}
 done:
 	free(num);
 	free(den);
+	free(val);
 	return st;
 }
 
