@@ -3,6 +3,8 @@
  * unit); on a cylinder the geodesic TPS unrolls far better than the
  * Euclidean one; degenerate and malformed inputs are refused. */
 #include <math.h>
+#include <pthread.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "rxtest.h"
@@ -362,6 +364,140 @@ static void check_refusals(struct rx_ctx *ctx)
 	rx_tps_destroy(t);
 }
 
+/* One garment's half of a split solve on a thread of its own. */
+struct garment_job {
+	const struct rx_tps_system *sys;
+	const struct cyl *c;
+	const double *c_f;
+	double *uv;
+	enum rx_status st;
+};
+
+static void *garment_run(void *arg)
+{
+	struct garment_job *j = arg;
+	struct rx_ctx *ctx = NULL;
+	struct rx_tps *t = NULL;
+
+	j->st = rx_ctx_create(&ctx);
+	if (j->st == RX_OK)
+		j->st = rx_tps_create(ctx, RX_IMPL_CPU, &t);
+	if (j->st == RX_OK)
+		j->st = rx_tps_solve_system(t, j->sys, j->c_f, NULL);
+	if (j->st == RX_OK)
+		j->st = rx_tps_eval(t, (size_t)j->c->n_x, j->c->x, j->c->geo_xn, j->uv);
+	rx_tps_destroy(t);
+	rx_ctx_destroy(ctx);
+	return NULL;
+}
+
+/* The solve in two halves is the one-call solve to the bit (an indefinite
+ * geodesic kernel, so λ is chosen from the eigenvalues too); one system
+ * serves two garments at once on two threads, and holds copies of its
+ * inputs; each half refuses what it checks. */
+static void check_system(struct rx_ctx *ctx)
+{
+	struct cyl c = {
+	        .r = 0.11, .theta_max = 5.0, .height = 0.4, .px_per_m = 1000, .u0 = 40, .v0 = 30};
+	struct rx_tps *t = NULL;
+	struct rx_tps_system *sys = NULL, *bad = NULL;
+	struct rx_tps_info one, two;
+	struct garment_job jobs[2];
+	pthread_t tid[2];
+	int started[2];
+	double *uv[4] = {NULL}, *c_f2 = NULL, *c_r = NULL;
+	int made = cyl_make(&c, 120, 30, 30) == 0;
+
+	RXT_CHECK(made, "fixture");
+	for (int k = 0; k < 4; k++)
+		uv[k] = calloc((size_t)c.n_x * 2, sizeof(double));
+	c_f2 = calloc((size_t)c.n * 2, sizeof(double));
+	c_r = calloc((size_t)c.n * 3, sizeof(double));
+	RXT_OK(ctx, rx_tps_create(ctx, RX_IMPL_CPU, &t));
+	if (!made || !uv[0] || !uv[1] || !uv[2] || !uv[3] || !c_f2 || !c_r || !t)
+		goto done;
+	for (int i = 0; i < 2 * c.n; i++)
+		c_f2[i] = c.c_f[i] + 7.0 * sin(0.3 * i);
+	memcpy(c_r, c.c_r, (size_t)c.n * 3 * sizeof(double));
+	/* the one-call solves: both garments */
+	RXT_OK(ctx, rx_tps_solve(t, c.n, c_r, c.c_f, c.geo_nn, 2.0, &one));
+	RXT_OK(ctx, rx_tps_eval(t, (size_t)c.n_x, c.x, c.geo_xn, uv[0]));
+	RXT_OK(ctx, rx_tps_solve(t, c.n, c_r, c_f2, c.geo_nn, 2.0, NULL));
+	RXT_OK(ctx, rx_tps_eval(t, (size_t)c.n_x, c.x, c.geo_xn, uv[1]));
+	RXT_OK(ctx, rx_tps_system_create(ctx, c.n, c_r, c.geo_nn, 2.0, &sys));
+	if (!sys)
+		goto done;
+	RXT_CHECK(rx_tps_system_points(sys) == c.n && rx_tps_system_points(NULL) == 0, "points");
+	for (int i = 0; i < 3 * c.n; i++)
+		c_r[i] = NAN; /* the system holds its own copy */
+	RXT_OK(ctx, rx_tps_solve_system(t, sys, c.c_f, &two));
+	RXT_OK(ctx, rx_tps_eval(t, (size_t)c.n_x, c.x, c.geo_xn, uv[2]));
+	RXT_CHECK(!memcmp(uv[0], uv[2], (size_t)c.n_x * 2 * sizeof(double)),
+	          "split solve: the same mapping to the bit");
+	RXT_CHECK(one.lambda_abs == two.lambda_abs && one.eig_min == two.eig_min &&
+	                  one.rcond == two.rcond && one.fit_max_px == two.fit_max_px &&
+	                  one.affine_rank == two.affine_rank && one.n == two.n,
+	          "split solve: the same report (lambda %g/%g, rcond %g/%g, fit %g/%g)",
+	          one.lambda_abs, two.lambda_abs, one.rcond, two.rcond, one.fit_max_px,
+	          two.fit_max_px);
+	RXT_CHECK(one.eig_min < 0, "the kernel is indefinite here (eig_min %g)", one.eig_min);
+	/* two garments at once on the one system */
+	for (int k = 0; k < 2; k++) {
+		jobs[k] =
+		        (struct garment_job){sys, &c, k ? c_f2 : c.c_f, uv[2 + k], RX_ERR_INTERNAL};
+		memset(uv[2 + k], 0, (size_t)c.n_x * 2 * sizeof(double));
+		started[k] = pthread_create(&tid[k], NULL, garment_run, &jobs[k]) == 0;
+		if (!started[k])
+			garment_run(&jobs[k]);
+	}
+	for (int k = 0; k < 2; k++) {
+		if (started[k])
+			pthread_join(tid[k], NULL);
+		RXT_CHECK(jobs[k].st == RX_OK, "garment %d on its thread: %s", k,
+		          rx_status_str(jobs[k].st));
+		RXT_CHECK(!memcmp(uv[k], uv[2 + k], (size_t)c.n_x * 2 * sizeof(double)),
+		          "garment %d on a shared system: the same mapping to the bit", k);
+	}
+	/* refusals */
+	c_f2[5] = NAN;
+	expect(ctx, rx_tps_solve_system(t, sys, c_f2, NULL), RX_ERR_INVALID_ARG, "garment pixel",
+	       "system: NaN C_F");
+	expect(ctx, rx_tps_eval(t, 1, c.x, c.geo_xn, uv[3]), RX_ERR_INVALID_ARG, "not solved",
+	       "system: eval after a failed solve");
+	expect(ctx, rx_tps_solve_system(t, NULL, c.c_f, NULL), RX_ERR_INVALID_ARG, "NULL",
+	       "system: NULL system");
+	expect(ctx, rx_tps_solve_system(t, sys, NULL, NULL), RX_ERR_INVALID_ARG, "NULL",
+	       "system: NULL C_F");
+	expect(ctx, rx_tps_system_create(ctx, 3, c.c_r, c.geo_nn, 2.0, &bad), RX_ERR_INVALID_ARG,
+	       "at least 4", "system: n = 3");
+	RXT_CHECK(bad == NULL, "no system on error");
+	expect(ctx, rx_tps_system_create(ctx, c.n, c_r, c.geo_nn, 2.0, &bad), RX_ERR_INVALID_ARG,
+	       "position", "system: NaN C_R");
+	expect(ctx, rx_tps_system_create(ctx, c.n, c.c_r, c.geo_nn, NAN, &bad), RX_ERR_INVALID_ARG,
+	       "lambda", "system: NaN lambda");
+	expect(ctx, rx_tps_system_create(ctx, c.n, c.c_r, NULL, 2.0, &bad), RX_ERR_INVALID_ARG,
+	       "NULL", "system: NULL Γ");
+	for (int i = 0; i < c.n; i++)
+		for (int k = 0; k < 3; k++)
+			c_r[3 * i + k] = (k + 1) * 0.01 * i;
+	{
+		float *g = calloc((size_t)c.n * c.n, sizeof(float));
+		if (g && rx_tps_dist_table(ctx, (size_t)c.n, c_r, (size_t)c.n, c_r, g) == RX_OK)
+			expect(ctx, rx_tps_system_create(ctx, c.n, c_r, g, 2.0, &bad),
+			       RX_ERR_SINGULAR, "collinear", "system: collinear points");
+		free(g);
+	}
+	RXT_CHECK(bad == NULL, "still no system");
+done:
+	rx_tps_system_destroy(sys);
+	rx_tps_destroy(t);
+	for (int k = 0; k < 4; k++)
+		free(uv[k]);
+	free(c_f2);
+	free(c_r);
+	cyl_free(&c);
+}
+
 int main(void)
 {
 	struct rx_ctx *ctx = NULL;
@@ -371,6 +507,7 @@ int main(void)
 	check_curved_affine(ctx);
 	check_cylinder(ctx);
 	check_refusals(ctx);
+	check_system(ctx);
 	rx_ctx_destroy(ctx);
 	return rxt_done();
 }

@@ -157,6 +157,7 @@ enum rx_status rx_map_scene_begin(struct rx_ctx *ctx, const struct rx_scene *s,
 	if (!ms)
 		return rx_error(ctx, RX_ERR_NOMEM, "map: out of memory");
 	ms->ctx = ctx;
+	ms->lambda_rel = o->lambda_rel;
 	rx_segment_defaults(&so);
 	so.use_given_mask = o->use_given_mask;
 	if ((st = rx_segment_scene(ctx, s, &so, &ms->mask, NULL)) != RX_OK ||
@@ -205,6 +206,10 @@ enum rx_status rx_map_scene_finish(struct rx_ctx *ctx, struct rx_map_scene *ms,
 	if (o->geodesic_fields && (st = rx_map_scene_fields(ms)) != RX_OK)
 		goto done;
 	t0 = rx_now_ms();
+	/* the spline's system too: a frame's scene side ends 10-17 ms before
+	 * the registration (2 cores), and a catalogue factorises once */
+	if (o->geodesic_fields && (st = rx_map_scene_prepare(ms, RX_MAP_GEODESIC)) != RX_OK)
+		goto done;
 	if (o->isometric && (st = rx_map_scene_isometric(ms)) != RX_OK)
 		goto done;
 	/* the scene's side of a frame ended ~5 ms before the registration's
@@ -267,6 +272,8 @@ void rx_map_scene_destroy(struct rx_map_scene *ms)
 	free(ms->euclid_nx);
 	free(ms->rim);
 	rx_map_iso_free(ms->iso);
+	rx_tps_system_destroy(ms->sys[0]);
+	rx_tps_system_destroy(ms->sys[1]);
 	free(ms);
 }
 

@@ -26,6 +26,13 @@ struct rx_map_scene {
 	uint8_t *rim;
 	char geodesic[32];      /* the fields' solver (rx_map_opts.geodesic) */
 	struct rx_map_iso *iso; /* the isometric refinement's scene part, on use */
+	/* The splines' scene half (rx_tps_system) on the geodesic (0) and the
+	 * straight (1) tables at lambda_rel (the scene's options'): made once,
+	 * by rx_map_scene_prepare or on first use like the tables. Where it
+	 * failed it stays NULL and each solve makes its own, to say why. */
+	struct rx_tps_system *sys[2];
+	int sys_tried[2];
+	double lambda_rel;
 	double times[3];
 };
 

@@ -45,9 +45,27 @@ static enum rx_status tables(struct rx_map_scene *ms, enum rx_map_method method,
 	return RX_OK;
 }
 
+/* The spline's scene half for method's tables nn (made once: see
+ * map_impl.h); NULL where it could not be made, the error cleared: each
+ * solve then makes its own and says why, as one without it would. */
+static const struct rx_tps_system *scene_system(struct rx_map_scene *ms, enum rx_map_method method,
+                                                const float *nn)
+{
+	const int k = method == RX_MAP_GEODESIC ? 0 : 1;
+
+	if (!ms->sys_tried[k]) {
+		ms->sys_tried[k] = 1;
+		if (rx_tps_system_create(ms->ctx, (int)ms->n_src, ms->c_r, nn, ms->lambda_rel,
+		                         &ms->sys[k]) != RX_OK)
+			rx_ctx_clear_error(ms->ctx);
+	}
+	return ms->sys[k];
+}
+
 enum rx_status rx_map_scene_prepare(struct rx_map_scene *ms, enum rx_map_method method)
 {
 	const float *nn, *nx;
+	enum rx_status st;
 
 	if (!ms)
 		return RX_ERR_INVALID_ARG;
@@ -60,7 +78,9 @@ enum rx_status rx_map_scene_prepare(struct rx_map_scene *ms, enum rx_map_method 
 		method = RX_MAP_EUCLIDEAN;
 	if (method != RX_MAP_GEODESIC && method != RX_MAP_EUCLIDEAN)
 		return RX_OK; /* the baselines build nothing on the scene */
-	return tables(ms, method, &nn, &nx);
+	if ((st = tables(ms, method, &nn, &nx)) == RX_OK)
+		scene_system(ms, method, nn);
+	return st;
 }
 
 /* Allocates out's arrays for ms and copies the scene points. */
@@ -90,15 +110,21 @@ static enum rx_status spline(struct rx_ctx *ctx, struct rx_map_scene *ms,
                              const struct rx_map_opts *o, struct rx_map_result *out)
 {
 	struct rx_tps *tps = NULL;
+	const struct rx_tps_system *sys = NULL;
 	const float *nn = NULL, *nx = NULL;
 	const struct rx_mesh *m = &ms->mesh;
+	const double *c_f = &out->garment_pts[0][0];
 	enum rx_status st;
 	double t0 = rx_now_ms();
 
 	if ((st = tables(ms, method, &nn, &nx)) != RX_OK ||
-	    (st = rx_tps_create(ctx, o->impl, &tps)) != RX_OK ||
-	    (st = rx_tps_solve(tps, (int)ms->n_src, ms->c_r, &out->garment_pts[0][0], nn,
-	                       o->lambda_rel, &out->tps)) != RX_OK ||
+	    (st = rx_tps_create(ctx, o->impl, &tps)) != RX_OK)
+		goto done;
+	if (o->lambda_rel == ms->lambda_rel)
+		sys = scene_system(ms, method, nn);
+	if ((st = sys ? rx_tps_solve_system(tps, sys, c_f, &out->tps)
+	              : rx_tps_solve(tps, (int)ms->n_src, ms->c_r, c_f, nn, o->lambda_rel,
+	                             &out->tps)) != RX_OK ||
 	    (st = rx_tps_eval(tps, m->n_vertices, ms->x, nx, out->uv)) != RX_OK)
 		goto done;
 	rx_map_project_inside(&mg->mask, mg->nearest, m->n_vertices, out->uv, o->project_inside,

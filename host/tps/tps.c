@@ -175,9 +175,28 @@ enum rx_status rx_tps_create(struct rx_ctx *ctx, enum rx_impl impl, struct rx_tp
 	return RX_OK;
 }
 
+enum rx_status rx_tps_solve_system(struct rx_tps *t, const struct rx_tps_system *s,
+                                   const double *c_f, struct rx_tps_info *info)
+{
+	enum rx_status st;
+
+	if (!t)
+		return RX_ERR_INVALID_ARG;
+	t->m.n = 0;
+	if (!s || !c_f)
+		return rx_error(t->ctx, RX_ERR_INVALID_ARG, "tps solve: NULL argument");
+	if ((st = rx_tps_solve_model(t, s, c_f, info)) != RX_OK)
+		return st;
+	if ((st = t->ops->load(t)) != RX_OK)
+		t->m.n = 0;
+	return st;
+}
+
 enum rx_status rx_tps_solve(struct rx_tps *t, int n, const double *c_r, const double *c_f,
                             const float *gamma_nn, double lambda_rel, struct rx_tps_info *info)
 {
+	struct rx_tps_system *s = NULL;
+	double t0 = rx_now_ms();
 	enum rx_status st;
 
 	if (!t)
@@ -185,17 +204,10 @@ enum rx_status rx_tps_solve(struct rx_tps *t, int n, const double *c_r, const do
 	t->m.n = 0;
 	if (!c_r || !c_f || !gamma_nn)
 		return rx_error(t->ctx, RX_ERR_INVALID_ARG, "tps solve: NULL argument");
-	if (n < RX_TPS_MIN_POINTS)
-		return rx_error(t->ctx, RX_ERR_INVALID_ARG,
-		                "tps solve: %d control points: at least %d are needed", n,
-		                RX_TPS_MIN_POINTS);
-	if (n > RX_TPS_MAX_POINTS)
-		return rx_error(t->ctx, RX_ERR_LIMIT, "tps solve: %d control points: at most %d", n,
-		                RX_TPS_MAX_POINTS);
-	if ((st = rx_tps_solve_model(t, n, c_r, c_f, gamma_nn, lambda_rel, info)) != RX_OK)
-		return st;
-	if ((st = t->ops->load(t)) != RX_OK)
-		t->m.n = 0;
+	if ((st = rx_tps_system_create(t->ctx, n, c_r, gamma_nn, lambda_rel, &s)) == RX_OK &&
+	    (st = rx_tps_solve_system(t, s, c_f, info)) == RX_OK && info)
+		info->solve_ms = rx_now_ms() - t0; /* both halves */
+	rx_tps_system_destroy(s);
 	return st;
 }
 

@@ -92,6 +92,24 @@ enum rx_status rx_tps_create(struct rx_ctx *ctx, enum rx_impl impl, struct rx_tp
 enum rx_status rx_tps_solve(struct rx_tps *t, int n, const double *c_r, const double *c_f,
                             const float *gamma_nn, double lambda_rel, struct rx_tps_info *info);
 
+/* A solve in two halves, so that the garments on one scene factorise once:
+ * the scene's (rx_tps_system_create: the checks of c_r, Γ and lambda_rel,
+ * the kernel, λ, the factorised system and its condition; the errors of
+ * rx_tps_solve that depend on these alone, on ctx) and the garment's
+ * (rx_tps_solve_system: c_f, the back-substitution, the model and info).
+ * rx_tps_solve is the two in one call: the same spline to the bit. A system
+ * is read-only once made, so solves on several threads may share it; the
+ * inputs are copied. *out is owned by the caller: rx_tps_system_destroy. */
+struct rx_tps_system;
+enum rx_status rx_tps_system_create(struct rx_ctx *ctx, int n, const double *c_r,
+                                    const float *gamma_nn, double lambda_rel,
+                                    struct rx_tps_system **out);
+int rx_tps_system_points(const struct rx_tps_system *s); /* n; 0 for NULL */
+void rx_tps_system_destroy(struct rx_tps_system *s);     /* NULL is fine */
+/* info->solve_ms: this half's time only. */
+enum rx_status rx_tps_solve_system(struct rx_tps *t, const struct rx_tps_system *s,
+                                   const double *c_f, struct rx_tps_info *info);
+
 /* Evaluates the solved spline at n_x vertices. x: n_x×3 positions, gamma:
  * n_x×n distances Γ(X_i, C_R_j) (row i = vertex i), out_uv: n_x×2 garment
  * pixels, caller-owned, overwritten. Inputs are borrowed for the call; on

@@ -58,10 +58,9 @@ static inline double rx_tps_kappa(double d)
 	return d > 0.0 ? d * d * log(d) : 0.0;
 }
 
-/* The solve (tps_solve.c): fills t->m from checked inputs. */
-enum rx_status rx_tps_solve_model(struct rx_tps *t, int n, const double *c_r, const double *c_f,
-                                  const float *gamma_nn, double lambda_rel,
-                                  struct rx_tps_info *info);
+/* The garment's half of a solve (tps_solve.c): fills t->m from s and c_f. */
+enum rx_status rx_tps_solve_model(struct rx_tps *t, const struct rx_tps_system *s,
+                                  const double *c_f, struct rx_tps_info *info);
 
 /* The reference evaluation, also used for the fit residual. */
 void rx_tps_eval_ref(const struct rx_tps_model *m, const struct rx_tps_job *job);

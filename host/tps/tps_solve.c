@@ -51,17 +51,12 @@ static enum rx_status check_gamma(struct rx_ctx *ctx, int n, const float *g, dou
 	return RX_OK;
 }
 
-static enum rx_status check_points(struct rx_ctx *ctx, int n, const double *c_r, const double *c_f,
-                                   double lambda_rel)
+static enum rx_status check_points(struct rx_ctx *ctx, int n, const double *c_r, double lambda_rel)
 {
-	for (int i = 0; i < n; i++) {
+	for (int i = 0; i < n; i++)
 		if (!isfinite(c_r[3 * i]) || !isfinite(c_r[3 * i + 1]) || !isfinite(c_r[3 * i + 2]))
 			return rx_error(ctx, RX_ERR_INVALID_ARG,
 			                "tps: control point %d: position is not finite", i);
-		if (!isfinite(c_f[2 * i]) || !isfinite(c_f[2 * i + 1]))
-			return rx_error(ctx, RX_ERR_INVALID_ARG,
-			                "tps: control point %d: garment pixel is not finite", i);
-	}
 	if (!isfinite(lambda_rel))
 		return rx_error(ctx, RX_ERR_INVALID_ARG, "tps: lambda %g: must be finite",
 		                lambda_rel);
@@ -184,39 +179,212 @@ static double safe_lambda(const double *ev, int q, double lambda0)
 	return best;
 }
 
-/* A factorised, checked solve of the (m × m) symmetric system in a, with
- * two right-hand sides in rhs (m×2, overwritten by the solution). */
-static enum rx_status solve_sym(struct rx_ctx *ctx, int m, double *a, double *rhs, double *rcond)
+/* The scene's half of a solve (tps.h): the symmetric system factorised,
+ * with what the garment's half and the report need. */
+struct rx_tps_system {
+	int n, rank, m;
+	double *c_r; /* n×3 */
+	float *gf;   /* n×n: the symmetrised table as float (the fit residual's) */
+	double *a;   /* m×m, dsytrf's factors */
+	lapack_int *ipiv;
+	double len, kmean, lambda_abs, eig_min, rcond, ms;
+	double centre[3], basis[3][3];
+};
+
+/* The (m × m) symmetric system a factorised in place and checked. */
+static enum rx_status factor_sym(struct rx_ctx *ctx, int m, double *a, lapack_int *ipiv,
+                                 double *rcond)
 {
-	lapack_int *ipiv = rx_alloc_array((size_t)m, sizeof(*ipiv));
-	enum rx_status st = RX_OK;
 	double anorm;
 	lapack_int info;
 
 	*rcond = 0.0;
-	if (!ipiv)
-		return rx_error(ctx, RX_ERR_NOMEM, "tps: out of memory");
 	anorm = LAPACKE_dlansy(LAPACK_ROW_MAJOR, '1', 'U', m, a, m);
 	info = LAPACKE_dsytrf(LAPACK_ROW_MAJOR, 'U', m, a, m, ipiv);
-	if (info > 0) {
+	if (info > 0)
+		return rx_error(ctx, RX_ERR_SINGULAR,
+		                "tps: the system is exactly singular (dsytrf: D(%d,%d) = 0)",
+		                (int)info, (int)info);
+	if (info < 0 || LAPACKE_dsycon(LAPACK_ROW_MAJOR, 'U', m, a, m, ipiv, anorm, rcond) != 0)
+		return rx_error(ctx, RX_ERR_INTERNAL, "tps: dsytrf/dsycon: bad argument (%d)",
+		                (int)info);
+	if (!(*rcond * RX_TPS_COND_MAX >= 1.0))
+		return rx_error(ctx, RX_ERR_SINGULAR,
+		                "tps: the system is ill-conditioned (condition estimate %.3g > "
+		                "%.3g)",
+		                1.0 / *rcond, RX_TPS_COND_MAX);
+	return RX_OK;
+}
+
+/* The largest distance between W(C_R_i) and C_F_i. */
+static double fit_residual(const struct rx_tps_model *mo, const struct rx_tps_system *s,
+                           const double *c_f, double *out)
+{
+	struct rx_tps_job job = {(size_t)s->n, s->c_r, s->gf, out};
+	double worst = 0.0;
+
+	rx_tps_eval_ref(mo, &job);
+	for (int i = 0; i < s->n; i++)
+		worst = fmax(worst,
+		             hypot(out[2 * i] - c_f[2 * i], out[2 * i + 1] - c_f[2 * i + 1]));
+	return worst;
+}
+
+void rx_tps_system_destroy(struct rx_tps_system *s)
+{
+	if (!s)
+		return;
+	free(s->c_r);
+	free(s->gf);
+	free(s->a);
+	free(s->ipiv);
+	free(s);
+}
+
+int rx_tps_system_points(const struct rx_tps_system *s)
+{
+	return s ? s->n : 0;
+}
+
+enum rx_status rx_tps_system_create(struct rx_ctx *ctx, int n, const double *c_r,
+                                    const float *gamma_nn, double lambda_rel,
+                                    struct rx_tps_system **out)
+{
+	struct rx_tps_system *s = NULL;
+	double *sym = NULL, *pm = NULL, *ev = NULL;
+	double t0 = rx_now_ms();
+	enum rx_status st;
+	int m;
+
+	if (!out)
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "tps system: NULL argument");
+	*out = NULL;
+	if (!c_r || !gamma_nn)
+		return rx_error(ctx, RX_ERR_INVALID_ARG, "tps solve: NULL argument");
+	if (n < RX_TPS_MIN_POINTS)
+		return rx_error(ctx, RX_ERR_INVALID_ARG,
+		                "tps solve: %d control points: at least %d are needed", n,
+		                RX_TPS_MIN_POINTS);
+	if (n > RX_TPS_MAX_POINTS)
+		return rx_error(ctx, RX_ERR_LIMIT, "tps solve: %d control points: at most %d", n,
+		                RX_TPS_MAX_POINTS);
+	if ((st = check_points(ctx, n, c_r, lambda_rel)) != RX_OK)
+		return st;
+	s = rx_alloc_array(1, sizeof(*s));
+	sym = rx_alloc_array((size_t)n * n, sizeof(*sym));
+	if (!s || !sym) {
+		st = rx_error(ctx, RX_ERR_NOMEM, "tps: out of memory");
+		goto done;
+	}
+	s->n = n;
+	if ((st = check_gamma(ctx, n, gamma_nn, sym, &s->len)) != RX_OK)
+		goto done;
+	if (!(s->len > 0.0)) {
+		st = rx_error(ctx, RX_ERR_SINGULAR, "tps: all %d control points coincide", n);
+		goto done;
+	}
+	for (int i = 0; i < n; i++)
+		for (int j = i + 1; j < n; j++)
+			if (sym[(size_t)i * n + j] <= 1e-9 * s->len) {
+				st = rx_error(ctx, RX_ERR_SINGULAR,
+				              "tps: control points %d and %d are at distance 0", i,
+				              j);
+				goto done;
+			}
+	s->rank = affine_basis(n, c_r, s->centre, s->basis);
+	if (s->rank < 2) {
 		st = rx_error(ctx, RX_ERR_SINGULAR,
-		              "tps: the system is exactly singular (dsytrf: D(%d,%d) = 0)",
-		              (int)info, (int)info);
+		              "tps: the %d control points are collinear (affine rank %d): the "
+		              "mapping is undetermined",
+		              n, s->rank);
 		goto done;
 	}
-	if (info < 0 || LAPACKE_dsycon(LAPACK_ROW_MAJOR, 'U', m, a, m, ipiv, anorm, rcond) != 0) {
-		st = rx_error(ctx, RX_ERR_INTERNAL, "tps: dsytrf/dsycon: bad argument (%d)",
-		              (int)info);
+	m = s->m = n + 1 + s->rank;
+	s->a = rx_alloc_array((size_t)m * m, sizeof(*s->a));
+	s->ipiv = rx_alloc_array((size_t)m, sizeof(*s->ipiv));
+	s->c_r = rx_alloc_array((size_t)n * 3, sizeof(*s->c_r));
+	s->gf = rx_alloc_array((size_t)n * n, sizeof(*s->gf));
+	pm = rx_alloc_array((size_t)n * (1 + s->rank), sizeof(*pm));
+	ev = rx_alloc_array((size_t)n, sizeof(*ev));
+	if (!s->a || !s->ipiv || !s->c_r || !s->gf || !pm || !ev) {
+		st = rx_error(ctx, RX_ERR_NOMEM, "tps: out of memory");
 		goto done;
 	}
-	if (!(*rcond * RX_TPS_COND_MAX >= 1.0)) {
-		st = rx_error(ctx, RX_ERR_SINGULAR,
-		              "tps: the system is ill-conditioned (condition estimate %.3g > "
-		              "%.3g)",
-		              1.0 / *rcond, RX_TPS_COND_MAX);
+	memcpy(s->c_r, c_r, (size_t)n * 3 * sizeof(*c_r));
+	for (size_t i = 0; i < (size_t)n * n; i++)
+		s->gf[i] = (float)sym[i];
+	for (int i = 0; i < n; i++)
+		for (int j = 0; j < n; j++) {
+			double k = rx_tps_kappa(sym[(size_t)i * n + j] / s->len);
+			s->a[(size_t)i * m + j] = k;
+			if (i != j)
+				s->kmean += fabs(k);
+		}
+	s->kmean /= (double)n * (n - 1);
+	for (int i = 0; i < n; i++) {
+		pm[(size_t)i * (1 + s->rank)] = 1.0;
+		for (int k = 0; k < s->rank; k++) {
+			double q = 0.0;
+			for (int c = 0; c < 3; c++)
+				q += s->basis[k][c] * (c_r[3 * i + c] - s->centre[c]);
+			pm[(size_t)i * (1 + s->rank) + 1 + k] = q;
+		}
+	}
+	/* Smoothing on an indefinite kernel: K + λI is singular where λ meets
+	 * minus a negative eigenvalue, so λ is moved (within a factor 2) off
+	 * those crossings; docs/tps.md, "Indefinite kernels". */
+	s->lambda_abs = lambda_rel * s->kmean;
+	s->eig_min = NAN;
+	if (lambda_rel > 0) {
+		if ((st = null_space_eigs(ctx, n, 1 + s->rank, s->a, m, pm, ev)) != RX_OK)
+			goto done;
+		s->eig_min = ev[0];
+		s->lambda_abs = safe_lambda(ev, n - 1 - s->rank, s->lambda_abs);
+	}
+	for (int i = 0; i < n; i++) {
+		s->a[(size_t)i * m + i] += s->lambda_abs;
+		s->a[(size_t)i * m + n] = s->a[(size_t)n * m + i] = 1.0;
+		for (int k = 0; k < s->rank; k++)
+			s->a[(size_t)i * m + n + 1 + k] = s->a[(size_t)(n + 1 + k) * m + i] =
+			        pm[(size_t)i * (1 + s->rank) + 1 + k];
+	}
+	if ((st = factor_sym(ctx, m, s->a, s->ipiv, &s->rcond)) != RX_OK)
+		goto done;
+	s->ms = rx_now_ms() - t0;
+	*out = s;
+	s = NULL;
+done:
+	rx_tps_system_destroy(s);
+	free(sym);
+	free(pm);
+	free(ev);
+	return st;
+}
+
+enum rx_status rx_tps_solve_model(struct rx_tps *t, const struct rx_tps_system *s,
+                                  const double *c_f, struct rx_tps_info *info)
+{
+	struct rx_ctx *ctx = t->ctx;
+	struct rx_tps_model *mo = &t->m;
+	const int n = s->n, m = s->m;
+	double *rhs = NULL, *w = NULL, *tmp = NULL, t0 = rx_now_ms();
+	enum rx_status st = RX_OK;
+
+	mo->n = 0;
+	for (int i = 0; i < n; i++)
+		if (!isfinite(c_f[2 * i]) || !isfinite(c_f[2 * i + 1]))
+			return rx_error(ctx, RX_ERR_INVALID_ARG,
+			                "tps: control point %d: garment pixel is not finite", i);
+	rhs = rx_alloc_array((size_t)m * 2, sizeof(*rhs));
+	w = rx_alloc_array((size_t)n * 2, sizeof(*w));
+	tmp = rx_alloc_array((size_t)n * 2, sizeof(*tmp));
+	if (!rhs || !w || !tmp) {
+		st = rx_error(ctx, RX_ERR_NOMEM, "tps: out of memory");
 		goto done;
 	}
-	if (LAPACKE_dsytrs(LAPACK_ROW_MAJOR, 'U', m, 2, a, m, ipiv, rhs, 2) != 0) {
+	memcpy(rhs, c_f, (size_t)n * 2 * sizeof(*rhs));
+	/* The factors are only read: solves on several threads share them. */
+	if (LAPACKE_dsytrs(LAPACK_ROW_MAJOR, 'U', m, 2, s->a, m, s->ipiv, rhs, 2) != 0) {
 		st = rx_error(ctx, RX_ERR_INTERNAL, "tps: dsytrs failed");
 		goto done;
 	}
@@ -224,156 +392,40 @@ static enum rx_status solve_sym(struct rx_ctx *ctx, int m, double *a, double *rh
 		if (!isfinite(rhs[i])) {
 			st = rx_error(ctx, RX_ERR_SINGULAR,
 			              "tps: the solution is not finite (condition estimate %.3g)",
-			              1.0 / *rcond);
+			              1.0 / s->rcond);
 			goto done;
 		}
-done:
-	free(ipiv);
-	return st;
-}
-
-/* The largest distance between W(C_R_i) and C_F_i. */
-static double fit_residual(const struct rx_tps_model *mo, int n, const double *c_r,
-                           const double *c_f, const double *sym, float *gf, double *out)
-{
-	struct rx_tps_job job = {(size_t)n, c_r, gf, out};
-	double worst = 0.0;
-
-	for (size_t i = 0; i < (size_t)n * n; i++)
-		gf[i] = (float)sym[i];
-	rx_tps_eval_ref(mo, &job);
-	for (int i = 0; i < n; i++)
-		worst = fmax(worst,
-		             hypot(out[2 * i] - c_f[2 * i], out[2 * i + 1] - c_f[2 * i + 1]));
-	return worst;
-}
-
-enum rx_status rx_tps_solve_model(struct rx_tps *t, int n, const double *c_r, const double *c_f,
-                                  const float *gamma_nn, double lambda_rel,
-                                  struct rx_tps_info *info)
-{
-	struct rx_ctx *ctx = t->ctx;
-	struct rx_tps_model *mo = &t->m;
-	double *sym = NULL, *a = NULL, *rhs = NULL, *w = NULL, *tmp = NULL, *pm = NULL, *ev = NULL;
-	double lambda_abs, eig_min = NAN;
-	double basis[3][3], kmean = 0.0, len = 0.0, rcond = 0.0, t0 = rx_now_ms();
-	float *gf = NULL;
-	enum rx_status st;
-	int rank, m;
-
-	mo->n = 0;
-	if ((st = check_points(ctx, n, c_r, c_f, lambda_rel)) != RX_OK)
-		return st;
-	sym = rx_alloc_array((size_t)n * n, sizeof(*sym));
-	if (!sym)
-		return rx_error(ctx, RX_ERR_NOMEM, "tps: out of memory");
-	if ((st = check_gamma(ctx, n, gamma_nn, sym, &len)) != RX_OK)
-		goto done;
-	if (!(len > 0.0)) {
-		st = rx_error(ctx, RX_ERR_SINGULAR, "tps: all %d control points coincide", n);
-		goto done;
-	}
-	for (int i = 0; i < n; i++)
-		for (int j = i + 1; j < n; j++)
-			if (sym[(size_t)i * n + j] <= 1e-9 * len) {
-				st = rx_error(ctx, RX_ERR_SINGULAR,
-				              "tps: control points %d and %d are at distance 0", i,
-				              j);
-				goto done;
-			}
-	rank = affine_basis(n, c_r, mo->centre, basis);
-	if (rank < 2) {
-		st = rx_error(ctx, RX_ERR_SINGULAR,
-		              "tps: the %d control points are collinear (affine rank %d): the "
-		              "mapping is undetermined",
-		              n, rank);
-		goto done;
-	}
-	m = n + 1 + rank;
-	a = rx_alloc_array((size_t)m * m, sizeof(*a));
-	rhs = rx_alloc_array((size_t)m * 2, sizeof(*rhs));
-	w = rx_alloc_array((size_t)n * 2, sizeof(*w));
-	tmp = rx_alloc_array((size_t)n * 2, sizeof(*tmp));
-	gf = rx_alloc_array((size_t)n * n, sizeof(*gf));
-	pm = rx_alloc_array((size_t)n * (1 + rank), sizeof(*pm));
-	ev = rx_alloc_array((size_t)n, sizeof(*ev));
-	if (!a || !rhs || !w || !tmp || !gf || !pm || !ev) {
-		st = rx_error(ctx, RX_ERR_NOMEM, "tps: out of memory");
-		goto done;
-	}
-	for (int i = 0; i < n; i++)
-		for (int j = 0; j < n; j++) {
-			double k = rx_tps_kappa(sym[(size_t)i * n + j] / len);
-			a[(size_t)i * m + j] = k;
-			if (i != j)
-				kmean += fabs(k);
-		}
-	kmean /= (double)n * (n - 1);
-	for (int i = 0; i < n; i++) {
-		pm[(size_t)i * (1 + rank)] = 1.0;
-		for (int k = 0; k < rank; k++) {
-			double q = 0.0;
-			for (int c = 0; c < 3; c++)
-				q += basis[k][c] * (c_r[3 * i + c] - mo->centre[c]);
-			pm[(size_t)i * (1 + rank) + 1 + k] = q;
-		}
-	}
-	/* Smoothing on an indefinite kernel: K + λI is singular where λ meets
-	 * minus a negative eigenvalue, so λ is moved (within a factor 2) off
-	 * those crossings; docs/tps.md, "Indefinite kernels". */
-	lambda_abs = lambda_rel * kmean;
-	if (lambda_rel > 0) {
-		if ((st = null_space_eigs(ctx, n, 1 + rank, a, m, pm, ev)) != RX_OK)
-			goto done;
-		eig_min = ev[0];
-		lambda_abs = safe_lambda(ev, n - 1 - rank, lambda_abs);
-	}
-	for (int i = 0; i < n; i++) {
-		a[(size_t)i * m + i] += lambda_abs;
-		a[(size_t)i * m + n] = a[(size_t)n * m + i] = 1.0;
-		for (int k = 0; k < rank; k++)
-			a[(size_t)i * m + n + 1 + k] = a[(size_t)(n + 1 + k) * m + i] =
-			        pm[(size_t)i * (1 + rank) + 1 + k];
-		rhs[2 * i] = c_f[2 * i];
-		rhs[2 * i + 1] = c_f[2 * i + 1];
-	}
-	if ((st = solve_sym(ctx, m, a, rhs, &rcond)) != RX_OK)
-		goto done;
 	memcpy(w, rhs, (size_t)n * 2 * sizeof(*w));
 	free(mo->w);
 	mo->w = w;
 	w = NULL;
-	mo->inv_l = 1.0 / len;
+	mo->inv_l = 1.0 / s->len;
+	memcpy(mo->centre, s->centre, sizeof(mo->centre));
 	for (int d = 0; d < 2; d++) {
 		mo->a0[d] = rhs[2 * n + d];
 		for (int c = 0; c < 3; c++) {
 			mo->a[d][c] = 0.0;
-			for (int k = 0; k < rank; k++)
-				mo->a[d][c] += rhs[2 * (n + 1 + k) + d] * basis[k][c];
+			for (int k = 0; k < s->rank; k++)
+				mo->a[d][c] += rhs[2 * (n + 1 + k) + d] * s->basis[k][c];
 		}
 	}
 	mo->n = n;
 	if (info) {
 		memset(info, 0, sizeof(*info));
 		info->n = n;
-		info->affine_rank = rank;
-		info->length_unit = len;
-		info->kernel_mean = kmean;
-		info->lambda_abs = lambda_abs;
-		info->eig_min = eig_min;
-		info->rcond = rcond;
-		info->cond = 1.0 / rcond;
-		info->fit_max_px = fit_residual(mo, n, c_r, c_f, sym, gf, tmp);
+		info->affine_rank = s->rank;
+		info->length_unit = s->len;
+		info->kernel_mean = s->kmean;
+		info->lambda_abs = s->lambda_abs;
+		info->eig_min = s->eig_min;
+		info->rcond = s->rcond;
+		info->cond = 1.0 / s->rcond;
+		info->fit_max_px = fit_residual(mo, s, c_f, tmp);
 		info->solve_ms = rx_now_ms() - t0;
 	}
 done:
-	free(sym);
-	free(a);
 	free(rhs);
 	free(w);
 	free(tmp);
-	free(gf);
-	free(pm);
-	free(ev);
 	return st;
 }
