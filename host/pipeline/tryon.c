@@ -85,6 +85,12 @@ struct frame_shared {
 	atomic_int claimed;
 	struct rx_ctx *by; /* the claimer's context */
 	enum rx_status st; /* its status */
+	/* The renderer and the photo its texture is made from: by the scene's
+	 * side when it is done (the renderer is the caller's, and that side
+	 * runs on the caller's thread); the render after both sides finds it
+	 * set. */
+	struct rx_render *rd;
+	const struct rx_image *photo;
 };
 
 static void frame_nearest(struct frame_shared *sh, struct rx_ctx *ctx)
@@ -116,8 +122,13 @@ static void frame_scene(void *arg)
 {
 	struct frame_job *j = arg;
 
-	if ((j->st = rx_map_scene_finish(j->ctx, j->ms, j->s, j->o)) == RX_OK)
-		frame_nearest(j->sh, j->ctx);
+	if ((j->st = rx_map_scene_finish(j->ctx, j->ms, j->s, j->o)) != RX_OK)
+		return;
+	frame_nearest(j->sh, j->ctx);
+	/* ~1.5 ms for a new photo (its mipmaps). Where it fails, the render
+	 * tries again and says why. */
+	if (j->sh->rd && rx_render_set_garment(j->sh->rd, j->sh->photo) != RX_OK)
+		rx_ctx_clear_error(rx_render_ctx(j->sh->rd));
 }
 
 static void frame_garment(void *arg)
@@ -159,7 +170,7 @@ enum rx_status rx_tryon_frame(struct rx_ctx *ctx, const struct rx_scene *s,
                               struct rx_tryon *out, int *garment_failed)
 {
 	struct frame_job jobs[2];
-	struct frame_shared sh = {NULL, 0, 0, NULL, RX_OK};
+	struct frame_shared sh = {NULL, 0, 0, NULL, RX_OK, rd, &g->image};
 	struct rx_ctx *wctx = NULL;
 	const int threads = rx_ctx_threads(ctx);
 	int saved, garment = 0;

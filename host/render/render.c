@@ -470,6 +470,11 @@ done:
 	return st;
 }
 
+struct rx_ctx *rx_render_ctx(const struct rx_render *r)
+{
+	return r ? r->ctx : NULL;
+}
+
 const char *rx_render_name(const struct rx_render *r)
 {
 	return r ? r->ops->name : "none";

@@ -109,6 +109,9 @@ enum rx_status rx_render_create(struct rx_ctx *ctx, enum rx_impl impl, struct rx
  * the hash only (about 1 ms for 3 MB). */
 enum rx_status rx_render_set_garment(struct rx_render *r, const struct rx_image *photo);
 
+/* The context r reports on (its create's). */
+struct rx_ctx *rx_render_ctx(const struct rx_render *r);
+
 /* Renders one frame: scene colour, mask (required), IR, depth and intrinsics
  * are read; mesh as above; params NULL = defaults. *out is overwritten with a
  * new RGB U8 image of the scene's size, owned by the caller (rx_image_free);
