@@ -84,6 +84,10 @@ file(GLOB RX_HOST_C CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/*/*.c)
 list(FILTER RX_HOST_C EXCLUDE REGEX "/host/cli/")
 file(GLOB RX_HOST_CXX CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/core/*.cpp)
 file(GLOB RX_BENCH_C CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.c)
+# The distance tables' square roots vectorise only without errno (GCC's
+# optimize pragma does not turn it off): sqrt of a sum of squares never sets it.
+set_source_files_properties(${CMAKE_SOURCE_DIR}/host/tps/tps_dist.c PROPERTIES COMPILE_OPTIONS
+                            -fno-math-errno)
 
 # The library's objects are built once, position-independent, for the
 # static library the command and the tests link (everything, internals

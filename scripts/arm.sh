@@ -25,7 +25,7 @@ SRC="host/core/ctx.c host/core/fault.c host/core/par.c host/core/registry.c
 host/core/simd.c host/core/status.c
 host/register/register_cpu.c host/register/register_pool.c
 host/register/register_simd.c host/register/register_tps.c
-host/tps/tps.c host/tps/tps_simd.c
+host/tps/tps.c host/tps/tps_dist.c host/tps/tps_simd.c
 host/geodesic/geodesic.c host/geodesic/geodesic_fmm.c
 host/geodesic/geodesic_sweep.c host/geodesic/geodesic_tiles.c
 host/mesh/mesh.c

@@ -364,6 +364,36 @@ static void check_refusals(struct rx_ctx *ctx)
 	rx_tps_destroy(t);
 }
 
+/* The straight tables are the plain formula to the bit, at block edges
+ * (the table transposes 64 points at a time) and with a zero distance. */
+static void check_dist_table(struct rx_ctx *ctx)
+{
+	static const size_t nb[] = {1, 3, 63, 64, 65, 130};
+	double a[3 * 37], b[3 * 130];
+	float out[37 * 130];
+	long diff = 0;
+
+	for (int i = 0; i < 3 * 130; i++)
+		b[i] = sin(1.7 * i) * (i % 3 == 2 ? 0.3 : 1.1) + (i % 3 == 2 ? 1.4 : 0.0);
+	for (int i = 0; i < 3 * 37; i++)
+		a[i] = cos(0.9 * i) * 0.8 + (i % 3 == 2 ? 1.2 : 0.0);
+	memcpy(a + 3 * 5, b + 3 * 2, 3 * sizeof(double)); /* a_5 = b_2: distance 0 */
+	for (size_t c = 0; c < sizeof(nb) / sizeof(nb[0]); c++) {
+		RXT_OK(ctx, rx_tps_dist_table(ctx, 37, a, nb[c], b, out));
+		for (size_t i = 0; i < 37; i++)
+			for (size_t j = 0; j < nb[c]; j++) {
+				double dx = a[3 * i] - b[3 * j], dy = a[3 * i + 1] - b[3 * j + 1],
+				       dz = a[3 * i + 2] - b[3 * j + 2];
+				float want = (float)sqrt(dx * dx + dy * dy + dz * dz);
+				diff += memcmp(&want, &out[i * nb[c] + j], sizeof(float)) != 0;
+			}
+	}
+	RXT_CHECK(diff == 0, "distance tables: %ld entries differ from the formula", diff);
+	RXT_CHECK(out[5 * 130 + 2] == 0.0f, "a point's distance to itself is 0");
+	RXT_CHECK(rx_tps_dist_table(ctx, 1, NULL, 1, b, out) == RX_ERR_INVALID_ARG,
+	          "NULL points refused");
+}
+
 /* One garment's half of a split solve on a thread of its own. */
 struct garment_job {
 	const struct rx_tps_system *sys;
@@ -508,6 +538,7 @@ int main(void)
 	check_cylinder(ctx);
 	check_refusals(ctx);
 	check_system(ctx);
+	check_dist_table(ctx);
 	rx_ctx_destroy(ctx);
 	return rxt_done();
 }

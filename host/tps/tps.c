@@ -1,5 +1,5 @@
 /* The TPS interface (argument checks, choice of implementation), the CPU
- * reference evaluation and the Euclidean distance tables. */
+ * reference evaluation (the Euclidean distance tables: tps_dist.c). */
 #include <float.h>
 #include <math.h>
 #include <stdint.h>
@@ -278,18 +278,4 @@ void rx_tps_destroy(struct rx_tps *t)
 	free(t->m.w);
 	free(t->m.ln_tab);
 	free(t);
-}
-
-enum rx_status rx_tps_dist_table(struct rx_ctx *ctx, size_t n_a, const double *a, size_t n_b,
-                                 const double *b, float *out)
-{
-	if (!a || !b || !out)
-		return rx_error(ctx, RX_ERR_INVALID_ARG, "tps distance table: NULL argument");
-	for (size_t i = 0; i < n_a; i++)
-		for (size_t j = 0; j < n_b; j++) {
-			const double *p = a + 3 * i, *q = b + 3 * j;
-			double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
-			out[i * n_b + j] = (float)sqrt(dx * dx + dy * dy + dz * dz);
-		}
-	return RX_OK;
 }

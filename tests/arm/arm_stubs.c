@@ -47,11 +47,24 @@ static void tps_fini(struct rx_tps *t)
 
 const struct rx_tps_ops rx_tps_cl_ops = {"opencl", tps_none, NULL, NULL, tps_fini};
 
-enum rx_status rx_tps_solve_model(struct rx_tps *t, int n, const double *c_r, const double *c_f,
-                                  const float *gamma_nn, double lambda_rel,
-                                  struct rx_tps_info *info)
+enum rx_status rx_tps_system_create(struct rx_ctx *ctx, int n, const double *c_r,
+                                    const float *gamma_nn, double lambda_rel,
+                                    struct rx_tps_system **out)
 {
-	(void)n, (void)c_r, (void)c_f, (void)gamma_nn, (void)lambda_rel, (void)info;
+	(void)n, (void)c_r, (void)gamma_nn, (void)lambda_rel;
+	*out = NULL;
+	return rx_error(ctx, RX_ERR_UNSUPPORTED, "tps solve: no LAPACK in the Arm kernel test");
+}
+
+void rx_tps_system_destroy(struct rx_tps_system *s)
+{
+	(void)s; /* none is ever made here */
+}
+
+enum rx_status rx_tps_solve_model(struct rx_tps *t, const struct rx_tps_system *s,
+                                  const double *c_f, struct rx_tps_info *info)
+{
+	(void)s, (void)c_f, (void)info;
 	return rx_error(t->ctx, RX_ERR_UNSUPPORTED, "tps solve: no LAPACK in the Arm kernel test");
 }
 
