@@ -3,7 +3,7 @@
  * of a frame. b goes in blocks of points transposed to three arrays, so the
  * loop over them vectorises (the square root too), with the
  * operations of the plain loop in its order: the same bits. */
-#ifndef __clang__ /* clang has no optimize pragma; the fuzz build is the only clang one */
+#ifndef __clang__          /* clang has no optimize pragma; the fuzz build is the only clang one */
 #pragma GCC optimize("O3") /* and -fno-math-errno: CMakeLists.txt */
 #endif
 #include <math.h>
