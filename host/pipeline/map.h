@@ -118,6 +118,11 @@ enum rx_status rx_map_garment_create_deferred(struct rx_ctx *ctx, const struct r
                                               const struct rx_map_opts *o,
                                               struct rx_map_garment **out);
 enum rx_status rx_map_garment_nearest(struct rx_ctx *ctx, struct rx_map_garment *mg);
+/* The isometric refinement's outline table (the nearest outline pixel of
+ * each photo pixel), made once; without it the refinement makes its own
+ * each time. Like rx_map_garment_nearest: any thread, the garment otherwise
+ * only read (another thread may make the nearest-pixel table meanwhile). */
+enum rx_status rx_map_garment_outline(struct rx_ctx *ctx, struct rx_map_garment *mg);
 void rx_map_garment_destroy(struct rx_map_garment *mg); /* NULL is fine */
 const struct rx_image *rx_map_garment_mask(const struct rx_map_garment *mg);
 const double (*rx_map_garment_contour(const struct rx_map_garment *mg, size_t *n))[2];

@@ -50,13 +50,11 @@ struct rx_map_garment {
 	uint64_t *inside;
 	/* the nearest outline pixel of each pixel (y*w + x; the isometric
 	 * refinement's partners for the scene's rim): made once with the part
-	 * where the engine maps isometric (rx_map_garment_outline), else NULL
-	 * and the refinement makes its own each time (~9 ms a frame) */
+	 * where the engine maps isometric, or by a frame's idle side
+	 * (rx_map_garment_outline), else NULL and the refinement makes its own
+	 * each time (~3 ms a frame) */
 	int32_t *outline;
 };
-
-/* mg->outline made (from mg->full, the mask's size); NULL before: made. */
-enum rx_status rx_map_garment_outline(struct rx_ctx *ctx, struct rx_map_garment *mg);
 
 /* mg's parts made from its mask (inside): rx_map_garment_create's last
  * step, and that of a part read back from a file (host/api/part_cache.c). */

@@ -74,17 +74,24 @@ enum rx_status rx_tryon_garment(struct rx_ctx *ctx, struct rx_map_scene *ms,
 	return st == RX_OK ? rx_tryon_render(rd, ms, s, g, rp, out) : st;
 }
 
-/* What the frame's sides share: the garment's nearest-pixel table, which
- * only the step after both needs, is made by the first side to be idle
- * with the garment made. In the paper's frame the scene's side ends 10-17
- * ms before the registration (2 cores) and makes it; in the default one
- * CPD ends first. Either way the same table. */
+/* What the frame's sides share: the garment's tables that only the step
+ * after both needs (the nearest-pixel table; the outline's, for isometric)
+ * are made by the first side to be idle with the garment made, one table a
+ * claim. In the paper's frame the scene's side ends 10-17 ms before the
+ * registration (2 cores) and makes them; in the default one the sides end
+ * within ~3 ms of each other, CPD's usually first, so each side makes one.
+ * Either way the same tables. */
+enum { FRAME_NEAREST, FRAME_OUTLINE, FRAME_TASKS };
+
 struct frame_shared {
 	struct rx_map_garment *mg; /* set before ready */
 	atomic_int ready;          /* mg is made here, not prepared */
-	atomic_int claimed;
-	struct rx_ctx *by; /* the claimer's context */
-	enum rx_status st; /* its status */
+	atomic_int next;           /* the next table to claim */
+	int n_tasks;               /* FRAME_NEAREST only, or both */
+	struct {
+		struct rx_ctx *by; /* the claimer's context */
+		enum rx_status st; /* its status */
+	} task[FRAME_TASKS];
 	/* The renderer and the photo its texture is made from: by the scene's
 	 * side when it is done (the renderer is the caller's, and that side
 	 * runs on the caller's thread); the render after both sides finds it
@@ -93,13 +100,21 @@ struct frame_shared {
 	const struct rx_image *photo;
 };
 
-static void frame_nearest(struct frame_shared *sh, struct rx_ctx *ctx)
+/* The tables still unclaimed, made on ctx; 0 when all it made are made. */
+static int frame_tasks(struct frame_shared *sh, struct rx_ctx *ctx)
 {
-	if (atomic_load_explicit(&sh->ready, memory_order_acquire) &&
-	    !atomic_exchange(&sh->claimed, 1)) {
-		sh->by = ctx;
-		sh->st = rx_map_garment_nearest(ctx, sh->mg);
+	int k, failed = 0;
+
+	if (!atomic_load_explicit(&sh->ready, memory_order_acquire))
+		return 0;
+	while ((k = atomic_fetch_add(&sh->next, 1)) < sh->n_tasks) {
+		/* Each writes its own member of mg. */
+		sh->task[k].by = ctx;
+		sh->task[k].st = k == FRAME_NEAREST ? rx_map_garment_nearest(ctx, sh->mg)
+		                                    : rx_map_garment_outline(ctx, sh->mg);
+		failed |= sh->task[k].st != RX_OK;
 	}
+	return failed;
 }
 
 /* One side of a frame: the scene's second step (job 0, the caller's
@@ -122,9 +137,9 @@ static void frame_scene(void *arg)
 {
 	struct frame_job *j = arg;
 
-	if ((j->st = rx_map_scene_finish(j->ctx, j->ms, j->s, j->o)) != RX_OK)
-		return;
-	frame_nearest(j->sh, j->ctx);
+	if ((j->st = rx_map_scene_finish(j->ctx, j->ms, j->s, j->o)) != RX_OK ||
+	    frame_tasks(j->sh, j->ctx))
+		return; /* a table's message stays on ctx */
 	/* ~1.5 ms for a new photo (its mipmaps). Where it fails, the render
 	 * tries again and says why. */
 	if (j->sh->rd && rx_render_set_garment(j->sh->rd, j->sh->photo) != RX_OK)
@@ -149,8 +164,8 @@ static void frame_garment(void *arg)
 	if (j->st != RX_OK)
 		return;
 	j->out->stages_ms[RX_TRYON_SEGMENT_GARMENT] = rx_now_ms() - t0;
-	j->st = rx_map_register(j->ctx, j->ms, j->out->mg, j->method, j->o, &j->w);
-	frame_nearest(j->sh, j->ctx);
+	if ((j->st = rx_map_register(j->ctx, j->ms, j->out->mg, j->method, j->o, &j->w)) == RX_OK)
+		frame_tasks(j->sh, j->ctx);
 }
 
 static void frame_side(void *arg)
@@ -170,7 +185,8 @@ enum rx_status rx_tryon_frame(struct rx_ctx *ctx, const struct rx_scene *s,
                               struct rx_tryon *out, int *garment_failed)
 {
 	struct frame_job jobs[2];
-	struct frame_shared sh = {NULL, 0, 0, NULL, RX_OK, rd, &g->image};
+	struct frame_shared sh = {
+	        NULL, 0, 0, method == RX_MAP_ISOMETRIC ? 2 : 1, {{NULL, RX_OK}}, rd, &g->image};
 	struct rx_ctx *wctx = NULL;
 	const int threads = rx_ctx_threads(ctx);
 	int saved, garment = 0;
@@ -201,8 +217,9 @@ enum rx_status rx_tryon_frame(struct rx_ctx *ctx, const struct rx_scene *s,
 	garment = jobs[0].st == RX_OK;
 	if ((st = jobs[0].st) == RX_OK && (st = jobs[1].st) != RX_OK)
 		rx_error(ctx, st, "%s", rx_ctx_errmsg(wctx));
-	if (st == RX_OK && (st = sh.st) != RX_OK && sh.by != ctx)
-		rx_error(ctx, st, "%s", rx_ctx_errmsg(sh.by));
+	for (int k = 0; k < FRAME_TASKS && st == RX_OK; k++)
+		if ((st = sh.task[k].st) != RX_OK && sh.task[k].by != ctx)
+			rx_error(ctx, st, "%s", rx_ctx_errmsg(sh.task[k].by));
 	if (st == RX_OK && (st = rx_map_pair_warped(ctx, *ms, out->mg, method, o, jobs[1].w,
 	                                            &out->map)) == RX_OK) {
 		out->stages_ms[RX_TRYON_REGISTER] = out->map.register_ms;
