@@ -100,7 +100,8 @@ struct frame_shared {
 	const struct rx_image *photo;
 };
 
-/* The tables still unclaimed, made on ctx; 0 when all it made are made. */
+/* Makes the tables still unclaimed, on ctx; nonzero when one it made failed
+ * (its message stays on ctx). */
 static int frame_tasks(struct frame_shared *sh, struct rx_ctx *ctx)
 {
 	int k, failed = 0;
