@@ -2,12 +2,13 @@
  * solvers on the analytic shapes' depth meshes (the same bits when run twice, the iteration cap
  * reported), and degenerate meshes. Each against the CPU reference (fast marching), and the
  * sweep's SIMD levels against its scalar bits: test 013, ops "geodesic-fields",
- * "geodesic-tiles", "sweep-bits". */
+ * "geodesic-tiles", "sweep-bits". The orders' radix sort against qsort. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "geodesic/geodesic.h"
+#include "geodesic/geodesic_impl.h"
 #include "geodesic/shapes.h"
 #include "rxtest.h"
 
@@ -143,6 +144,87 @@ static void degenerate(struct rx_ctx *ctx, struct rx_geodesic *g)
 	rx_mesh_free(&m);
 }
 
+static uint64_t lcg(uint64_t *x)
+{
+	*x = *x * 6364136223846793005ull + 1442695040888963407ull;
+	return *x >> 11;
+}
+
+static int by_pair(const void *x, const void *y)
+{
+	const uint64_t *p = x, *q = y;
+	return p[0] != q[0] ? (p[0] < q[0] ? -1 : 1) : (p[1] > q[1]) - (p[1] < q[1]);
+}
+
+static int by_key(const void *x, const void *y)
+{
+	uint64_t p = *(const uint64_t *)x, q = *(const uint64_t *)y;
+	return (p > q) - (p < q);
+}
+
+/* rx_geo_radix: pairs with many equal keys (spread over several bytes) keep
+ * their rank order, as qsort by (key, rank) gives; keys alone, every byte
+ * varying; 0 and 1 keys; the Morton order of a depth mesh ascends and holds
+ * every vertex once. */
+static void radix(struct rx_ctx *ctx)
+{
+	enum { N = 3000 };
+	uint64_t *key = malloc(N * sizeof(*key)), *tk = malloc(N * sizeof(*tk));
+	uint64_t *pair = malloc(2 * N * sizeof(*pair)), x = 7;
+	uint32_t *val = malloc(N * sizeof(*val)), *tv = malloc(N * sizeof(*tv));
+	struct rx_mesh m = {0};
+	int bad = 0;
+
+	RXT_CHECK(key && tk && pair && val && tv, "memory");
+	if (!key || !tk || !pair || !val || !tv)
+		goto out;
+	for (uint32_t i = 0; i < N; i++) {
+		key[i] = (lcg(&x) % 40) << 44 | (lcg(&x) % 3) << 9 | (lcg(&x) % 2);
+		val[i] = i;
+		pair[2 * i] = key[i];
+		pair[2 * i + 1] = i;
+	}
+	rx_geo_radix(key, val, tk, tv, N);
+	qsort(pair, N, 2 * sizeof(*pair), by_pair);
+	for (uint32_t i = 0; i < N; i++)
+		bad += key[i] != pair[2 * i] || val[i] != pair[2 * i + 1];
+	RXT_CHECK(!bad, "radix pairs: %d of %d differ from qsort", bad, N);
+	for (uint32_t i = 0; i < N; i++)
+		pair[i] = key[i] = lcg(&x) << 11 ^ lcg(&x);
+	rx_geo_radix(key, NULL, tk, NULL, N);
+	qsort(pair, N, sizeof(*pair), by_key);
+	bad = 0;
+	for (uint32_t i = 0; i < N; i++)
+		bad += key[i] != pair[i];
+	RXT_CHECK(!bad, "radix keys: %d of %d differ from qsort", bad, N);
+	key[0] = 5;
+	rx_geo_radix(key, NULL, tk, NULL, 1);
+	rx_geo_radix(key, NULL, tk, NULL, 0);
+	RXT_CHECK(key[0] == 5, "one key");
+	RXT_OK(ctx, shape_mesh(ctx, RX_SHAPE_SPHERE_CAP, &m));
+	free(key);
+	free(tk);
+	key = malloc(((size_t)m.n_vertices + 1) * sizeof(*key));
+	tk = calloc((size_t)m.n_vertices + 1, sizeof(*tk));
+	RXT_CHECK(key && tk && m.n_vertices > 1000, "memory, mesh");
+	if (!key || !tk)
+		goto out;
+	rx_geo_morton(&m, key);
+	bad = 0;
+	for (uint32_t i = 0; i < m.n_vertices; i++) {
+		bad += i && key[i] <= key[i - 1];
+		bad += (uint32_t)key[i] >= m.n_vertices || tk[(uint32_t)key[i]]++;
+	}
+	RXT_CHECK(!bad, "morton order: %d faults in %u vertices", bad, m.n_vertices);
+out:
+	rx_mesh_free(&m);
+	free(key);
+	free(tk);
+	free(pair);
+	free(val);
+	free(tv);
+}
+
 int main(void)
 {
 	struct rx_ctx *ctx = NULL;
@@ -154,6 +236,7 @@ int main(void)
 	RXT_CHECK(rx_geodesic_create(ctx, RX_IMPL_VULKAN, &dev) == RX_ERR_INVALID_ARG,
 	          "no vulkan geodesic");
 	degenerate(ctx, cpu);
+	radix(ctx);
 	RXT_REQUIRE(rx_geodesic_create_named(ctx, "cpu-sweep", &dev) == RX_OK, "cpu-sweep: %s",
 	            rx_ctx_errmsg(ctx));
 	RXT_CHECK(!strcmp(rx_geodesic_name(dev), "cpu-sweep"), "name");

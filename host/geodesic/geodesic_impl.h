@@ -50,6 +50,12 @@ void rx_geo_corner(float g[10], const float *C, const float *A, const float *B);
 /* The mesh's two widest coordinate axes (a depth mesh's image plane), for
  * vertex orders. */
 void rx_geo_plane_axes(const struct rx_mesh *m, int *ax, int *ay);
+/* Stable LSD radix sort of n keys, 8 bits a pass (a pass whose byte is the
+ * same in every key is skipped), each key's val (uint32) moved with it
+ * unless val is NULL; tk, tv: n scratch each (tv unused without val). Keys
+ * that come in rank order keep it where equal: the order qsort by (key,
+ * rank) gives, without its comparator calls. */
+void rx_geo_radix(uint64_t *key, uint32_t *val, uint64_t *tk, uint32_t *tv, uint32_t n);
 /* The vertices in Morton order of their (x, y) over those axes, quantised to
  * 16 bits each: key[r] = code << 32 | vertex, sorted (n_vertices entries). */
 void rx_geo_morton(const struct rx_mesh *m, uint64_t *key);

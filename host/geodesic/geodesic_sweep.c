@@ -34,39 +34,6 @@ static uint64_t sw_key_bits(double k)
 	return u >> 63 ? ~u : u | (1ull << 63);
 }
 
-/* Stable LSD radix sort of n (key, val) pairs by key, 8 bits a pass (a pass
- * whose byte is the same in every key is skipped); tk, tv: n scratch each.
- * The pairs come in rank order, so equal keys keep it: the order qsort by
- * (key, rank) gave, without its comparator calls. */
-static void sw_radix(uint64_t *key, uint32_t *val, uint64_t *tk, uint32_t *tv, uint32_t n)
-{
-	uint64_t *k0 = key, *k1 = tk;
-	uint32_t *v0 = val, *v1 = tv;
-
-	for (int sh = 0; sh < 64 && n; sh += 8) {
-		uint32_t cnt[256] = {0}, sum = 0;
-		for (uint32_t i = 0; i < n; i++)
-			cnt[k0[i] >> sh & 255]++;
-		if (cnt[k0[0] >> sh & 255] == n)
-			continue;
-		for (int d = 0; d < 256; d++) {
-			uint32_t c = cnt[d];
-			cnt[d] = sum;
-			sum += c;
-		}
-		for (uint32_t i = 0; i < n; i++) {
-			uint32_t at = cnt[k0[i] >> sh & 255]++;
-			k1[at] = k0[i];
-			v1[at] = v0[i];
-		}
-		uint64_t *kt = k0;
-		uint32_t *vt = v0;
-		k0 = k1, k1 = kt, v0 = v1, v1 = vt;
-	}
-	if (v0 != val)
-		memcpy(val, v0, (size_t)n * sizeof(*val));
-}
-
 void rx_geo_sweep_free(struct rx_geo_sweep *s)
 {
 	free(s->orig);
@@ -168,7 +135,7 @@ static void sw_build_sort(struct sw_build_job *j)
 		                          : (double)p[j->ax] + p[j->ay]);
 		o->vert[r] = r;
 	}
-	sw_radix(key, o->vert, key + nv + 1, tv, nv);
+	rx_geo_radix(key, o->vert, key + nv + 1, tv, nv);
 	free(key);
 	free(tv);
 	o->off[0] = 0;
@@ -294,22 +261,28 @@ enum rx_status rx_geo_sweep_build(struct rx_ctx *ctx, const struct rx_mesh *m,
 
 /* The target as a function attribute (GCC and clang both honour it; clang
  * ignores GCC's target pragma). */
-#define SW_TARGET  __attribute__((target("avx512f")))
-#define SW_PASS    sw_pass_avx512
-#define SW_W       16
-#define SW_SQRT(p) _mm512_storeu_ps((float *)(p), _mm512_sqrt_ps(_mm512_loadu_ps((float *)(p))))
+#define SW_TARGET    __attribute__((target("avx512f")))
+#define SW_PASS      sw_pass_avx512
+#define SW_W         16
+#define SW_SQRT(p)   _mm512_storeu_ps((float *)(p), _mm512_sqrt_ps(_mm512_loadu_ps((float *)(p))))
+#define SW_MIN(a, b) ((wf)_mm512_min_ps((__m512)(a), (__m512)(b)))
+#define SW_ANY(c)    _mm512_test_epi32_mask((__m512i)(c), (__m512i)(c))
 #include "geodesic/geodesic_sweep_pass.h"
 
-#define SW_TARGET  __attribute__((target("avx2")))
-#define SW_PASS    sw_pass_avx2
-#define SW_W       8
-#define SW_SQRT(p) _mm256_storeu_ps((float *)(p), _mm256_sqrt_ps(_mm256_loadu_ps((float *)(p))))
+#define SW_TARGET    __attribute__((target("avx2")))
+#define SW_PASS      sw_pass_avx2
+#define SW_W         8
+#define SW_SQRT(p)   _mm256_storeu_ps((float *)(p), _mm256_sqrt_ps(_mm256_loadu_ps((float *)(p))))
+#define SW_MIN(a, b) ((wf)_mm256_min_ps((__m256)(a), (__m256)(b)))
+#define SW_ANY(c)    _mm256_movemask_ps((__m256)(c))
 #include "geodesic/geodesic_sweep_pass.h"
 
 #define SW_TARGET
-#define SW_PASS    sw_pass_w4
-#define SW_W       4
-#define SW_SQRT(p) _mm_storeu_ps((float *)(p), _mm_sqrt_ps(_mm_loadu_ps((float *)(p))))
+#define SW_PASS      sw_pass_w4
+#define SW_W         4
+#define SW_SQRT(p)   _mm_storeu_ps((float *)(p), _mm_sqrt_ps(_mm_loadu_ps((float *)(p))))
+#define SW_MIN(a, b) ((wf)_mm_min_ps((__m128)(a), (__m128)(b)))
+#define SW_ANY(c)    _mm_movemask_ps((__m128)(c))
 #include "geodesic/geodesic_sweep_pass.h"
 #else
 /* AArch64: four floats a vector are NEON's width. */
@@ -418,10 +391,11 @@ static int sw_chunk(struct sw_shared *sh, struct rx_geo_fmm *f, size_t c, float 
 		                   sh->tol);
 		sweeps++;
 	}
-	for (uint32_t k = 0; k < nv; k++) {
-		float *row = sh->dist + (size_t)s->orig[k] * sh->n + j0;
-		memcpy(row, uc + (size_t)k * SW_LANES, nl * sizeof(float));
-	}
+	/* In the table's row order: its writes stream, the field's reads
+	 * (in cache) jump. */
+	for (uint32_t v = 0; v < nv; v++)
+		memcpy(sh->dist + (size_t)v * sh->n + j0, uc + (size_t)s->rank[v] * SW_LANES,
+		       nl * sizeof(float));
 	return sweeps;
 }
 

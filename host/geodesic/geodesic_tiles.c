@@ -8,10 +8,43 @@
 
 #include "geodesic/geodesic_impl.h"
 
+/* qsort's order, where the radix sort has no scratch. */
 static int by_code(const void *x, const void *y)
 {
 	uint64_t p = *(const uint64_t *)x, q = *(const uint64_t *)y;
 	return p < q ? -1 : p > q;
+}
+
+void rx_geo_radix(uint64_t *key, uint32_t *val, uint64_t *tk, uint32_t *tv, uint32_t n)
+{
+	uint64_t *k0 = key, *k1 = tk;
+	uint32_t *v0 = val, *v1 = tv;
+
+	for (int sh = 0; sh < 64 && n; sh += 8) {
+		uint32_t cnt[256] = {0}, sum = 0;
+		for (uint32_t i = 0; i < n; i++)
+			cnt[k0[i] >> sh & 255]++;
+		if (cnt[k0[0] >> sh & 255] == n)
+			continue;
+		for (int d = 0; d < 256; d++) {
+			uint32_t c = cnt[d];
+			cnt[d] = sum;
+			sum += c;
+		}
+		for (uint32_t i = 0; i < n; i++) {
+			uint32_t at = cnt[k0[i] >> sh & 255]++;
+			k1[at] = k0[i];
+			if (val)
+				v1[at] = v0[i];
+		}
+		uint64_t *kt = k0;
+		uint32_t *vt = v0;
+		k0 = k1, k1 = kt, v0 = v1, v1 = vt;
+	}
+	if (k0 != key)
+		memcpy(key, k0, (size_t)n * sizeof(*key));
+	if (val && v0 != val)
+		memcpy(val, v0, (size_t)n * sizeof(*val));
 }
 
 /* Spreads the low 16 bits of x to the even bits. */
@@ -59,7 +92,15 @@ void rx_geo_morton(const struct rx_mesh *m, uint64_t *key)
 		}
 		key[v] = (uint64_t)(spread(q[0]) | spread(q[1]) << 1) << 32 | v;
 	}
-	qsort(key, m->n_vertices, sizeof(*key), by_code);
+	/* The keys are distinct (the vertex in the low half), so both
+	 * sorts give the one order; the radix sort without its scratch is
+	 * qsort's. */
+	uint64_t *tk = rx_alloc_array((size_t)m->n_vertices + 1, sizeof(*tk));
+	if (tk)
+		rx_geo_radix(key, NULL, tk, NULL, m->n_vertices);
+	else
+		qsort(key, m->n_vertices, sizeof(*key), by_code);
+	free(tk);
 }
 
 enum rx_status rx_geo_tiles_build(struct rx_ctx *ctx, const struct rx_mesh *m,
